@@ -1,0 +1,60 @@
+"""Inverse dynamics through DART, against the centroidal quantities."""
+
+import numpy as np
+import pytest
+
+from wholebody import kinematics as K
+from wholebody.robot import GRAVITY
+from wholebody.testing import random_states
+from wholebody.verify import inverse_dynamics
+
+
+def balancing_forces(robot, q, sets):
+    """Vertical forces at the contact points of ``sets`` whose sum balances gravity with zero
+    moment about the COM (minimum-norm solution)."""
+    points = [p for s in sets for p in robot.contact_set(s)]
+    pos = K.contact_positions(robot, q, sets)
+    c = K.com(robot, q)
+    # rows: sum f = m g; sum (y - c_y) f = 0; sum (x - c_x) f = 0
+    a = np.vstack([np.ones(len(points)), pos[:, 1] - c[1], pos[:, 0] - c[0]])
+    b = np.array([-robot.mass * GRAVITY[2], 0.0, 0.0])
+    fz = np.linalg.lstsq(a, b, rcond=None)[0]
+    return {p.name: np.array([0.0, 0.0, f]) for p, f in zip(points, fz)}
+
+
+@pytest.mark.parametrize("name,sets", [("atlas", ["l_foot", "r_foot"]),
+                                       ("littledog", ["front_left", "front_right", "back_left", "back_right"])])
+def test_static_stance_residual(name, sets, atlas, littledog):
+    robot = {"atlas": atlas, "littledog": littledog}[name]
+    q = robot.nominal_posture()
+    forces = balancing_forces(robot, q, sets)
+    assert all(f[2] > 0 for f in forces.values()), "a stance that pushes on the ground"
+    zero = np.zeros(robot.nv)
+    result = inverse_dynamics(robot, q, zero, zero, forces)
+    mg = robot.mass * 9.81
+    assert np.abs(result.base_residual).max() <= 1e-9 * mg
+    # Without the contact forces the base must carry the weight: force m g up.
+    unsupported = inverse_dynamics(robot, q, zero, zero)
+    np.testing.assert_allclose(unsupported.base_residual[3:], [0, 0, mg], atol=1e-9 * mg)
+
+
+def test_base_residual_is_centroidal_momentum_rate(robot):
+    """tau_base = [k' + (c - o) x f; f] with f = l' - m g and H' = A a + d(Av)/dq v."""
+    for q, v in random_states(robot, n=5, seed=20):
+        a = np.random.default_rng(1).normal(size=robot.nv)
+        hdot = K.centroidal_momentum_matrix(robot, q) @ a + K.centroidal_momentum_dq(robot, q, v) @ v
+        f = hdot[3:] - robot.mass * GRAVITY
+        c, o = K.com(robot, q), q[3:6]
+        expected = np.concatenate([hdot[:3] + np.cross(c - o, f), f])
+        result = inverse_dynamics(robot, q, v, a)
+        np.testing.assert_allclose(result.base_residual, expected, atol=1e-8 * max(1, np.abs(expected).max()))
+
+
+def test_wrench_with_torque_and_named_frame(atlas):
+    q = atlas.nominal_posture()
+    zero = np.zeros(atlas.nv)
+    torque = np.array([1.0, 2.0, 3.0])
+    plain = inverse_dynamics(atlas, q, zero, zero)
+    pushed = inverse_dynamics(atlas, q, zero, zero, {"l_hand_palm": np.concatenate([torque, np.zeros(3)])})
+    np.testing.assert_allclose(plain.base_residual[:3] - pushed.base_residual[:3], torque, atol=1e-9)
+    assert isinstance(pushed.torque("l_leg_kny"), float)
