@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-
 import wholebody
 from wholebody import kinematics as K
 from wholebody.errors import DimensionError, ModelLoadError, NonFiniteError, UnknownNameError
@@ -70,7 +69,8 @@ def test_wrong_size_configuration(atlas):
 def test_non_finite_state(atlas, bad):
     q = atlas.nominal_posture()
     q[7] = bad
-    with pytest.raises(NonFiniteError, match=r"q contains NaN or inf at indices \[7\] \(DOFs \['back_bky'\]\)"):
+    message = r"q contains NaN or inf at indices \[7\] \(DOFs \['back_bky'\]\)"
+    with pytest.raises(NonFiniteError, match=message):
         K.com_jacobian(atlas, q)
     v = np.zeros(atlas.nv)
     v[0] = bad

@@ -3,10 +3,9 @@ momentum against body sums, integration against DART."""
 
 import numpy as np
 import pytest
-
 from wholebody import kinematics as K
-from wholebody.testing import random_states, tangent_fd
 from wholebody.spatial import so3_exp, so3_log
+from wholebody.testing import random_states, tangent_fd
 
 FRAMES = {"atlas": ["l_foot_sole", "r_hand_grasp", "head_camera", "utorso"],
           "littledog": ["front_left_foot_center", "back_right_foot_center", "body"]}

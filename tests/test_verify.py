@@ -2,32 +2,20 @@
 
 import numpy as np
 import pytest
-
 from wholebody import kinematics as K
+from wholebody.contact import static_vertical_forces
 from wholebody.robot import GRAVITY
 from wholebody.testing import random_states
 from wholebody.verify import inverse_dynamics
 
-
-def balancing_forces(robot, q, sets):
-    """Vertical forces at the contact points of ``sets`` whose sum balances gravity with zero
-    moment about the COM (minimum-norm solution)."""
-    points = [p for s in sets for p in robot.contact_set(s)]
-    pos = K.contact_positions(robot, q, sets)
-    c = K.com(robot, q)
-    # rows: sum f = m g; sum (y - c_y) f = 0; sum (x - c_x) f = 0
-    a = np.vstack([np.ones(len(points)), pos[:, 1] - c[1], pos[:, 0] - c[0]])
-    b = np.array([-robot.mass * GRAVITY[2], 0.0, 0.0])
-    fz = np.linalg.lstsq(a, b, rcond=None)[0]
-    return {p.name: np.array([0.0, 0.0, f]) for p, f in zip(points, fz)}
+LITTLEDOG_FEET = ["front_left", "front_right", "back_left", "back_right"]
 
 
-@pytest.mark.parametrize("name,sets", [("atlas", ["l_foot", "r_foot"]),
-                                       ("littledog", ["front_left", "front_right", "back_left", "back_right"])])
+@pytest.mark.parametrize("name,sets", [("atlas", ["l_foot", "r_foot"]), ("littledog", LITTLEDOG_FEET)])
 def test_static_stance_residual(name, sets, atlas, littledog):
     robot = {"atlas": atlas, "littledog": littledog}[name]
     q = robot.nominal_posture()
-    forces = balancing_forces(robot, q, sets)
+    forces = static_vertical_forces(robot, q, sets)
     assert all(f[2] > 0 for f in forces.values()), "a stance that pushes on the ground"
     zero = np.zeros(robot.nv)
     result = inverse_dynamics(robot, q, zero, zero, forces)

@@ -131,9 +131,9 @@ def lump(host, extras):
     coms = [c0] + [e[1] for e in extras]
     inertias = [i0] + [e[2] for e in extras]
     m = sum(masses)
-    c = sum(mi * ci for mi, ci in zip(masses, coms)) / m
+    c = sum(mi * ci for mi, ci in zip(masses, coms, strict=True)) / m
     total = np.zeros((3, 3))
-    for mi, ci, ii in zip(masses, coms, inertias):
+    for mi, ci, ii in zip(masses, coms, inertias, strict=True):
         d = ci - c
         total += ii + mi * (d @ d * np.eye(3) - np.outer(d, d))
     return m, c, total
@@ -170,10 +170,10 @@ def author_atlas(ref: Path) -> str:
         "head": [{"type": "box", "size": [0.17382, 0.271, 0.17274],
                   "xyz": [-0.06589, -0.0004, 0.05443], "rpy": [0, 0, 0]}],
         # hands: open-gripper hull AABB in the palm frame, moved to the hand frame
-        "l_hand": [{"type": "box", "size": [0.12791, 0.21712, 0.2384],
-                    "xyz": [-0.00026, -0.24804, 0.0025], "rpy": [0, 0, 0]}],
-        "r_hand": [{"type": "box", "size": [0.12791, 0.21712, 0.2384],
-                    "xyz": [-0.00026, -0.24804, 0.0025], "rpy": [0, 0, 0]}],
+        "l_hand": [{"type": "box", "size": [0.12791, 0.242, 0.2384],
+                    "xyz": [-0.00026, -0.236, 0.0025], "rpy": [0, 0, 0]}],
+        "r_hand": [{"type": "box", "size": [0.12791, 0.242, 0.2384],
+                    "xyz": [-0.00026, -0.236, 0.0025], "rpy": [0, 0, 0]}],
     }
     parts = ['<?xml version="1.0"?>',
              "<!-- Atlas v5 model written by the wholebody project (tools/author_models.py).",

@@ -433,12 +433,12 @@
       <inertia ixx="0.0005552037838" ixy="-5.861710542e-07" ixz="-2.732095336e-10" iyy="0.0004870022198" iyz="-7.327138178e-08" izz="0.0005462059353"/>
     </inertial>
     <visual>
-      <origin xyz="-0.00026 -0.24804 0.0025" rpy="0 0 0"/>
-      <geometry><box size="0.12791 0.21712 0.2384"/></geometry>
+      <origin xyz="-0.00026 -0.236 0.0025" rpy="0 0 0"/>
+      <geometry><box size="0.12791 0.242 0.2384"/></geometry>
     </visual>
     <collision>
-      <origin xyz="-0.00026 -0.24804 0.0025" rpy="0 0 0"/>
-      <geometry><box size="0.12791 0.21712 0.2384"/></geometry>
+      <origin xyz="-0.00026 -0.236 0.0025" rpy="0 0 0"/>
+      <geometry><box size="0.12791 0.242 0.2384"/></geometry>
     </collision>
   </link>
   <link name="head">
@@ -681,12 +681,12 @@
       <inertia ixx="0.0005552037838" ixy="-5.861710542e-07" ixz="-2.732095336e-10" iyy="0.0004870022198" iyz="-7.327138178e-08" izz="0.0005462059353"/>
     </inertial>
     <visual>
-      <origin xyz="-0.00026 -0.24804 0.0025" rpy="0 0 0"/>
-      <geometry><box size="0.12791 0.21712 0.2384"/></geometry>
+      <origin xyz="-0.00026 -0.236 0.0025" rpy="0 0 0"/>
+      <geometry><box size="0.12791 0.242 0.2384"/></geometry>
     </visual>
     <collision>
-      <origin xyz="-0.00026 -0.24804 0.0025" rpy="0 0 0"/>
-      <geometry><box size="0.12791 0.21712 0.2384"/></geometry>
+      <origin xyz="-0.00026 -0.236 0.0025" rpy="0 0 0"/>
+      <geometry><box size="0.12791 0.242 0.2384"/></geometry>
     </collision>
   </link>
   <link name="l_uglut">

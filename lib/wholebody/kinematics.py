@@ -13,7 +13,7 @@ Centroidal momentum ``H = [k; l]`` stacks the angular momentum about the whole-b
 
 from __future__ import annotations
 
-from typing import Iterable, Sequence
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 

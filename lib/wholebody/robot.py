@@ -64,7 +64,7 @@ def available_robots() -> list[str]:
     return sorted(p.stem for p in paths.robots_dir().glob("*.json"))
 
 
-def load_robot(name_or_path: str | Path) -> "Robot":
+def load_robot(name_or_path: str | Path) -> Robot:
     """Load a named robot ("atlas", "littledog") or a URDF file.
 
     Raises:
@@ -87,7 +87,7 @@ def load_robot(name_or_path: str | Path) -> "Robot":
     return _load_urdf(path, meta)
 
 
-def _load_urdf(path: Path, meta: dict) -> "Robot":
+def _load_urdf(path: Path, meta: dict) -> Robot:
     loader = dart.utils.DartLoader()
     with native_stderr() as log:
         skeleton = loader.parseSkeleton(str(path))

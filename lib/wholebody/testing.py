@@ -3,7 +3,7 @@ finite differences on the configuration manifold."""
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 

@@ -1,0 +1,235 @@
+"""meshcat viewing: show a robot, animate a trajectory, export a self-contained HTML page.
+
+Two back ends behind one :class:`Viewer`:
+
+* ``Viewer()`` (default) records the scene in memory, like meshcat's server would, and
+  writes a static HTML page (three.js inside, about 1.5 MB) without starting any process.
+  This is what notebooks under test, the command line and CI use.
+* ``Viewer(live=True)`` starts meshcat's server subprocess for interactive viewing in a
+  browser (``viewer.url()``); ``close()`` (or leaving a ``with`` block) ends that process.
+
+Shapes are the same triangle meshes as the PNG snapshots (:mod:`wholebody.viz.geometry`).
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from pathlib import Path
+
+import meshcat
+import meshcat.geometry as mg
+import numpy as np
+import umsgpack
+from meshcat.animation import Animation
+from meshcat.servers.tree import SceneTree, find_node, walk
+from meshcat.servers.zmqserver import VIEWER_ROOT, create_command
+
+from ..errors import DimensionError
+from . import geometry as G
+
+_PAGE = """<!DOCTYPE html>
+<html>
+<head><meta charset="utf-8"><title>{title}</title></head>
+<body>
+<div id="meshcat-pane"></div>
+<script>{js}</script>
+<script>
+var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+{commands}
+</script>
+<style>body {{margin: 0;}} #meshcat-pane {{width: 100vw; height: 100vh; overflow: hidden;}}</style>
+</body>
+</html>
+"""
+
+
+class RecordingWindow:
+    """Stands in for meshcat's ViewerWindow: keeps the scene tree in memory (as the server
+    does) and packs it into a static page. Starts no process."""
+
+    web_url = None
+
+    def __init__(self):
+        self.tree = SceneTree()
+        self.counts: Counter[str] = Counter()  # commands received, by type
+
+    def send(self, command):
+        data = command.lower()
+        packed = umsgpack.packb(data)
+        path = [p for p in data["path"].split("/") if p]
+        kind = data["type"]
+        self.counts[kind] += 1
+        if kind == "delete":
+            if path:
+                parent = find_node(self.tree, path[:-1])
+                parent.pop(path[-1], None)
+            else:
+                self.tree = SceneTree()
+            return
+        node = find_node(self.tree, path)
+        if kind == "set_object":
+            node.object, node.properties = packed, []
+        elif kind == "set_transform":
+            node.transform = packed
+        elif kind == "set_property":
+            node.properties.append(packed)
+        elif kind == "set_animation":
+            node.animation = packed
+
+    def get_scene(self, title: str = "wholebody") -> str:
+        commands = []
+        for node in walk(self.tree):
+            for blob in [node.object, *node.properties, node.transform, node.animation]:
+                if blob is not None:
+                    commands.append(create_command(blob))
+        js = (Path(VIEWER_ROOT) / "main.min.js").read_text()
+        return _PAGE.format(title=title, js=js, commands="".join(commands))
+
+    def close(self):
+        pass
+
+
+def _rgb(color) -> int:
+    import matplotlib.colors as mcolors
+
+    r, g, b = (int(round(255 * c)) for c in mcolors.to_rgb(color))
+    return (r << 16) + (g << 8) + b
+
+
+def _mesh(tris: np.ndarray) -> mg.TriangularMeshGeometry:
+    return mg.TriangularMeshGeometry(tris.reshape(-1, 3), np.arange(3 * len(tris)).reshape(-1, 3))
+
+
+class Viewer:
+    """A meshcat scene of robots and environment boxes.
+
+    Example::
+
+        with Viewer() as view:
+            view.add_robot(robot)
+            view.animate(robot, qs, times)
+            view.save_html("figures/motion.html")
+    """
+
+    def __init__(self, live: bool = False):
+        if live:
+            self.window = meshcat.visualizer.ViewerWindow(zmq_url=None, start_server=True, server_args=[])
+        else:
+            self.window = RecordingWindow()
+        self.vis = meshcat.Visualizer(window=self.window)
+        self._robots: dict[str, object] = {}
+
+    # ------------------------------------------------------------------------------ scene
+    def add_robot(self, robot, name: str | None = None, color=(0.42, 0.52, 0.66), opacity: float = 1.0):
+        """Add the robot's visual shapes, one meshcat node per body; returns the name used."""
+        name = name or robot.name
+        material = mg.MeshLambertMaterial(color=_rgb(color), opacity=opacity, transparent=opacity < 1)
+        for i, (body, tris) in enumerate(G.local_visuals(robot)):
+            self.vis[name][body][f"shape{i}"].set_object(_mesh(tris), material)
+        first = not self._robots
+        self._robots[name] = robot
+        q = robot.nominal_posture()
+        self.show(q, name)
+        if first:  # frame the first robot: look at its COM from the front right, slightly above
+            robot.skeleton.setPositions(q)
+            c = np.asarray(robot.skeleton.getCOM())
+            reach = 3.0 * max(c[2], 0.1)
+            self.set_camera(target=c, eye=c + reach * np.array([0.6, -0.75, 0.35]))
+        return name
+
+    def set_camera(self, target, eye):
+        """Look at ``target`` from ``eye`` (world coordinates [m])."""
+        t = np.eye(4)
+        t[:3, 3] = target
+        self.vis["/Cameras/default"].set_transform(t)
+        d = np.asarray(eye, float) - np.asarray(target, float)
+        # three.js is y-up: meshcat's "rotated" camera frame maps world (x, y, z) to (x, z, -y).
+        self.vis["/Cameras/default/rotated/<object>"].set_property("position", [d[0], d[2], -d[1]])
+        self.vis["/Axes"].set_property("visible", False)
+
+    def add_ground(self, center=(0.0, 0.0), size=(4.0, 4.0), height: float = 0.0, color=(0.86, 0.86, 0.82)):
+        self.add_box("ground", [center[0], center[1], height - 0.005], [size[0], size[1], 0.01], color=color)
+
+    def add_box(self, name: str, center, size, rotation=None, color="tan", opacity: float = 1.0):
+        """An environment box named ``name`` (a door frame, a bar)."""
+        t = np.eye(4)
+        t[:3, :3] = np.eye(3) if rotation is None else rotation
+        t[:3, 3] = center
+        node = self.vis["environment"][name]
+        node.set_object(_mesh(G.box(size)), mg.MeshLambertMaterial(
+            color=_rgb(color), opacity=opacity, transparent=opacity < 1))
+        node.set_transform(t)
+
+    def _robot(self, name: str | None):
+        if name is None and len(self._robots) == 1:
+            name = next(iter(self._robots))
+        if name not in self._robots:
+            raise KeyError(f"no robot named {name!r} in the viewer; robots: {sorted(self._robots)}")
+        return name, self._robots[name]
+
+    def _body_transforms(self, robot, q) -> dict[str, np.ndarray]:
+        robot.skeleton.setPositions(robot.check_configuration(q))
+        return {b: robot.skeleton.getBodyNode(b).getWorldTransform().matrix() for b in robot.body_names}
+
+    def show(self, q, name: str | None = None):
+        """Pose a robot at configuration q."""
+        name, robot = self._robot(name)
+        for body, t in self._body_transforms(robot, q).items():
+            self.vis[name][body].set_transform(t)
+
+    def animate(self, qs, times=None, name: str | None = None, fps: int = 30, play: bool = True,
+                repetitions: int = 1000):
+        """Animate a trajectory: configurations ``qs`` (N, nq) at ``times`` [s] (default 1/fps
+        apart), resampled at ``fps`` by holding the last knot."""
+        name, robot = self._robot(name)
+        qs = np.asarray(qs, float)
+        if qs.ndim != 2 or qs.shape[1] != robot.nq:
+            raise DimensionError(f"qs has shape {qs.shape}, expected (N, {robot.nq})")
+        times = np.arange(len(qs)) / fps if times is None else np.asarray(times, float)
+        if times.shape != (len(qs),) or np.any(np.diff(times) < 0):
+            raise DimensionError(f"times must be {len(qs)} non-decreasing values, got shape {times.shape}")
+        frames = np.arange(0.0, times[-1] + 1e-9, 1.0 / fps)
+        anim = Animation(default_framerate=fps)
+        for f, t in enumerate(frames):
+            k = min(int(np.searchsorted(times, t, side="right")) - 1, len(qs) - 1)
+            with anim.at_frame(self.vis, f) as frame:
+                for body, tf in self._body_transforms(robot, qs[max(k, 0)]).items():
+                    frame[name][body].set_transform(tf)
+        self.vis.set_animation(anim, play=play, repetitions=repetitions)
+        self.show(qs[0], name)
+
+    # ----------------------------------------------------------------------------- output
+    def url(self) -> str | None:
+        """The live viewer's address (None for a recording viewer)."""
+        return self.window.web_url
+
+    def static_html(self) -> str:
+        """A self-contained HTML page of the scene and its animation."""
+        if isinstance(self.window, RecordingWindow):
+            return self.window.get_scene()
+        return self.vis.static_html()
+
+    def save_html(self, path: str | Path) -> Path:
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(self.static_html())
+        return path
+
+    def close(self):
+        """End the live server process, if any."""
+        proc = getattr(self.window, "server_proc", None)
+        if proc is not None and proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=10)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
