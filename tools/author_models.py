@@ -13,7 +13,11 @@ Choices made here (documented again in ``data/README.md``):
   whole-body COM are those of the full 70-link model while the tree stays small.
 * Collision and visual geometry are the same primitives: the drcsim ``atlas_v5_simple_shapes``
   boxes and cylinders; a box from the convex-hull bounding box where that table has none
-  (head, hands).
+  (head, hands). Cylinders are replaced, because DART's distances involving cylinders are
+  approximate (their gradients disagree with finite differences by up to a few percent):
+  a cylinder at least as long as its diameter becomes a capsule of the same radius and the
+  same overall length; a flatter one becomes a box of the same thickness and cross-section
+  area. Capsules go to ``atlas.json`` (DART's URDF parser rejects ``<capsule>``).
 * LittleDog: sphere feet, capsule lower legs (capsules are added by the loader from
   ``littledog.json`` because DART's URDF parser rejects ``<capsule>``), a box for the body.
 
@@ -26,6 +30,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import json
 import re
 from pathlib import Path
 
@@ -74,6 +79,19 @@ def parse_primitives(text):
                 dims["length"] = float(kv["l"])
         shapes.append({"type": kind, **dims, "xyz": vec(xyz), "rpy": vec(rpy)})
     return shapes
+
+
+def replace_cylinder(shape):
+    """A capsule (same radius and overall length) or, for a flat cylinder, a box (same
+    thickness and cross-section area) in place of a cylinder."""
+    if shape["type"] != "cylinder":
+        return shape
+    r, length = shape["radius"], shape["length"]
+    if length >= 2 * r:
+        return {"type": "capsule", "radius": r, "length": length - 2 * r,
+                "xyz": shape["xyz"], "rpy": shape["rpy"]}
+    side = r * np.sqrt(np.pi)
+    return {"type": "box", "size": [side, side, length], "xyz": shape["xyz"], "rpy": shape["rpy"]}
 
 
 def geometry_xml(shape):
@@ -139,7 +157,7 @@ def lump(host, extras):
     return m, c, total
 
 
-def author_atlas(ref: Path) -> str:
+def author_atlas(ref: Path) -> tuple[str, list]:
     links = {r["link"]: r for r in read_csv(ref / "atlas_links.csv")}
     joints = read_csv(ref / "atlas_joints.csv")
     revolute = [j for j in joints if j["type"] == "revolute"]
@@ -178,23 +196,29 @@ def author_atlas(ref: Path) -> str:
     parts = ['<?xml version="1.0"?>',
              "<!-- Atlas v5 model written by the wholebody project (tools/author_models.py).",
              "     Numbers: RobotLocomotion/models atlas_convex_hull.urdf (BSD-3-Clause);",
-             "     primitive shapes: osrf/drcsim atlas_v5_simple_shapes.urdf (Apache-2.0).",
+             "     primitive shapes: osrf/drcsim atlas_v5_simple_shapes.urdf (Apache-2.0); its cylinders",
+             "     are capsules in atlas.json or boxes here (flat ones).",
              "     Sensor placeholder links are lumped into their parent links. -->",
              '<robot name="atlas">']
     order = ["pelvis"] + [j["child"] for j in sorted(revolute, key=lambda j: int(j["dfs_index"]))]
+    capsules = []
     for name in order:
         row = links[name]
         host = (float(row["mass_kg"]),
                 np.array([float(row[k]) for k in ("com_x", "com_y", "com_z")]),
                 inertia_matrix(row))
         m, c, inertia = lump(host, extras[name])
-        shapes = parse_primitives(row["drcsim_v5_simple_shapes_collision_primitives"]) + boxes.get(name, [])
+        shapes = [replace_cylinder(s) for s in
+                  parse_primitives(row["drcsim_v5_simple_shapes_collision_primitives"]) + boxes.get(name, [])]
+        capsules += [{"body": name, "radius": s["radius"], "length": round(s["length"], 10),
+                      "xyz": s["xyz"], "rpy": s["rpy"]} for s in shapes if s["type"] == "capsule"]
+        shapes = [s for s in shapes if s["type"] != "capsule"]
         parts.append(link_xml(name, m, c, [inertia[0, 0], inertia[0, 1], inertia[0, 2],
                                            inertia[1, 1], inertia[1, 2], inertia[2, 2]], shapes))
     for j in sorted(revolute, key=lambda j: int(j["dfs_index"])):
         parts.append(joint_xml(j))
     parts.append("</robot>\n")
-    return "\n".join(parts)
+    return "\n".join(parts), capsules
 
 
 def author_littledog(ref: Path) -> str:
@@ -231,7 +255,15 @@ def main():
     parser.add_argument("--reference", type=Path, default=ROOT.parent / "shared" / "reference" / "robots")
     args = parser.parse_args()
     out = ROOT / "data" / "robots"
-    (out / "atlas.urdf").write_text(author_atlas(args.reference))
+    urdf, capsules = author_atlas(args.reference)
+    (out / "atlas.urdf").write_text(urdf)
+    meta_path = out / "atlas.json"
+    meta = json.loads(meta_path.read_text())
+    meta["capsules"] = capsules
+    text = json.dumps(meta, indent=2)
+    # keep lists of numbers and names on one line
+    text = re.sub(r"\[\s+([^\[\]{}]*?)\s+\]", lambda m: "[" + " ".join(m.group(1).split()) + "]", text)
+    meta_path.write_text(text + "\n")
     (out / "littledog.urdf").write_text(author_littledog(args.reference))
     print(f"wrote {out / 'atlas.urdf'} and {out / 'littledog.urdf'}")
 

@@ -1,7 +1,8 @@
 <?xml version="1.0"?>
 <!-- Atlas v5 model written by the wholebody project (tools/author_models.py).
      Numbers: RobotLocomotion/models atlas_convex_hull.urdf (BSD-3-Clause);
-     primitive shapes: osrf/drcsim atlas_v5_simple_shapes.urdf (Apache-2.0).
+     primitive shapes: osrf/drcsim atlas_v5_simple_shapes.urdf (Apache-2.0); its cylinders
+     are capsules in atlas.json or boxes here (flat ones).
      Sensor placeholder links are lumped into their parent links. -->
 <robot name="atlas">
   <link name="pelvis">
@@ -12,19 +13,19 @@
     </inertial>
     <visual>
       <origin xyz="0.046 0 0.01" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.11" length="0.06"/></geometry>
+      <geometry><box size="0.1949699236 0.1949699236 0.06"/></geometry>
     </visual>
     <visual>
       <origin xyz="-0.03 0 0.01" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.11" length="0.06"/></geometry>
+      <geometry><box size="0.1949699236 0.1949699236 0.06"/></geometry>
     </visual>
     <visual>
       <origin xyz="0.01 0.042 0.09" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.16" length="0.05"/></geometry>
+      <geometry><box size="0.2835926161 0.2835926161 0.05"/></geometry>
     </visual>
     <visual>
       <origin xyz="0.01 -0.042 0.09" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.16" length="0.05"/></geometry>
+      <geometry><box size="0.2835926161 0.2835926161 0.05"/></geometry>
     </visual>
     <visual>
       <origin xyz="-0.1 0 -0.02" rpy="0 0 0"/>
@@ -32,19 +33,19 @@
     </visual>
     <collision>
       <origin xyz="0.046 0 0.01" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.11" length="0.06"/></geometry>
+      <geometry><box size="0.1949699236 0.1949699236 0.06"/></geometry>
     </collision>
     <collision>
       <origin xyz="-0.03 0 0.01" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.11" length="0.06"/></geometry>
+      <geometry><box size="0.1949699236 0.1949699236 0.06"/></geometry>
     </collision>
     <collision>
       <origin xyz="0.01 0.042 0.09" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.16" length="0.05"/></geometry>
+      <geometry><box size="0.2835926161 0.2835926161 0.05"/></geometry>
     </collision>
     <collision>
       <origin xyz="0.01 -0.042 0.09" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.16" length="0.05"/></geometry>
+      <geometry><box size="0.2835926161 0.2835926161 0.05"/></geometry>
     </collision>
     <collision>
       <origin xyz="-0.1 0 -0.02" rpy="0 0 0"/>
@@ -64,14 +65,6 @@
       <mass value="0.799"/>
       <inertia ixx="0.000454181" ixy="-6.10764e-05" ixz="3.94009e-05" iyy="0.000483282" iyz="5.27463e-05" izz="0.000444215"/>
     </inertial>
-    <visual>
-      <origin xyz="0 0 -0.02" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.02" length="0.15"/></geometry>
-    </visual>
-    <collision>
-      <origin xyz="0 0 -0.02" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.02" length="0.15"/></geometry>
-    </collision>
   </link>
   <link name="utorso">
     <inertial>
@@ -100,48 +93,16 @@
       <geometry><box size="0.506306 0.341719 0.12"/></geometry>
     </visual>
     <visual>
-      <origin xyz="0.208 0 0.8215" rpy="1.5707 0 0"/>
-      <geometry><cylinder radius="0.008" length="0.13"/></geometry>
-    </visual>
-    <visual>
-      <origin xyz="0.208 -0.125 0.745" rpy="-0.38535 0 0"/>
-      <geometry><cylinder radius="0.008" length="0.15"/></geometry>
-    </visual>
-    <visual>
-      <origin xyz="0.208 0.125 0.745" rpy="0.38535 0 0"/>
-      <geometry><cylinder radius="0.008" length="0.15"/></geometry>
-    </visual>
-    <visual>
-      <origin xyz="0.063 -0.125 0.745" rpy="-0.38535 0 0"/>
-      <geometry><cylinder radius="0.008" length="0.15"/></geometry>
-    </visual>
-    <visual>
-      <origin xyz="0.063 0.125 0.745" rpy="0.38535 0 0"/>
-      <geometry><cylinder radius="0.008" length="0.15"/></geometry>
-    </visual>
-    <visual>
-      <origin xyz="0.14 0.06 0.8215" rpy="1.5707 0 1.5707"/>
-      <geometry><cylinder radius="0.008" length="0.15"/></geometry>
-    </visual>
-    <visual>
-      <origin xyz="0.14 -0.06 0.8215" rpy="1.5707 0 1.5707"/>
-      <geometry><cylinder radius="0.008" length="0.15"/></geometry>
-    </visual>
-    <visual>
       <origin xyz="-0.029 0 0.731" rpy="0 -0.65 0"/>
       <geometry><box size="0.2 0.25 0.01"/></geometry>
     </visual>
     <visual>
-      <origin xyz="0.063 0 0.8215" rpy="1.5707 0 0"/>
-      <geometry><cylinder radius="0.008" length="0.13"/></geometry>
-    </visual>
-    <visual>
       <origin xyz="0.261 0.156 0.6215" rpy="1.5707 0 0"/>
-      <geometry><cylinder radius="0.055" length="0.016"/></geometry>
+      <geometry><box size="0.0974849618 0.0974849618 0.016"/></geometry>
     </visual>
     <visual>
       <origin xyz="0.261 -0.156 0.6215" rpy="1.5707 0 0"/>
-      <geometry><cylinder radius="0.055" length="0.016"/></geometry>
+      <geometry><box size="0.0974849618 0.0974849618 0.016"/></geometry>
     </visual>
     <collision>
       <origin xyz="-0.102 0 0.25" rpy="0 0 0"/>
@@ -164,48 +125,16 @@
       <geometry><box size="0.506306 0.341719 0.12"/></geometry>
     </collision>
     <collision>
-      <origin xyz="0.208 0 0.8215" rpy="1.5707 0 0"/>
-      <geometry><cylinder radius="0.008" length="0.13"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="0.208 -0.125 0.745" rpy="-0.38535 0 0"/>
-      <geometry><cylinder radius="0.008" length="0.15"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="0.208 0.125 0.745" rpy="0.38535 0 0"/>
-      <geometry><cylinder radius="0.008" length="0.15"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="0.063 -0.125 0.745" rpy="-0.38535 0 0"/>
-      <geometry><cylinder radius="0.008" length="0.15"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="0.063 0.125 0.745" rpy="0.38535 0 0"/>
-      <geometry><cylinder radius="0.008" length="0.15"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="0.14 0.06 0.8215" rpy="1.5707 0 1.5707"/>
-      <geometry><cylinder radius="0.008" length="0.15"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="0.14 -0.06 0.8215" rpy="1.5707 0 1.5707"/>
-      <geometry><cylinder radius="0.008" length="0.15"/></geometry>
-    </collision>
-    <collision>
       <origin xyz="-0.029 0 0.731" rpy="0 -0.65 0"/>
       <geometry><box size="0.2 0.25 0.01"/></geometry>
     </collision>
     <collision>
-      <origin xyz="0.063 0 0.8215" rpy="1.5707 0 0"/>
-      <geometry><cylinder radius="0.008" length="0.13"/></geometry>
-    </collision>
-    <collision>
       <origin xyz="0.261 0.156 0.6215" rpy="1.5707 0 0"/>
-      <geometry><cylinder radius="0.055" length="0.016"/></geometry>
+      <geometry><box size="0.0974849618 0.0974849618 0.016"/></geometry>
     </collision>
     <collision>
       <origin xyz="0.261 -0.156 0.6215" rpy="1.5707 0 0"/>
-      <geometry><cylinder radius="0.055" length="0.016"/></geometry>
+      <geometry><box size="0.0974849618 0.0974849618 0.016"/></geometry>
     </collision>
   </link>
   <link name="l_clav">
@@ -215,25 +144,9 @@
       <inertia ixx="0.011" ixy="0" ixz="0" iyy="0.009" iyz="0.004" izz="0.004"/>
     </inertial>
     <visual>
-      <origin xyz="0 -0.11 -0.248" rpy="0 1.5708 0"/>
-      <geometry><cylinder radius="0.0555" length="0.1525"/></geometry>
-    </visual>
-    <visual>
-      <origin xyz="0.005 -0.015 -0.08" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.067" length="0.26"/></geometry>
-    </visual>
-    <visual>
       <origin xyz="0.004 -0.064 -0.247" rpy="1.05 0 0"/>
       <geometry><box size="0.1 0.07 0.072"/></geometry>
     </visual>
-    <collision>
-      <origin xyz="0 -0.11 -0.248" rpy="0 1.5708 0"/>
-      <geometry><cylinder radius="0.0555" length="0.1525"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="0.005 -0.015 -0.08" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.067" length="0.26"/></geometry>
-    </collision>
     <collision>
       <origin xyz="0.004 -0.064 -0.247" rpy="1.05 0 0"/>
       <geometry><box size="0.1 0.07 0.072"/></geometry>
@@ -247,7 +160,7 @@
     </inertial>
     <visual>
       <origin xyz="-0.005 -0.115 -0.014" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.057" length="0.105"/></geometry>
+      <geometry><box size="0.1010298695 0.1010298695 0.105"/></geometry>
     </visual>
     <visual>
       <origin xyz="-0.005 -0.075 -0.015" rpy="0 0 0"/>
@@ -263,7 +176,7 @@
     </visual>
     <collision>
       <origin xyz="-0.005 -0.115 -0.014" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.057" length="0.105"/></geometry>
+      <geometry><box size="0.1010298695 0.1010298695 0.105"/></geometry>
     </collision>
     <collision>
       <origin xyz="-0.005 -0.075 -0.015" rpy="0 0 0"/>
@@ -286,7 +199,7 @@
     </inertial>
     <visual>
       <origin xyz="0 -0.035 -0.005" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.065" length="0.11"/></geometry>
+      <geometry><box size="0.1152095003 0.1152095003 0.11"/></geometry>
     </visual>
     <visual>
       <origin xyz="-0.01 -0.043 0.002" rpy="0 1.5708 0"/>
@@ -294,7 +207,7 @@
     </visual>
     <collision>
       <origin xyz="0 -0.035 -0.005" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.065" length="0.11"/></geometry>
+      <geometry><box size="0.1152095003 0.1152095003 0.11"/></geometry>
     </collision>
     <collision>
       <origin xyz="-0.01 -0.043 0.002" rpy="0 1.5708 0"/>
@@ -309,11 +222,7 @@
     </inertial>
     <visual>
       <origin xyz="0 -0.075 -0.01" rpy="-1.5708 0 0"/>
-      <geometry><cylinder radius="0.051" length="0.04"/></geometry>
-    </visual>
-    <visual>
-      <origin xyz="-0.012 0 0.0025" rpy="0 1.5708 0"/>
-      <geometry><cylinder radius="0.045" length="0.147"/></geometry>
+      <geometry><box size="0.0903951464 0.0903951464 0.04"/></geometry>
     </visual>
     <visual>
       <origin xyz="-0.07 -0.077 -0.015" rpy="0 0 0"/>
@@ -333,11 +242,7 @@
     </visual>
     <collision>
       <origin xyz="0 -0.075 -0.01" rpy="-1.5708 0 0"/>
-      <geometry><cylinder radius="0.051" length="0.04"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="-0.012 0 0.0025" rpy="0 1.5708 0"/>
-      <geometry><cylinder radius="0.045" length="0.147"/></geometry>
+      <geometry><box size="0.0903951464 0.0903951464 0.04"/></geometry>
     </collision>
     <collision>
       <origin xyz="-0.07 -0.077 -0.015" rpy="0 0 0"/>
@@ -364,27 +269,19 @@
     </inertial>
     <visual>
       <origin xyz="0 0.15 0" rpy="1.57 0 0"/>
-      <geometry><cylinder radius="0.053" length="0.1"/></geometry>
+      <geometry><box size="0.0939400541 0.0939400541 0.1"/></geometry>
     </visual>
     <visual>
       <origin xyz="-0.001 0.07 0" rpy="0 1.5708 0"/>
       <geometry><box size="0.08 0.09 0.11"/></geometry>
-    </visual>
-    <visual>
-      <origin xyz="0 0.005 0" rpy="0 1.57 0"/>
-      <geometry><cylinder radius="0.04" length="0.125"/></geometry>
     </visual>
     <collision>
       <origin xyz="0 0.15 0" rpy="1.57 0 0"/>
-      <geometry><cylinder radius="0.053" length="0.1"/></geometry>
+      <geometry><box size="0.0939400541 0.0939400541 0.1"/></geometry>
     </collision>
     <collision>
       <origin xyz="-0.001 0.07 0" rpy="0 1.5708 0"/>
       <geometry><box size="0.08 0.09 0.11"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="0 0.005 0" rpy="0 1.57 0"/>
-      <geometry><cylinder radius="0.04" length="0.125"/></geometry>
     </collision>
   </link>
   <link name="l_lfarm">
@@ -395,35 +292,35 @@
     </inertial>
     <visual>
       <origin xyz="0 -0.104 0" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.031" length="0.02"/></geometry>
+      <geometry><box size="0.05494606938 0.05494606938 0.02"/></geometry>
     </visual>
     <visual>
       <origin xyz="0 -0.087 0" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.045" length="0.015"/></geometry>
+      <geometry><box size="0.07976042329 0.07976042329 0.015"/></geometry>
     </visual>
     <visual>
       <origin xyz="0 -0.075 0" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.052" length="0.015"/></geometry>
+      <geometry><box size="0.09216760025 0.09216760025 0.015"/></geometry>
     </visual>
     <visual>
       <origin xyz="0 -0.052 0" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.043" length="0.027"/></geometry>
+      <geometry><box size="0.07621551559 0.07621551559 0.027"/></geometry>
     </visual>
     <collision>
       <origin xyz="0 -0.104 0" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.031" length="0.02"/></geometry>
+      <geometry><box size="0.05494606938 0.05494606938 0.02"/></geometry>
     </collision>
     <collision>
       <origin xyz="0 -0.087 0" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.045" length="0.015"/></geometry>
+      <geometry><box size="0.07976042329 0.07976042329 0.015"/></geometry>
     </collision>
     <collision>
       <origin xyz="0 -0.075 0" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.052" length="0.015"/></geometry>
+      <geometry><box size="0.09216760025 0.09216760025 0.015"/></geometry>
     </collision>
     <collision>
       <origin xyz="0 -0.052 0" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.043" length="0.027"/></geometry>
+      <geometry><box size="0.07621551559 0.07621551559 0.027"/></geometry>
     </collision>
   </link>
   <link name="l_hand">
@@ -463,25 +360,9 @@
       <inertia ixx="0.011" ixy="0" ixz="0" iyy="0.009" iyz="0.004" izz="0.004"/>
     </inertial>
     <visual>
-      <origin xyz="0 -0.11 -0.248" rpy="0 1.5708 0"/>
-      <geometry><cylinder radius="0.0555" length="0.1525"/></geometry>
-    </visual>
-    <visual>
-      <origin xyz="0.005 -0.015 -0.08" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.067" length="0.26"/></geometry>
-    </visual>
-    <visual>
       <origin xyz="0.004 -0.064 -0.247" rpy="1.05 0 0"/>
       <geometry><box size="0.1 0.07 0.072"/></geometry>
     </visual>
-    <collision>
-      <origin xyz="0 -0.11 -0.248" rpy="0 1.5708 0"/>
-      <geometry><cylinder radius="0.0555" length="0.1525"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="0.005 -0.015 -0.08" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.067" length="0.26"/></geometry>
-    </collision>
     <collision>
       <origin xyz="0.004 -0.064 -0.247" rpy="1.05 0 0"/>
       <geometry><box size="0.1 0.07 0.072"/></geometry>
@@ -495,7 +376,7 @@
     </inertial>
     <visual>
       <origin xyz="-0.005 -0.115 -0.014" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.057" length="0.105"/></geometry>
+      <geometry><box size="0.1010298695 0.1010298695 0.105"/></geometry>
     </visual>
     <visual>
       <origin xyz="-0.005 -0.075 -0.015" rpy="0 0 0"/>
@@ -511,7 +392,7 @@
     </visual>
     <collision>
       <origin xyz="-0.005 -0.115 -0.014" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.057" length="0.105"/></geometry>
+      <geometry><box size="0.1010298695 0.1010298695 0.105"/></geometry>
     </collision>
     <collision>
       <origin xyz="-0.005 -0.075 -0.015" rpy="0 0 0"/>
@@ -534,7 +415,7 @@
     </inertial>
     <visual>
       <origin xyz="0 -0.035 -0.005" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.065" length="0.11"/></geometry>
+      <geometry><box size="0.1152095003 0.1152095003 0.11"/></geometry>
     </visual>
     <visual>
       <origin xyz="-0.01 -0.043 0.002" rpy="0 1.5708 0"/>
@@ -542,7 +423,7 @@
     </visual>
     <collision>
       <origin xyz="0 -0.035 -0.005" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.065" length="0.11"/></geometry>
+      <geometry><box size="0.1152095003 0.1152095003 0.11"/></geometry>
     </collision>
     <collision>
       <origin xyz="-0.01 -0.043 0.002" rpy="0 1.5708 0"/>
@@ -557,11 +438,7 @@
     </inertial>
     <visual>
       <origin xyz="0 -0.075 -0.01" rpy="-1.5708 0 0"/>
-      <geometry><cylinder radius="0.051" length="0.04"/></geometry>
-    </visual>
-    <visual>
-      <origin xyz="-0.012 0 0.0025" rpy="0 1.5708 0"/>
-      <geometry><cylinder radius="0.045" length="0.147"/></geometry>
+      <geometry><box size="0.0903951464 0.0903951464 0.04"/></geometry>
     </visual>
     <visual>
       <origin xyz="-0.07 -0.077 -0.015" rpy="0 0 0"/>
@@ -581,11 +458,7 @@
     </visual>
     <collision>
       <origin xyz="0 -0.075 -0.01" rpy="-1.5708 0 0"/>
-      <geometry><cylinder radius="0.051" length="0.04"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="-0.012 0 0.0025" rpy="0 1.5708 0"/>
-      <geometry><cylinder radius="0.045" length="0.147"/></geometry>
+      <geometry><box size="0.0903951464 0.0903951464 0.04"/></geometry>
     </collision>
     <collision>
       <origin xyz="-0.07 -0.077 -0.015" rpy="0 0 0"/>
@@ -612,27 +485,19 @@
     </inertial>
     <visual>
       <origin xyz="0 0.15 0" rpy="1.57 0 0"/>
-      <geometry><cylinder radius="0.053" length="0.1"/></geometry>
+      <geometry><box size="0.0939400541 0.0939400541 0.1"/></geometry>
     </visual>
     <visual>
       <origin xyz="-0.001 0.07 0" rpy="0 1.5708 0"/>
       <geometry><box size="0.08 0.09 0.11"/></geometry>
-    </visual>
-    <visual>
-      <origin xyz="0 0.005 0" rpy="0 1.57 0"/>
-      <geometry><cylinder radius="0.04" length="0.125"/></geometry>
     </visual>
     <collision>
       <origin xyz="0 0.15 0" rpy="1.57 0 0"/>
-      <geometry><cylinder radius="0.053" length="0.1"/></geometry>
+      <geometry><box size="0.0939400541 0.0939400541 0.1"/></geometry>
     </collision>
     <collision>
       <origin xyz="-0.001 0.07 0" rpy="0 1.5708 0"/>
       <geometry><box size="0.08 0.09 0.11"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="0 0.005 0" rpy="0 1.57 0"/>
-      <geometry><cylinder radius="0.04" length="0.125"/></geometry>
     </collision>
   </link>
   <link name="r_lfarm">
@@ -643,35 +508,35 @@
     </inertial>
     <visual>
       <origin xyz="0 -0.104 0" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.031" length="0.02"/></geometry>
+      <geometry><box size="0.05494606938 0.05494606938 0.02"/></geometry>
     </visual>
     <visual>
       <origin xyz="0 -0.087 0" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.045" length="0.015"/></geometry>
+      <geometry><box size="0.07976042329 0.07976042329 0.015"/></geometry>
     </visual>
     <visual>
       <origin xyz="0 -0.075 0" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.052" length="0.015"/></geometry>
+      <geometry><box size="0.09216760025 0.09216760025 0.015"/></geometry>
     </visual>
     <visual>
       <origin xyz="0 -0.052 0" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.043" length="0.027"/></geometry>
+      <geometry><box size="0.07621551559 0.07621551559 0.027"/></geometry>
     </visual>
     <collision>
       <origin xyz="0 -0.104 0" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.031" length="0.02"/></geometry>
+      <geometry><box size="0.05494606938 0.05494606938 0.02"/></geometry>
     </collision>
     <collision>
       <origin xyz="0 -0.087 0" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.045" length="0.015"/></geometry>
+      <geometry><box size="0.07976042329 0.07976042329 0.015"/></geometry>
     </collision>
     <collision>
       <origin xyz="0 -0.075 0" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.052" length="0.015"/></geometry>
+      <geometry><box size="0.09216760025 0.09216760025 0.015"/></geometry>
     </collision>
     <collision>
       <origin xyz="0 -0.052 0" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.043" length="0.027"/></geometry>
+      <geometry><box size="0.07621551559 0.07621551559 0.027"/></geometry>
     </collision>
   </link>
   <link name="r_hand">
@@ -699,17 +564,9 @@
       <origin xyz="0.01 0.005 0" rpy="0.52539 0 0"/>
       <geometry><box size="0.05 0.1 0.1"/></geometry>
     </visual>
-    <visual>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.019841" length="0.080842"/></geometry>
-    </visual>
     <collision>
       <origin xyz="0.01 0.005 0" rpy="0.52539 0 0"/>
       <geometry><box size="0.05 0.1 0.1"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.019841" length="0.080842"/></geometry>
     </collision>
   </link>
   <link name="l_lglut">
@@ -723,28 +580,12 @@
       <geometry><box size="0.125 0.05 0.08"/></geometry>
     </visual>
     <visual>
-      <origin xyz="0.05 0.027488 -0.067" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.02009687" length="0.060306"/></geometry>
-    </visual>
-    <visual>
-      <origin xyz="0.0115 0 0" rpy="0 1.5708 0"/>
-      <geometry><cylinder radius="0.02" length="0.144"/></geometry>
-    </visual>
-    <visual>
       <origin xyz="0.01 0.02 0.01" rpy="0 0 0"/>
       <geometry><box size="0.0975 0.069 0.103"/></geometry>
     </visual>
     <collision>
       <origin xyz="0.015 0.026 -0.028" rpy="0 0 0"/>
       <geometry><box size="0.125 0.05 0.08"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="0.05 0.027488 -0.067" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.02009687" length="0.060306"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="0.0115 0 0" rpy="0 1.5708 0"/>
-      <geometry><cylinder radius="0.02" length="0.144"/></geometry>
     </collision>
     <collision>
       <origin xyz="0.01 0.02 0.01" rpy="0 0 0"/>
@@ -759,15 +600,7 @@
     </inertial>
     <visual>
       <origin xyz="-0.0199 0.00585 -0.122" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.09" length="0.15"/></geometry>
-    </visual>
-    <visual>
-      <origin xyz="-0.032 -0.005 -0.224" rpy="0 -0.3 0"/>
-      <geometry><cylinder radius="0.07" length="0.15"/></geometry>
-    </visual>
-    <visual>
-      <origin xyz="0.003 0.015 -0.254" rpy="-0.15 0.13 0"/>
-      <geometry><cylinder radius="0.05" length="0.15"/></geometry>
+      <geometry><box size="0.1595208466 0.1595208466 0.15"/></geometry>
     </visual>
     <visual>
       <origin xyz="-0.007 -0.053 -0.052" rpy="0 0 0"/>
@@ -779,15 +612,7 @@
     </visual>
     <collision>
       <origin xyz="-0.0199 0.00585 -0.122" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.09" length="0.15"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="-0.032 -0.005 -0.224" rpy="0 -0.3 0"/>
-      <geometry><cylinder radius="0.07" length="0.15"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="0.003 0.015 -0.254" rpy="-0.15 0.13 0"/>
-      <geometry><cylinder radius="0.05" length="0.15"/></geometry>
+      <geometry><box size="0.1595208466 0.1595208466 0.15"/></geometry>
     </collision>
     <collision>
       <origin xyz="-0.007 -0.053 -0.052" rpy="0 0 0"/>
@@ -804,14 +629,6 @@
       <mass value="4.515"/>
       <inertia ixx="0.077" ixy="0" ixz="-0.003" iyy="0.076" iyz="0" izz="0.01"/>
     </inertial>
-    <visual>
-      <origin xyz="0.02 0.00295 -0.182" rpy="0 0.1 0"/>
-      <geometry><cylinder radius="0.07" length="0.4"/></geometry>
-    </visual>
-    <collision>
-      <origin xyz="0.02 0.00295 -0.182" rpy="0 0.1 0"/>
-      <geometry><cylinder radius="0.07" length="0.4"/></geometry>
-    </collision>
   </link>
   <link name="l_talus">
     <inertial>
@@ -820,20 +637,12 @@
       <inertia ixx="1.01674e-05" ixy="0" ixz="0" iyy="8.42775e-06" iyz="0" izz="1.30101e-05"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 1.5708 0"/>
-      <geometry><cylinder radius="0.010181" length="0.029542"/></geometry>
-    </visual>
-    <visual>
       <origin xyz="0 0 0" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.010348" length="0.010059"/></geometry>
+      <geometry><box size="0.01834135245 0.01834135245 0.010059"/></geometry>
     </visual>
     <collision>
-      <origin xyz="0 0 0" rpy="0 1.5708 0"/>
-      <geometry><cylinder radius="0.010181" length="0.029542"/></geometry>
-    </collision>
-    <collision>
       <origin xyz="0 0 0" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.010348" length="0.010059"/></geometry>
+      <geometry><box size="0.01834135245 0.01834135245 0.010059"/></geometry>
     </collision>
   </link>
   <link name="l_foot">
@@ -869,17 +678,9 @@
       <origin xyz="0.01 -0.005 0" rpy="-0.52539 0 0"/>
       <geometry><box size="0.05 0.1 0.1"/></geometry>
     </visual>
-    <visual>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.019841" length="0.080842"/></geometry>
-    </visual>
     <collision>
       <origin xyz="0.01 -0.005 0" rpy="-0.52539 0 0"/>
       <geometry><box size="0.05 0.1 0.1"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.019841" length="0.080842"/></geometry>
     </collision>
   </link>
   <link name="r_lglut">
@@ -893,28 +694,12 @@
       <geometry><box size="0.125 0.05 0.08"/></geometry>
     </visual>
     <visual>
-      <origin xyz="0.05 -0.027488 -0.067" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.02009687" length="0.060306"/></geometry>
-    </visual>
-    <visual>
-      <origin xyz="0.0105 0 0" rpy="0 1.5708 0"/>
-      <geometry><cylinder radius="0.02" length="0.142"/></geometry>
-    </visual>
-    <visual>
       <origin xyz="0.01 -0.02 0.01" rpy="0 0 0"/>
       <geometry><box size="0.0975 0.069 0.103"/></geometry>
     </visual>
     <collision>
       <origin xyz="0.015 -0.026 -0.028" rpy="0 0 0"/>
       <geometry><box size="0.125 0.05 0.08"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="0.05 -0.027488 -0.067" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.02009687" length="0.060306"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="0.0105 0 0" rpy="0 1.5708 0"/>
-      <geometry><cylinder radius="0.02" length="0.142"/></geometry>
     </collision>
     <collision>
       <origin xyz="0.01 -0.02 0.01" rpy="0 0 0"/>
@@ -929,15 +714,7 @@
     </inertial>
     <visual>
       <origin xyz="-0.0199 -0.00585 -0.122" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.09" length="0.15"/></geometry>
-    </visual>
-    <visual>
-      <origin xyz="-0.032 0.005 -0.224" rpy="0 -0.3 0"/>
-      <geometry><cylinder radius="0.07" length="0.15"/></geometry>
-    </visual>
-    <visual>
-      <origin xyz="0.003 -0.015 -0.254" rpy="0.15 0.13 0"/>
-      <geometry><cylinder radius="0.05" length="0.15"/></geometry>
+      <geometry><box size="0.1595208466 0.1595208466 0.15"/></geometry>
     </visual>
     <visual>
       <origin xyz="-0.007 0.053 -0.052" rpy="0 0 0"/>
@@ -949,15 +726,7 @@
     </visual>
     <collision>
       <origin xyz="-0.0199 -0.00585 -0.122" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.09" length="0.15"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="-0.032 0.005 -0.224" rpy="0 -0.3 0"/>
-      <geometry><cylinder radius="0.07" length="0.15"/></geometry>
-    </collision>
-    <collision>
-      <origin xyz="0.003 -0.015 -0.254" rpy="0.15 0.13 0"/>
-      <geometry><cylinder radius="0.05" length="0.15"/></geometry>
+      <geometry><box size="0.1595208466 0.1595208466 0.15"/></geometry>
     </collision>
     <collision>
       <origin xyz="-0.007 0.053 -0.052" rpy="0 0 0"/>
@@ -974,14 +743,6 @@
       <mass value="4.515"/>
       <inertia ixx="0.077" ixy="0" ixz="-0.003" iyy="0.076" iyz="0" izz="0.01"/>
     </inertial>
-    <visual>
-      <origin xyz="0.02 -0.00295 -0.182" rpy="0 0.1 0"/>
-      <geometry><cylinder radius="0.07" length="0.4"/></geometry>
-    </visual>
-    <collision>
-      <origin xyz="0.02 -0.00295 -0.182" rpy="0 0.1 0"/>
-      <geometry><cylinder radius="0.07" length="0.4"/></geometry>
-    </collision>
   </link>
   <link name="r_talus">
     <inertial>
@@ -990,20 +751,12 @@
       <inertia ixx="1.01674e-05" ixy="0" ixz="0" iyy="8.42775e-06" iyz="0" izz="1.30101e-05"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 1.5708 0"/>
-      <geometry><cylinder radius="0.010181" length="0.029542"/></geometry>
-    </visual>
-    <visual>
       <origin xyz="0 0 0" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.010348" length="0.010059"/></geometry>
+      <geometry><box size="0.01834135245 0.01834135245 0.010059"/></geometry>
     </visual>
     <collision>
-      <origin xyz="0 0 0" rpy="0 1.5708 0"/>
-      <geometry><cylinder radius="0.010181" length="0.029542"/></geometry>
-    </collision>
-    <collision>
       <origin xyz="0 0 0" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.010348" length="0.010059"/></geometry>
+      <geometry><box size="0.01834135245 0.01834135245 0.010059"/></geometry>
     </collision>
   </link>
   <link name="r_foot">

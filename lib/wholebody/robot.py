@@ -112,6 +112,7 @@ class Robot:
         contact_points: named sets of contact points, e.g. ``{"l_foot": (ContactPoint, ...)}``.
         position_lower, position_upper: joint limits [rad], -inf/inf for the floating base.
         velocity_limits, effort_limits: symmetric limits [rad/s], [N m]; inf where unknown.
+        collision_ignore: body pairs the model says never to check for collision.
     """
 
     def __init__(self, skeleton, name: str, source: Path, meta: dict | None = None):
@@ -155,6 +156,10 @@ class Robot:
             sname: tuple(points[p] for p in members)
             for sname, members in meta.get("contact_sets", {}).items()}
         self._nominal = self._make_nominal(meta.get("nominal_posture", {}))
+        self.collision_ignore: list[tuple[str, str]] = [tuple(p) for p in meta.get("collision_ignore", [])]
+        for a, b in self.collision_ignore:
+            self._check_body(a, "collision_ignore")
+            self._check_body(b, "collision_ignore")
 
     # ----------------------------------------------------------------------------- lookups
     @property

@@ -59,6 +59,16 @@ def so3_left_jacobian(rotvec: np.ndarray) -> np.ndarray:
             + (theta - np.sin(theta)) / theta**3 * k @ k)
 
 
+def so3_left_jacobian_inverse(rotvec: np.ndarray) -> np.ndarray:
+    """Inverse of :func:`so3_left_jacobian`: log(exp(d) exp(r)) = r + J_l(r)^-1 d to first order."""
+    theta = float(np.linalg.norm(rotvec))
+    k = skew(rotvec)
+    if theta < 1e-6:
+        return np.eye(3) - 0.5 * k + k @ k / 12.0
+    coef = 1.0 / theta**2 - (1.0 + np.cos(theta)) / (2.0 * theta * np.sin(theta))
+    return np.eye(3) - 0.5 * k + coef * k @ k
+
+
 def rpy_to_matrix(rpy) -> np.ndarray:
     """URDF roll-pitch-yaw to a rotation matrix, R = Rz(yaw) Ry(pitch) Rx(roll)."""
     r, p, y = rpy

@@ -1,0 +1,385 @@
+"""Collision avoidance: signed distances between convex primitives, folded into ONE smooth
+penalty that is zero exactly when every pair is at least ``d_min`` apart.
+
+Geometry: the robot's collision shapes (boxes, cylinders, spheres, capsules) and world
+shapes (:class:`WorldBox`: the ground, a door frame, bars). Distances come from DART's
+``DARTCollisionDetector``, which is exact and signed for these primitives (negative when
+penetrating) and gives witness points p1, p2. With n = (p1 - p2) / d, the gradient of the
+distance is d(d)/dq = n^T (J_1(p1) - J_2(p2)), in or out of penetration.
+
+Penalty: the paper's smooth hinge (Drake's MinDistanceConstraint, 2014),
+
+    gamma(x) = 0            for x >= 0,
+    gamma(x) = -x e^{1/x}   for x < 0,
+
+which is C-infinity, positive for x < 0 and gamma(x) / (-x) -> 1 as x -> -inf. It is applied
+to the scaled margin x = (d - d_min) / scale (``scale = max(d_min, 0.01 m)`` by default), and
+summed over pairs: P(q) = sum_pairs gamma((d_pair - d_min) / scale), with P = 0 iff all pairs
+are at least d_min apart.
+
+Exactness (measured on dartpy 6.20, 300 random poses per shape pair, gradient of the distance
+against finite differences): separated pairs of boxes, spheres and capsules are exact, and so
+are penetrating pairs among spheres and capsules, and sphere-box. Penetrating box-box pairs
+and box-capsule pairs whose capsule axis enters the box are not (the reported depth is not a
+smooth signed distance there; overlapping boxes even come back as distance 0 with no witness
+points). For overlapping boxes this module therefore uses the separating-axis penetration depth
+(:func:`box_overlap`, 15 axes), differentiated numerically over the two bodies' motions; for
+the rare exactly-touching pair without a normal, the gradient pushes the shape centres apart.
+Cylinders are approximate even when separated, which is why the robot models use capsules and
+boxes only.
+
+Pair filtering: shapes of the same body, bodies joined by a joint (parent and child) and
+bodies two joints apart (grandparent), pairs the model or the user lists as ignored, and the
+bodies allowed to touch a world shape (feet on the ground). Pairs whose bounding spheres (or
+a sphere and a world box) are farther apart than d_min contribute exactly zero and are skipped
+without calling DART.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from itertools import combinations
+
+import numpy as np
+
+from ._dart import dart
+from .errors import NonFiniteError, UnknownNameError, WholeBodyError
+from .robot import Robot
+from .spatial import so3_exp
+
+
+def gamma(x):
+    """The smooth hinge: 0 for x >= 0, -x exp(1/x) for x < 0 (elementwise)."""
+    x = np.asarray(x, dtype=float)
+    out = np.zeros_like(x)
+    neg = x < 0
+    out[neg] = -x[neg] * np.exp(1.0 / x[neg])
+    return out
+
+
+def gamma_derivative(x):
+    """d gamma / dx: 0 for x >= 0, (1/x - 1) exp(1/x) for x < 0."""
+    x = np.asarray(x, dtype=float)
+    out = np.zeros_like(x)
+    neg = x < 0
+    out[neg] = (1.0 / x[neg] - 1.0) * np.exp(1.0 / x[neg])
+    return out
+
+
+def box_overlap(t1: np.ndarray, half1: np.ndarray, t2: np.ndarray, half2: np.ndarray) -> float:
+    """Penetration depth [m] of two boxes (poses t1, t2 (4, 4), half extents (3,)) by the
+    separating-axis test over the 15 candidate axes: the smallest overlap of their projections,
+    positive when they overlap (and <= 0 when some axis separates them)."""
+    r1, r2 = t1[:3, :3], t2[:3, :3]
+    axes = [r1[:, i] for i in range(3)] + [r2[:, j] for j in range(3)]
+    for i in range(3):
+        for j in range(3):
+            cross = np.cross(r1[:, i], r2[:, j])
+            norm = np.linalg.norm(cross)
+            if norm > 1e-9:
+                axes.append(cross / norm)
+    axes = np.array(axes)                               # (k, 3)
+    gap = np.abs(axes @ (t2[:3, 3] - t1[:3, 3]))
+    reach = np.abs(axes @ r1) @ half1 + np.abs(axes @ r2) @ half2
+    return float(np.min(reach - gap))
+
+
+@dataclass(frozen=True)
+class WorldBox:
+    """A box fixed in the world: ``center`` [m], edge lengths ``size`` [m], ``rotation``."""
+
+    name: str
+    center: tuple
+    size: tuple
+    rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
+
+    @staticmethod
+    def ground(height: float = 0.0, extent: float = 100.0, thickness: float = 1.0) -> WorldBox:
+        """A flat ground whose top face is at z = ``height``."""
+        return WorldBox("ground", (0.0, 0.0, height - thickness / 2), (extent, extent, thickness))
+
+
+@dataclass(frozen=True)
+class PairDistance:
+    """The distance of one pair with its witness points (world)."""
+
+    shape1: str
+    shape2: str
+    body1: str
+    body2: str | None  # None for a world shape
+    distance: float
+    point1: np.ndarray
+    point2: np.ndarray
+    kinds: tuple[str, str] = ("", "")  # DART shape types, e.g. ("CapsuleShape", "BoxShape")
+    center1: np.ndarray | None = None  # world origins of the two shapes
+    center2: np.ndarray | None = None
+    box_depth: bool = False  # distance is minus the separating-axis depth of two boxes
+
+
+def _bounding_radius(shape) -> float:
+    kind = shape.getType()
+    if kind == "BoxShape":
+        return 0.5 * float(np.linalg.norm(shape.getSize()))
+    if kind == "SphereShape":
+        return float(shape.getRadius())
+    if kind == "CylinderShape":
+        return float(np.hypot(shape.getRadius(), 0.5 * shape.getHeight()))
+    if kind == "CapsuleShape":
+        return float(shape.getRadius() + 0.5 * shape.getHeight())
+    if kind == "EllipsoidShape":
+        return 0.5 * float(np.max(shape.getDiameters()))
+    raise WholeBodyError(f"collision shape {kind} is not supported; supported: BoxShape, SphereShape, "
+                         f"CylinderShape, CapsuleShape, EllipsoidShape (DART gives no signed distance "
+                         f"for meshes)")
+
+
+class CollisionModel:
+    """All potentially colliding pairs of a robot and its environment.
+
+    Args:
+        robot: the robot.
+        world: world boxes (ground, obstacles).
+        ignore_pairs: body pairs (name, name) never checked, besides the robot model's own
+            ``robot.collision_ignore``; a world box is named by its name.
+        touching: {world box name: [bodies allowed to touch it]}, e.g. {"ground": ["l_foot"]}.
+        adjacent_depth: bodies within this many joints of each other are not checked (2:
+            parent/child and grandparent/grandchild; 1: parent/child only; 0: none).
+    """
+
+    def __init__(self, robot: Robot, world=(), ignore_pairs=(), touching=None, adjacent_depth: int = 2):
+        self.robot = robot
+        self.world = list(world)
+        sk = robot.skeleton
+        self._detector = dart.collision.DARTCollisionDetector()
+        self._option = dart.collision.DistanceOption(True, -1e3)
+        self._result = dart.collision.DistanceResult()
+        names = set(robot.body_names) | {w.name for w in self.world}
+        ignore_pairs = list(robot.collision_ignore) + list(ignore_pairs)
+        for a, b in ignore_pairs:
+            for n in (a, b):
+                if n not in names:
+                    raise UnknownNameError("body or world box", n, names)
+        touching = touching or {}
+        for wname, bodies in touching.items():
+            if wname not in {w.name for w in self.world}:
+                raise UnknownNameError("world box", wname, [w.name for w in self.world])
+            for b in bodies:
+                robot._check_body(b, "touching")
+        ignored = {frozenset(p) for p in ignore_pairs}
+        ignored |= {frozenset((w, b)) for w, bodies in touching.items() for b in bodies}
+
+        # Robot shapes: body index, relative transform, bounding radius.
+        self.nodes, self.node_body, self.node_rel, self.node_radius = [], [], [], []
+        for bi, bname in enumerate(robot.body_names):
+            for node in sk.getBodyNode(bname).getShapeNodes():
+                if node.hasCollisionAspect():
+                    self.nodes.append(node)
+                    self.node_body.append(bi)
+                    self.node_rel.append(node.getRelativeTransform().matrix())
+                    self.node_radius.append(_bounding_radius(node.getShape()))
+        self.node_body = np.array(self.node_body, dtype=int)
+        self.node_rel = np.array(self.node_rel)
+        self.node_radius = np.array(self.node_radius)
+        # World shapes as DART SimpleFrames, with their world AABB.
+        self.world_frames, self.world_aabb = [], []
+        for w in self.world:
+            frame = dart.dynamics.SimpleFrame(dart.dynamics.Frame.World(), f"world_{w.name}")
+            frame.setShape(dart.dynamics.BoxShape(np.asarray(w.size, float)))
+            iso = dart.math.Isometry3()
+            t = np.eye(4)
+            t[:3, :3] = w.rotation
+            t[:3, 3] = w.center
+            iso.set_matrix(t)
+            frame.setRelativeTransform(iso)
+            self.world_frames.append(frame)
+            corners = np.array([[sx, sy, sz] for sx in (-.5, .5) for sy in (-.5, .5) for sz in (-.5, .5)])
+            pts = (corners * np.asarray(w.size)) @ np.asarray(w.rotation).T + np.asarray(w.center)
+            self.world_aabb.append((pts.min(axis=0), pts.max(axis=0)))
+
+        near = self._nearby_bodies(adjacent_depth)
+        pairs = []
+        for i, j in combinations(range(len(self.nodes)), 2):
+            bi, bj = self.node_body[i], self.node_body[j]
+            if bi == bj or (bi, bj) in near or frozenset((robot.body_names[bi], robot.body_names[bj])) in ignored:
+                continue
+            pairs.append((i, j))
+        self.self_pairs = np.array(pairs, dtype=int).reshape(-1, 2)
+        wpairs = []
+        for w, wbox in enumerate(self.world):
+            for i in range(len(self.nodes)):
+                if frozenset((wbox.name, robot.body_names[self.node_body[i]])) not in ignored:
+                    wpairs.append((i, w))
+        self.world_pairs = np.array(wpairs, dtype=int).reshape(-1, 2)
+        self._groups: dict[tuple, object] = {}
+
+    def _nearby_bodies(self, depth: int) -> set[tuple[int, int]]:
+        sk = self.robot.skeleton
+        parent = {}
+        for i, name in enumerate(self.robot.body_names):
+            p = sk.getBodyNode(name).getParentBodyNode()
+            parent[i] = None if p is None else p.getIndexInSkeleton()
+        near = set()
+        for i in parent:
+            a, k = i, 0
+            while k < depth and parent[a] is not None:
+                a, k = parent[a], k + 1
+                near |= {(i, a), (a, i)}
+        # siblings of one parent are also within two joints of each other
+        if depth >= 2:
+            for i in parent:
+                for j in parent:
+                    if i != j and parent[i] is not None and parent[i] == parent[j]:
+                        near.add((i, j))
+        return near
+
+    @property
+    def num_pairs(self) -> int:
+        return len(self.self_pairs) + len(self.world_pairs)
+
+    # ------------------------------------------------------------------------- distances
+    def _group(self, key, frame1, frame2):
+        group = self._groups.get(key)
+        if group is None:
+            group = self._detector.createCollisionGroup()
+            group.addShapeFrame(frame1)
+            group.addShapeFrame(frame2)
+            self._groups[key] = group
+        return group
+
+    def _shape_centers(self) -> np.ndarray:
+        sk = self.robot.skeleton
+        body_t = np.array([sk.getBodyNode(i).getWorldTransform().matrix()
+                           for i in range(len(self.robot.body_names))])
+        return np.einsum("bij,bj->bi", body_t[self.node_body], self.node_rel[:, :, 3])[:, :3]
+
+    def distances(self, q, within: float = np.inf) -> list[PairDistance]:
+        """Signed distances of the pairs whose bounding volumes are closer than ``within``
+        (every pair for the default), with witness points."""
+        self.robot.skeleton.setPositions(self.robot.check_configuration(q))
+        centers = self._shape_centers()
+        out = []
+        if len(self.self_pairs):
+            i, j = self.self_pairs[:, 0], self.self_pairs[:, 1]
+            bound = np.linalg.norm(centers[i] - centers[j], axis=1) - self.node_radius[i] - self.node_radius[j]
+            for k in np.flatnonzero(bound < within):
+                a, b = self.self_pairs[k]
+                out.append(self._distance(("s", a, b), self.nodes[a], self.nodes[b], a, b))
+        for k, (a, w) in enumerate(self.world_pairs):
+            lo, hi = self.world_aabb[w]
+            gap = np.linalg.norm(np.maximum(0, np.maximum(lo - centers[a], centers[a] - hi)))
+            if gap - self.node_radius[a] < within:
+                out.append(self._distance(("w", a, w), self.nodes[a], self.world_frames[w], a, None, w))
+        return out
+
+    def _distance(self, key, f1, f2, a, b, w=None) -> PairDistance:
+        group = self._group(key, f1, f2)
+        self._result.clear()
+        d = group.distance(self._option, self._result)
+        p1 = np.array(self._result.nearestPoint1)
+        p2 = np.array(self._result.nearestPoint2)
+        if self._result.shapeFrame1.getName() != f1.getName():
+            p1, p2 = p2, p1
+        names = self.robot.body_names
+        kinds = (f1.getShape().getType(), f2.getShape().getType())
+        box_depth = False
+        if kinds == ("BoxShape", "BoxShape") and d < 1e-9:
+            # DART's box-box result is no signed distance once they overlap: use the
+            # separating-axis penetration depth instead.
+            depth = box_overlap(f1.getWorldTransform().matrix(), 0.5 * np.asarray(f1.getShape().getSize()),
+                                f2.getWorldTransform().matrix(), 0.5 * np.asarray(f2.getShape().getSize()))
+            d, box_depth = -max(depth, 0.0), True
+        return PairDistance(f1.getName(), f2.getName(), names[self.node_body[a]],
+                            None if b is None else names[self.node_body[b]], float(d), p1, p2, kinds,
+                            f1.getWorldTransform().translation(), f2.getWorldTransform().translation(),
+                            box_depth)
+
+    def min_distance(self, q) -> float:
+        """The smallest signed distance over all pairs [m]."""
+        found = self.distances(q)
+        return min((p.distance for p in found), default=np.inf)
+
+    def penalty(self, q, d_min: float, scale: float | None = None, jacobian: bool = False):
+        """P(q) = sum gamma((d - d_min)/scale) and, with ``jacobian``, dP/dq along tangent
+        perturbations (nv,)."""
+        if not np.isfinite(d_min) or d_min < 0:
+            raise WholeBodyError(f"d_min must be a finite distance >= 0 [m], got {d_min}")
+        scale = max(d_min, 0.01) if scale is None else scale
+        pairs = self.distances(q, within=d_min)
+        x = np.array([(p.distance - d_min) / scale for p in pairs])
+        value = float(gamma(x).sum()) if len(pairs) else 0.0
+        if not jacobian:
+            return value
+        grad = np.zeros(self.robot.nv)
+        slopes = gamma_derivative(x) / scale if len(pairs) else []
+        sk = self.robot.skeleton
+        for p, slope in zip(pairs, slopes, strict=True):
+            if slope == 0.0:
+                continue
+            b1 = sk.getBodyNode(p.body1)
+            b2 = None if p.body2 is None else sk.getBodyNode(p.body2)
+            if p.box_depth:
+                grad += slope * self._box_depth_gradient(p, b1, b2)
+                continue
+            p1, p2, dist = p.point1, p.point2, p.distance
+            if abs(dist) < 1e-9:
+                # Overlapping boxes come back as distance 0 with no witness points (and exactly
+                # touching shapes have no normal): push the shape centres apart instead.
+                p1, p2 = p.center1, p.center2
+                dist = max(float(np.linalg.norm(p1 - p2)), 1e-9)
+            n = (p1 - p2) / dist
+            jac = np.asarray(sk.getLinearJacobian(b1, b1.getWorldTransform().inverse().multiply(p1)))
+            if b2 is not None:
+                jac = jac - sk.getLinearJacobian(b2, b2.getWorldTransform().inverse().multiply(p2))
+            grad += slope * (n @ jac)
+        return value, grad
+
+
+    def _box_depth_gradient(self, p: PairDistance, b1, b2, eps: float = 1e-7) -> np.ndarray:
+        """Tangent gradient (nv,) of minus the separating-axis depth of an overlapping box pair.
+
+        The depth is differentiated numerically (central differences, step ``eps``) with
+        respect to a small motion of each body, [rotation about its origin; translation] in
+        world axes, which is what DART's world Jacobian of the body origin maps v to."""
+        sk = self.robot.skeleton
+        frames = self._frames_of(p)
+        shapes = [(f.getWorldTransform().matrix(), 0.5 * np.asarray(f.getShape().getSize())) for f in frames]
+        grad = np.zeros(self.robot.nv)
+        for k, body in enumerate((b1, b2)):
+            if body is None:
+                continue
+            origin = body.getWorldTransform().translation()
+            g6 = np.zeros(6)
+            for axis in range(6):
+                vals = []
+                for sign in (1.0, -1.0):
+                    delta = np.zeros(6)
+                    delta[axis] = sign * eps
+                    move = np.eye(4)
+                    move[:3, :3] = so3_exp(delta[:3])
+                    move[:3, 3] = origin - move[:3, :3] @ origin + delta[3:]
+                    moved = list(shapes)
+                    moved[k] = (move @ shapes[k][0], shapes[k][1])
+                    vals.append(-box_overlap(moved[0][0], moved[0][1], moved[1][0], moved[1][1]))
+                g6[axis] = (vals[0] - vals[1]) / (2 * eps)
+            grad += g6 @ np.asarray(sk.getWorldJacobian(body, np.zeros(3)))
+        return grad
+
+    def _frames_of(self, p: PairDistance):
+        found = []
+        for name in (p.shape1, p.shape2):
+            for frame in list(self.nodes) + self.world_frames:
+                if frame.getName() == name:
+                    found.append(frame)
+                    break
+        return found
+
+
+def colliding_pairs(model: CollisionModel, q, d_min: float = 0.0) -> list[PairDistance]:
+    """The pairs closer than ``d_min`` at q, closest first: what a violation is made of."""
+    if not np.all(np.isfinite(np.asarray(q, float))):
+        raise NonFiniteError("q contains NaN or inf")
+    return sorted((p for p in model.distances(q, within=d_min) if p.distance < d_min),
+                  key=lambda p: p.distance)
+
+
+__all__ = ["gamma", "gamma_derivative", "WorldBox", "PairDistance", "CollisionModel", "colliding_pairs"]

@@ -1,0 +1,16 @@
+"""Composable kinematic constraints: each has a name, the knots (and auxiliary variables) it
+depends on, values, bounds and analytic Jacobians. The same objects serve inverse kinematics
+and, at one knot or across several, trajectory optimization."""
+
+from .base import Constraint, ConstraintError, SingleKnotConstraint
+from .collision import MinDistance
+from .com import ComBounds, QuasiStaticBalance
+from .orientation import Gaze, Orientation
+from .position import FixedPoint, PointInBox, PointInPolytope, point_and_jacobian
+from .posture import PostureBounds, PostureChange
+
+__all__ = [
+    "Constraint", "ConstraintError", "SingleKnotConstraint", "MinDistance", "ComBounds",
+    "QuasiStaticBalance", "Gaze", "Orientation", "FixedPoint", "PointInBox", "PointInPolytope",
+    "point_and_jacobian", "PostureBounds", "PostureChange",
+]

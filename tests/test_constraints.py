@@ -1,0 +1,174 @@
+"""Every constraint type: analytic Jacobians against central finite differences in the raw
+coordinates q (and auxiliary variables), at random configurations; and bad parameters."""
+
+import numpy as np
+import pytest
+from wholebody import constraints as C
+from wholebody import kinematics as K
+from wholebody.collision import CollisionModel, WorldBox
+from wholebody.constraints import ConstraintError
+from wholebody.errors import DimensionError, NonFiniteError, UnknownNameError
+from wholebody.testing import random_states
+
+
+def fd_check(constraint, qs, aux=None, eps=1e-6, atol=1e-6):
+    g, jacs, jac_aux = constraint.evaluate(qs, aux)
+    assert g.shape == (constraint.size,)
+    for k, q in enumerate(qs):
+        fd = np.zeros_like(jacs[k])
+        for i in range(q.size):
+            plus, minus = [x.copy() for x in qs], [x.copy() for x in qs]
+            plus[k][i] += eps
+            minus[k][i] -= eps
+            fd[:, i] = (constraint.values(plus, aux) - constraint.values(minus, aux)) / (2 * eps)
+        np.testing.assert_allclose(jacs[k], fd, atol=atol * max(1, np.abs(fd).max()),
+                                   err_msg=f"{constraint.name}, knot {k}")
+    if constraint.num_aux:
+        fd = np.column_stack([(constraint.values(qs, aux + eps * e) - constraint.values(qs, aux - eps * e))
+                              / (2 * eps) for e in np.eye(constraint.num_aux)])
+        np.testing.assert_allclose(jac_aux, fd, atol=atol)
+
+
+def atlas_constraints(atlas):
+    rot = K.frame_pose(atlas, atlas.nominal_posture(), "l_hand_palm")[:3, :3]
+    polytope_a = np.vstack([np.eye(3), -np.eye(3), [[1, 1, 0]]])
+    return [
+        C.PointInBox(atlas, "r_hand_grasp", [0.2, -0.6, 0.8], [0.6, -0.2, 1.2]),
+        C.PointInBox(atlas, "l_foot_toe", [-1, -1, 0], [1, 1, 0], point=[0.01, 0.02, 0.0]),
+        C.PointInBox(atlas, "r_hand_grasp", [-1, -1, -1], [1, 1, 1], relative_to="utorso"),
+        C.PointInPolytope(atlas, "l_foot_sole", polytope_a, np.r_[np.ones(3), np.ones(3), 1.5]),
+        C.PointInPolytope(atlas, "r_foot_sole", polytope_a, np.r_[np.ones(6), 1.0], relative_to="pelvis"),
+        C.Orientation(atlas, "l_hand_palm", rot, tolerance=0.0),
+        C.Orientation(atlas, "l_hand_palm", rot, tolerance=0.1),
+        C.Gaze(atlas, "head_camera", [0, 0, 1], [1.0, -0.3, 1.0], np.radians(15)),
+        C.Gaze(atlas, "head_camera", [0, 0, 1], [0, 0, 0], np.radians(15), target_frame="r_hand_grasp"),
+        C.ComBounds(atlas, [-0.1, -0.1, 0.9], [0.1, 0.1, np.inf]),
+        C.PostureBounds(atlas, ["l_leg_kny", "r_leg_kny"], 0.3, 2.0),
+    ]
+
+
+def test_single_knot_jacobians(atlas):
+    for q, _ in random_states(atlas, n=20, seed=30):
+        for c in atlas_constraints(atlas):
+            fd_check(c, [q])
+
+
+def test_quasi_static_balance_jacobian(atlas, littledog):
+    for robot, sets in [(atlas, ["l_foot", "r_foot"]), (littledog, list(littledog.contact_points))]:
+        c = C.QuasiStaticBalance(robot, sets, shrink=0.8)
+        rng = np.random.default_rng(3)
+        for q, _ in random_states(robot, n=20, seed=31):
+            fd_check(c, [q], aux=rng.dirichlet(np.ones(c.num_aux)))
+
+
+def test_quasi_static_balance_is_zero_for_a_balanced_stance(atlas):
+    q = atlas.nominal_posture()
+    c = C.QuasiStaticBalance(atlas, ["l_foot", "r_foot"])
+    pts = K.contact_positions(atlas, q, ["l_foot", "r_foot"])[:, :2]
+    com = K.com(atlas, q)[:2]
+    # weights reproducing the COM from the points (least-norm, non-negative here)
+    w = np.linalg.lstsq(np.vstack([pts.T, np.ones(len(pts))]), np.r_[com, 1], rcond=None)[0]
+    assert np.all(w >= 0)
+    assert c.violation(c.values([q], w)) < 1e-12
+
+
+def test_multi_knot_jacobians(atlas):
+    states = random_states(atlas, n=20, seed=32)
+    fixed = C.FixedPoint(atlas, "r_foot_toe", num_knots=3)
+    change = C.PostureChange(atlas, 0.1)
+    for i in range(0, 18, 3):
+        fd_check(fixed, [states[i][0], states[i + 1][0], states[i + 2][0]])
+        fd_check(change, [states[i][0], states[i + 1][0]])
+    q = atlas.nominal_posture()
+    assert fixed.violation(fixed.values([q, q, q])) == 0.0
+
+
+EXACT_WHEN_PENETRATING = {frozenset(["SphereShape"]), frozenset(["SphereShape", "BoxShape"]),
+                          frozenset(["SphereShape", "CapsuleShape"]), frozenset(["CapsuleShape"])}
+
+
+def test_collision_penalty_jacobian_including_penetration(littledog):
+    """Feet (spheres) pushed into the ground, legs (capsules) crossing each other."""
+    model = CollisionModel(littledog, world=[WorldBox.ground()])
+    c = C.MinDistance(model, d_min=0.02)
+    q = littledog.nominal_posture()
+    checked = {"penetrating": 0, "clear": 0}
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        x = q.copy()
+        x[6:] += rng.normal(scale=0.6, size=12)
+        x[5] += rng.uniform(-0.04, 0.02)
+        active = [p for p in model.distances(x, within=0.02) if p.distance < 0.02]
+        if not active or any(p.distance < 0 and frozenset(p.kinds) not in EXACT_WHEN_PENETRATING
+                             for p in active):
+            continue  # see wholebody.collision: DART is not exact for those penetrations
+        fd_check(c, [x], eps=1e-7, atol=1e-5)
+        checked["penetrating" if min(p.distance for p in active) < 0 else "clear"] += 1
+    assert checked["penetrating"] >= 5 and checked["clear"] >= 2, checked
+
+
+def test_gamma_hinge():
+    from wholebody.collision import gamma, gamma_derivative
+    x = np.linspace(-50, 5, 2001)
+    g = gamma(x)
+    assert np.all(g[x >= 0] == 0) and np.all(g[x < 0] > 0)
+    assert abs(gamma(np.array([-1e6]))[0] / 1e6 - 1) < 1e-5, "asymptote -x"
+    xs = x[(x < -1e-2) | (x > 1e-2)]
+    fd = (gamma(xs + 1e-7) - gamma(xs - 1e-7)) / 2e-7
+    np.testing.assert_allclose(gamma_derivative(xs), fd, atol=1e-6)
+
+
+def test_penalty_zero_iff_all_pairs_beyond_d_min(littledog):
+    model = CollisionModel(littledog, world=[WorldBox.ground()],
+                           touching={"ground": [b for b in littledog.body_names if "lower_leg" in b]})
+    q = littledog.nominal_posture()
+    dmin_all = model.min_distance(q)
+    assert dmin_all > 0.005
+    assert model.penalty(q, d_min=0.9 * dmin_all) == 0.0
+    assert model.penalty(q, d_min=1.1 * dmin_all) > 0.0
+    crossed = q.copy()
+    crossed[littledog.dof_index("front_left_hip_roll")] = -0.6
+    crossed[littledog.dof_index("front_right_hip_roll")] = 0.6
+    crossed[littledog.dof_index("front_left_knee")] = -0.4
+    crossed[littledog.dof_index("front_right_knee")] = -0.4
+    assert model.min_distance(crossed) < 0, "the front legs cross"
+    assert model.penalty(crossed, d_min=0.0) > 0.0
+
+
+def test_bad_constraint_parameters(atlas):
+    with pytest.raises(UnknownNameError, match="unknown frame 'l_hnd'"):
+        C.PointInBox(atlas, "l_hnd", [0, 0, 0], [1, 1, 1])
+    with pytest.raises(UnknownNameError, match="unknown frame 'torso'"):
+        C.PointInBox(atlas, "l_hand_palm", [0, 0, 0], [1, 1, 1], relative_to="torso")
+    for bad in (0.0, -0.1, np.pi / 2 + 0.01, np.nan):
+        with pytest.raises(ConstraintError, match=r"half-angle must be in \(0, pi/2\]"):
+            C.Gaze(atlas, "head_camera", [0, 0, 1], [1, 0, 1], bad)
+    with pytest.raises(ConstraintError, match="empty box.*lower > upper on axes \\[0\\]"):
+        C.PointInBox(atlas, "l_foot_sole", [1, 0, 0], [0, 1, 1])
+    with pytest.raises(ConstraintError, match="empty polytope"):
+        C.PointInPolytope(atlas, "l_foot_sole", [[1, 0, 0], [-1, 0, 0]], [0, -1])
+    with pytest.raises(ConstraintError, match="degenerate polytope.*no interior"):
+        C.PointInPolytope(atlas, "l_foot_sole", [[0, 0, 1], [0, 0, -1]], [0, 0])
+    with pytest.raises(ConstraintError, match=r"minimum distance d_min must be .* >= 0 m, got -0.01"):
+        C.MinDistance(CollisionModel(atlas), d_min=-0.01)
+    with pytest.raises(NonFiniteError, match="box lower bound contains NaN"):
+        C.PointInBox(atlas, "l_foot_sole", [np.nan, 0, 0], [1, 1, 1])
+    with pytest.raises(NonFiniteError, match="gaze target contains NaN"):
+        C.Gaze(atlas, "head_camera", [0, 0, 1], [np.nan, 0, 1], 0.2)
+    with pytest.raises(ConstraintError, match="not a rotation matrix"):
+        C.Orientation(atlas, "l_hand_palm", 2 * np.eye(3))
+    with pytest.raises(ConstraintError, match=r"tolerance must be in \[0, pi\]"):
+        C.Orientation(atlas, "l_hand_palm", np.eye(3), tolerance=-1)
+    with pytest.raises(ConstraintError, match="at least 2 knots"):
+        C.FixedPoint(atlas, "l_foot_sole", num_knots=1)
+
+
+def test_constraint_given_wrong_sizes(atlas):
+    c = C.PointInBox(atlas, "l_foot_sole", [0, 0, 0], [1, 1, 1])
+    with pytest.raises(DimensionError, match=r"q \(constraint 'l_foot_sole in box'\) has shape \(30,\), expected \(36,\)"):
+        c.evaluate([np.zeros(30)])
+    with pytest.raises(DimensionError, match="takes the configurations of 1 knot"):
+        c.evaluate([np.zeros(36), np.zeros(36)])
+    balance = C.QuasiStaticBalance(atlas, ["l_foot"])
+    with pytest.raises(DimensionError, match="has 4 auxiliary variables"):
+        balance.evaluate([atlas.nominal_posture()], np.zeros(3))
