@@ -16,6 +16,7 @@ import json
 import time
 
 import numpy as np
+
 import wholebody
 from wholebody import kinematics as K
 

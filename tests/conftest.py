@@ -1,6 +1,7 @@
 """Shared fixtures. Robots load once per session; tests keep their own random generators."""
 
 import pytest
+
 import wholebody
 
 ROBOTS = ["atlas", "littledog"]

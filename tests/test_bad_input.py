@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+
 import wholebody
 from wholebody import kinematics as K
 from wholebody.errors import DimensionError, ModelLoadError, NonFiniteError, UnknownNameError

@@ -3,6 +3,7 @@ coordinates q (and auxiliary variables), at random configurations; and bad param
 
 import numpy as np
 import pytest
+
 from wholebody import constraints as C
 from wholebody import kinematics as K
 from wholebody.collision import CollisionModel, WorldBox
@@ -165,7 +166,8 @@ def test_bad_constraint_parameters(atlas):
 
 def test_constraint_given_wrong_sizes(atlas):
     c = C.PointInBox(atlas, "l_foot_sole", [0, 0, 0], [1, 1, 1])
-    with pytest.raises(DimensionError, match=r"q \(constraint 'l_foot_sole in box'\) has shape \(30,\), expected \(36,\)"):
+    message = r"q \(constraint 'l_foot_sole in box'\) has shape \(30,\), expected \(36,\)"
+    with pytest.raises(DimensionError, match=message):
         c.evaluate([np.zeros(30)])
     with pytest.raises(DimensionError, match="takes the configurations of 1 knot"):
         c.evaluate([np.zeros(36), np.zeros(36)])

@@ -3,6 +3,7 @@ that must fail and say why, and bad input."""
 
 import numpy as np
 import pytest
+
 from wholebody import constraints as C
 from wholebody import kinematics as K
 from wholebody.constraints import ConstraintError
@@ -42,7 +43,8 @@ def test_infeasible_hand_target_fails_and_names_it(atlas):
     pose = K.frame_pose(atlas, atlas.nominal_posture(), "l_foot_sole")
     cons = [C.PointInBox(atlas, "l_foot_sole", pose[:3, 3], pose[:3, 3], name="left foot fixed"),
             C.Orientation(atlas, "l_foot_sole", pose[:3, :3], name="left foot flat")]
-    cons.append(C.PointInBox(atlas, "r_hand_grasp", [2.5, -0.1, 1.0], [2.6, 0.1, 1.1], name="hand out of reach"))
+    cons.append(C.PointInBox(atlas, "r_hand_grasp", [2.5, -0.1, 1.0], [2.6, 0.1, 1.1],
+                             name="hand out of reach"))
     result = InverseKinematics(atlas, cons).solve(restarts=1)
     assert not result.success
     assert "hand out of reach" in result.violated()

@@ -3,6 +3,7 @@ momentum against body sums, integration against DART."""
 
 import numpy as np
 import pytest
+
 from wholebody import kinematics as K
 from wholebody.spatial import so3_exp, so3_log
 from wholebody.testing import random_states, tangent_fd

@@ -4,6 +4,7 @@ import re
 
 import numpy as np
 import pytest
+
 from wholebody import kinematics as K
 from wholebody import paths
 

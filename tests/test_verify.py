@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+
 from wholebody import kinematics as K
 from wholebody.contact import static_vertical_forces
 from wholebody.robot import GRAVITY

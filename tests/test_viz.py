@@ -6,6 +6,7 @@ import os
 import matplotlib.image as mpimg
 import numpy as np
 import pytest
+
 from wholebody import kinematics as K
 from wholebody.errors import DimensionError
 from wholebody.viz import geometry as G

@@ -200,7 +200,8 @@ class CollisionModel:
         pairs = []
         for i, j in combinations(range(len(self.nodes)), 2):
             bi, bj = self.node_body[i], self.node_body[j]
-            if bi == bj or (bi, bj) in near or frozenset((robot.body_names[bi], robot.body_names[bj])) in ignored:
+            names_ij = frozenset((robot.body_names[bi], robot.body_names[bj]))
+            if bi == bj or (bi, bj) in near or names_ij in ignored:
                 continue
             pairs.append((i, j))
         self.self_pairs = np.array(pairs, dtype=int).reshape(-1, 2)
@@ -260,11 +261,12 @@ class CollisionModel:
         out = []
         if len(self.self_pairs):
             i, j = self.self_pairs[:, 0], self.self_pairs[:, 1]
-            bound = np.linalg.norm(centers[i] - centers[j], axis=1) - self.node_radius[i] - self.node_radius[j]
+            radii = self.node_radius[i] + self.node_radius[j]
+            bound = np.linalg.norm(centers[i] - centers[j], axis=1) - radii
             for k in np.flatnonzero(bound < within):
                 a, b = self.self_pairs[k]
                 out.append(self._distance(("s", a, b), self.nodes[a], self.nodes[b], a, b))
-        for k, (a, w) in enumerate(self.world_pairs):
+        for a, w in self.world_pairs:
             lo, hi = self.world_aabb[w]
             gap = np.linalg.norm(np.maximum(0, np.maximum(lo - centers[a], centers[a] - hi)))
             if gap - self.node_radius[a] < within:

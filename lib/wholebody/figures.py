@@ -25,6 +25,10 @@ NOTEBOOKS = (
                    ("01_atlas_nominal.png", "01_littledog_home.png", "01_littledog_momentum.png",
                     "01_littledog_motion.html", "01_atlas_static_stance.png"),
                    "the robots, centroidal momentum, inverse dynamics on a static stance"),
+    FigureNotebook("fig2", "02_inverse_kinematics.ipynb", ("fig2_ik.png",),
+                   "Fig. 2: inverse kinematics with regions, a box, a gaze cone, an orientation, collisions"),
+    FigureNotebook("fig1", "03_contact_wrenches.ipynb", ("fig1_contact_wrenches.png",),
+                   "Fig. 1: contact wrenches and the rate of centroidal momentum, checked with DART"),
 )
 
 

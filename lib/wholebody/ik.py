@@ -26,6 +26,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from .constraints.base import Constraint, ConstraintError
+from .constraints.collision import MinDistance
 from .robot import Robot
 
 
@@ -86,8 +87,8 @@ class InverseKinematics:
         robot: the robot.
         constraints: single-knot constraints (multi-knot ones belong to trajectory problems).
         q_nominal: the posture the cost pulls toward (default: the robot's nominal posture).
-        posture_weight: diagonal of W, (nq,) or a scalar for the joints; the floating base is
-            not weighted by default.
+        posture_weight: diagonal of W, (nq,), or a scalar: that weight on the joints and on the
+            base orientation (rotation vector), none on the base position.
         joint_limits: keep q within the robot's joint limits (as variable bounds).
         tolerance: a constraint holds when its violation is at most this, in its own units.
     """
@@ -109,7 +110,7 @@ class InverseKinematics:
         if weight.ndim == 0:
             weight = np.full(robot.nq, float(weight))
             if robot.has_floating_base:
-                weight[:6] = 0.0
+                weight[3:6] = 0.0
         self.weight = robot.check_configuration(weight, "posture_weight")
         if np.any(self.weight < 0):
             raise ConstraintError("posture weights must be >= 0")
@@ -188,11 +189,15 @@ class InverseKinematics:
         return rows
 
     # --------------------------------------------------------------------------- solve
-    def solve(self, q_seed=None, max_iterations: int = 500, restarts: int = 0, seed: int = 0,
-              seed_spread: float = 0.5) -> IKResult:
+    def solve(self, q_seed=None, max_iterations: int = 300, restarts: int = 0, seed: int = 0,
+              seed_spread: float = 0.5, staged: bool = True) -> IKResult:
         """Solve from ``q_seed`` (default: the nominal posture). With ``restarts`` > 0, a failed
         attempt is retried from random seeds (:func:`random_seed`, reproducible from ``seed``)
-        until one succeeds; the best attempt is returned."""
+        until one succeeds; the best attempt is returned.
+
+        ``staged``: when there is collision avoidance, each attempt first solves without it and
+        then with every constraint from that posture (the collision penalty is flat far from
+        contact and switches pairs near it, which makes a poor first linearization)."""
         rng = np.random.default_rng(seed)
         start = time.perf_counter()
         q0 = self.q_nominal if q_seed is None else self.robot.check_configuration(q_seed, "q_seed")
@@ -200,6 +205,13 @@ class InverseKinematics:
         for attempt in range(restarts + 1):
             if attempt > 0:
                 q0 = random_seed(self.robot, rng, self.q_nominal, seed_spread)
+            deferred = [c for c in self.constraints if isinstance(c, MinDistance)] if staged else []
+            if deferred:
+                first = InverseKinematics(self.robot, [c for c in self.constraints if c not in deferred],
+                                          self.q_nominal, self.weight, self.joint_limits, self.tolerance)
+                warm = first._solve_once(q0, max_iterations)
+                total_iterations += warm.iterations
+                q0 = warm.q
             result = self._solve_once(q0, max_iterations)
             total_iterations += result.iterations
             if best is None or (result.success, -result.max_violation) > (best.success, -best.max_violation):

@@ -122,6 +122,16 @@ def robot_triangles(robot, q) -> list[tuple[str, np.ndarray]]:
     return out
 
 
+def body_triangles(robot, body: str, pose: np.ndarray) -> np.ndarray:
+    """Triangles of one body's visual shapes with the body frame at world ``pose`` (4, 4):
+    to draw a ghost of a hand at a target orientation, say."""
+    tris = [t for name, t in local_visuals(robot) if name == body]
+    if not tris:
+        robot.body(body)  # raises UnknownNameError for a bad name
+        return np.zeros((0, 3, 3))
+    return place(np.concatenate(tris), pose[:3, :3], pose[:3, 3])
+
+
 def local_visuals(robot) -> list[tuple[str, np.ndarray]]:
     """(body name, triangles in the body frame) for every visual shape: for viewers that move
     whole bodies (meshcat)."""

@@ -60,6 +60,8 @@ class Snapshot:
         self._tris: list[np.ndarray] = []
         self._rgba: list[np.ndarray] = []
         self._fit: list[np.ndarray] = []  # triangles that count for automatic framing
+        self._ground: list[tuple[np.ndarray, np.ndarray]] = []  # (tiles, rgba) of ground patches
+        self._ground_regions: list[tuple[np.ndarray, np.ndarray, tuple]] = []  # (lower, upper, rgba)
 
     # ------------------------------------------------------------------------ adding parts
     def _add(self, tris: np.ndarray, color, alpha: float = 1.0, fit: bool = True):
@@ -82,8 +84,12 @@ class Snapshot:
         for i, q in enumerate(qs):
             self.add_robot(robot, q, color, last_alpha if i == len(qs) - 1 else alpha)
 
+    def add_body(self, robot, body: str, pose, color=ROBOT_COLOR, alpha: float = 1.0):
+        """One body of a robot with its frame at world ``pose`` (4, 4), e.g. a ghost hand."""
+        self._add(G.body_triangles(robot, body, np.asarray(pose, float)), color, alpha)
+
     def add_ground(self, center=(0.0, 0.0), size=(2.0, 2.0), height: float = 0.0,
-                   color=GROUND_COLOR, tiles: int = 16):
+                   color=GROUND_COLOR, tiles: int = 40):
         """A flat ground patch, split into tiles so that depth sorting stays right."""
         xs = np.linspace(center[0] - size[0] / 2, center[0] + size[0] / 2, tiles + 1)
         ys = np.linspace(center[1] - size[1] / 2, center[1] + size[1] / 2, tiles + 1)
@@ -93,7 +99,14 @@ class Snapshot:
                 a, b = [xs[i], ys[j], height], [xs[i + 1], ys[j], height]
                 c, d = [xs[i + 1], ys[j + 1], height], [xs[i], ys[j + 1], height]
                 tris += [[a, b, c], [a, c, d]]
-        self._add(np.array(tris), color, fit=False)
+        tris = np.array(tris)
+        self._ground.append((tris, np.tile(mcolors.to_rgba(color), (len(tris), 1))))
+
+    def add_ground_region(self, lower, upper, color="tab:green", alpha: float = 0.45):
+        """Shade the ground tiles inside the xy extent of a box region (lower, upper) [m]
+        (a region painted on the ground, with no depth-sorting fight against it)."""
+        self._ground_regions.append((np.asarray(lower, float)[:2], np.asarray(upper, float)[:2],
+                                     (mcolors.to_rgba(color), alpha)))
 
     def add_box(self, center, size, rotation=None, color="tab:brown", alpha: float = 1.0):
         """An environment box (door frame, bar, step)."""
@@ -132,6 +145,14 @@ class Snapshot:
         self._add(np.asarray(tris, float), color, alpha)
 
     # ----------------------------------------------------------------------------- drawing
+    def _painted(self, tiles: np.ndarray, rgba: np.ndarray):
+        rgba = rgba.copy()
+        centre = tiles.mean(axis=1)[:, :2]
+        for lo, hi, (color, alpha) in self._ground_regions:
+            inside = np.all((centre >= lo) & (centre <= hi), axis=1)
+            rgba[inside, :3] = (1 - alpha) * rgba[inside, :3] + alpha * np.asarray(color[:3])
+        return tiles, rgba
+
     def _shaded_colors(self, tris: np.ndarray, rgba: np.ndarray) -> np.ndarray:
         normal = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
         normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-15)
@@ -142,10 +163,11 @@ class Snapshot:
 
     def figure(self):
         """The matplotlib figure of the scene."""
-        if not self._tris:
+        if not self._tris and not self._ground:
             raise ValueError("the snapshot is empty: add a robot or other parts first")
-        tris = np.concatenate(self._tris)
-        rgba = np.concatenate(self._rgba)
+        ground = [self._painted(t, c) for t, c in self._ground]
+        tris = np.concatenate([g[0] for g in ground] + self._tris)
+        rgba = np.concatenate([g[1] for g in ground] + self._rgba)
         fit = np.concatenate(self._fit).reshape(-1, 3) if self._fit else tris.reshape(-1, 3)
         cam = self.camera
         lo, hi = fit.min(axis=0), fit.max(axis=0)
