@@ -164,7 +164,7 @@ class CollisionModel:
             if wname not in {w.name for w in self.world}:
                 raise UnknownNameError("world box", wname, [w.name for w in self.world])
             for b in bodies:
-                robot._check_body(b, "touching")
+                robot.body(b)
         ignored = {frozenset(p) for p in ignore_pairs}
         ignored |= {frozenset((w, b)) for w, bodies in touching.items() for b in bodies}
 

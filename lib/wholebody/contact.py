@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import kinematics as K
-from .errors import UnknownNameError, WholeBodyError
+from .errors import WholeBodyError
 from .robot import GRAVITY, Robot
 from .spatial import skew
 
@@ -132,16 +132,6 @@ class ContactWrenches:
         return {n: np.r_[self.torques.get(n, np.zeros(3)), f] for n, f in self.forces.items()}
 
 
-def _locate(robot: Robot, q, name: str) -> np.ndarray:
-    for p in robot.all_contact_points():
-        if p.name == name:
-            return K.contact_positions(robot, q, [p])[0]
-    if name in robot.frames:
-        return K.point_position(robot, q, name)
-    names = [p.name for p in robot.all_contact_points()] + robot.frame_names
-    raise UnknownNameError("contact point or frame", name, set(names))
-
-
 def solve_contact_wrenches(robot: Robot, q, contacts, com_acceleration=(0, 0, 0),
                            angular_momentum_rate=(0, 0, 0), torque_weight: float = 100.0) -> ContactWrenches:
     """Contact wrenches that realize a centroidal motion at configuration q:
@@ -164,7 +154,10 @@ def solve_contact_wrenches(robot: Robot, q, contacts, com_acceleration=(0, 0, 0)
             raise ContactModelError(f"{what} must be a finite 3-vector, got {v.tolist()}")
     mg = robot.mass * 9.81
     c = K.com(robot, q)
-    positions = {ct.point: _locate(robot, q, ct.point) for ct in contacts}
+    positions = {}
+    for ct in contacts:
+        body, offset = robot.point_on_body(ct.point)
+        positions[ct.point] = K.point_position(robot, q, body, offset)
     f = {ct.point: cp.Variable(3) for ct in contacts}            # in units of m g
     tau = {ct.point: cp.Variable(3) for ct in contacts if isinstance(ct, GraspContact)}
     cons = []

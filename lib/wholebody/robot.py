@@ -144,12 +144,12 @@ class Robot:
             self.position_upper[:6] = np.inf
         self.frames: dict[str, Frame] = {b: Frame(b, b, np.eye(4)) for b in self.body_names}
         for fname, spec in meta.get("frames", {}).items():
-            self._check_body(spec["body"], f"frame {fname!r}")
+            self._check_body(spec["body"])
             self.frames[fname] = Frame(fname, spec["body"], transform(
                 rpy_to_matrix(spec.get("rpy", [0, 0, 0])), spec["xyz"]))
         points = {}
         for pname, spec in meta.get("contact_points", {}).items():
-            self._check_body(spec["body"], f"contact point {pname!r}")
+            self._check_body(spec["body"])
             points[pname] = ContactPoint(pname, spec["body"], np.array(spec["xyz"], float),
                                          float(spec.get("radius", 0.0)))
         self.contact_points: dict[str, tuple[ContactPoint, ...]] = {
@@ -158,8 +158,8 @@ class Robot:
         self._nominal = self._make_nominal(meta.get("nominal_posture", {}))
         self.collision_ignore: list[tuple[str, str]] = [tuple(p) for p in meta.get("collision_ignore", [])]
         for a, b in self.collision_ignore:
-            self._check_body(a, "collision_ignore")
-            self._check_body(b, "collision_ignore")
+            self._check_body(a)
+            self._check_body(b)
 
     # ----------------------------------------------------------------------------- lookups
     @property
@@ -175,7 +175,7 @@ class Robot:
 
     def body(self, name: str):
         """The dartpy BodyNode of that name; raises UnknownNameError listing the bodies."""
-        self._check_body(name, "lookup")
+        self._check_body(name)
         return self.skeleton.getBodyNode(name)
 
     def dof_index(self, name: str) -> int:
@@ -189,6 +189,16 @@ class Robot:
             return self.contact_points[name]
         except KeyError:
             raise UnknownNameError("contact set", name, self.contact_points) from None
+
+    def point_on_body(self, name: str) -> tuple[str, np.ndarray]:
+        """(body, position in body coordinates) of a contact point or a frame origin, by name."""
+        for p in self.all_contact_points():
+            if p.name == name:
+                return p.body, p.position
+        if name in self.frames:
+            return self.frames[name].body, self.frames[name].position
+        names = {p.name for p in self.all_contact_points()} | set(self.frames)
+        raise UnknownNameError("contact point or frame", name, names)
 
     def all_contact_points(self) -> list[ContactPoint]:
         """Every contact point once, in set order."""
@@ -222,14 +232,14 @@ class Robot:
                                  f"(DOFs {names})")
         return arr
 
-    def _check_body(self, body: str, context: str):
+    def _check_body(self, body: str):
         if body not in self.body_names:
             raise UnknownNameError("body", body, self.body_names)
 
     # ----------------------------------------------------------------------------- set-up
     def _add_capsules(self, capsules):
         for spec in capsules:
-            self._check_body(spec["body"], "capsule")
+            self._check_body(spec["body"])
             node = self.skeleton.getBodyNode(spec["body"]).createShapeNode(
                 dart.dynamics.CapsuleShape(spec["radius"], spec["length"]))
             node.createVisualAspect()

@@ -41,18 +41,6 @@ class InverseDynamicsResult:
             raise UnknownNameError("joint", joint, self.joint_names) from None
 
 
-def _wrench_target(robot: Robot, name: str):
-    """(body, offset in body coordinates) of a contact point name or a frame name."""
-    for p in robot.all_contact_points():
-        if p.name == name:
-            return robot.skeleton.getBodyNode(p.body), p.position
-    if name in robot.frames:
-        f = robot.frames[name]
-        return robot.skeleton.getBodyNode(f.body), f.offset[:3, 3]
-    names = [p.name for p in robot.all_contact_points()] + robot.frame_names
-    raise UnknownNameError("contact point or frame", name, set(names))
-
-
 def inverse_dynamics(robot: Robot, q, v, vdot,
                      contact_wrenches: Mapping[str, np.ndarray] | None = None) -> InverseDynamicsResult:
     """Joint torques and the floating-base residual of a motion, through DART.
@@ -77,7 +65,8 @@ def inverse_dynamics(robot: Robot, q, v, vdot,
                                      f"(a force) or (6,) ([torque; force])")
             if not np.all(np.isfinite(w)):
                 raise NonFiniteError(f"wrench at {name!r} contains NaN or inf: {w.tolist()}")
-            body, offset = _wrench_target(robot, name)
+            body_name, offset = robot.point_on_body(name)
+            body = sk.getBodyNode(body_name)
             force, torque = (w, None) if w.shape == (3,) else (w[3:], w[:3])
             body.addExtForce(force, offset, False, True)
             if torque is not None:
