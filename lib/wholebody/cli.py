@@ -1,6 +1,7 @@
 """The ``wholebody`` command line.
 
     wholebody figures [--only NAME] [--list] [--out DIR] [--save-notebooks]
+    wholebody show TRAJECTORY.npz [--html FILE]
 """
 
 from __future__ import annotations
@@ -9,6 +10,8 @@ import argparse
 import sys
 import time
 from pathlib import Path
+
+import numpy as np
 
 from . import paths
 from .errors import WholeBodyError
@@ -40,6 +43,25 @@ def _figures(args) -> int:
     return 0
 
 
+def _show(args) -> int:
+    from .robot import load_robot
+    from .trajectory import Trajectory
+    from .viz.meshcat_view import Viewer
+
+    traj = Trajectory.load(args.trajectory)
+    robot = load_robot(traj.robot)
+    traj.check_robot(robot)
+    out = Path(args.html) if args.html else Path(args.trajectory).with_suffix(".html")
+    with Viewer() as view:
+        view.add_ground(size=(max(2.0, 2 * float(np.ptp(traj.q[:, 3]))) + 1.0, 2.0))
+        view.add_robot(robot)
+        view.animate(traj.q, traj.t - traj.t[0])
+        view.save_html(out)
+    print(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB): {traj.num_knots} knots over "
+          f"{traj.t[-1] - traj.t[0]:.3f} s of {traj.robot}")
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="wholebody", description="Whole-body motion planning "
                                      "with centroidal dynamics and full kinematics.")
@@ -51,6 +73,10 @@ def main(argv=None) -> int:
     fig.add_argument("--save-notebooks", action="store_true",
                      help="store the executed notebooks, with outputs, back into notebooks/")
     fig.set_defaults(run=_figures)
+    show = sub.add_parser("show", help="write a trajectory (.npz) as a static meshcat HTML animation")
+    show.add_argument("trajectory", help="a .npz file written by Trajectory.save")
+    show.add_argument("--html", metavar="FILE", help="output page (default: next to the .npz)")
+    show.set_defaults(run=_show)
     args = parser.parse_args(argv)
     try:
         return args.run(args)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import DimensionError, NonFiniteError, UnknownNameError
-from .robot import Robot
+from .robot import GRAVITY, Robot
 
 
 @dataclass(frozen=True)
@@ -82,3 +82,105 @@ def inverse_dynamics(robot: Robot, q, v, vdot,
         sk.setAccelerations(np.zeros(robot.nv))
     nb = 6 if robot.has_floating_base else 0
     return InverseDynamicsResult(tau, tau[:nb].copy(), tau[nb:].copy(), robot.dof_names[nb:])
+
+
+# ------------------------------------------------------------------------ trajectories
+
+
+@dataclass(frozen=True)
+class CheckRow:
+    name: str
+    value: float
+    units: str
+
+
+@dataclass
+class TrajectoryReport:
+    """Verification of a trajectory, one row per check (largest value over the knots)."""
+
+    rows: list[CheckRow]
+
+    def value(self, name: str) -> float:
+        for r in self.rows:
+            if r.name == name:
+                return r.value
+        raise UnknownNameError("check", name, [r.name for r in self.rows])
+
+    def table(self) -> str:
+        width = max(len(r.name) for r in self.rows)
+        return "\n".join([f"{'check':{width}s}  {'max value':>10s}  units", "-" * (width + 24)] +
+                         [f"{r.name:{width}s}  {r.value:10.2e}  {r.units}" for r in self.rows])
+
+
+def verify_trajectory(robot: Robot, traj, mu: float | None = None, stance=None) -> TrajectoryReport:
+    """Check a trajectory against the planner's integration scheme, the kinematics and DART.
+
+    Integration (the paper's scheme): backward Euler for q, the COM velocity and the momentum
+    (q_{k+1} ⊖ q_k = h_k v_{k+1}, rates taken at k+1 from the contact wrenches), the trapezoid
+    rule for the COM position. Kinematic coupling: com(q) = r, A(q) v = H, l = m rdot. Contact:
+    friction cones of coefficient ``mu`` about the vertical, and with ``stance`` ({point name:
+    (N,) bool}) zero force out of stance and a fixed foot in stance. Dynamics: the DART inverse
+    dynamics floating-base residual at knots 1..N-1 with vdot_{k+1} = (v_{k+1} - v_k)/h_k and the
+    planned wrenches, divided by m g. Forces and wrench defects are divided by m g; the
+    momentum defects are in their own units.
+    """
+    from . import kinematics as K
+
+    traj.check_robot(robot)
+    m, mg = robot.mass, robot.mass * 9.81
+    n, h = traj.num_knots, traj.h
+    if n < 2 or np.any(h <= 0):
+        raise DimensionError("verifying a trajectory needs at least 2 knots at strictly increasing times")
+    names = list(traj.forces)
+    stance = stance or {}
+    located = set(names) | set(stance)
+    pos = {nm: np.array([K.point_position(robot, q, *robot.point_on_body(nm)) for q in traj.q])
+           for nm in located}
+    zero = np.zeros((n, 3))
+    f_sum = sum((traj.forces[nm] for nm in names), zero)
+    tau = [sum((np.cross(pos[nm][k] - traj.r[k], traj.forces[nm][k]) for nm in names), np.zeros(3))
+           + sum((traj.torques[nm][k] for nm in traj.torques), np.zeros(3)) for k in range(n)]
+    rows = []
+    dq = max(np.abs(K.difference(robot, traj.q[k], traj.q[k + 1]) - h[k] * traj.v[k + 1]).max()
+             for k in range(n - 1))
+    rows.append(CheckRow("integration q (backward Euler)", float(dq), "rad or m"))
+    dr = np.abs(np.diff(traj.r, axis=0) - h[:, None] * 0.5 * (traj.rdot[1:] + traj.rdot[:-1])).max()
+    rows.append(CheckRow("integration r (trapezoid)", float(dr), "m"))
+    drdot = np.abs(m * np.diff(traj.rdot, axis=0) - h[:, None] * (f_sum[1:] + m * GRAVITY)).max() / mg
+    dk = max(np.abs(traj.H[k + 1, :3] - traj.H[k, :3] - h[k] * tau[k + 1]).max() for k in range(n - 1))
+    rows.append(CheckRow("integration COM velocity (Newton)", float(drdot), "m g s"))
+    rows.append(CheckRow("integration angular momentum (Euler)", float(dk), "N m s"))
+    rows.append(CheckRow("|com(q) - r|", float(max(np.abs(K.com(robot, q) - r).max()
+                                                   for q, r in zip(traj.q, traj.r, strict=True))), "m"))
+    rows.append(CheckRow("|A(q) v - H|", float(max(np.abs(K.centroidal_momentum(robot, q, v) - hh).max()
+                                                   for q, v, hh in zip(traj.q, traj.v, traj.H, strict=True))),
+                         "kg m^2/s or kg m/s"))
+    rows.append(CheckRow("|m rdot - l|", float(np.abs(m * traj.rdot - traj.H[:, 3:]).max()), "kg m/s"))
+    if mu is not None:
+        worst = 0.0
+        for f in traj.forces.values():
+            tangential = np.linalg.norm(f[:, :2], axis=1)
+            worst = max(worst, float(np.max(np.maximum(0, np.maximum(tangential - mu * f[:, 2], -f[:, 2])))))
+        rows.append(CheckRow(f"friction cones (mu = {mu})", worst / mg, "m g"))
+    if stance:
+        off, drift = 0.0, 0.0
+        for nm, flags in stance.items():
+            flags = np.asarray(flags, bool)
+            if flags.shape != (n,):
+                raise DimensionError(f"stance of {nm!r} has shape {flags.shape}, expected ({n},)")
+            if nm in traj.forces:
+                off = max(off, float(np.abs(traj.forces[nm][~flags]).max(initial=0.0)))
+            if flags.any():
+                p = pos[nm][flags]
+                drift = max(drift, float(np.abs(p - p[0]).max()))
+        rows.append(CheckRow("force out of stance", off / mg, "m g"))
+        rows.append(CheckRow("stance point motion", drift, "m"))
+    residual = 0.0
+    for k in range(1, n):
+        vdot = (traj.v[k] - traj.v[k - 1]) / h[k - 1]
+        wrenches = {nm: np.r_[traj.torques[nm][k] if nm in traj.torques else np.zeros(3), traj.forces[nm][k]]
+                    for nm in names}
+        result = inverse_dynamics(robot, traj.q[k], traj.v[k], vdot, wrenches)
+        residual = max(residual, float(np.abs(result.base_residual).max()))
+    rows.append(CheckRow("inverse dynamics floating-base residual", residual / mg, "m g"))
+    return TrajectoryReport(rows)

@@ -1,0 +1,115 @@
+"""Trajectories: the .npz format, the verification table, and its physics (the inverse-
+dynamics residual of a sampled motion shrinks as the knots get denser)."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from wholebody import kinematics as K
+from wholebody.contact import static_vertical_forces
+from wholebody.errors import DimensionError, ModelLoadError, WholeBodyError
+from wholebody.trajectory import Trajectory
+from wholebody.verify import verify_trajectory
+
+
+def make(robot, t, qs, vs, forces=None):
+    pairs = list(zip(qs, vs, strict=True))
+    return Trajectory(robot.name, robot.dof_names, t, qs, vs, [K.com(robot, q) for q in qs],
+                      [K.com_jacobian(robot, q) @ v for q, v in pairs],
+                      [K.centroidal_momentum(robot, q, v) for q, v in pairs], forces or {})
+
+
+def free_flight(robot, duration=0.3, fine=1e-4):
+    """LittleDog tumbling through the air (no contact), by DART forward dynamics with
+    semi-implicit Euler at a fine step; returns the states at every fine step."""
+    sk = robot.skeleton
+    rng = np.random.default_rng(0)
+    q = robot.nominal_posture()
+    v = np.r_[rng.normal(scale=2.0, size=3), 0.5, 0.0, 2.0, rng.normal(scale=3.0, size=robot.nv - 6)]
+    qs, vs = [q], [v]
+    for _ in range(int(round(duration / fine))):
+        sk.setPositions(q)
+        sk.setVelocities(v)
+        sk.setForces(np.zeros(robot.nv))
+        sk.computeForwardDynamics()
+        v = v + fine * np.asarray(sk.getAccelerations())
+        q = K.integrate(robot, q, v, fine)
+        qs.append(q)
+        vs.append(v)
+    sk.setVelocities(np.zeros(robot.nv))
+    return np.array(qs), np.array(vs), fine
+
+
+def test_free_flight_residual_shrinks_with_more_knots(littledog):
+    qs, vs, fine = free_flight(littledog)
+    residual = {}
+    for n in (16, 31, 61):
+        idx = np.linspace(0, len(qs) - 1, n).round().astype(int)
+        report = verify_trajectory(littledog, make(littledog, idx * fine, qs[idx], vs[idx]))
+        assert report.value("|com(q) - r|") < 1e-12 and report.value("|A(q) v - H|") < 1e-10
+        residual[n] = report.value("inverse dynamics floating-base residual")
+    print("free-flight floating-base residual / (m g) at N = 16, 31, 61:", residual)
+    assert residual[31] < 0.7 * residual[16] and residual[61] < 0.7 * residual[31]
+
+
+def test_static_stance_verifies(atlas):
+    q = atlas.nominal_posture()
+    n = 5
+    forces = static_vertical_forces(atlas, q, ["l_foot", "r_foot"])
+    traj = make(atlas, np.linspace(0, 1, n), [q] * n, [np.zeros(atlas.nv)] * n,
+                {name: np.tile(f, (n, 1)) for name, f in forces.items()})
+    report = verify_trajectory(atlas, traj, mu=0.5, stance={name: np.ones(n, bool) for name in forces})
+    for row in report.rows:
+        assert row.value < 1e-9, (row.name, row.value)
+    assert "inverse dynamics floating-base residual" in report.table()
+    # dropping the forces leaves gravity unbalanced, and the table says so
+    bare = make(atlas, np.linspace(0, 1, n), [q] * n, [np.zeros(atlas.nv)] * n)
+    unbalanced = verify_trajectory(atlas, bare).value("inverse dynamics floating-base residual")
+    assert unbalanced == pytest.approx(1.0)
+
+
+def test_save_load_round_trip(tmp_path, littledog):
+    qs, vs, fine = free_flight(littledog, duration=0.01)
+    traj = make(littledog, np.arange(len(qs)) * fine, qs, vs,
+                {"front_left_foot": np.ones((len(qs), 3))})
+    path = traj.save(tmp_path / "flight.npz")
+    back = Trajectory.load(path)
+    assert back.robot == "littledog" and back.dof_names == littledog.dof_names
+    for name in ("t", "q", "v", "r", "rdot", "H"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(traj, name))
+    np.testing.assert_array_equal(back.forces["front_left_foot"], traj.forces["front_left_foot"])
+    with np.load(path) as raw:  # readable with numpy alone
+        expected = {"t", "q", "v", "r", "rdot", "H", "force/front_left_foot", "robot", "dof_names"}
+        assert expected <= set(raw.files)
+
+
+def test_show_writes_html(tmp_path, littledog):
+    qs, vs, fine = free_flight(littledog, duration=0.05)
+    path = make(littledog, np.arange(len(qs)) * fine, qs, vs).save(tmp_path / "flight.npz")
+    done = subprocess.run([sys.executable, "-m", "wholebody.cli", "show", str(path), "--html",
+                           str(tmp_path / "flight.html")], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert (tmp_path / "flight.html").stat().st_size > 500_000 and "wrote" in done.stdout
+
+
+def test_trajectory_bad_input(tmp_path, atlas, littledog):
+    q = atlas.nominal_posture()
+    with pytest.raises(DimensionError, match=r"q has shape \(2, 35\), expected \(2, 36\)"):
+        Trajectory("atlas", atlas.dof_names, [0, 1], np.zeros((2, 35)), np.zeros((2, 36)),
+                   np.zeros((2, 3)), np.zeros((2, 3)), np.zeros((2, 6)))
+    with pytest.raises(DimensionError, match=r"force at 'x' has shape \(3,\)"):
+        make(atlas, [0, 1], [q, q], [np.zeros(36)] * 2, {"x": np.zeros(3)})
+    with pytest.raises(WholeBodyError, match="non-decreasing"):
+        make(atlas, [1, 0], [q, q], [np.zeros(36)] * 2)
+    with pytest.raises(ModelLoadError, match="does not exist"):
+        Trajectory.load(tmp_path / "none.npz")
+    np.savez(tmp_path / "other.npz", a=np.zeros(3))
+    with pytest.raises(ModelLoadError, match="not a wholebody trajectory"):
+        Trajectory.load(tmp_path / "other.npz")
+    traj = make(atlas, [0, 1], [q, q], [np.zeros(36)] * 2)
+    with pytest.raises(WholeBodyError, match="trajectory is for robot 'atlas'"):
+        verify_trajectory(littledog, traj)
+    with pytest.raises(DimensionError, match="stance of 'l_foot_toe_in' has shape"):
+        verify_trajectory(atlas, traj, stance={"l_foot_toe_in": [True]})
