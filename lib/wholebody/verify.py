@@ -119,10 +119,10 @@ def verify_trajectory(robot: Robot, traj, mu: float | None = None, stance=None) 
     (q_{k+1} ⊖ q_k = h_k v_{k+1}, rates taken at k+1 from the contact wrenches), the trapezoid
     rule for the COM position. Kinematic coupling: com(q) = r, A(q) v = H, l = m rdot. Contact:
     friction cones of coefficient ``mu`` about the vertical, and with ``stance`` ({point name:
-    (N,) bool}) zero force out of stance and a fixed foot in stance. Dynamics: the DART inverse
-    dynamics floating-base residual at knots 1..N-1 with vdot_{k+1} = (v_{k+1} - v_k)/h_k and the
-    planned wrenches, divided by m g. Forces and wrench defects are divided by m g; the
-    momentum defects are in their own units.
+    (N,) bool}) zero force out of stance and a point that stays put during each stance phase.
+    Dynamics: the DART inverse dynamics floating-base residual at knots 1..N-1 with
+    vdot_{k+1} = (v_{k+1} - v_k)/h_k and the planned wrenches, divided by m g. Forces and
+    wrench defects are divided by m g; the momentum defects are in their own units.
     """
     from . import kinematics as K
 
@@ -170,8 +170,8 @@ def verify_trajectory(robot: Robot, traj, mu: float | None = None, stance=None) 
                 raise DimensionError(f"stance of {nm!r} has shape {flags.shape}, expected ({n},)")
             if nm in traj.forces:
                 off = max(off, float(np.abs(traj.forces[nm][~flags]).max(initial=0.0)))
-            if flags.any():
-                p = pos[nm][flags]
+            for first, last in _runs(flags):  # each contiguous stance phase keeps the point put
+                p = pos[nm][first:last + 1]
                 drift = max(drift, float(np.abs(p - p[0]).max()))
         rows.append(CheckRow("force out of stance", off / mg, "m g"))
         rows.append(CheckRow("stance point motion", drift, "m"))
@@ -184,3 +184,15 @@ def verify_trajectory(robot: Robot, traj, mu: float | None = None, stance=None) 
         residual = max(residual, float(np.abs(result.base_residual).max()))
     rows.append(CheckRow("inverse dynamics floating-base residual", residual / mg, "m g"))
     return TrajectoryReport(rows)
+
+
+def _runs(flags: np.ndarray) -> list[tuple[int, int]]:
+    """(first, last) knots of each run of True."""
+    out, start = [], None
+    for k, f in enumerate(list(flags) + [False]):
+        if f and start is None:
+            start = k
+        elif not f and start is not None:
+            out.append((start, k - 1))
+            start = None
+    return out

@@ -1,0 +1,169 @@
+"""Sequential convex programming (the TrajOpt family) for a :class:`Transcription`.
+
+Each iteration linearizes the nonlinear rows c(x) at the current iterate x̄ and solves the
+convex subproblem (CVXPY, Clarabel)
+
+    minimize    cost(x) + mu (sum t + sum u)
+    subject to  -t <= c(x̄) + J (x - x̄) <= t           (equality rows),   t >= 0
+                c(x̄) + J (x - x̄) >= -u                (inequality rows), u >= 0
+                linear constraints, variable bounds, friction cones          (exact)
+                |x - x̄| <= Δ s                         (trust region, s per variable)
+
+with an exact l1 penalty on the linearized violation. The step is accepted when the merit
+cost + mu ||violation||_1 falls by at least 10 % of the decrease the model predicted; the trust
+radius grows after good steps and shrinks after poor ones; mu grows while the subproblem
+cannot reach feasibility. The cost is divided by its value at the initial guess, so that the
+penalty weight mu compares a violation with a relative change of cost.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import cvxpy as cp
+import numpy as np
+import scipy.sparse as sp
+
+from .transcription import Transcription
+
+
+@dataclass
+class SCPResult:
+    success: bool
+    x: np.ndarray
+    iterations: int
+    time_s: float
+    cost: float
+    violation: dict[str, float]
+    message: str
+    history: list[dict] = field(default_factory=list)
+
+    @property
+    def max_violation(self) -> float:
+        return max(self.violation.values())
+
+
+TRUST_SCALE = {"q": 1.0, "v": 10.0, "r": 1.0, "rd": 10.0, "rdd": 100.0, "k": 1.0, "kd": 10.0, "F": 1.0,
+               "h": 0.05}
+
+
+def _trust_scale(problem: Transcription) -> np.ndarray:
+    """Trust radius per variable, relative to the radius of q: rates get more room than
+    positions (a velocity changes by about a position change over a time step)."""
+    scale = np.ones(problem.n)
+    for name, idx in problem.layout.idx.items():
+        scale[idx] = TRUST_SCALE.get(name, 1.0)
+    return scale
+
+
+class SCP:
+    """Builds and solves the convex subproblem of one transcription at a linearization point.
+
+    The subproblem is rebuilt with the new Jacobian at every iteration and compiled with
+    ``ignore_dpp``: measured on LittleDog walking_trot (1,343 variables, 964 nonlinear rows,
+    7,000 Jacobian non-zeros), compiling it once as a DPP problem with the Jacobian as a
+    parameter took 42 s, against about 0.1 s for a rebuild.
+    """
+
+    def __init__(self, problem: Transcription, x0: np.ndarray):
+        self.problem = problem
+        self.ineq = problem.nonlinear(x0)[4]
+        self.linear = problem.linear_constraints()
+        self.cones = problem.cones()
+        self.cost_scale = max(1.0, abs(problem.cost(x0)))
+
+    def cost(self, x):
+        return self.problem.cost(x) / self.cost_scale
+
+    def merit(self, x, mu):
+        c = self.problem.nonlinear(x)[0]
+        viol = np.abs(c[~self.ineq]).sum() + np.maximum(0, -c[self.ineq]).sum()
+        return self.cost(x) + mu * viol, viol, c
+
+    def step(self, x_bar, c_bar, rows, cols, data, radius, mu):
+        """The subproblem's minimizer, its model merit and its linearized violation."""
+        problem = self.problem
+        n = problem.n
+        jac = sp.csr_matrix((data, (rows, cols)), shape=(c_bar.size, n))
+        x = cp.Variable(n)
+        lin = (c_bar - jac @ x_bar) + jac @ x
+        eq, iq = np.flatnonzero(~self.ineq), np.flatnonzero(self.ineq)
+        t = cp.Variable(eq.size, nonneg=True)
+        u = cp.Variable(iq.size, nonneg=True)
+        cons = [lin[eq] <= t, lin[eq] >= -t, lin[iq] >= -u]
+        a, lo, hi = self.linear
+        fin_lo, fin_hi = np.isfinite(lo), np.isfinite(hi)
+        cons += [a[fin_lo] @ x >= lo[fin_lo], a[fin_hi] @ x <= hi[fin_hi]]
+        bl, bu = np.isfinite(problem.lower), np.isfinite(problem.upper)
+        cons += [x[bl] >= problem.lower[bl], x[bu] <= problem.upper[bu]]
+        if self.cones:
+            fz = np.array([c_[0] for c_ in self.cones])
+            fxy = np.array([c_[1] for c_ in self.cones]).T
+            mus = np.array([c_[2] for c_ in self.cones])
+            cons.append(cp.SOC(cp.multiply(mus, x[fz]), x[fxy], axis=0))
+        cons.append(cp.abs(x - x_bar) <= radius)
+        model_cost = (0.5 * cp.sum(cp.multiply(problem.cost_diag, cp.square(x))) + problem.cost_lin @ x
+                      + problem.cost_const) / self.cost_scale
+        penalty = cp.sum(t) + cp.sum(u)
+        prob = cp.Problem(cp.Minimize(model_cost + mu * penalty), cons)
+        try:
+            prob.solve(solver=cp.CLARABEL, ignore_dpp=True)
+        except cp.error.SolverError:
+            return None, None, None
+        if prob.status not in ("optimal", "optimal_inaccurate"):
+            return None, None, None
+        return np.asarray(x.value), float(model_cost.value) + mu * float(penalty.value), float(penalty.value)
+
+
+def solve_scp(problem: Transcription, x0, max_iterations: int = 200, tolerance: float = 1e-6,
+              trust_radius: float = 0.2, penalty: float = 10.0, max_penalty: float = 1e5,
+              verbose: bool = False) -> SCPResult:
+    """Solve the transcription from x0 by sequential convex programming (module docstring)."""
+    start = time.perf_counter()
+    x = np.clip(np.asarray(x0, float), problem.lower, problem.upper)
+    scp = SCP(problem, x)
+    scale = _trust_scale(problem)
+    radius, mu = trust_radius, penalty
+    history = []
+    message = "iteration limit reached"
+    for it in range(1, max_iterations + 1):
+        merit0, viol0, c = scp.merit(x, mu)
+        _, rows, cols, data, _ = problem.nonlinear(x)
+        x_new, model, lin_viol = scp.step(x, c, rows, cols, data, radius * scale, mu)
+        accepted = False
+        if x_new is not None:
+            predicted = merit0 - model
+            merit1, _, _ = scp.merit(x_new, mu)
+            actual = merit0 - merit1
+            ratio = actual / predicted if predicted > 1e-15 else 0.0
+            accepted = predicted > 1e-15 and ratio > 0.1
+            if accepted:
+                x = x_new
+                if ratio > 0.75:
+                    radius = min(2.0 * radius, 10.0)
+                elif ratio < 0.25:
+                    radius *= 0.5
+            else:
+                radius *= 0.3 if ratio < 0 else 0.5
+            if lin_viol > max(tolerance, 0.1 * viol0):
+                mu = min(mu * 3.0, max_penalty)
+        else:
+            radius *= 0.5
+        viol = problem.violation(x)
+        worst = max(viol.values())
+        history.append({"iteration": it, "cost": problem.cost(x), "violation": worst, "trust_radius": radius,
+                        "accepted": accepted, "penalty": mu})
+        if verbose:
+            print(f"{it:4d}  cost {problem.cost(x):11.5g}  violation {worst:9.2e}  trust {radius:8.2e}  "
+                  f"mu {mu:8.2g}  {'accepted' if accepted else 'rejected'}", flush=True)
+        if worst <= tolerance and accepted and abs(actual) <= 1e-6 * (1 + abs(merit0)):
+            message = "converged"
+            break
+        if radius < 1e-8:
+            message = "trust region collapsed"
+            break
+    viol = problem.violation(x)
+    success = max(viol.values()) <= tolerance
+    return SCPResult(success, x, len(history), time.perf_counter() - start, problem.cost(x), viol, message,
+                     history)

@@ -1,0 +1,301 @@
+"""Direct transcription of whole-body planning with centroidal dynamics and full kinematics.
+
+Decision variables (``Layout`` blocks), N knots and N-1 intervals:
+
+=========  =========  ==================================================================
+block      shape      meaning [unit]
+=========  =========  ==================================================================
+``q``      (N, nq)    configurations
+``v``      (N, nv)    velocities
+``r``      (N, 3)     COM [m]
+``rd``     (N, 3)     COM velocity [m/s]
+``rdd``    (N, 3)     COM acceleration [m/s^2]
+``k``      (N, 3)     angular momentum about the COM [kg m^2/s]
+``kd``     (N, 3)     its rate, in units of m g x 1 m
+``F``      (N, 3P)    contact force of each of the P scheduled points, in units of m g
+``h``      (N-1, 1)   time steps [s]
+=========  =========  ==================================================================
+
+Constraints. Linear ones (kept exact in the convex subproblem): Newton's law
+m rdd_k = sum_j F_jk + m g at every knot, forces zero out of stance, bounds (joint limits,
+time steps, total time), and whatever a scenario adds (periodicity, symmetry, COM bounds).
+Convex: friction cones ||F_xy|| <= mu F_z of every stance force (second-order cones).
+Nonlinear, with analytic Jacobians, as ``c(x) = 0`` or ``c(x) >= 0`` rows:
+
+* kinematic coupling: com(q_k) = r_k and the angular rows of A(q_k) v_k = k_k (as in the
+  original planner: the linear momentum is tied to the motion through com(q) = r and the
+  integration of r, not through a second equation, which would over-determine the COM
+  velocity under the mixed backward-Euler / trapezoid scheme);
+* Euler: kd_k = sum_j (p_j(q_k) - r_k) x F_jk (units m g x m);
+* integration between knots k and k+1 (the original planner's scheme: backward Euler for q,
+  the COM velocity and the angular momentum, the trapezoid rule for the COM):
+  q_{k+1} ⊖ q_k = h_k v_{k+1},  r_{k+1} - r_k = h_k (rd_k + rd_{k+1}) / 2,
+  rd_{k+1} - rd_k = h_k rdd_{k+1},  (k_{k+1} - k_k) / (m g) = h_k kd_{k+1};
+* contact schedule: a stance point is on the terrain (z = terrain + radius) and does not slide
+  between consecutive stance knots; a swing point clears the terrain by ``clearance``.
+
+Cost (convex quadratic): sum_k h0 [(q_k - q_nom)^T Q (q_k - q_nom) + v_k^T Qv v_k +
+rdd_k^T Qc rdd_k + F_k^T Q_F F_k] with forces in newtons and h0 the nominal time step, a fixed
+weight in time (the final 2014 planner weighted each knot by its own h_k; with h free that
+makes the cost non-convex).
+
+Scaling: every nonlinear row is in metres, m/s (momenta over m), radians, or m g x m
+(torques), so a violation of 1e-6 means the same order of thing everywhere.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from .. import kinematics as K
+from ..contact import ContactModelError
+from ..errors import DimensionError, WholeBodyError
+from ..robot import GRAVITY, Robot
+from ..spatial import skew, so3_left_jacobian, so3_left_jacobian_inverse
+from .layout import Layout
+
+
+class TranscriptionError(WholeBodyError, ValueError):
+    """An ill-posed trajectory problem (names the offending setting)."""
+
+
+@dataclass
+class ContactSchedule:
+    """Which contact points are in stance at which knot: ``stance[j, k]`` for point
+    ``points[j]`` at knot k."""
+
+    points: list[str]
+    stance: np.ndarray
+
+    def check(self, robot: Robot, num_knots: int):
+        stance = np.asarray(self.stance, dtype=bool)
+        if stance.shape != (len(self.points), num_knots):
+            raise DimensionError(f"contact schedule has shape {stance.shape}, expected "
+                                 f"({len(self.points)} points, {num_knots} knots)")
+        names = {p.name: p for p in robot.all_contact_points()}
+        for p in self.points:
+            if p not in names:
+                raise TranscriptionError(f"unknown contact point {p!r} in the schedule; contact points of "
+                                         f"{robot.name}: {sorted(names)}")
+        self.stance = stance
+        return [names[p] for p in self.points]
+
+
+class Transcription:
+    """The nonlinear program of one planning problem (see the module docstring)."""
+
+    def __init__(self, robot: Robot, num_knots: int, schedule: ContactSchedule, h_bounds, total_time,
+                 mu: float = 1.0, clearance: float = 0.01, terrain_height: float = 0.0, q_nominal=None,
+                 Q=None, Qv=None, Q_comddot=None, Q_force: float = 0.0):
+        if int(num_knots) < 2:
+            raise TranscriptionError(f"a trajectory needs at least 2 knots, got {num_knots}")
+        n = self.N = int(num_knots)
+        self.robot = robot
+        self.points = schedule.check(robot, n)
+        self.stance = schedule.stance
+        h_min, h_max = (float(b) for b in h_bounds)
+        t_min, t_max = (float(b) for b in total_time)
+        if not 0 < h_min <= h_max:
+            raise TranscriptionError(f"time step bounds need 0 < h_min <= h_max, got h_min = {h_min}, "
+                                     f"h_max = {h_max}")
+        if not 0 <= t_min <= t_max:
+            raise TranscriptionError(f"total time bounds need 0 <= T_min <= T_max, got [{t_min}, {t_max}]")
+        if (n - 1) * h_min > t_max or (n - 1) * h_max < t_min:
+            raise TranscriptionError(f"total time [{t_min}, {t_max}] s cannot be reached with {n - 1} steps "
+                                     f"in [{h_min}, {h_max}] s (reachable: [{(n - 1) * h_min}, "
+                                     f"{(n - 1) * h_max}])")
+        if not (np.isfinite(mu) and mu > 0):
+            raise ContactModelError(f"friction coefficient mu must be > 0, got {mu}")
+        self.mu, self.clearance, self.terrain = float(mu), float(clearance), float(terrain_height)
+        self.m = robot.mass
+        self.mg = robot.mass * 9.81
+        nq, nv, P = robot.nq, robot.nv, len(self.points)
+        self.P = P
+        L = self.layout = Layout()
+        for name, width in (("q", nq), ("v", nv), ("r", 3), ("rd", 3), ("rdd", 3), ("k", 3), ("kd", 3),
+                            ("F", 3 * P)):
+            L.add(name, n, width)
+        L.add("h", n - 1, 1)
+        self.n = L.size
+        # variable bounds
+        self.lower = np.full(self.n, -np.inf)
+        self.upper = np.full(self.n, np.inf)
+        self.lower[L.idx["q"]] = robot.position_lower
+        self.upper[L.idx["q"]] = robot.position_upper
+        self.lower[L.idx["h"]] = h_min
+        self.upper[L.idx["h"]] = h_max
+        for j in range(P):
+            off = ~self.stance[j]
+            cols = L.idx["F"][:, 3 * j:3 * j + 3][off]
+            self.lower[cols] = 0.0
+            self.upper[cols] = 0.0
+        # linear constraints: rows (index arrays, coefficients), lower, upper
+        self._lin_rows: list[tuple[np.ndarray, np.ndarray, float, float]] = []
+        for k in range(n):
+            for a in range(3):
+                idx = [L.idx["rdd"][k, a]] + [L.idx["F"][k, 3 * j + a] for j in range(P)]
+                coef = [1.0 / 9.81] + [-1.0] * P
+                target = GRAVITY[a] / 9.81
+                self.add_linear(idx, coef, target, target)
+        self.add_linear(L.idx["h"].ravel(), np.ones(n - 1), t_min, t_max)
+        # cost
+        h0 = 0.5 * (t_min + t_max) / (n - 1) if t_max > 0 else h_min
+        self.q_nominal = (robot.nominal_posture() if q_nominal is None
+                          else robot.check_configuration(q_nominal))
+        diag = np.zeros(self.n)
+        lin = np.zeros(self.n)
+        Q = np.zeros(nq) if Q is None else np.broadcast_to(np.asarray(Q, float), (nq,))
+        Qv = np.zeros(nv) if Qv is None else np.broadcast_to(np.asarray(Qv, float), (nv,))
+        Qc = np.zeros(3) if Q_comddot is None else np.broadcast_to(np.asarray(Q_comddot, float), (3,))
+        for k in range(n):
+            diag[L.idx["q"][k]] += 2 * h0 * Q
+            lin[L.idx["q"][k]] -= 2 * h0 * Q * self.q_nominal
+            diag[L.idx["v"][k]] += 2 * h0 * Qv
+            diag[L.idx["rdd"][k]] += 2 * h0 * Qc
+            diag[L.idx["F"][k]] += 2 * h0 * Q_force * self.mg**2
+        self.cost_diag, self.cost_lin = diag, lin
+        self.cost_const = float(h0 * n * self.q_nominal @ (Q * self.q_nominal))
+        self._pattern = None
+
+    # ------------------------------------------------------------------ problem pieces
+    def add_linear(self, idx, coef, lower: float, upper: float):
+        """Add the linear constraint lower <= sum coef_i x[idx_i] <= upper."""
+        self._lin_rows.append((np.asarray(idx, int).ravel(), np.asarray(coef, float).ravel(),
+                               float(lower), float(upper)))
+
+    def linear_constraints(self):
+        """(A sparse (rows, n), lower, upper) of every linear constraint."""
+        rows, cols, vals = [], [], []
+        for i, (idx, coef, _, _) in enumerate(self._lin_rows):
+            rows += [i] * idx.size
+            cols += list(idx)
+            vals += list(coef)
+        a = sp.csr_matrix((vals, (rows, cols)), shape=(len(self._lin_rows), self.n))
+        return a, np.array([r[2] for r in self._lin_rows]), np.array([r[3] for r in self._lin_rows])
+
+    def cones(self):
+        """(index of F_z, indices of F_x, F_y, mu) of every stance force."""
+        L = self.layout
+        out = []
+        for k in range(self.N):
+            for j in range(self.P):
+                if self.stance[j, k]:
+                    f = L.idx["F"][k, 3 * j:3 * j + 3]
+                    out.append((f[2], f[:2], self.mu))
+        return out
+
+    def cost(self, x) -> float:
+        return float(0.5 * x @ (self.cost_diag * x) + self.cost_lin @ x + self.cost_const)
+
+    # ------------------------------------------------------------------- nonlinear rows
+    def nonlinear(self, x):
+        """Values c (m,), the Jacobian as COO triplets (rows, cols, vals), and a mask of the
+        rows that are inequalities c >= 0 (the others are c = 0). The sparsity pattern is the
+        same for every x."""
+        L, robot, n = self.layout, self.robot, self.N
+        nq, nv = robot.nq, robot.nv
+        vals, rows, cols, data, ineq = [], [], [], [], []
+        row = [0]
+
+        def block(values, jac_blocks, inequality=False):
+            """Append rows: values (r,), jac_blocks [(column indices (c,), matrix (r, c))]."""
+            values = np.atleast_1d(np.asarray(values, float))
+            r = values.size
+            base = row[0]
+            for colidx, mat in jac_blocks:
+                mat = np.asarray(mat, float).reshape(r, len(colidx))
+                rr, cc = np.meshgrid(np.arange(r) + base, colidx, indexing="ij")
+                rows.append(rr.ravel())
+                cols.append(cc.ravel())
+                data.append(mat.ravel())
+            vals.append(values)
+            ineq.append(np.full(r, inequality))
+            row[0] += r
+
+        q, v = L.get(x, "q"), L.get(x, "v")
+        r, rd, kk, kd = L.get(x, "r"), L.get(x, "rd"), L.get(x, "k"), L.get(x, "kd")
+        F = L.get(x, "F").reshape(n, self.P, 3)
+        h = L.get(x, "h").ravel()
+        eye3 = np.eye(3)
+        cache = []
+        for k in range(n):
+            E = K.tangent_map(robot, q[k])
+            c, jc = K.com(robot, q[k]), K.com_jacobian(robot, q[k]) @ E
+            A = K.centroidal_momentum_matrix(robot, q[k])
+            D = K.centroidal_momentum_dq(robot, q[k], v[k]) @ E
+            pos = K.contact_positions(robot, q[k], self.points)
+            jp = (K.contact_jacobians(robot, q[k], self.points) @ E).reshape(self.P, 3, nq)
+            cache.append((pos, jp))
+            qi, vi = L.idx["q"][k], L.idx["v"][k]
+            block(c - r[k], [(qi, jc), (L.idx["r"][k], -eye3)])
+            block((A[:3] @ v[k] - kk[k]), [(qi, D[:3]), (vi, A[:3]), (L.idx["k"][k], -eye3)])
+            torque = sum((np.cross(pos[j] - r[k], F[k, j]) for j in range(self.P)), np.zeros(3))
+            jac_q = sum((skew(F[k, j]) @ jp[j] for j in range(self.P)), np.zeros((3, nq)))
+            jac_r = -sum((skew(F[k, j]) for j in range(self.P)), np.zeros((3, 3)))
+            fblocks = [(L.idx["F"][k, 3 * j:3 * j + 3], -skew(pos[j] - r[k])) for j in range(self.P)]
+            block(kd[k] - torque, [(L.idx["kd"][k], eye3), (qi, jac_q), (L.idx["r"][k], jac_r)] + fblocks)
+            for j, point in enumerate(self.points):
+                height = pos[j][2] - point.radius - self.terrain
+                if self.stance[j, k]:
+                    block(height, [(qi, jp[j][2])])
+                    if k > 0 and self.stance[j, k - 1]:
+                        pp, jpp = cache[k - 1]
+                        block(pos[j][:2] - pp[j][:2], [(qi, jp[j][:2]), (L.idx["q"][k - 1], -jpp[j][:2])])
+                else:
+                    block(height - self.clearance, [(qi, jp[j][2])], inequality=True)
+        for k in range(n - 1):
+            dq = K.difference(robot, q[k], q[k + 1])
+            j1 = np.eye(nq)
+            j0 = -np.eye(nq)
+            if robot.has_floating_base:
+                e = dq[:3]
+                j1[:3, :3] = so3_left_jacobian_inverse(e) @ so3_left_jacobian(q[k + 1][:3])
+                j0[:3, :3] = -so3_left_jacobian_inverse(-e) @ so3_left_jacobian(q[k][:3])
+            hi = L.idx["h"][k]
+            block(dq - h[k] * v[k + 1], [(L.idx["q"][k + 1], j1), (L.idx["q"][k], j0),
+                                         (L.idx["v"][k + 1], -h[k] * np.eye(nv)), (hi, -v[k + 1][:, None])])
+            block(r[k + 1] - r[k] - 0.5 * h[k] * (rd[k] + rd[k + 1]),
+                  [(L.idx["r"][k + 1], eye3), (L.idx["r"][k], -eye3), (L.idx["rd"][k], -0.5 * h[k] * eye3),
+                   (L.idx["rd"][k + 1], -0.5 * h[k] * eye3), (hi, -0.5 * (rd[k] + rd[k + 1])[:, None])])
+            rdd1 = L.get(x, "rdd")[k + 1]
+            block(rd[k + 1] - rd[k] - h[k] * rdd1,
+                  [(L.idx["rd"][k + 1], eye3), (L.idx["rd"][k], -eye3), (L.idx["rdd"][k + 1], -h[k] * eye3),
+                   (hi, -rdd1[:, None])])
+            block((kk[k + 1] - kk[k]) / self.mg - h[k] * kd[k + 1],
+                  [(L.idx["k"][k + 1], eye3 / self.mg), (L.idx["k"][k], -eye3 / self.mg),
+                   (L.idx["kd"][k + 1], -h[k] * eye3), (hi, -kd[k + 1][:, None])])
+        return (np.concatenate(vals), np.concatenate(rows), np.concatenate(cols), np.concatenate(data),
+                np.concatenate(ineq))
+
+    def trajectory(self, x):
+        """The motion of a solution x as a :class:`~wholebody.trajectory.Trajectory` (forces in
+        newtons, H = [k; m rd])."""
+        from ..trajectory import Trajectory
+
+        L = self.layout
+        t = np.r_[0.0, np.cumsum(L.get(x, "h").ravel())]
+        forces = L.get(x, "F").reshape(self.N, self.P, 3) * self.mg
+        return Trajectory(self.robot.name, self.robot.dof_names, t, L.get(x, "q"), L.get(x, "v"),
+                          L.get(x, "r"), L.get(x, "rd"), np.c_[L.get(x, "k"), self.m * L.get(x, "rd")],
+                          {p.name: forces[:, j] for j, p in enumerate(self.points)})
+
+    def violation(self, x) -> dict[str, float]:
+        """Largest violation of each constraint set at x, in the scaled units above."""
+        c, _, _, _, ineq = self.nonlinear(x)
+        a, lo, hi = self.linear_constraints()
+        ax = a @ x
+        out = {"nonlinear equalities": float(np.abs(c[~ineq]).max(initial=0.0)),
+               "nonlinear inequalities": float(np.maximum(0, -c[ineq]).max(initial=0.0)),
+               "linear constraints": float(np.maximum(0, np.maximum(lo - ax, ax - hi)).max(initial=0.0)),
+               "variable bounds": float(np.maximum(0, np.maximum(self.lower - x, x - self.upper)).max())}
+        worst = 0.0
+        for fz, fxy, mu in self.cones():
+            worst = max(worst, float(np.linalg.norm(x[fxy]) - mu * x[fz]))
+        out["friction cones"] = max(worst, 0.0)
+        return out
+
+
+__all__ = ["ContactSchedule", "Transcription", "TranscriptionError"]

@@ -1,0 +1,82 @@
+"""Trajectory optimization (work in progress): the transcription's Jacobian against finite
+differences, a small contact problem solved by SCP and checked by the verification table,
+and bad input."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from wholebody import kinematics as K
+from wholebody.contact import ContactModelError
+from wholebody.errors import DimensionError
+from wholebody.trajopt.scp import solve_scp
+from wholebody.trajopt.transcription import ContactSchedule, Transcription, TranscriptionError
+from wholebody.verify import verify_trajectory
+
+FEET = ["front_left_foot", "front_right_foot", "back_left_foot", "back_right_foot"]
+
+
+def lift_one_foot(robot, n=6):
+    """LittleDog lifts its front left foot for two knots and puts it back down."""
+    stance = np.ones((4, n), bool)
+    stance[0, 2:4] = False
+    tr = Transcription(robot, n, ContactSchedule(FEET, stance), (0.02, 0.08), (0.1, 0.4), Q=1.0, Qv=0.1,
+                       Q_comddot=0.1, Q_force=1e-3, clearance=0.01)
+    L, home = tr.layout, robot.nominal_posture()
+    x0 = np.zeros(tr.n)
+    for k in range(n):
+        tr.lower[L.idx["q"][k, :3]] = tr.upper[L.idx["q"][k, :3]] = 0.0   # body level
+        x0[L.idx["q"][k]] = home
+        x0[L.idx["r"][k]] = K.com(robot, home)
+        down = np.flatnonzero(stance[:, k])
+        x0[L.idx["F"][k, 3 * down + 2]] = 1.0 / down.size
+    x0[L.idx["h"]] = 0.05
+    return tr, x0
+
+
+def test_transcription_jacobian(littledog):
+    tr, _ = lift_one_foot(littledog, n=4)
+    rng = np.random.default_rng(0)
+    x = rng.normal(scale=0.3, size=tr.n)
+    x[tr.layout.idx["q"][:, :3]] = rng.normal(scale=0.5, size=(4, 3))   # the base rotation too
+    x[tr.layout.idx["h"]] = 0.03
+    c, rows, cols, data, _ = tr.nonlinear(x)
+    jac = sp.coo_matrix((data, (rows, cols)), shape=(c.size, tr.n)).toarray()
+    eps = 1e-6
+    fd = np.column_stack([(tr.nonlinear(x + eps * e)[0] - tr.nonlinear(x - eps * e)[0]) / (2 * eps)
+                          for e in np.eye(tr.n)])
+    np.testing.assert_allclose(jac, fd, atol=1e-7 * max(1, np.abs(fd).max()))
+
+
+def test_scp_lifts_a_foot(littledog):
+    tr, x0 = lift_one_foot(littledog)
+    result = solve_scp(tr, x0, max_iterations=100)
+    assert result.success, (result.message, result.violation)
+    assert result.max_violation <= 1e-6
+    assert result.history and all("violation" in h for h in result.history)
+    traj = tr.trajectory(result.x)
+    report = verify_trajectory(littledog, traj, mu=1.0, stance=dict(zip(FEET, tr.stance, strict=True)))
+    print(report.table())
+    assert report.value("integration q (backward Euler)") <= 1e-6
+    assert report.value("|com(q) - r|") <= 1e-6
+    assert report.value("friction cones (mu = 1.0)") <= 1e-6
+    assert report.value("force out of stance") <= 1e-9
+    assert report.value("stance point motion") <= 1e-6
+    lifted = K.contact_positions(littledog, traj.q[2], ["front_left"])[0]
+    assert lifted[2] - 0.0103 >= 0.01 - 1e-6, "the swing foot clears the ground"
+
+
+def test_transcription_bad_input(littledog):
+    sched = ContactSchedule(FEET, np.ones((4, 5), bool))
+    message = r"contact schedule has shape \(4, 5\), expected \(4 points, 6 knots\)"
+    with pytest.raises(DimensionError, match=message):
+        Transcription(littledog, 6, sched, (0.01, 0.05), (0.1, 0.2))
+    with pytest.raises(TranscriptionError, match="h_min <= h_max"):
+        Transcription(littledog, 5, sched, (0.05, 0.01), (0.1, 0.2))
+    with pytest.raises(TranscriptionError, match=r"cannot be reached with 4 steps"):
+        Transcription(littledog, 5, sched, (0.01, 0.02), (1.0, 2.0))
+    with pytest.raises(ContactModelError, match="mu must be > 0"):
+        Transcription(littledog, 5, sched, (0.01, 0.05), (0.1, 0.2), mu=0.0)
+    with pytest.raises(TranscriptionError, match="unknown contact point 'paw'"):
+        Transcription(littledog, 5, ContactSchedule(["paw"] + FEET[1:], np.ones((4, 5), bool)),
+                      (0.01, 0.05), (0.1, 0.2))
