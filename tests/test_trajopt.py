@@ -7,6 +7,7 @@ import pytest
 import scipy.sparse as sp
 
 from wholebody import kinematics as K
+from wholebody import trajopt
 from wholebody.contact import ContactModelError
 from wholebody.errors import DimensionError
 from wholebody.trajopt.scp import solve_scp
@@ -64,6 +65,18 @@ def test_scp_lifts_a_foot(littledog):
     assert report.value("stance point motion") <= 1e-6
     lifted = K.contact_positions(littledog, traj.q[2], ["front_left"])[0]
     assert lifted[2] - 0.0103 >= 0.01 - 1e-6, "the swing foot clears the ground"
+
+
+def test_both_solvers_find_the_same_optimum(littledog):
+    """The small problem solved by SCP and by SLSQP through the same solve() entry."""
+    results = {}
+    for method in ("scp", "slsqp"):
+        tr, x0 = lift_one_foot(littledog, n=4)
+        results[method] = trajopt.solve(tr, x0, method=method)
+        assert results[method].success, (method, results[method].message, results[method].violation)
+    assert results["scp"].cost == pytest.approx(results["slsqp"].cost, rel=1e-4)
+    with pytest.raises(TranscriptionError, match="unknown solver 'ipopt'"):
+        trajopt.solve(tr, x0, method="ipopt")
 
 
 def test_transcription_bad_input(littledog):

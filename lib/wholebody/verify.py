@@ -115,9 +115,10 @@ class TrajectoryReport:
 def verify_trajectory(robot: Robot, traj, mu: float | None = None, stance=None) -> TrajectoryReport:
     """Check a trajectory against the planner's integration scheme, the kinematics and DART.
 
-    Integration (the paper's scheme): backward Euler for q, the COM velocity and the momentum
-    (q_{k+1} ⊖ q_k = h_k v_{k+1}, rates taken at k+1 from the contact wrenches), the trapezoid
-    rule for the COM position. Kinematic coupling: com(q) = r, A(q) v = H, l = m rdot. Contact:
+    Integration (the planner's scheme, see :mod:`wholebody.trajopt.transcription`): backward
+    Euler for q and for both momenta (q_{k+1} ⊖ q_k = h_k v_{k+1}, rates taken at k+1 from the
+    contact wrenches); the COM position is compared with its velocity by a backward
+    difference, which holds to O(h) only. Kinematic coupling: com(q) = r, A(q) v = H, l = m rdot. Contact:
     friction cones of coefficient ``mu`` about the vertical, and with ``stance`` ({point name:
     (N,) bool}) zero force out of stance and a point that stays put during each stance phase.
     Dynamics: the DART inverse dynamics floating-base residual at knots 1..N-1 with
@@ -144,8 +145,8 @@ def verify_trajectory(robot: Robot, traj, mu: float | None = None, stance=None) 
     dq = max(np.abs(K.difference(robot, traj.q[k], traj.q[k + 1]) - h[k] * traj.v[k + 1]).max()
              for k in range(n - 1))
     rows.append(CheckRow("integration q (backward Euler)", float(dq), "rad or m"))
-    dr = np.abs(np.diff(traj.r, axis=0) - h[:, None] * 0.5 * (traj.rdot[1:] + traj.rdot[:-1])).max()
-    rows.append(CheckRow("integration r (trapezoid)", float(dr), "m"))
+    dr = np.abs(np.diff(traj.r, axis=0) / h[:, None] - traj.rdot[1:]).max()
+    rows.append(CheckRow("COM motion vs COM velocity (backward difference)", float(dr), "m/s"))
     drdot = np.abs(m * np.diff(traj.rdot, axis=0) - h[:, None] * (f_sum[1:] + m * GRAVITY)).max() / mg
     dk = max(np.abs(traj.H[k + 1, :3] - traj.H[k, :3] - h[k] * tau[k + 1]).max() for k in range(n - 1))
     rows.append(CheckRow("integration COM velocity (Newton)", float(drdot), "m g s"))

@@ -66,7 +66,7 @@ def mirror(robot: Robot) -> list[tuple[int, int, float]]:
     return out
 
 
-def build(gait_name: str, robot: Robot | None = None):
+def build(gait_name: str, robot: Robot | None = None, scheme: str = "momentum"):
     """The transcription of a gait and its initial guess."""
     if gait_name not in GAITS:
         raise TranscriptionError(f"unknown gait {gait_name!r}; gaits: {sorted(GAITS)}")
@@ -82,7 +82,8 @@ def build(gait_name: str, robot: Robot | None = None):
         if "hip_roll" in name:
             Q[i] = 5
     tr = Transcription(robot, n, schedule(gait), (T / (2 * n), 2 * T / n), (0.9 * T, 1.1 * T), mu=1.0,
-                       clearance=0.01, q_nominal=home, Q=Q, Qv=1.0, Q_comddot=1.0, Q_force=5.0)
+                       clearance=0.01, q_nominal=home, Q=Q, Qv=1.0, Q_comddot=1.0, Q_force=5.0,
+                       scheme=scheme)
     L = tr.layout
     # base orientation fixed (the original's q(4:6) = 0)
     for k in range(n):
@@ -112,7 +113,6 @@ def initial_guess(tr: Transcription, gait: Gait, home) -> np.ndarray:
     for k in range(n):
         q = home.copy()
         q[3] += goal * k / (n - 1) - K.com(robot, home)[0]
-        L.set(x, "q", q if k == 0 else q)
         x[L.idx["q"][k]] = q
         x[L.idx["v"][k, 3]] = goal / gait.period
         x[L.idx["r"][k]] = K.com(robot, q)

@@ -9,3 +9,17 @@ and put down) converges to 1e-8 in about 30 iterations (2 s); the walking trot (
 1e-6: the linear model of the bilinear rows (h v, (p - r) x F) is poor, the trust region
 shrinks, and the steps become small. ``scenarios.littledog_gaits`` holds the gait tables.
 """
+
+
+def solve(problem, x0, method: str = "scp", **options):
+    """Solve a :class:`~wholebody.trajopt.transcription.Transcription` from x0 with
+    ``method`` "scp" (sequential convex programming, the default) or "slsqp" (small problems)."""
+    from .scp import solve_scp
+    from .slsqp import solve_slsqp
+
+    solvers = {"scp": solve_scp, "slsqp": solve_slsqp}
+    if method not in solvers:
+        from .transcription import TranscriptionError
+
+        raise TranscriptionError(f"unknown solver {method!r}; solvers: {sorted(solvers)}")
+    return solvers[method](problem, x0, **options)

@@ -11,9 +11,11 @@ convex subproblem (CVXPY, Clarabel)
 
 with an exact l1 penalty on the linearized violation. The step is accepted when the merit
 cost + mu ||violation||_1 falls by at least 10 % of the decrease the model predicted; the trust
-radius grows after good steps and shrinks after poor ones; mu grows while the subproblem
-cannot reach feasibility. The cost is divided by its value at the initial guess, so that the
-penalty weight mu compares a violation with a relative change of cost.
+radius grows by half after steps that achieve a quarter of the prediction and shrinks after
+rejected ones; mu triples when the subproblem left violation although the trust region did
+not stop it, or when the violation stalled for ten iterations. The cost is divided by its
+value at the initial guess, so that the penalty weight mu compares a violation with a relative
+change of cost.
 """
 
 from __future__ import annotations
@@ -116,10 +118,13 @@ class SCP:
         return np.asarray(x.value), float(model_cost.value) + mu * float(penalty.value), float(penalty.value)
 
 
-def solve_scp(problem: Transcription, x0, max_iterations: int = 200, tolerance: float = 1e-6,
-              trust_radius: float = 0.2, penalty: float = 10.0, max_penalty: float = 1e5,
-              verbose: bool = False) -> SCPResult:
-    """Solve the transcription from x0 by sequential convex programming (module docstring)."""
+def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: float = 1e-6,
+              optimality: float = 1e-4, trust_radius: float = 0.2, penalty: float = 10.0,
+              max_penalty: float = 1e5, verbose: bool = False) -> SCPResult:
+    """Solve the transcription from x0 by sequential convex programming (module docstring).
+
+    Stops when every constraint set is within ``tolerance`` and an accepted step changed the
+    (scaled) merit by less than ``optimality`` relative to its value."""
     start = time.perf_counter()
     x = np.clip(np.asarray(x0, float), problem.lower, problem.upper)
     scp = SCP(problem, x)
@@ -133,6 +138,8 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 200, tolerance: 
         x_new, model, lin_viol = scp.step(x, c, rows, cols, data, radius * scale, mu)
         accepted = False
         if x_new is not None:
+            # the step stopped short of the trust region: the model chose it freely
+            inside = float(np.max(np.abs(x_new - x) / (radius * scale))) < 0.99
             predicted = merit0 - model
             merit1, _, _ = scp.merit(x_new, mu)
             actual = merit0 - merit1
@@ -140,24 +147,26 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 200, tolerance: 
             accepted = predicted > 1e-15 and ratio > 0.1
             if accepted:
                 x = x_new
-                if ratio > 0.75:
-                    radius = min(2.0 * radius, 10.0)
-                elif ratio < 0.25:
-                    radius *= 0.5
+                if ratio > 0.25:
+                    radius = min(1.5 * radius, 10.0)
             else:
                 radius *= 0.3 if ratio < 0 else 0.5
-            if lin_viol > max(tolerance, 0.1 * viol0):
+            # Raise mu only when the model could have gone further but preferred cost to
+            # feasibility: the step did not reach the trust region and left violation.
+            stalled = (len(history) >= 10 and viol0 > tolerance
+                       and viol0 > 0.9 * history[-10]["l1_violation"] and mu == history[-10]["penalty"])
+            if (lin_viol > tolerance and inside) or stalled:
                 mu = min(mu * 3.0, max_penalty)
         else:
             radius *= 0.5
         viol = problem.violation(x)
         worst = max(viol.values())
         history.append({"iteration": it, "cost": problem.cost(x), "violation": worst, "trust_radius": radius,
-                        "accepted": accepted, "penalty": mu})
+                        "accepted": accepted, "penalty": mu, "l1_violation": viol0})
         if verbose:
             print(f"{it:4d}  cost {problem.cost(x):11.5g}  violation {worst:9.2e}  trust {radius:8.2e}  "
                   f"mu {mu:8.2g}  {'accepted' if accepted else 'rejected'}", flush=True)
-        if worst <= tolerance and accepted and abs(actual) <= 1e-6 * (1 + abs(merit0)):
+        if worst <= tolerance and accepted and abs(actual) <= optimality * (1 + abs(merit0)):
             message = "converged"
             break
         if radius < 1e-8:

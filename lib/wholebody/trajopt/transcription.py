@@ -22,15 +22,18 @@ time steps, total time), and whatever a scenario adds (periodicity, symmetry, CO
 Convex: friction cones ||F_xy|| <= mu F_z of every stance force (second-order cones).
 Nonlinear, with analytic Jacobians, as ``c(x) = 0`` or ``c(x) >= 0`` rows:
 
-* kinematic coupling: com(q_k) = r_k and the angular rows of A(q_k) v_k = k_k (as in the
-  original planner: the linear momentum is tied to the motion through com(q) = r and the
-  integration of r, not through a second equation, which would over-determine the COM
-  velocity under the mixed backward-Euler / trapezoid scheme);
+* kinematic coupling: com(q_k) = r_k and A(q_k) v_k = [k_k; m rd_k] (linear rows over m);
 * Euler: kd_k = sum_j (p_j(q_k) - r_k) x F_jk (units m g x m);
-* integration between knots k and k+1 (the original planner's scheme: backward Euler for q,
-  the COM velocity and the angular momentum, the trapezoid rule for the COM):
-  q_{k+1} ⊖ q_k = h_k v_{k+1},  r_{k+1} - r_k = h_k (rd_k + rd_{k+1}) / 2,
-  rd_{k+1} - rd_k = h_k rdd_{k+1},  (k_{k+1} - k_k) / (m g) = h_k kd_{k+1};
+* integration between knots k and k+1, backward Euler for the configuration and for both
+  momenta: q_{k+1} ⊖ q_k = h_k v_{k+1}, rd_{k+1} - rd_k = h_k rdd_{k+1},
+  (k_{k+1} - k_k) / (m g) = h_k kd_{k+1}; the COM itself is not integrated (r = com(q)).
+  This departs from the original planner, which integrated r by the trapezoid rule and tied
+  only the angular momentum to A(q) v: measured on walking_trot, that scheme converged with
+  A_lin(q) v and m rd 0.45 kg m/s apart (the trapezoid rule lets rd zig-zag) and a DART
+  floating-base residual of 2.4 m g. Tying the whole momentum to the motion and integrating
+  the momenta only makes the plan consistent with rigid-body dynamics up to the O(h)
+  discretization. ``scheme="original"`` keeps the original rows (trapezoid r, angular
+  coupling only) for comparison;
 * contact schedule: a stance point is on the terrain (z = terrain + radius) and does not slide
   between consecutive stance knots; a swing point clears the terrain by ``clearance``.
 
@@ -56,6 +59,11 @@ from ..errors import DimensionError, WholeBodyError
 from ..robot import GRAVITY, Robot
 from ..spatial import skew, so3_left_jacobian, so3_left_jacobian_inverse
 from .layout import Layout
+
+SCHEMES = {
+    "momentum": "backward Euler for q and both momenta, H = A(q) v, r = com(q) (default)",
+    "original": "the 2014 planner: backward Euler for q, rd and k, trapezoid for r, only k = A_ang(q) v",
+}
 
 
 class TranscriptionError(WholeBodyError, ValueError):
@@ -89,7 +97,10 @@ class Transcription:
 
     def __init__(self, robot: Robot, num_knots: int, schedule: ContactSchedule, h_bounds, total_time,
                  mu: float = 1.0, clearance: float = 0.01, terrain_height: float = 0.0, q_nominal=None,
-                 Q=None, Qv=None, Q_comddot=None, Q_force: float = 0.0):
+                 Q=None, Qv=None, Q_comddot=None, Q_force: float = 0.0, scheme: str = "momentum"):
+        if scheme not in SCHEMES:
+            raise TranscriptionError(f"unknown integration scheme {scheme!r}; schemes: {sorted(SCHEMES)}")
+        self.scheme = scheme
         if int(num_knots) < 2:
             raise TranscriptionError(f"a trajectory needs at least 2 knots, got {num_knots}")
         n = self.N = int(num_knots)
@@ -232,6 +243,9 @@ class Transcription:
             qi, vi = L.idx["q"][k], L.idx["v"][k]
             block(c - r[k], [(qi, jc), (L.idx["r"][k], -eye3)])
             block((A[:3] @ v[k] - kk[k]), [(qi, D[:3]), (vi, A[:3]), (L.idx["k"][k], -eye3)])
+            if self.scheme == "momentum":
+                block((A[3:] @ v[k]) / self.m - rd[k], [(qi, D[3:] / self.m), (vi, A[3:] / self.m),
+                                                      (L.idx["rd"][k], -eye3)])
             torque = sum((np.cross(pos[j] - r[k], F[k, j]) for j in range(self.P)), np.zeros(3))
             jac_q = sum((skew(F[k, j]) @ jp[j] for j in range(self.P)), np.zeros((3, nq)))
             jac_r = -sum((skew(F[k, j]) for j in range(self.P)), np.zeros((3, 3)))
@@ -257,9 +271,11 @@ class Transcription:
             hi = L.idx["h"][k]
             block(dq - h[k] * v[k + 1], [(L.idx["q"][k + 1], j1), (L.idx["q"][k], j0),
                                          (L.idx["v"][k + 1], -h[k] * np.eye(nv)), (hi, -v[k + 1][:, None])])
-            block(r[k + 1] - r[k] - 0.5 * h[k] * (rd[k] + rd[k + 1]),
-                  [(L.idx["r"][k + 1], eye3), (L.idx["r"][k], -eye3), (L.idx["rd"][k], -0.5 * h[k] * eye3),
-                   (L.idx["rd"][k + 1], -0.5 * h[k] * eye3), (hi, -0.5 * (rd[k] + rd[k + 1])[:, None])])
+            if self.scheme == "original":
+                block(r[k + 1] - r[k] - 0.5 * h[k] * (rd[k] + rd[k + 1]),
+                      [(L.idx["r"][k + 1], eye3), (L.idx["r"][k], -eye3),
+                       (L.idx["rd"][k], -0.5 * h[k] * eye3), (L.idx["rd"][k + 1], -0.5 * h[k] * eye3),
+                       (hi, -0.5 * (rd[k] + rd[k + 1])[:, None])])
             rdd1 = L.get(x, "rdd")[k + 1]
             block(rd[k + 1] - rd[k] - h[k] * rdd1,
                   [(L.idx["rd"][k + 1], eye3), (L.idx["rd"][k], -eye3), (L.idx["rdd"][k + 1], -h[k] * eye3),

@@ -1,0 +1,83 @@
+"""SciPy's SLSQP on a :class:`Transcription`, for small problems (dense: about 0.4 s per
+iteration at 1,000 variables). Friction cones become the smooth inequalities
+mu^2 F_z^2 - |F_xy|^2 >= 0 with F_z >= 0."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.optimize import minimize
+
+from .scp import SCPResult
+from .transcription import Transcription
+
+
+def solve_slsqp(problem: Transcription, x0, max_iterations: int = 300, tolerance: float = 1e-6) -> SCPResult:
+    start = time.perf_counter()
+    n = problem.n
+    x0 = np.clip(np.asarray(x0, float), problem.lower, problem.upper)
+    scale = max(1.0, abs(problem.cost(x0)))
+    a, lo, hi = problem.linear_constraints()
+    a = a.toarray()
+    eq_lin = np.isclose(lo, hi)
+    cones = problem.cones()
+    history = []
+
+    def nonlinear(x):
+        c, rows, cols, data, ineq = problem.nonlinear(x)
+        return c, sp.csr_matrix((data, (rows, cols)), shape=(c.size, n)).toarray(), ineq
+
+    cache = {}
+
+    def evaluate(x):
+        key = x.tobytes()
+        if key not in cache:
+            cache.clear()
+            cache[key] = nonlinear(x)
+        return cache[key]
+
+    def eq_fun(x):
+        c, _, ineq = evaluate(x)
+        return np.r_[c[~ineq], a[eq_lin] @ x - lo[eq_lin]]
+
+    def eq_jac(x):
+        _, jac, ineq = evaluate(x)
+        return np.vstack([jac[~ineq], a[eq_lin]])
+
+    fin_lo = np.isfinite(lo) & ~eq_lin
+    fin_hi = np.isfinite(hi) & ~eq_lin
+
+    def in_fun(x):
+        c, _, ineq = evaluate(x)
+        cone = [mu**2 * x[fz] ** 2 - x[fxy] @ x[fxy] for fz, fxy, mu in cones]
+        return np.r_[c[ineq], a[fin_lo] @ x - lo[fin_lo], hi[fin_hi] - a[fin_hi] @ x, cone,
+                     [x[fz] for fz, _, _ in cones]]
+
+    def in_jac(x):
+        _, jac, ineq = evaluate(x)
+        cone = np.zeros((2 * len(cones), n))
+        for i, (fz, fxy, mu) in enumerate(cones):
+            cone[i, fz] = 2 * mu**2 * x[fz]
+            cone[i, fxy] = -2 * x[fxy]
+            cone[len(cones) + i, fz] = 1.0
+        return np.vstack([jac[ineq], a[fin_lo], -a[fin_hi], cone])
+
+    def cost(x):
+        return problem.cost(x) / scale, (problem.cost_diag * x + problem.cost_lin) / scale
+
+    def callback(x):
+        history.append({"iteration": len(history) + 1, "cost": problem.cost(x),
+                        "violation": max(problem.violation(x).values()), "accepted": True})
+
+    bounds = list(zip(np.where(np.isfinite(problem.lower), problem.lower, None),
+                      np.where(np.isfinite(problem.upper), problem.upper, None), strict=True))
+    res = minimize(cost, x0, jac=True, method="SLSQP", bounds=bounds, callback=callback,
+                   constraints=[{"type": "eq", "fun": eq_fun, "jac": eq_jac},
+                                {"type": "ineq", "fun": in_fun, "jac": in_jac}],
+                   options={"maxiter": max_iterations, "ftol": 1e-10})
+    viol = problem.violation(res.x)
+    success = max(viol.values()) <= tolerance
+    return SCPResult(success, res.x, int(res.nit), time.perf_counter() - start, problem.cost(res.x), viol,
+                     f"SLSQP: {res.message}", history)
