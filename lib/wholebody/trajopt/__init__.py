@@ -2,12 +2,18 @@
 
 Work in progress. ``transcription.Transcription`` builds the nonlinear program (variables,
 centroidal dynamics, kinematic coupling, integration, contact schedule, friction cones, costs)
-with an analytic sparse Jacobian checked against finite differences; ``scp.solve_scp`` solves
-it by sequential convex programming. Measured: a LittleDog problem of 6 knots (one foot lifted
-and put down) converges to 1e-8 in about 30 iterations (2 s); the walking trot (21 knots,
-1,343 variables) creeps from 1e-1 to about 8e-4 in 150 iterations (45 s) and does not reach
-1e-6: the linear model of the bilinear rows (h v, (p - r) x F) is poor, the trust region
-shrinks, and the steps become small. ``scenarios.littledog_gaits`` holds the gait tables.
+with an analytic sparse Jacobian checked against finite differences; ``solve`` runs sequential
+convex programming (``scp``, the default) or SLSQP (``slsqp``, small problems) on it.
+
+Measured (2 cores): a LittleDog problem of 4 to 6 knots (one foot lifted and put down)
+converges to 1e-6 by both solvers with the same optimal cost. The walking trot (21 knots,
+1,343 variables) with the default consistent scheme reaches 2.8e-4 after 300 SCP iterations
+(111 s) and the running trot 3.6e-3: not converged. With the 2014 planner's scheme
+(``scheme="original"``) the walking trot converges (146 iterations, 41 s, 9e-7), but its plan
+is not consistent with rigid-body dynamics (DART floating-base residual 2.1 m g, A(q) v and
+the planned momentum 0.37 kg m/s apart), which is why it is not the default. Missing: the
+rotary gallop and bound (non-symmetric periodicity, self-collision), ``wholebody plan``, the
+Fig. 7 notebook.
 """
 
 
