@@ -34,7 +34,7 @@ def flight_knots(robot, traj) -> int:
     """Knots at which every foot is above the ground (sphere bottom above z = 0)."""
     count = 0
     for q in traj.q:
-        feet = K.contact_positions(robot, q, G.FEET)
+        feet = K.contact_positions(robot, q, ["front_left", "front_right", "back_left", "back_right"])
         count += bool(np.all(feet[:, 2] - 0.0103 > 1e-6))
     return count
 
