@@ -78,6 +78,34 @@ class SCP:
     def cost(self, x):
         return self.problem.cost(x) / self.cost_scale
 
+    def _convex_set(self, x):
+        """The exact constraints of the subproblem on a cvxpy variable x."""
+        problem = self.problem
+        a, lo, hi = self.linear
+        fin_lo, fin_hi = np.isfinite(lo), np.isfinite(hi)
+        bl, bu = np.isfinite(problem.lower), np.isfinite(problem.upper)
+        cons = [a[fin_lo] @ x >= lo[fin_lo], a[fin_hi] @ x <= hi[fin_hi],
+                x[bl] >= problem.lower[bl], x[bu] <= problem.upper[bu]]
+        if self.cones:
+            fz = np.array([c_[0] for c_ in self.cones])
+            fxy = np.array([c_[1] for c_ in self.cones]).T
+            mus = np.array([c_[2] for c_ in self.cones])
+            cons.append(cp.SOC(cp.multiply(mus, x[fz]), x[fxy], axis=0))
+        return cons
+
+    def project(self, x0):
+        """The point nearest x0 that satisfies the linear constraints, bounds and cones (the
+        merit measures only the nonlinear rows, so SCP starts from there)."""
+        x = cp.Variable(self.problem.n)
+        prob = cp.Problem(cp.Minimize(cp.sum_squares(x - x0)), self._convex_set(x))
+        prob.solve(solver=cp.CLARABEL, ignore_dpp=True)
+        if prob.status not in ("optimal", "optimal_inaccurate"):
+            from .transcription import TranscriptionError
+
+            raise TranscriptionError(f"the linear constraints, bounds and friction cones admit no point "
+                                     f"(CVXPY status {prob.status}): the problem is infeasible")
+        return np.asarray(x.value)
+
     def merit(self, x, mu):
         c = self.problem.nonlinear(x)[0]
         viol = np.abs(c[~self.ineq]).sum() + np.maximum(0, -c[self.ineq]).sum()
@@ -93,17 +121,7 @@ class SCP:
         eq, iq = np.flatnonzero(~self.ineq), np.flatnonzero(self.ineq)
         t = cp.Variable(eq.size, nonneg=True)
         u = cp.Variable(iq.size, nonneg=True)
-        cons = [lin[eq] <= t, lin[eq] >= -t, lin[iq] >= -u]
-        a, lo, hi = self.linear
-        fin_lo, fin_hi = np.isfinite(lo), np.isfinite(hi)
-        cons += [a[fin_lo] @ x >= lo[fin_lo], a[fin_hi] @ x <= hi[fin_hi]]
-        bl, bu = np.isfinite(problem.lower), np.isfinite(problem.upper)
-        cons += [x[bl] >= problem.lower[bl], x[bu] <= problem.upper[bu]]
-        if self.cones:
-            fz = np.array([c_[0] for c_ in self.cones])
-            fxy = np.array([c_[1] for c_ in self.cones]).T
-            mus = np.array([c_[2] for c_ in self.cones])
-            cons.append(cp.SOC(cp.multiply(mus, x[fz]), x[fxy], axis=0))
+        cons = [lin[eq] <= t, lin[eq] >= -t, lin[iq] >= -u] + self._convex_set(x)
         cons.append(cp.abs(x - x_bar) <= radius)
         model_cost = (0.5 * cp.sum(cp.multiply(problem.cost_diag, cp.square(x))) + problem.cost_lin @ x
                       + problem.cost_const) / self.cost_scale
@@ -128,6 +146,7 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
     start = time.perf_counter()
     x = np.clip(np.asarray(x0, float), problem.lower, problem.upper)
     scp = SCP(problem, x)
+    x = scp.project(x)
     scale = _trust_scale(problem)
     radius, mu = trust_radius, penalty
     history = []
