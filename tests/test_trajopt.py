@@ -93,3 +93,23 @@ def test_transcription_bad_input(littledog):
     with pytest.raises(TranscriptionError, match="unknown contact point 'paw'"):
         Transcription(littledog, 5, ContactSchedule(["paw"] + FEET[1:], np.ones((4, 5), bool)),
                       (0.01, 0.05), (0.1, 0.2))
+
+
+def test_walking_trot_converges(littledog):
+    """LittleDog's walking trot (21 knots, 1,343 variables) by SCP, checked by the
+    verification table; about 50 s."""
+    from wholebody.scenarios import littledog_gaits as gaits
+
+    tr, x0 = gaits.build("walking_trot", littledog)
+    result = trajopt.solve(tr, x0)
+    assert result.success, (result.message, result.violation)
+    traj = tr.trajectory(result.x)
+    stance = dict(zip(gaits.FEET, tr.stance, strict=True))
+    report = verify_trajectory(littledog, traj, mu=tr.mu, stance=stance)
+    print(report.table())
+    for row in ("integration q (backward Euler)", "integration COM velocity (Newton)",
+                "integration angular momentum (Euler)", "|com(q) - r|", "|A(q) v - H|", "|m rdot - l|",
+                "friction cones (mu = 1.0)", "force out of stance", "stance point motion"):
+        assert report.value(row) <= 1e-6, (row, report.value(row))
+    assert 0.9 * gaits.GAITS["walking_trot"].period <= traj.t[-1] <= 1.1 * gaits.GAITS["walking_trot"].period
+    assert traj.r[-1, 0] - traj.r[0, 0] == pytest.approx(gaits.GAITS["walking_trot"].stride / 2, abs=1e-6)

@@ -106,19 +106,34 @@ def build(gait_name: str, robot: Robot | None = None, scheme: str = "momentum"):
 
 
 def initial_guess(tr: Transcription, gait: Gait, home) -> np.ndarray:
+    """Home posture sliding forward at the gait speed, with a COM height profile that obeys
+    Newton's law for the schedule: falling freely (rdd_z = -g) at knots with no foot down and
+    pushed up evenly at the others, so that the vertical velocity comes back to zero over the
+    period; the stance forces carry m (g + rdd_z), shared by the feet down."""
     robot, L, n = tr.robot, tr.layout, tr.N
     goal = gait.stride / 2 if gait.symmetric else gait.stride
-    x = np.zeros(tr.n)
     h = gait.period / (n - 1)
+    down = tr.stance.sum(axis=0)
+    flight = down == 0
+    rdd_z = np.where(flight, -9.81, 0.0)
+    if flight.any() and (~flight).any():
+        rdd_z[~flight] = 9.81 * flight.sum() / (~flight).sum()
+    rd_z = np.concatenate([[0.0], np.cumsum(h * rdd_z[1:])])   # backward Euler
+    r_z = np.concatenate([[0.0], np.cumsum(h * rd_z[1:])])
+    r_z -= r_z.min()
+    x = np.zeros(tr.n)
+    com_home = K.com(robot, home)
     for k in range(n):
         q = home.copy()
-        q[3] += goal * k / (n - 1) - K.com(robot, home)[0]
+        q[3] += goal * k / (n - 1) - com_home[0]
+        q[5] += r_z[k]
         x[L.idx["q"][k]] = q
         x[L.idx["v"][k, 3]] = goal / gait.period
+        x[L.idx["v"][k, 5]] = rd_z[k]
         x[L.idx["r"][k]] = K.com(robot, q)
-        x[L.idx["rd"][k, 0]] = goal / gait.period
-        down = tr.stance[:, k]
-        for j in np.flatnonzero(down):
-            x[L.idx["F"][k, 3 * j + 2]] = 1.0 / max(down.sum(), 1)
+        x[L.idx["rd"][k]] = [goal / gait.period, 0.0, rd_z[k]]
+        x[L.idx["rdd"][k, 2]] = rdd_z[k]
+        for j in np.flatnonzero(tr.stance[:, k]):
+            x[L.idx["F"][k, 3 * j + 2]] = (1.0 + rdd_z[k] / 9.81) / down[k]
     x[L.idx["h"]] = h
     return x

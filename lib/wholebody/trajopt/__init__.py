@@ -5,15 +5,17 @@ centroidal dynamics, kinematic coupling, integration, contact schedule, friction
 with an analytic sparse Jacobian checked against finite differences; ``solve`` runs sequential
 convex programming (``scp``, the default) or SLSQP (``slsqp``, small problems) on it.
 
-Measured (2 cores): a LittleDog problem of 4 to 6 knots (one foot lifted and put down)
-converges to 1e-6 by both solvers with the same optimal cost. The walking trot (21 knots,
-1,343 variables) with the default consistent scheme reaches 2.8e-4 after 300 SCP iterations
-(111 s) and the running trot 3.6e-3: not converged. With the 2014 planner's scheme
-(``scheme="original"``) the walking trot converges (146 iterations, 41 s, 9e-7), but its plan
-is not consistent with rigid-body dynamics (DART floating-base residual 2.1 m g, A(q) v and
-the planned momentum 0.37 kg m/s apart), which is why it is not the default. Missing: the
-rotary gallop and bound (non-symmetric periodicity, self-collision), ``wholebody plan``, the
-Fig. 7 notebook.
+Measured (2 cores, ``python benchmarks/littledog_gaits.py``): a LittleDog problem of 4 to 6
+knots (one foot lifted and put down) converges to 1e-6 by both solvers with the same optimal
+cost. The walking trot (21 knots, 1,343 variables) converges with the default scheme in 177
+SCP iterations, 48 s (every constraint set within 2e-8; DART floating-base residual 0.21 m g
+at these 21 knots); pydrake/SNOPT takes 6.6 s on the course's version. The running trot does
+not converge (violation 5.6e-3 after 300 iterations, 95 s). With the 2014 planner's scheme
+(``scheme="original"``) the walking trot converges too (146 iterations, 41 s), but its plan is
+not consistent with rigid-body dynamics (DART floating-base residual 2.1 m g, A(q) v and the
+planned momentum 0.37 kg m/s apart), which is why it is not the default. Missing: convergence
+of the running gaits, the rotary gallop and bound (non-symmetric periodicity, self-collision),
+``wholebody plan``, the Fig. 7 notebook.
 """
 
 
