@@ -65,5 +65,7 @@ def run_notebook(nb: FigureNotebook, figures: Path, save_notebook: bool = False,
         else:
             os.environ["WHOLEBODY_FIGURES_DIR"] = previous
     if save_notebook:
+        for cell in book.cells:  # timestamps would make every re-run a diff
+            cell.metadata.pop("execution", None)
         nbformat.write(book, path)
     return time.perf_counter() - start
