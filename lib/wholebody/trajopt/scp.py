@@ -31,7 +31,11 @@ from .transcription import Transcription
 
 
 @dataclass
-class SCPResult:
+class TrajOptResult:
+    """What every trajectory solver returns: success (every constraint set within the
+    tolerance), the solution, iterations, wall time, cost, the violation per constraint set,
+    a message, and the iteration history (cost, violation, trust radius, accepted, penalty)."""
+
     success: bool
     x: np.ndarray
     iterations: int
@@ -138,7 +142,7 @@ class SCP:
 
 def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: float = 1e-6,
               optimality: float = 1e-4, trust_radius: float = 0.2, penalty: float = 10.0,
-              max_penalty: float = 1e5, verbose: bool = False) -> SCPResult:
+              max_penalty: float = 1e5, verbose: bool = False) -> TrajOptResult:
     """Solve the transcription from x0 by sequential convex programming (module docstring).
 
     Stops when every constraint set is within ``tolerance`` and an accepted step changed the
@@ -193,5 +197,5 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
             break
     viol = problem.violation(x)
     success = max(viol.values()) <= tolerance
-    return SCPResult(success, x, len(history), time.perf_counter() - start, problem.cost(x), viol, message,
-                     history)
+    return TrajOptResult(success, x, len(history), time.perf_counter() - start, problem.cost(x), viol,
+                         message, history)

@@ -10,11 +10,12 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.optimize import minimize
 
-from .scp import SCPResult
+from .scp import TrajOptResult
 from .transcription import Transcription
 
 
-def solve_slsqp(problem: Transcription, x0, max_iterations: int = 300, tolerance: float = 1e-6) -> SCPResult:
+def solve_slsqp(problem: Transcription, x0, max_iterations: int = 300,
+                tolerance: float = 1e-6) -> TrajOptResult:
     start = time.perf_counter()
     n = problem.n
     x0 = np.clip(np.asarray(x0, float), problem.lower, problem.upper)
@@ -79,5 +80,5 @@ def solve_slsqp(problem: Transcription, x0, max_iterations: int = 300, tolerance
                    options={"maxiter": max_iterations, "ftol": 1e-10})
     viol = problem.violation(res.x)
     success = max(viol.values()) <= tolerance
-    return SCPResult(success, res.x, int(res.nit), time.perf_counter() - start, problem.cost(res.x), viol,
+    return TrajOptResult(success, res.x, int(res.nit), time.perf_counter() - start, problem.cost(res.x), viol,
                      f"SLSQP: {res.message}", history)
