@@ -68,8 +68,7 @@ def seconds_per_iteration(robot, scheme: str) -> dict:
         scale = (n - 1) / (base.num_knots - 1)
         stance = {f: (int(round((a - 1) * scale)) + 1, int(round((b - 1) * scale)) + 1)
                   for f, (a, b) in base.stance.items()}
-        G.GAITS["stretched"] = G.Gait("stretched", n, base.speed, base.stride, True, stance)
-        tr, x0 = G.build("stretched", robot, scheme=scheme)
+        tr, x0 = G.build(G.Gait("stretched", n, base.speed, base.stride, True, stance), robot, scheme=scheme)
         scp = SCP(tr, x0)
         c, rows, cols, data, _ = tr.nonlinear(x0)
         start = time.perf_counter()
@@ -78,7 +77,6 @@ def seconds_per_iteration(robot, scheme: str) -> dict:
             scp.step(x0, c, rows, cols, data, 0.2 * _trust_scale(tr), 10.0)
         out[n] = (time.perf_counter() - start) / 3
         print(f"N = {n:3d}: {tr.n} variables, {out[n]:.2f} s per SCP iteration", flush=True)
-    del G.GAITS["stretched"]
     return out
 
 

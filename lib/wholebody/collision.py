@@ -43,7 +43,7 @@ from itertools import combinations
 import numpy as np
 
 from ._dart import dart
-from .errors import NonFiniteError, UnknownNameError, WholeBodyError
+from .errors import UnknownNameError, WholeBodyError
 from .robot import Robot
 from .spatial import so3_exp
 
@@ -378,8 +378,6 @@ class CollisionModel:
 
 def colliding_pairs(model: CollisionModel, q, d_min: float = 0.0) -> list[PairDistance]:
     """The pairs closer than ``d_min`` at q, closest first: what a violation is made of."""
-    if not np.all(np.isfinite(np.asarray(q, float))):
-        raise NonFiniteError("q contains NaN or inf")
     return sorted((p for p in model.distances(q, within=d_min) if p.distance < d_min),
                   key=lambda p: p.distance)
 

@@ -66,11 +66,12 @@ def mirror(robot: Robot) -> list[tuple[int, int, float]]:
     return out
 
 
-def build(gait_name: str, robot: Robot | None = None, scheme: str = "momentum"):
-    """The transcription of a gait and its initial guess."""
-    if gait_name not in GAITS:
-        raise TranscriptionError(f"unknown gait {gait_name!r}; gaits: {sorted(GAITS)}")
-    gait = GAITS[gait_name]
+def build(gait: str | Gait, robot: Robot | None = None, scheme: str = "momentum"):
+    """The transcription of a gait (a name from GAITS, or a Gait) and its initial guess."""
+    if isinstance(gait, str):
+        if gait not in GAITS:
+            raise TranscriptionError(f"unknown gait {gait!r}; gaits: {sorted(GAITS)}")
+        gait = GAITS[gait]
     robot = robot or load_robot("littledog")
     n, T = gait.num_knots, gait.period
     home = robot.nominal_posture()

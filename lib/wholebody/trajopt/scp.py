@@ -110,10 +110,9 @@ class SCP:
                                      f"(CVXPY status {prob.status}): the problem is infeasible")
         return np.asarray(x.value)
 
-    def merit(self, x, mu):
-        c = self.problem.nonlinear(x)[0]
-        viol = np.abs(c[~self.ineq]).sum() + np.maximum(0, -c[self.ineq]).sum()
-        return self.cost(x) + mu * viol, viol, c
+    def l1_violation(self, c) -> float:
+        """||violation||_1 of the nonlinear rows' values c."""
+        return float(np.abs(c[~self.ineq]).sum() + np.maximum(0, -c[self.ineq]).sum())
 
     def step(self, x_bar, c_bar, rows, cols, data, radius, mu):
         """The subproblem's minimizer, its model merit and its linearized violation."""
@@ -155,21 +154,23 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
     radius, mu = trust_radius, penalty
     history = []
     message = "iteration limit reached"
+    nl = problem.nonlinear(x)          # values and Jacobian at the current iterate
     for it in range(1, max_iterations + 1):
-        merit0, viol0, c = scp.merit(x, mu)
-        _, rows, cols, data, _ = problem.nonlinear(x)
+        c, rows, cols, data, _ = nl
+        viol0 = scp.l1_violation(c)
+        merit0 = scp.cost(x) + mu * viol0
         x_new, model, lin_viol = scp.step(x, c, rows, cols, data, radius * scale, mu)
         accepted = False
         if x_new is not None:
             # the step stopped short of the trust region: the model chose it freely
             inside = float(np.max(np.abs(x_new - x) / (radius * scale))) < 0.99
             predicted = merit0 - model
-            merit1, _, _ = scp.merit(x_new, mu)
-            actual = merit0 - merit1
+            nl_new = problem.nonlinear(x_new)
+            actual = merit0 - (scp.cost(x_new) + mu * scp.l1_violation(nl_new[0]))
             ratio = actual / predicted if predicted > 1e-15 else 0.0
             accepted = predicted > 1e-15 and ratio > 0.1
             if accepted:
-                x = x_new
+                x, nl = x_new, nl_new
                 if ratio > 0.25:
                     radius = min(1.5 * radius, 10.0)
             else:
@@ -182,8 +183,7 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
                 mu = min(mu * 3.0, max_penalty)
         else:
             radius *= 0.5
-        viol = problem.violation(x)
-        worst = max(viol.values())
+        worst = max(problem.violation(x, nl).values())
         history.append({"iteration": it, "cost": problem.cost(x), "violation": worst, "trust_radius": radius,
                         "accepted": accepted, "penalty": mu, "l1_violation": viol0})
         if verbose:
@@ -195,7 +195,7 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
         if radius < 1e-8:
             message = "trust region collapsed"
             break
-    viol = problem.violation(x)
+    viol = problem.violation(x, nl)
     success = max(viol.values()) <= tolerance
     return TrajOptResult(success, x, len(history), time.perf_counter() - start, problem.cost(x), viol,
                          message, history)

@@ -174,18 +174,22 @@ class Transcription:
     # ------------------------------------------------------------------ problem pieces
     def add_linear(self, idx, coef, lower: float, upper: float):
         """Add the linear constraint lower <= sum coef_i x[idx_i] <= upper."""
+        self._linear = None
         self._lin_rows.append((np.asarray(idx, int).ravel(), np.asarray(coef, float).ravel(),
                                float(lower), float(upper)))
 
     def linear_constraints(self):
-        """(A sparse (rows, n), lower, upper) of every linear constraint."""
+        """(A sparse (rows, n), lower, upper) of every linear constraint (built once)."""
+        if getattr(self, "_linear", None) is not None:
+            return self._linear
         rows, cols, vals = [], [], []
         for i, (idx, coef, _, _) in enumerate(self._lin_rows):
             rows += [i] * idx.size
             cols += list(idx)
             vals += list(coef)
         a = sp.csr_matrix((vals, (rows, cols)), shape=(len(self._lin_rows), self.n))
-        return a, np.array([r[2] for r in self._lin_rows]), np.array([r[3] for r in self._lin_rows])
+        self._linear = (a, np.array([r[2] for r in self._lin_rows]), np.array([r[3] for r in self._lin_rows]))
+        return self._linear
 
     def cones(self):
         """(index of F_z, indices of F_x, F_y, mu) of every stance force."""
@@ -298,9 +302,10 @@ class Transcription:
                           L.get(x, "r"), L.get(x, "rd"), np.c_[L.get(x, "k"), self.m * L.get(x, "rd")],
                           {p.name: forces[:, j] for j, p in enumerate(self.points)})
 
-    def violation(self, x) -> dict[str, float]:
-        """Largest violation of each constraint set at x, in the scaled units above."""
-        c, _, _, _, ineq = self.nonlinear(x)
+    def violation(self, x, nonlinear=None) -> dict[str, float]:
+        """Largest violation of each constraint set at x, in the scaled units above
+        (``nonlinear``: the output of :meth:`nonlinear` at x, if already computed)."""
+        c, _, _, _, ineq = self.nonlinear(x) if nonlinear is None else nonlinear
         a, lo, hi = self.linear_constraints()
         ax = a @ x
         out = {"nonlinear equalities": float(np.abs(c[~ineq]).max(initial=0.0)),
