@@ -8,7 +8,7 @@ convex programming (``scp``, the default) or SLSQP (``slsqp``, small problems) o
 Measured (2 cores, ``python benchmarks/littledog_gaits.py``): a LittleDog problem of 4 to 6
 knots (one foot lifted and put down) converges to 1e-6 by both solvers with the same optimal
 cost. The walking trot (21 knots, 1,343 variables) converges with the default scheme in 177
-SCP iterations, 48 s (every constraint set within 2e-8; DART floating-base residual 0.21 m g
+SCP iterations, 40 s (every constraint set within 2e-8; DART floating-base residual 0.21 m g
 at these 21 knots); pydrake/SNOPT takes 6.6 s on the course's version. The running trot does
 not converge (violation 5.6e-3 after 300 iterations, 95 s). With the 2014 planner's scheme
 (``scheme="original"``) the walking trot converges too (146 iterations, 41 s), but its plan is
