@@ -5,9 +5,7 @@ violation, cost, flight phase, and the time per SCP iteration as N grows.
 
 The last line is one JSON object:
 {"gaits": {NAME: {"converged", "solve_s", "iterations", "max_violation", "cost", "flight_knots",
-"base_residual_mg"}}, "seconds_per_iteration": {N: s}}. Gaits the transcription does not
-support yet (rotary_gallop and bound need non-symmetric periodicity and self-collision) are
-reported with "converged": false and the reason. Reference on this machine class: pydrake 1.51
+"base_residual_mg"}}, "seconds_per_iteration": {N: s}}. Reference on this machine class: pydrake 1.51
 with SNOPT on the Underactuated course's notebook, walking_trot 6.6 s, running_trot 23.6 s,
 rotary_gallop 111 s, bound fails.
 """
@@ -24,7 +22,7 @@ import numpy as np
 import wholebody
 from wholebody import kinematics as K
 from wholebody.scenarios import littledog_gaits as G
-from wholebody.trajopt.scp import SCP, _trust_scale, solve_scp
+from wholebody.trajopt.scp import SCP, _jacobian, _trust_scale, solve_scp
 from wholebody.verify import verify_trajectory
 
 ALL = ["walking_trot", "running_trot", "rotary_gallop", "bound"]
@@ -40,13 +38,10 @@ def flight_knots(robot, traj) -> int:
 
 
 def run(name: str, scheme: str, save: Path | None, robot) -> dict:
-    if name not in G.GAITS:
-        return {"converged": False, "error": "not supported yet: needs non-symmetric periodicity and "
-                                             "self-collision in the transcription"}
     tr, x0 = G.build(name, robot, scheme=scheme)
     result = solve_scp(tr, x0)
     traj = tr.trajectory(result.x)
-    report = verify_trajectory(robot, traj, mu=tr.mu, stance=dict(zip(G.FEET, tr.stance, strict=True)))
+    report = verify_trajectory(robot, traj, mu=tr.mu, stance=tr.stance_table())
     if save is not None:
         traj.save(save / f"{name}.npz")
     out = {"converged": bool(result.success), "solve_s": result.time_s, "iterations": result.iterations,
@@ -63,18 +58,14 @@ def seconds_per_iteration(robot, scheme: str) -> dict:
     """Wall time of one SCP iteration (linearize + convex solve) on walking_trot stretched to
     N knots (the stance spans scaled with N)."""
     out = {}
-    base = G.GAITS["walking_trot"]
-    for n in (21, 41, 81):
-        scale = (n - 1) / (base.num_knots - 1)
-        stance = {f: (int(round((a - 1) * scale)) + 1, int(round((b - 1) * scale)) + 1)
-                  for f, (a, b) in base.stance.items()}
-        tr, x0 = G.build(G.Gait("stretched", n, base.speed, base.stride, True, stance), robot, scheme=scheme)
+    for factor in (1, 2, 4):
+        tr, x0 = G.build(G.refine(G.GAITS["walking_trot"], factor), robot, scheme=scheme)
+        n = tr.N
         scp = SCP(tr, x0)
-        c, rows, cols, data, _ = tr.nonlinear(x0)
         start = time.perf_counter()
         for _ in range(3):
-            c, rows, cols, data, _ = tr.nonlinear(x0)
-            scp.step(x0, c, rows, cols, data, 0.2 * _trust_scale(tr), 10.0)
+            nl = tr.nonlinear(x0)
+            scp.step(x0, nl[0], _jacobian(nl, tr.n), 0.2 * _trust_scale(tr), 10.0)
         out[n] = (time.perf_counter() - start) / 3
         print(f"N = {n:3d}: {tr.n} variables, {out[n]:.2f} s per SCP iteration", flush=True)
     return out

@@ -38,3 +38,25 @@ def test_usage_errors(argv):
     with pytest.raises(SystemExit) as exit_:
         cli.main(argv)
     assert exit_.value.code == 2
+
+
+def test_plan_refuses_unknown_robot_and_gait(capsys):
+    assert cli.main(["plan", "atlas", "--gait", "running"]) == 2
+    assert "no gait planner for robot 'atlas'; robots: ['littledog']" in capsys.readouterr().err
+    assert cli.main(["plan", "littledog", "--gait", "gallop"]) == 2
+    err = capsys.readouterr().err
+    assert "unknown gait 'gallop'" in err and "rotary_gallop" in err and "walking_trot" in err
+
+
+def test_plan_writes_a_verified_trajectory(tmp_path, capsys):
+    """`wholebody plan littledog --gait walking_trot` (about 20 s): the iteration log, the
+    violation per constraint set, the verification table, and a loadable .npz."""
+    from wholebody.trajectory import Trajectory
+
+    out = tmp_path / "walk.npz"
+    assert cli.main(["plan", "littledog", "--gait", "walking_trot", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "converged:" in text and "VIOLATED" not in text
+    assert "integration q (backward Euler)" in text and "accepted" in text
+    traj = Trajectory.load(out)
+    assert traj.robot == "littledog" and traj.num_knots == 21

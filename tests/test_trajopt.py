@@ -95,21 +95,86 @@ def test_transcription_bad_input(littledog):
                       (0.01, 0.05), (0.1, 0.2))
 
 
-def test_walking_trot_converges(littledog):
-    """LittleDog's walking trot (21 knots, 1,343 variables) by SCP, checked by the
-    verification table; about 50 s."""
+def walking_trot_plan(littledog, factor: int):
+    """The walking trot with ``factor`` times the fact sheet's knot intervals, solved by SCP,
+    and its verification table."""
     from wholebody.scenarios import littledog_gaits as gaits
 
-    tr, x0 = gaits.build("walking_trot", littledog)
+    tr, x0 = gaits.build(gaits.refine(gaits.GAITS["walking_trot"], factor), littledog)
     result = trajopt.solve(tr, x0)
-    assert result.success, (result.message, result.violation)
+    assert result.success, (tr.N, result.message, result.violation)
     traj = tr.trajectory(result.x)
-    stance = dict(zip(gaits.FEET, tr.stance, strict=True))
-    report = verify_trajectory(littledog, traj, mu=tr.mu, stance=stance)
+    report = verify_trajectory(littledog, traj, mu=tr.mu, stance=tr.stance_table())
+    print(f"{tr.N} knots: {result.iterations} iterations, {result.time_s:.1f} s")
     print(report.table())
-    for row in ("integration q (backward Euler)", "integration COM velocity (Newton)",
-                "integration angular momentum (Euler)", "|com(q) - r|", "|A(q) v - H|", "|m rdot - l|",
-                "friction cones (mu = 1.0)", "force out of stance", "stance point motion"):
-        assert report.value(row) <= 1e-6, (row, report.value(row))
-    assert 0.9 * gaits.GAITS["walking_trot"].period <= traj.t[-1] <= 1.1 * gaits.GAITS["walking_trot"].period
-    assert traj.r[-1, 0] - traj.r[0, 0] == pytest.approx(gaits.GAITS["walking_trot"].stride / 2, abs=1e-6)
+    return traj, report
+
+
+def test_walking_trot_converges_and_refines(littledog):
+    """LittleDog's walking trot by SCP at the fact sheet's 21 knots (about 20 s) and at 41
+    knots (about 2 min): every check of the verification table within tolerance, and the DART
+    floating-base residual (the O(h) discretization error) smaller at 41 knots."""
+    from wholebody.scenarios import littledog_gaits as gaits
+
+    gait = gaits.GAITS["walking_trot"]
+    residual = {}
+    for factor in (1, 2):
+        traj, report = walking_trot_plan(littledog, factor)
+        for row in ("integration q (backward Euler)", "integration COM velocity (Newton)",
+                    "integration angular momentum (Euler)", "|com(q) - r|", "|A(q) v - H|", "|m rdot - l|",
+                    "friction cones (mu = 1.0)", "force out of stance", "stance point motion"):
+            assert report.value(row) <= 1e-6, (factor, row, report.value(row))
+        assert 0.9 * gait.period <= traj.t[-1] <= 1.1 * gait.period
+        assert traj.r[-1, 0] - traj.r[0, 0] == pytest.approx(gait.stride / 2, abs=1e-6)
+        residual[factor] = report.value("inverse dynamics floating-base residual")
+    assert residual[2] < 0.75 * residual[1], residual
+
+
+def test_knot_constraints_and_their_bad_input(littledog):
+    """A wholebody.constraints constraint imposed at knots: its rows form a named set whose
+    Jacobian matches finite differences; wrong knots or robots are refused."""
+    from wholebody.constraints import PointInBox
+
+    tr, _ = lift_one_foot(littledog, n=4)
+    box = PointInBox(littledog, "body", [-1, -1, 0.12], [1, 1, 0.2], name="body height")
+    tr.add_constraint(box, [1, 2])
+    rng = np.random.default_rng(1)
+    x = rng.normal(scale=0.3, size=tr.n)
+    x[tr.layout.idx["h"]] = 0.03
+    c, rows, cols, data, ineq = tr.nonlinear(x)
+    mask = tr.row_sets == "body height"
+    assert mask.sum() == 2 * 2 * 3 and ineq[mask].all()    # two bounds x two knots x three axes
+    jac = sp.coo_matrix((data, (rows, cols)), shape=(c.size, tr.n)).toarray()[mask]
+    eps = 1e-6
+    fd = np.column_stack([(tr.nonlinear(x + eps * e)[0] - tr.nonlinear(x - eps * e)[0])[mask] / (2 * eps)
+                          for e in np.eye(tr.n)])
+    np.testing.assert_allclose(jac, fd, atol=1e-7)
+    assert "body height" in tr.violation(x)
+    with pytest.raises(TranscriptionError, match=r"knot 7 of constraint 'body height' is outside 0..3"):
+        tr.add_constraint(box, [7])
+    with pytest.raises(TranscriptionError, match=r"takes 1 knot\(s\), got \(0, 1\)"):
+        tr.add_constraint(box, [(0, 1)])
+
+
+def test_gait_tables_and_periodicity(littledog):
+    """All four gaits of the fact sheet build; the gallop and bound carry the lower-leg
+    self-collision set and full periodicity (every coordinate but the forward one)."""
+    from wholebody.scenarios import littledog_gaits as gaits
+
+    assert sorted(gaits.GAITS) == ["bound", "rotary_gallop", "running_trot", "walking_trot"]
+    tr, x0 = gaits.build("bound", littledog)
+    assert tr.N == 41
+    assert "self-collision (lower legs)" in tr.violation(x0)
+    legs = tr._knot_constraints[0][0].model
+    assert legs.num_pairs == 4 * 4       # 2 x 2 lower legs, a capsule and a foot sphere each
+    a, lo, hi = tr.linear_constraints()
+    L = tr.layout
+    q0, qn = L.idx["q"][0], L.idx["q"][-1]
+    periodic = [i for i in range(littledog.nq)
+                if any(set(a[r].indices) == {q0[i], qn[i]} for r in range(a.shape[0]))]
+    free = [littledog.dof_names[i] for i in set(range(littledog.nq)) - set(periodic)]
+    assert free == ["floating_base_pos_x"]
+    fine = gaits.refine(gaits.GAITS["walking_trot"], 2)
+    assert fine.num_knots == 41 and fine.stance["front_left_foot"] == (1, 21)
+    with pytest.raises(TranscriptionError, match="positive integer"):
+        gaits.refine(fine, 0)

@@ -1,6 +1,7 @@
 """The ``wholebody`` command line.
 
     wholebody figures [--only NAME] [--list] [--out DIR] [--save-notebooks]
+    wholebody plan ROBOT --gait NAME [--out FILE] [--method scp|slsqp] [--max-iterations K]
     wholebody show TRAJECTORY.npz [--html FILE]
 """
 
@@ -43,6 +44,42 @@ def _figures(args) -> int:
     return 0
 
 
+PLANNERS = {"littledog": "wholebody.scenarios.littledog_gaits"}
+
+
+def _plan(args) -> int:
+    import importlib
+
+    from . import trajopt
+    from .verify import verify_trajectory
+
+    if args.robot not in PLANNERS:
+        print(f"error: no gait planner for robot {args.robot!r}; robots: {sorted(PLANNERS)}",
+              file=sys.stderr)
+        return 2
+    scenario = importlib.import_module(PLANNERS[args.robot])
+    if args.gait not in scenario.GAITS:
+        print(f"error: unknown gait {args.gait!r} for {args.robot}; gaits: {sorted(scenario.GAITS)}",
+              file=sys.stderr)
+        return 2
+    tr, x0 = scenario.build(args.gait)
+    print(f"planning {args.robot} {args.gait}: {tr.N} knots, {tr.n} variables, method {args.method}",
+          flush=True)
+    result = trajopt.solve(tr, x0, method=args.method, max_iterations=args.max_iterations, verbose=True)
+    traj = tr.trajectory(result.x)
+    out = Path(args.out)
+    traj.save(out)
+    print(f"\n{result.message}: {result.iterations} iterations, {result.time_s:.1f} s, "
+          f"cost {result.cost:.6g}")
+    print("\nconstraint set violation (transcription units, tolerance 1e-6):")
+    for name, value in result.violation.items():
+        print(f"  {name:32s} {value:9.2e}{'' if value <= 1e-6 else '  VIOLATED'}")
+    report = verify_trajectory(tr.robot, traj, mu=tr.mu, stance=tr.stance_table())
+    print("\n" + report.table())
+    print(f"\nwrote {out}")
+    return 0 if result.success else 1
+
+
 def _show(args) -> int:
     from .robot import load_robot
     from .trajectory import Trajectory
@@ -73,6 +110,13 @@ def main(argv=None) -> int:
     fig.add_argument("--save-notebooks", action="store_true",
                      help="store the executed notebooks, with outputs, back into notebooks/")
     fig.set_defaults(run=_figures)
+    plan = sub.add_parser("plan", help="plan a gait; prints the iteration log and the verification table")
+    plan.add_argument("robot", help="robot with gait tables (littledog)")
+    plan.add_argument("--gait", required=True, help="gait name, e.g. walking_trot")
+    plan.add_argument("--out", default="plan.npz", help="trajectory file to write (default plan.npz)")
+    plan.add_argument("--method", default="scp", help="scp (default) or slsqp")
+    plan.add_argument("--max-iterations", type=int, default=300, help="solver iteration limit (300)")
+    plan.set_defaults(run=_plan)
     show = sub.add_parser("show", help="write a trajectory (.npz) as a static meshcat HTML animation")
     show.add_argument("trajectory", help="a .npz file written by Trajectory.save")
     show.add_argument("--html", metavar="FILE", help="output page (default: next to the .npz)")

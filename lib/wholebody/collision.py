@@ -144,9 +144,12 @@ class CollisionModel:
         touching: {world box name: [bodies allowed to touch it]}, e.g. {"ground": ["l_foot"]}.
         adjacent_depth: bodies within this many joints of each other are not checked (2:
             parent/child and grandparent/grandchild; 1: parent/child only; 0: none).
+        only_between: two lists of body names; if given, the only robot pairs checked are one
+            body of each list (e.g. the left and the right lower legs of a quadruped).
     """
 
-    def __init__(self, robot: Robot, world=(), ignore_pairs=(), touching=None, adjacent_depth: int = 2):
+    def __init__(self, robot: Robot, world=(), ignore_pairs=(), touching=None, adjacent_depth: int = 2,
+                 only_between=None):
         self.robot = robot
         self.world = list(world)
         sk = robot.skeleton
@@ -164,6 +167,10 @@ class CollisionModel:
             if wname not in {w.name for w in self.world}:
                 raise UnknownNameError("world box", wname, [w.name for w in self.world])
             for b in bodies:
+                robot.body(b)
+        if only_between is not None:
+            group_a, group_b = (set(g) for g in only_between)
+            for b in group_a | group_b:
                 robot.body(b)
         ignored = {frozenset(p) for p in ignore_pairs}
         ignored |= {frozenset((w, b)) for w, bodies in touching.items() for b in bodies}
@@ -202,6 +209,10 @@ class CollisionModel:
             bi, bj = self.node_body[i], self.node_body[j]
             names_ij = frozenset((robot.body_names[bi], robot.body_names[bj]))
             if bi == bj or (bi, bj) in near or names_ij in ignored:
+                continue
+            if only_between is not None and not any(
+                    robot.body_names[x] in group_a and robot.body_names[y] in group_b
+                    for x, y in ((bi, bj), (bj, bi))):
                 continue
             pairs.append((i, j))
         self.self_pairs = np.array(pairs, dtype=int).reshape(-1, 2)

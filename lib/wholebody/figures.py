@@ -29,6 +29,9 @@ NOTEBOOKS = (
                    "Fig. 2: inverse kinematics with regions, a box, a gaze cone, an orientation, collisions"),
     FigureNotebook("fig1", "03_contact_wrenches.ipynb", ("fig1_contact_wrenches.png",),
                    "Fig. 1: contact wrenches and the rate of centroidal momentum, checked with DART"),
+    FigureNotebook("gaits", "04_littledog_gaits.ipynb",
+                   ("04_walking_trot_plan.png", "04_walking_trot_snapshots.png"),
+                   "trajectory optimization: LittleDog walking trot, verified with DART (Fig. 7 gaits)"),
 )
 
 

@@ -8,9 +8,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import kinematics as K
+from ..collision import CollisionModel
+from ..constraints import MinDistance
 from ..robot import Robot, load_robot
+from ..trajopt.initial_guess import kinematic_guess
 from ..trajopt.transcription import ContactSchedule, Transcription, TranscriptionError
 
+MIN_COM_HEIGHT = 0.125      # [m], the original's com_z >= 0.125
 FEET = ["front_left_foot", "front_right_foot", "back_left_foot", "back_right_foot"]
 
 
@@ -37,7 +41,25 @@ GAITS = {
     "running_trot": Gait("running_trot", 21, 0.9, 0.55, True,
                          {"front_left_foot": None, "front_right_foot": (4, 17),
                           "back_left_foot": (4, 17), "back_right_foot": None}),
+    "rotary_gallop": Gait("rotary_gallop", 41, 1.0, 0.65, False,
+                          {"front_left_foot": (8, 19), "front_right_foot": (4, 15),
+                           "back_left_foot": (25, 35), "back_right_foot": (27, 37)}),
+    "bound": Gait("bound", 41, 1.2, 0.55, False,
+                  {"front_left_foot": (7, 18), "front_right_foot": (7, 18),
+                   "back_left_foot": (22, 32), "back_right_foot": (22, 32)}),
 }
+SELF_COLLISION_GAITS = {"rotary_gallop", "bound"}
+D_MIN = 0.003      # [m], left vs right lower legs (the original's MinDistanceConstraint)
+
+
+def refine(gait: Gait, factor: int) -> Gait:
+    """The same gait with ``factor`` times as many knot intervals (same stance times)."""
+    if int(factor) != factor or factor < 1:
+        raise TranscriptionError(f"refinement factor must be a positive integer, got {factor}")
+    f = int(factor)
+    spans = {foot: None if span is None else ((span[0] - 1) * f + 1, (span[1] - 1) * f + 1)
+             for foot, span in gait.stance.items()}
+    return Gait(gait.name, (gait.num_knots - 1) * f + 1, gait.speed, gait.stride, gait.symmetric, spans)
 
 
 def schedule(gait: Gait) -> ContactSchedule:
@@ -90,13 +112,25 @@ def build(gait: str | Gait, robot: Robot | None = None, scheme: str = "momentum"
     for k in range(n):
         tr.lower[L.idx["q"][k, :3]] = 0.0
         tr.upper[L.idx["q"][k, :3]] = 0.0
-        tr.lower[L.idx["r"][k, 2]] = 0.125              # COM height
+        tr.lower[L.idx["r"][k, 2]] = MIN_COM_HEIGHT
         tr.lower[L.idx["rd"][k, 0]] = 0.0                # moving forward
     tr.lower[L.idx["r"][0, :2]] = 0.0
     tr.upper[L.idx["r"][0, :2]] = 0.0
     tr.lower[L.idx["rd"][0, 2]] = tr.upper[L.idx["rd"][0, 2]] = 0.0
     goal = gait.stride / 2 if gait.symmetric else gait.stride
     tr.lower[L.idx["r"][n - 1, 0]] = tr.upper[L.idx["r"][n - 1, 0]] = goal
+    if not gait.symmetric:       # periodic: everything but the forward position repeats
+        for i in range(robot.nq):
+            if robot.dof_names[i] != "floating_base_pos_x":
+                tr.add_linear([L.idx["q"][0, i], L.idx["q"][n - 1, i]], [1.0, -1.0], 0.0, 0.0)
+        for i in range(robot.nv):
+            tr.add_linear([L.idx["v"][0, i], L.idx["v"][n - 1, i]], [1.0, -1.0], 0.0, 0.0)
+        for a in range(3):
+            tr.add_linear([L.idx["rd"][0, a], L.idx["rd"][n - 1, a]], [1.0, -1.0], 0.0, 0.0)
+    if gait.name in SELF_COLLISION_GAITS:
+        legs = CollisionModel(robot, only_between=(["front_left_lower_leg", "back_left_lower_leg"],
+                                                   ["front_right_lower_leg", "back_right_lower_leg"]))
+        tr.add_constraint(MinDistance(legs, D_MIN, name="self-collision (lower legs)"), range(n))
     if gait.symmetric:
         for i, j, sign in mirror(robot):
             tr.add_linear([L.idx["q"][0, i], L.idx["q"][n - 1, j]], [1.0, -sign], 0.0, 0.0)
@@ -106,35 +140,94 @@ def build(gait: str | Gait, robot: Robot | None = None, scheme: str = "momentum"
     return tr, initial_guess(tr, gait, home)
 
 
+def _stance_intervals(tr: Transcription, gait: Gait, h: float):
+    """Per foot, its stance intervals (t_start, t_end) over one full stride period, and that
+    period: a symmetric gait's second half is the first one with left and right swapped."""
+    n = tr.N
+    half = (n - 1) * h
+    spans = {foot: [] for foot in FEET}
+    for foot in FEET:
+        span = gait.stance[foot]
+        if span is not None:
+            spans[foot].append(((span[0] - 1) * h, (span[1] - 1) * h))
+    if not gait.symmetric:
+        return spans, half
+    other = {f: f.replace("left", "@").replace("right", "left").replace("@", "right") for f in FEET}
+    full = {foot: list(spans[foot]) + [(a + half, b + half) for a, b in spans[other[foot]]] for foot in FEET}
+    return full, 2 * half
+
+
+def foot_paths(tr: Transcription, gait: Gait, home, body_x: np.ndarray, h: float, lift: float = 0.025):
+    """Planned foot-centre positions (N, 3) per foot: on the ground under the hip at mid-stance
+    during stance, and in swing a straight line from lift-off to the next touch-down raised by
+    ``clearance`` + ``lift`` sin(pi s). The body moves by body_x (N,) along x."""
+    robot, n = tr.robot, tr.N
+    spans, period = _stance_intervals(tr, gait, h)
+    speed = gait.speed
+    t = np.arange(n) * h
+    points = {p.name: p for p in tr.points}
+    out = {}
+    for foot in FEET:
+        offset = K.contact_positions(robot, home, [points[foot]])[0] - home[3:6] * [1, 1, 0]
+        z0 = tr.terrain + points[foot].radius
+        if not spans[foot]:
+            raise TranscriptionError(f"foot {foot} never touches the ground in gait {gait.name!r}")
+        # stance intervals over three periods, with their footholds (under the hip at mid-stance)
+        ivals = []
+        for a, b in sorted((a + p, b + p) for a, b in spans[foot] for p in (-period, 0.0, period)):
+            if ivals and a <= ivals[-1][1] + 1e-9:      # one stance across the period boundary
+                ivals[-1] = (ivals[-1][0], max(b, ivals[-1][1]))
+            else:
+                ivals.append((a, b))
+        holds = [body_x[0] - speed * t[0] + speed * 0.5 * (a + b) + offset[0] for a, b in ivals]
+        path = np.zeros((n, 3))
+        for k, tk in enumerate(t):
+            path[k, 1] = offset[1]
+            inside = [i for i, (a, b) in enumerate(ivals) if a - 1e-9 <= tk <= b + 1e-9]
+            if inside:
+                path[k, 0], path[k, 2] = holds[inside[0]], z0
+                continue
+            prev = max(i for i, (a, b) in enumerate(ivals) if b < tk)
+            s = (tk - ivals[prev][1]) / (ivals[prev + 1][0] - ivals[prev][1])
+            path[k, 0] = (1 - s) * holds[prev] + s * holds[prev + 1]
+            path[k, 2] = z0 + tr.clearance + lift * np.sin(np.pi * s)
+        out[foot] = path
+    return out
+
+
+def vertical_profile(down: np.ndarray, h: float) -> np.ndarray:
+    """Heights z_k (relative) of a body that falls freely (z'' = -g) at the knots with no foot
+    down and is pushed at the others, integrated by backward Euler from z'_0 = 0, periodic
+    (z and z' equal at the first and last knot), with the least squared push."""
+    n = down.size
+    idx = np.arange(1, n)
+    free, push = idx[~down[1:]], idx[down[1:]]
+    if push.size == 0:
+        raise TranscriptionError("a periodic gait needs at least one knot with a foot down")
+    # rd_{N-1} - rd_0 = h sum_i a_i = 0 and z_{N-1} - z_0 = h^2 sum_i (N - i) a_i = 0
+    rows = np.array([np.ones(n - 1), n - idx], float)
+    a = np.zeros(n)
+    a[free] = -9.81
+    rhs = -rows[:, free - 1] @ a[free]
+    a[push] = np.linalg.lstsq(rows[:, push - 1], rhs, rcond=None)[0]
+    rd = np.concatenate([[0.0], np.cumsum(h * a[1:])])
+    return np.concatenate([[0.0], np.cumsum(h * rd[1:])])
+
+
 def initial_guess(tr: Transcription, gait: Gait, home) -> np.ndarray:
-    """Home posture sliding forward at the gait speed, with a COM height profile that obeys
-    Newton's law for the schedule: falling freely (rdd_z = -g) at knots with no foot down and
-    pushed up evenly at the others, so that the vertical velocity comes back to zero over the
-    period; the stance forces carry m (g + rdd_z), shared by the feet down."""
-    robot, L, n = tr.robot, tr.layout, tr.N
+    """A kinematic plan turned into a full guess by :func:`~wholebody.trajopt.initial_guess.
+    kinematic_guess`: the body level, moving forward at the gait speed, its height following
+    :func:`vertical_profile`, its highest point at the home height (the legs reach the ground
+    at the ends of a stance) unless that takes the COM below its bound; the feet on footholds
+    under the hips at mid-stance, swinging in arcs between them (:func:`foot_paths`)."""
+    n = tr.N
     goal = gait.stride / 2 if gait.symmetric else gait.stride
     h = gait.period / (n - 1)
-    down = tr.stance.sum(axis=0)
-    flight = down == 0
-    rdd_z = np.where(flight, -9.81, 0.0)
-    if flight.any() and (~flight).any():
-        rdd_z[~flight] = 9.81 * flight.sum() / (~flight).sum()
-    rd_z = np.concatenate([[0.0], np.cumsum(h * rdd_z[1:])])   # backward Euler
-    r_z = np.concatenate([[0.0], np.cumsum(h * rd_z[1:])])
-    r_z -= r_z.min()
-    x = np.zeros(tr.n)
-    com_home = K.com(robot, home)
-    for k in range(n):
-        q = home.copy()
-        q[3] += goal * k / (n - 1) - com_home[0]
-        q[5] += r_z[k]
-        x[L.idx["q"][k]] = q
-        x[L.idx["v"][k, 3]] = goal / gait.period
-        x[L.idx["v"][k, 5]] = rd_z[k]
-        x[L.idx["r"][k]] = K.com(robot, q)
-        x[L.idx["rd"][k]] = [goal / gait.period, 0.0, rd_z[k]]
-        x[L.idx["rdd"][k, 2]] = rdd_z[k]
-        for j in np.flatnonzero(tr.stance[:, k]):
-            x[L.idx["F"][k, 3 * j + 2]] = (1.0 + rdd_z[k] / 9.81) / down[k]
-    x[L.idx["h"]] = h
-    return x
+    com_home = K.com(tr.robot, home)
+    r_z = vertical_profile(tr.stance.any(axis=0), h)
+    r_z -= r_z.max()
+    r_z += max(0.0, MIN_COM_HEIGHT + 0.005 - com_home[2] - r_z.min())
+    base = np.tile(home[:6], (n, 1))
+    base[:, 3] += goal * np.arange(n) / (n - 1) - com_home[0]
+    base[:, 5] += r_z
+    return kinematic_guess(tr, base, foot_paths(tr, gait, home, base[:, 3], h), h)

@@ -7,15 +7,15 @@ convex programming (``scp``, the default) or SLSQP (``slsqp``, small problems) o
 
 Measured (2 cores, ``python benchmarks/littledog_gaits.py``): a LittleDog problem of 4 to 6
 knots (one foot lifted and put down) converges to 1e-6 by both solvers with the same optimal
-cost. The walking trot (21 knots, 1,343 variables) converges with the default scheme in 177
-SCP iterations, 40 s (every constraint set within 2e-8; DART floating-base residual 0.21 m g
-at these 21 knots); pydrake/SNOPT takes 6.6 s on the course's version. The running trot does
-not converge (violation 5.6e-3 after 300 iterations, 95 s). With the 2014 planner's scheme
-(``scheme="original"``) the walking trot converges too (146 iterations, 41 s), but its plan is
-not consistent with rigid-body dynamics (DART floating-base residual 2.1 m g, A(q) v and the
-planned momentum 0.37 kg m/s apart), which is why it is not the default. Missing: convergence
-of the running gaits, the rotary gallop and bound (non-symmetric periodicity, self-collision),
-``wholebody plan``, the Fig. 7 notebook.
+cost. The walking trot (21 knots, 1,343 variables) converges in 86 SCP iterations, about 16 s,
+from the kinematic initial guess of ``initial_guess.kinematic_guess`` (DART floating-base
+residual 0.13 m g at 21 knots); pydrake/SNOPT takes 6.6 s on the course's version. The running
+trot, rotary gallop and bound build (``scenarios.littledog_gaits``) but do not converge: the
+running trot stalls at a violation of 5.6e-3 after 300 iterations (the base-height integration
+at take-off against the stance legs' reach), the gallop and bound were at 8.6e-3 and 2.7e-3
+after about 90 iterations when stopped. With the 2014 planner's scheme (``scheme="original"``)
+the walking trot converges too, but its plan is not consistent with rigid-body dynamics, which
+is why it is not the default.
 """
 
 

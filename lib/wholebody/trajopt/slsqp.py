@@ -15,7 +15,7 @@ from .transcription import Transcription
 
 
 def solve_slsqp(problem: Transcription, x0, max_iterations: int = 300,
-                tolerance: float = 1e-6) -> TrajOptResult:
+                tolerance: float = 1e-6, verbose: bool = False) -> TrajOptResult:
     start = time.perf_counter()
     n = problem.n
     x0 = np.clip(np.asarray(x0, float), problem.lower, problem.upper)
@@ -71,6 +71,9 @@ def solve_slsqp(problem: Transcription, x0, max_iterations: int = 300,
     def callback(x):
         history.append({"iteration": len(history) + 1, "cost": problem.cost(x),
                         "violation": max(problem.violation(x).values()), "accepted": True})
+        if verbose:
+            h = history[-1]
+            print(f"{h['iteration']:4d}  cost {h['cost']:11.5g}  violation {h['violation']:9.2e}", flush=True)
 
     bounds = list(zip(np.where(np.isfinite(problem.lower), problem.lower, None),
                       np.where(np.isfinite(problem.upper), problem.upper, None), strict=True))

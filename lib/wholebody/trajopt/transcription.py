@@ -169,7 +169,8 @@ class Transcription:
             diag[L.idx["F"][k]] += 2 * h0 * Q_force * self.mg**2
         self.cost_diag, self.cost_lin = diag, lin
         self.cost_const = float(h0 * n * self.q_nominal @ (Q * self.q_nominal))
-        self._pattern = None
+        self._knot_constraints: list = []
+        self.row_sets = None          # the constraint set of each nonlinear row (after nonlinear())
 
     # ------------------------------------------------------------------ problem pieces
     def add_linear(self, idx, coef, lower: float, upper: float):
@@ -202,6 +203,23 @@ class Transcription:
                     out.append((f[2], f[:2], self.mu))
         return out
 
+    def stance_table(self) -> dict[str, np.ndarray]:
+        """{contact point name: stance flags over the knots}, as :func:`~wholebody.verify.
+        verify_trajectory` takes them."""
+        return {p.name: self.stance[j] for j, p in enumerate(self.points)}
+
+    def knot_blocks(self) -> list[np.ndarray]:
+        """The variables of each knot and the time step before it (every nonlinear row's
+        curvature lies within one block, except the base rotation's integration rows)."""
+        L = self.layout
+        out = []
+        for k in range(self.N):
+            idx = [L.idx[name][k].ravel() for name in L.names() if name != "h"]
+            if k > 0:
+                idx.append(L.idx["h"][k - 1])
+            out.append(np.concatenate(idx))
+        return out
+
     def cost(self, x) -> float:
         return float(0.5 * x @ (self.cost_diag * x) + self.cost_lin @ x + self.cost_const)
 
@@ -211,30 +229,37 @@ class Transcription:
         rows that are inequalities c >= 0 (the others are c = 0). The sparsity pattern is the
         same for every x."""
         L, robot, n = self.layout, self.robot, self.N
-        nq, nv = robot.nq, robot.nv
-        vals, rows, cols, data, ineq = [], [], [], [], []
+        nq = robot.nq
+        vals, rows, cols, data, ineq, sets = [], [], [], [], [], []
         row = [0]
 
-        def block(values, jac_blocks, inequality=False):
-            """Append rows: values (r,), jac_blocks [(column indices (c,), matrix (r, c))]."""
+        def block(name, values, jac_blocks, inequality=False):
+            """Append rows of the set ``name``: values (r,), jac_blocks [(column indices (c,),
+            matrix (r, c))]."""
             values = np.atleast_1d(np.asarray(values, float))
             r = values.size
             base = row[0]
             for colidx, mat in jac_blocks:
-                mat = np.asarray(mat, float).reshape(r, len(colidx))
+                colidx = np.asarray(colidx).ravel()
+                if np.ndim(mat) == 1 and r > 1:          # a diagonal block: row i, column colidx[i]
+                    rows.append(np.arange(r) + base)
+                    cols.append(colidx)
+                    data.append(np.broadcast_to(np.asarray(mat, float), (r,)))
+                    continue
+                mat = np.asarray(mat, float).reshape(r, colidx.size)
                 rr, cc = np.meshgrid(np.arange(r) + base, colidx, indexing="ij")
                 rows.append(rr.ravel())
                 cols.append(cc.ravel())
                 data.append(mat.ravel())
             vals.append(values)
             ineq.append(np.full(r, inequality))
+            sets.append((name, r))
             row[0] += r
 
         q, v = L.get(x, "q"), L.get(x, "v")
         r, rd, kk, kd = L.get(x, "r"), L.get(x, "rd"), L.get(x, "k"), L.get(x, "kd")
         F = L.get(x, "F").reshape(n, self.P, 3)
         h = L.get(x, "h").ravel()
-        eye3 = np.eye(3)
         cache = []
         for k in range(n):
             E = K.tangent_map(robot, q[k])
@@ -245,50 +270,98 @@ class Transcription:
             jp = (K.contact_jacobians(robot, q[k], self.points) @ E).reshape(self.P, 3, nq)
             cache.append((pos, jp))
             qi, vi = L.idx["q"][k], L.idx["v"][k]
-            block(c - r[k], [(qi, jc), (L.idx["r"][k], -eye3)])
-            block((A[:3] @ v[k] - kk[k]), [(qi, D[:3]), (vi, A[:3]), (L.idx["k"][k], -eye3)])
+            block("com(q) = r", c - r[k], [(qi, jc), (L.idx["r"][k], -np.ones(3))])
+            block("A(q) v = H (angular)", A[:3] @ v[k] - kk[k],
+                  [(qi, D[:3]), (vi, A[:3]), (L.idx["k"][k], -np.ones(3))])
             if self.scheme == "momentum":
-                block((A[3:] @ v[k]) / self.m - rd[k], [(qi, D[3:] / self.m), (vi, A[3:] / self.m),
-                                                      (L.idx["rd"][k], -eye3)])
+                block("A(q) v = H (linear)", (A[3:] @ v[k]) / self.m - rd[k],
+                      [(qi, D[3:] / self.m), (vi, A[3:] / self.m), (L.idx["rd"][k], -np.ones(3))])
             torque = sum((np.cross(pos[j] - r[k], F[k, j]) for j in range(self.P)), np.zeros(3))
             jac_q = sum((skew(F[k, j]) @ jp[j] for j in range(self.P)), np.zeros((3, nq)))
             jac_r = -sum((skew(F[k, j]) for j in range(self.P)), np.zeros((3, 3)))
             fblocks = [(L.idx["F"][k, 3 * j:3 * j + 3], -skew(pos[j] - r[k])) for j in range(self.P)]
-            block(kd[k] - torque, [(L.idx["kd"][k], eye3), (qi, jac_q), (L.idx["r"][k], jac_r)] + fblocks)
+            block("Euler: k' = sum (p - r) x F", kd[k] - torque,
+                  [(L.idx["kd"][k], np.ones(3)), (qi, jac_q), (L.idx["r"][k], jac_r)] + fblocks)
             for j, point in enumerate(self.points):
                 height = pos[j][2] - point.radius - self.terrain
                 if self.stance[j, k]:
-                    block(height, [(qi, jp[j][2])])
+                    block("stance: on the terrain", height, [(qi, jp[j][2])])
                     if k > 0 and self.stance[j, k - 1]:
                         pp, jpp = cache[k - 1]
-                        block(pos[j][:2] - pp[j][:2], [(qi, jp[j][:2]), (L.idx["q"][k - 1], -jpp[j][:2])])
+                        block("stance: no sliding", pos[j][:2] - pp[j][:2],
+                              [(qi, jp[j][:2]), (L.idx["q"][k - 1], -jpp[j][:2])])
                 else:
-                    block(height - self.clearance, [(qi, jp[j][2])], inequality=True)
+                    block("swing: clearance", height - self.clearance, [(qi, jp[j][2])], inequality=True)
         for k in range(n - 1):
             dq = K.difference(robot, q[k], q[k + 1])
-            j1 = np.eye(nq)
-            j0 = -np.eye(nq)
-            if robot.has_floating_base:
-                e = dq[:3]
-                j1[:3, :3] = so3_left_jacobian_inverse(e) @ so3_left_jacobian(q[k + 1][:3])
-                j0[:3, :3] = -so3_left_jacobian_inverse(-e) @ so3_left_jacobian(q[k][:3])
             hi = L.idx["h"][k]
-            block(dq - h[k] * v[k + 1], [(L.idx["q"][k + 1], j1), (L.idx["q"][k], j0),
-                                         (L.idx["v"][k + 1], -h[k] * np.eye(nv)), (hi, -v[k + 1][:, None])])
+            qa, qb, va = L.idx["q"][k], L.idx["q"][k + 1], L.idx["v"][k + 1]
+            lin = slice(3, nq) if robot.has_floating_base else slice(0, nq)
+            if robot.has_floating_base:     # rotation rows: the base's exponential coordinates
+                e = dq[:3]
+                block("integration q", dq[:3] - h[k] * v[k + 1][:3],
+                      [(qb[:3], so3_left_jacobian_inverse(e) @ so3_left_jacobian(q[k + 1][:3])),
+                       (qa[:3], -so3_left_jacobian_inverse(-e) @ so3_left_jacobian(q[k][:3])),
+                       (va[:3], np.full(3, -h[k])), (hi, -v[k + 1][:3, None])])
+            block("integration q", dq[lin] - h[k] * v[k + 1][lin],
+                  [(qb[lin], np.ones(nq - lin.start)), (qa[lin], -np.ones(nq - lin.start)),
+                   (va[lin], np.full(nq - lin.start, -h[k])), (hi, -v[k + 1][lin, None])])
             if self.scheme == "original":
-                block(r[k + 1] - r[k] - 0.5 * h[k] * (rd[k] + rd[k + 1]),
-                      [(L.idx["r"][k + 1], eye3), (L.idx["r"][k], -eye3),
-                       (L.idx["rd"][k], -0.5 * h[k] * eye3), (L.idx["rd"][k + 1], -0.5 * h[k] * eye3),
+                block("integration r (trapezoid)", r[k + 1] - r[k] - 0.5 * h[k] * (rd[k] + rd[k + 1]),
+                      [(L.idx["r"][k + 1], np.ones(3)), (L.idx["r"][k], -np.ones(3)),
+                       (L.idx["rd"][k], np.full(3, -0.5 * h[k])),
+                       (L.idx["rd"][k + 1], np.full(3, -0.5 * h[k])),
                        (hi, -0.5 * (rd[k] + rd[k + 1])[:, None])])
             rdd1 = L.get(x, "rdd")[k + 1]
-            block(rd[k + 1] - rd[k] - h[k] * rdd1,
-                  [(L.idx["rd"][k + 1], eye3), (L.idx["rd"][k], -eye3), (L.idx["rdd"][k + 1], -h[k] * eye3),
+            block("integration rd", rd[k + 1] - rd[k] - h[k] * rdd1,
+                  [(L.idx["rd"][k + 1], np.ones(3)), (L.idx["rd"][k], -np.ones(3)),
+                   (L.idx["rdd"][k + 1], np.full(3, -h[k])),
                    (hi, -rdd1[:, None])])
-            block((kk[k + 1] - kk[k]) / self.mg - h[k] * kd[k + 1],
-                  [(L.idx["k"][k + 1], eye3 / self.mg), (L.idx["k"][k], -eye3 / self.mg),
-                   (L.idx["kd"][k + 1], -h[k] * eye3), (hi, -kd[k + 1][:, None])])
+            block("integration k", (kk[k + 1] - kk[k]) / self.mg - h[k] * kd[k + 1],
+                  [(L.idx["k"][k + 1], np.full(3, 1 / self.mg)), (L.idx["k"][k], np.full(3, -1 / self.mg)),
+                   (L.idx["kd"][k + 1], np.full(3, -h[k])), (hi, -kd[k + 1][:, None])])
+        for constraint, knots in self._knot_constraints:
+            for ks in knots:
+                g, jq, _ = constraint.evaluate([q[k] for k in ks])
+                jac = [(L.idx["q"][k], jk) for k, jk in zip(ks, jq, strict=True)]
+                lo, hi = constraint.lower, constraint.upper
+                eq = lo == hi
+                if eq.any():
+                    block(constraint.name, (g - lo)[eq], [(c_, m[eq]) for c_, m in jac])
+                for bound, sign in ((lo, 1.0), (hi, -1.0)):
+                    rows_ = ~eq & np.isfinite(bound)
+                    if rows_.any():
+                        block(constraint.name, sign * (g - bound)[rows_],
+                              [(c_, sign * m[rows_]) for c_, m in jac], inequality=True)
+        if self.row_sets is None:
+            self.row_sets = np.repeat([name for name, _ in sets], [r for _, r in sets])
         return (np.concatenate(vals), np.concatenate(rows), np.concatenate(cols), np.concatenate(data),
                 np.concatenate(ineq))
+
+    def add_constraint(self, constraint, knots):
+        """Impose a :mod:`wholebody.constraints` constraint (bounds ``lower <= g(q) <= upper``,
+        its Jacobian) on the configurations of the given knots: for a single-knot constraint a
+        list of knot indices (it holds at each), for a multi-knot one a list of knot tuples.
+        Its rows form a constraint set named after it."""
+        if constraint.num_aux:
+            raise TranscriptionError(f"constraint {constraint.name!r} has auxiliary variables, which "
+                                     f"trajectories do not support yet")
+        if constraint.robot is not self.robot:
+            raise TranscriptionError(f"constraint {constraint.name!r} is for robot "
+                                     f"{constraint.robot.name!r}, the trajectory is for {self.robot.name!r}")
+        out = []
+        for ks in knots:
+            ks = (ks,) if np.ndim(ks) == 0 else tuple(ks)
+            if len(ks) != constraint.num_knots:
+                raise TranscriptionError(f"constraint {constraint.name!r} takes {constraint.num_knots} "
+                                         f"knot(s), got {ks}")
+            for k in ks:
+                if not 0 <= int(k) < self.N:
+                    raise TranscriptionError(f"knot {k} of constraint {constraint.name!r} is outside "
+                                             f"0..{self.N - 1}")
+            out.append(tuple(int(k) for k in ks))
+        self._knot_constraints.append((constraint, out))
+        self.row_sets = None
 
     def trajectory(self, x):
         """The motion of a solution x as a :class:`~wholebody.trajectory.Trajectory` (forces in
@@ -308,10 +381,11 @@ class Transcription:
         c, _, _, _, ineq = self.nonlinear(x) if nonlinear is None else nonlinear
         a, lo, hi = self.linear_constraints()
         ax = a @ x
-        out = {"nonlinear equalities": float(np.abs(c[~ineq]).max(initial=0.0)),
-               "nonlinear inequalities": float(np.maximum(0, -c[ineq]).max(initial=0.0)),
-               "linear constraints": float(np.maximum(0, np.maximum(lo - ax, ax - hi)).max(initial=0.0)),
-               "variable bounds": float(np.maximum(0, np.maximum(self.lower - x, x - self.upper)).max())}
+        row_violation = np.where(ineq, np.maximum(0.0, -c), np.abs(c))
+        out = {name: float(row_violation[self.row_sets == name].max())
+               for name in dict.fromkeys(self.row_sets)}
+        out["linear constraints"] = float(np.maximum(0, np.maximum(lo - ax, ax - hi)).max(initial=0.0))
+        out["variable bounds"] = float(np.maximum(0, np.maximum(self.lower - x, x - self.upper)).max())
         worst = 0.0
         for fz, fxy, mu in self.cones():
             worst = max(worst, float(np.linalg.norm(x[fxy]) - mu * x[fz]))

@@ -1,0 +1,75 @@
+"""Initial guesses for a :class:`~wholebody.trajopt.transcription.Transcription` from a
+kinematic plan: where the floating base and the contact points should be at each knot.
+
+Each knot's configuration comes from inverse kinematics (the base pinned to its planned pose,
+each contact point on its planned position, the posture cost toward the nominal posture,
+warm-started from the previous knot), and everything else follows from the configurations so
+that the guess already satisfies the kinematic coupling and the integration rows: v by
+backward differences, r = com(q), [k; m rd] = A(q) v, rdd and k' by backward differences, and
+the stance forces share m (rdd + g) evenly. A posture IK cannot reach is kept as IK's best
+effort (the guess only needs to be close).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import kinematics as K
+from ..constraints import PointInBox, PostureBounds
+from ..ik import InverseKinematics
+from .transcription import Transcription, TranscriptionError
+
+
+def kinematic_guess(tr: Transcription, base: np.ndarray, points: dict[str, np.ndarray], h: float,
+                    q_seed=None) -> np.ndarray:
+    """The decision vector of ``tr`` for planned floating-base coordinates ``base`` (N, 6) (or
+    None for a fixed-base robot) and planned positions ``points`` {contact point: (N, 3)},
+    with every time step equal to h."""
+    robot, L, n = tr.robot, tr.layout, tr.N
+    names = {p.name for p in robot.all_contact_points()}
+    for name, path in points.items():
+        if name not in names:
+            raise TranscriptionError(f"unknown contact point {name!r}; contact points: {sorted(names)}")
+        if np.shape(path) != (n, 3):
+            raise TranscriptionError(f"planned path of {name!r} has shape {np.shape(path)}, "
+                                     f"expected ({n}, 3)")
+    if robot.has_floating_base and np.shape(base) != (n, 6):
+        raise TranscriptionError(f"planned base has shape {np.shape(base)}, expected ({n}, 6)")
+    base_dofs = robot.dof_names[:6] if robot.has_floating_base else []
+    q = np.empty((n, robot.nq))
+    seed = tr.q_nominal if q_seed is None else q_seed
+    for k in range(n):
+        cons = []
+        for name, path in points.items():
+            frame, offset = robot.point_on_body(name)
+            cons.append(PointInBox(robot, frame, path[k], path[k], point=offset, name=f"{name} planned"))
+        if base_dofs:
+            cons.append(PostureBounds(robot, base_dofs, base[k], base[k], name="planned base"))
+        seed = np.array(seed, float)
+        if base_dofs:
+            seed[:6] = base[k]
+        q[k] = InverseKinematics(robot, cons, q_nominal=tr.q_nominal).solve(seed).q
+        seed = q[k]
+    x = np.zeros(tr.n)
+    x[L.idx["q"]] = q
+    x[L.idx["h"]] = h
+    v = np.zeros((n, robot.nv))
+    for k in range(1, n):
+        v[k] = K.difference(robot, q[k - 1], q[k]) / h
+    v[0] = v[1]
+    x[L.idx["v"]] = v
+    H = np.array([K.centroidal_momentum_matrix(robot, q[k]) @ v[k] for k in range(n)])
+    rd = H[:, 3:] / tr.m
+    rdd = np.vstack([np.diff(rd, axis=0)[:1], np.diff(rd, axis=0)]) / h
+    x[L.idx["r"]] = [K.com(robot, qk) for qk in q]
+    x[L.idx["rd"]] = rd
+    x[L.idx["rdd"]] = rdd
+    x[L.idx["k"]] = H[:, :3]
+    x[L.idx["kd"]] = np.vstack([np.diff(H[:, :3], axis=0)[:1], np.diff(H[:, :3], axis=0)]) / (h * tr.mg)
+    for k in range(n):
+        down = np.flatnonzero(tr.stance[:, k])
+        if down.size:
+            push = np.maximum(rdd[k] / 9.81 + [0.0, 0.0, 1.0], [-np.inf, -np.inf, 0.0])
+            for j in down:
+                x[L.idx["F"][k, 3 * j:3 * j + 3]] = push / down.size
+    return x
