@@ -117,10 +117,9 @@ class SCP:
         """||violation||_1 of the nonlinear rows' values c."""
         return float(np.abs(c[~self.ineq]).sum() + np.maximum(0, -c[self.ineq]).sum())
 
-    def step(self, x_bar, c_bar, jac, radius, mu, curvature=None):
+    def step(self, x_bar, c_bar, jac, radius, mu):
         """The subproblem's minimizer, its model merit, its linearized violation, and the
-        multipliers of the nonlinear rows (Lagrangian cost + lambda^T c). ``curvature``: a
-        sparse R with R^T R the constraint-curvature model (see :class:`BlockBFGS`)."""
+        multipliers of the nonlinear rows (Lagrangian cost + lambda^T c)."""
         problem = self.problem
         n = problem.n
         x = cp.Variable(n)
@@ -133,8 +132,6 @@ class SCP:
         cons.append(cp.abs(x - x_bar) <= radius)
         model_cost = (0.5 * cp.sum(cp.multiply(problem.cost_diag, cp.square(x))) + problem.cost_lin @ x
                       + problem.cost_const) / self.cost_scale
-        if curvature is not None:
-            model_cost = model_cost + 0.5 * cp.sum_squares(curvature @ (x - x_bar))
         penalty = cp.sum(t) + cp.sum(u)
         prob = cp.Problem(cp.Minimize(model_cost + mu * penalty), cons)
         try:
@@ -150,56 +147,6 @@ class SCP:
         return np.asarray(x.value), merit, float(penalty.value), lam
 
 
-class BlockBFGS:
-    """A block-diagonal quasi-Newton model of the constraints' curvature sum_i lambda_i
-    nabla^2 c_i, one dense block per knot (its variables and the time step before it: every
-    nonlinear row's second derivatives fall inside one such block, except the base rotation's
-    integration rows, which couple two knots), updated by damped BFGS (Powell) so that each
-    block stays positive definite and the subproblem convex, as in blockSQP (Janka et al.
-    2016). The cost's own Hessian is exact in the subproblem and not part of this model."""
-
-    def __init__(self, blocks: list[np.ndarray], n: int):
-        self.blocks = blocks
-        self.n = n
-        self.B = [None] * len(blocks)
-
-    def update(self, s: np.ndarray, y: np.ndarray):
-        for b, idx in enumerate(self.blocks):
-            sb, yb = s[idx], y[idx]
-            ss = sb @ sb
-            if ss < 1e-20:
-                continue
-            if self.B[b] is None:           # initial scaling (Oren-Luenberger)
-                sy = sb @ yb
-                self.B[b] = np.eye(idx.size) * (max(yb @ yb / sy, 1e-8) if sy > 0 else 1e-8)
-            B = self.B[b]
-            bs = B @ sb
-            sbs = sb @ bs
-            sy = sb @ yb
-            if sy < 0.2 * sbs:                # Powell damping
-                theta = 0.8 * sbs / (sbs - sy)
-                yb = theta * yb + (1 - theta) * bs
-                sy = sb @ yb
-            self.B[b] = B - np.outer(bs, bs) / sbs + np.outer(yb, yb) / sy
-
-    def factor(self):
-        """Sparse R (n x n) with R^T R the block-diagonal model, or None before any update."""
-        rows, cols, vals = [], [], []
-        for idx, B in zip(self.blocks, self.B, strict=True):
-            if B is None:
-                continue
-            w, V = np.linalg.eigh(0.5 * (B + B.T))
-            R = (V * np.sqrt(np.maximum(w, 0.0))).T
-            rr, cc = np.meshgrid(idx, idx, indexing="ij")
-            rows.append(rr.ravel())
-            cols.append(cc.ravel())
-            vals.append(R.ravel())
-        if not rows:
-            return None
-        return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                             shape=(self.n, self.n))
-
-
 def _jacobian(nonlinear, n: int) -> sp.csr_matrix:
     c, rows, cols, data, _ = nonlinear
     return sp.csr_matrix((data, (rows, cols)), shape=(c.size, n))
@@ -207,7 +154,7 @@ def _jacobian(nonlinear, n: int) -> sp.csr_matrix:
 
 def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: float = 1e-6,
               optimality: float = 1e-4, trust_radius: float = 0.2, penalty: float = 10.0,
-              max_penalty: float = 1e5, curvature: str = "none", verbose: bool = False) -> TrajOptResult:
+              max_penalty: float = 1e5, verbose: bool = False) -> TrajOptResult:
     """Solve the transcription from x0 by sequential convex programming (module docstring).
 
     Stops when every constraint set is within ``tolerance`` and an accepted step changed the
@@ -222,15 +169,14 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
     message = "iteration limit reached"
     nl = problem.nonlinear(x)          # values and Jacobian at the current iterate
     jac = _jacobian(nl, problem.n)
-    bfgs = BlockBFGS(problem.knot_blocks(), problem.n) if curvature == "bfgs" else None
     for it in range(1, max_iterations + 1):
         c = nl[0]
         viol0 = scp.l1_violation(c)
         merit0 = scp.cost(x) + mu * viol0
-        out = scp.step(x, c, jac, radius * scale, mu, None if bfgs is None else bfgs.factor())
+        out = scp.step(x, c, jac, radius * scale, mu)
         accepted = False
         if out is not None:
-            x_new, model, lin_viol, lam = out
+            x_new, model, lin_viol, _ = out
             # the step stopped short of the trust region: the model chose it freely
             inside = float(np.max(np.abs(x_new - x) / (radius * scale))) < 0.99
             predicted = merit0 - model
@@ -239,8 +185,6 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
             actual = merit0 - (scp.cost(x_new) + mu * scp.l1_violation(nl_new[0]))
             ratio = actual / predicted if predicted > 1e-15 else 0.0
             accepted = predicted > 1e-15 and ratio > 0.1
-            if bfgs is not None:
-                bfgs.update(x_new - x, (jac_new - jac).T @ lam)
             if accepted:
                 x, nl, jac = x_new, nl_new, jac_new
                 if ratio > 0.25:

@@ -208,18 +208,6 @@ class Transcription:
         verify_trajectory` takes them."""
         return {p.name: self.stance[j] for j, p in enumerate(self.points)}
 
-    def knot_blocks(self) -> list[np.ndarray]:
-        """The variables of each knot and the time step before it (every nonlinear row's
-        curvature lies within one block, except the base rotation's integration rows)."""
-        L = self.layout
-        out = []
-        for k in range(self.N):
-            idx = [L.idx[name][k].ravel() for name in L.names() if name != "h"]
-            if k > 0:
-                idx.append(L.idx["h"][k - 1])
-            out.append(np.concatenate(idx))
-        return out
-
     def cost(self, x) -> float:
         return float(0.5 * x @ (self.cost_diag * x) + self.cost_lin @ x + self.cost_const)
 
