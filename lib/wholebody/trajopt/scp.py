@@ -118,8 +118,7 @@ class SCP:
         return float(np.abs(c[~self.ineq]).sum() + np.maximum(0, -c[self.ineq]).sum())
 
     def step(self, x_bar, c_bar, jac, radius, mu):
-        """The subproblem's minimizer, its model merit, its linearized violation, and the
-        multipliers of the nonlinear rows (Lagrangian cost + lambda^T c)."""
+        """The subproblem's minimizer, its model merit and its linearized violation."""
         problem = self.problem
         n = problem.n
         x = cp.Variable(n)
@@ -127,8 +126,7 @@ class SCP:
         eq, iq = np.flatnonzero(~self.ineq), np.flatnonzero(self.ineq)
         t = cp.Variable(eq.size, nonneg=True)
         u = cp.Variable(iq.size, nonneg=True)
-        rows = [lin[eq] <= t, lin[eq] >= -t, lin[iq] >= -u]
-        cons = rows + self._convex_set(x)
+        cons = [lin[eq] <= t, lin[eq] >= -t, lin[iq] >= -u] + self._convex_set(x)
         cons.append(cp.abs(x - x_bar) <= radius)
         model_cost = (0.5 * cp.sum(cp.multiply(problem.cost_diag, cp.square(x))) + problem.cost_lin @ x
                       + problem.cost_const) / self.cost_scale
@@ -140,11 +138,8 @@ class SCP:
             return None
         if prob.status not in ("optimal", "optimal_inaccurate"):
             return None
-        lam = np.zeros(c_bar.size)
-        lam[eq] = rows[0].dual_value - rows[1].dual_value
-        lam[iq] = -rows[2].dual_value
         merit = float(model_cost.value) + mu * float(penalty.value)
-        return np.asarray(x.value), merit, float(penalty.value), lam
+        return np.asarray(x.value), merit, float(penalty.value)
 
 
 def _jacobian(nonlinear, n: int) -> sp.csr_matrix:
@@ -176,7 +171,7 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
         out = scp.step(x, c, jac, radius * scale, mu)
         accepted = False
         if out is not None:
-            x_new, model, lin_viol, _ = out
+            x_new, model, lin_viol = out
             # the step stopped short of the trust region: the model chose it freely
             inside = float(np.max(np.abs(x_new - x) / (radius * scale))) < 0.99
             predicted = merit0 - model
