@@ -98,21 +98,6 @@ def test_transcription_bad_input(littledog):
                       (0.01, 0.05), (0.1, 0.2))
 
 
-def walking_trot_plan(littledog, factor: int):
-    """The walking trot with ``factor`` times the fact sheet's knot intervals, solved by SCP,
-    and its verification table."""
-    from wholebody.scenarios import littledog_gaits as gaits
-
-    tr, x0 = gaits.build(gaits.refine(gaits.GAITS["walking_trot"], factor), littledog)
-    result = trajopt.solve(tr, x0)
-    assert result.success, (tr.N, result.message, result.violation)
-    traj = tr.trajectory(result.x)
-    report = verify_trajectory(littledog, traj, mu=tr.mu, stance=tr.stance_table())
-    print(f"{tr.N} knots: {result.iterations} iterations, {result.time_s:.1f} s")
-    print(report.table())
-    return traj, report
-
-
 def test_walking_trot_converges(littledog):
     """LittleDog's walking trot by SCP at the fact sheet's 21 knots (about 20 s): every check
     of the verification table within tolerance. (At 41 knots it converges too, 294 iterations,
@@ -121,7 +106,13 @@ def test_walking_trot_converges(littledog):
     from wholebody.scenarios import littledog_gaits as gaits
 
     gait = gaits.GAITS["walking_trot"]
-    traj, report = walking_trot_plan(littledog, 1)
+    tr, x0 = gaits.build(gait, littledog)
+    result = trajopt.solve(tr, x0)
+    assert result.success, (result.message, result.violation)
+    traj = tr.trajectory(result.x)
+    report = verify_trajectory(littledog, traj, mu=tr.mu, stance=tr.stance_table())
+    print(f"{result.iterations} iterations, {result.time_s:.1f} s")
+    print(report.table())
     for row in ("integration q (backward Euler)", "integration COM velocity (Newton)",
                 "integration angular momentum (Euler)", "|com(q) - r|", "|A(q) v - H|", "|m rdot - l|",
                 "friction cones (mu = 1.0)", "force out of stance", "stance point motion"):

@@ -58,11 +58,7 @@ def _plan(args) -> int:
               file=sys.stderr)
         return 2
     scenario = importlib.import_module(PLANNERS[args.robot])
-    if args.gait not in scenario.GAITS:
-        print(f"error: unknown gait {args.gait!r} for {args.robot}; gaits: {sorted(scenario.GAITS)}",
-              file=sys.stderr)
-        return 2
-    tr, x0 = scenario.build(args.gait)
+    tr, x0 = scenario.build(args.gait)          # an unknown gait raises, naming the gaits
     print(f"planning {args.robot} {args.gait}: {tr.N} knots, {tr.n} variables, method {args.method}",
           flush=True)
     result = trajopt.solve(tr, x0, method=args.method, max_iterations=args.max_iterations, verbose=True)

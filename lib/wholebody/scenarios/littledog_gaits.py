@@ -50,6 +50,7 @@ GAITS = {
 }
 SELF_COLLISION_GAITS = {"rotary_gallop", "bound"}
 D_MIN = 0.003      # [m], left vs right lower legs (the original's MinDistanceConstraint)
+LATERAL = ((0, 1.0), (1, -1.0), (2, 1.0))   # (axis, sign) of a velocity under the left/right mirror
 
 
 def refine(gait: Gait, factor: int) -> Gait:
@@ -71,6 +72,11 @@ def schedule(gait: Gait) -> ContactSchedule:
     return ContactSchedule(list(FEET), stance)
 
 
+def other_side(name: str) -> str:
+    """The name with left and right swapped (front_left_foot -> front_right_foot)."""
+    return name.replace("left", "@").replace("right", "left").replace("@", "right")
+
+
 def mirror(robot: Robot) -> list[tuple[int, int, float]]:
     """(i, j, sign): q_i at the start equals sign * q_j at the end of a half stride (left and
     right legs swap, hip rolls change sign; base y, roll and yaw change sign; base x free)."""
@@ -83,8 +89,7 @@ def mirror(robot: Robot) -> list[tuple[int, int, float]]:
             sign = -1.0 if axis in (["pos", "y"], ["rot", "x"], ["rot", "z"]) else 1.0
             out.append((i, i, sign))
             continue
-        other = name.replace("left", "@").replace("right", "left").replace("@", "right")
-        out.append((i, robot.dof_index(other), -1.0 if "hip_roll" in name else 1.0))
+        out.append((i, robot.dof_index(other_side(name)), -1.0 if "hip_roll" in name else 1.0))
     return out
 
 
@@ -119,24 +124,21 @@ def build(gait: str | Gait, robot: Robot | None = None, scheme: str = "momentum"
     tr.lower[L.idx["rd"][0, 2]] = tr.upper[L.idx["rd"][0, 2]] = 0.0
     goal = gait.stride / 2 if gait.symmetric else gait.stride
     tr.lower[L.idx["r"][n - 1, 0]] = tr.upper[L.idx["r"][n - 1, 0]] = goal
-    if not gait.symmetric:       # periodic: everything but the forward position repeats
-        for i in range(robot.nq):
-            if robot.dof_names[i] != "floating_base_pos_x":
-                tr.add_linear([L.idx["q"][0, i], L.idx["q"][n - 1, i]], [1.0, -1.0], 0.0, 0.0)
-        for i in range(robot.nv):
-            tr.add_linear([L.idx["v"][0, i], L.idx["v"][n - 1, i]], [1.0, -1.0], 0.0, 0.0)
-        for a in range(3):
-            tr.add_linear([L.idx["rd"][0, a], L.idx["rd"][n - 1, a]], [1.0, -1.0], 0.0, 0.0)
+    # Periodicity, x_0[i] = sign x_{N-1}[j]: a symmetric half stride ends in the mirror image
+    # of its start (mirror()); a full stride ends where it started but for the forward position.
+    if gait.symmetric:
+        pairs = {"q": mirror(robot), "v": [(3 + a, 3 + a, s) for a, s in LATERAL],
+                 "rd": [(a, a, s) for a, s in LATERAL]}
+    else:
+        pairs = {"q": [(i, i, 1.0) for i, dof in enumerate(robot.dof_names) if dof != "floating_base_pos_x"],
+                 "v": [(i, i, 1.0) for i in range(robot.nv)], "rd": [(a, a, 1.0) for a in range(3)]}
+    for block, ties in pairs.items():
+        for i, j, sign in ties:
+            tr.add_linear([L.idx[block][0, i], L.idx[block][n - 1, j]], [1.0, -sign], 0.0, 0.0)
     if gait.name in SELF_COLLISION_GAITS:
         legs = CollisionModel(robot, only_between=(["front_left_lower_leg", "back_left_lower_leg"],
                                                    ["front_right_lower_leg", "back_right_lower_leg"]))
         tr.add_constraint(MinDistance(legs, D_MIN, name="self-collision (lower legs)"), range(n))
-    if gait.symmetric:
-        for i, j, sign in mirror(robot):
-            tr.add_linear([L.idx["q"][0, i], L.idx["q"][n - 1, j]], [1.0, -sign], 0.0, 0.0)
-        for a, sign in ((0, 1.0), (1, -1.0), (2, 1.0)):
-            tr.add_linear([L.idx["v"][0, 3 + a], L.idx["v"][n - 1, 3 + a]], [1.0, -sign], 0.0, 0.0)
-            tr.add_linear([L.idx["rd"][0, a], L.idx["rd"][n - 1, a]], [1.0, -sign], 0.0, 0.0)
     return tr, initial_guess(tr, gait, home)
 
 
@@ -152,8 +154,8 @@ def _stance_intervals(tr: Transcription, gait: Gait, h: float):
             spans[foot].append(((span[0] - 1) * h, (span[1] - 1) * h))
     if not gait.symmetric:
         return spans, half
-    other = {f: f.replace("left", "@").replace("right", "left").replace("@", "right") for f in FEET}
-    full = {foot: list(spans[foot]) + [(a + half, b + half) for a, b in spans[other[foot]]] for foot in FEET}
+    full = {foot: list(spans[foot]) + [(a + half, b + half) for a, b in spans[other_side(foot)]]
+            for foot in FEET}
     return full, 2 * half
 
 
@@ -179,7 +181,7 @@ def foot_paths(tr: Transcription, gait: Gait, home, body_x: np.ndarray, h: float
                 ivals[-1] = (ivals[-1][0], max(b, ivals[-1][1]))
             else:
                 ivals.append((a, b))
-        holds = [body_x[0] - speed * t[0] + speed * 0.5 * (a + b) + offset[0] for a, b in ivals]
+        holds = [body_x[0] + speed * 0.5 * (a + b) + offset[0] for a, b in ivals]
         path = np.zeros((n, 3))
         for k, tk in enumerate(t):
             path[k, 1] = offset[1]

@@ -24,7 +24,8 @@ def kinematic_guess(tr: Transcription, base: np.ndarray, points: dict[str, np.nd
                     q_seed=None) -> np.ndarray:
     """The decision vector of ``tr`` for planned floating-base coordinates ``base`` (N, 6) (or
     None for a fixed-base robot) and planned positions ``points`` {contact point: (N, 3)},
-    with every time step equal to h."""
+    with every time step equal to h. IK at the first knot starts from ``q_seed`` (default: the
+    nominal posture), at each later knot from the previous one."""
     robot, L, n = tr.robot, tr.layout, tr.N
     names = {p.name for p in robot.all_contact_points()}
     for name, path in points.items():
@@ -60,12 +61,12 @@ def kinematic_guess(tr: Transcription, base: np.ndarray, points: dict[str, np.nd
     x[L.idx["v"]] = v
     H = np.array([K.centroidal_momentum_matrix(robot, q[k]) @ v[k] for k in range(n)])
     rd = H[:, 3:] / tr.m
-    rdd = np.vstack([np.diff(rd, axis=0)[:1], np.diff(rd, axis=0)]) / h
+    rdd = _backward_rate(rd, h)
     x[L.idx["r"]] = [K.com(robot, qk) for qk in q]
     x[L.idx["rd"]] = rd
     x[L.idx["rdd"]] = rdd
     x[L.idx["k"]] = H[:, :3]
-    x[L.idx["kd"]] = np.vstack([np.diff(H[:, :3], axis=0)[:1], np.diff(H[:, :3], axis=0)]) / (h * tr.mg)
+    x[L.idx["kd"]] = _backward_rate(H[:, :3], h) / tr.mg
     for k in range(n):
         down = np.flatnonzero(tr.stance[:, k])
         if down.size:
@@ -73,3 +74,10 @@ def kinematic_guess(tr: Transcription, base: np.ndarray, points: dict[str, np.nd
             for j in down:
                 x[L.idx["F"][k, 3 * j:3 * j + 3]] = push / down.size
     return x
+
+
+def _backward_rate(values: np.ndarray, h: float) -> np.ndarray:
+    """Backward differences (values_k - values_{k-1}) / h per knot, the first knot taking the
+    second's."""
+    diff = np.diff(values, axis=0) / h
+    return np.vstack([diff[:1], diff])

@@ -164,6 +164,7 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
     message = "iteration limit reached"
     nl = problem.nonlinear(x)          # values and Jacobian at the current iterate
     jac = _jacobian(nl, problem.n)
+    worst = max(problem.violation(x, nl).values())
     for it in range(1, max_iterations + 1):
         c = nl[0]
         viol0 = scp.l1_violation(c)
@@ -176,12 +177,13 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
             inside = float(np.max(np.abs(x_new - x) / (radius * scale))) < 0.99
             predicted = merit0 - model
             nl_new = problem.nonlinear(x_new)
-            jac_new = _jacobian(nl_new, problem.n)
             actual = merit0 - (scp.cost(x_new) + mu * scp.l1_violation(nl_new[0]))
             ratio = actual / predicted if predicted > 1e-15 else 0.0
             accepted = predicted > 1e-15 and ratio > 0.1
             if accepted:
-                x, nl, jac = x_new, nl_new, jac_new
+                x, nl = x_new, nl_new
+                jac = _jacobian(nl, problem.n)
+                worst = max(problem.violation(x, nl).values())
                 if ratio > 0.25:
                     radius = min(1.5 * radius, 10.0)
             else:
@@ -194,7 +196,6 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
                 mu = min(mu * 3.0, max_penalty)
         else:
             radius *= 0.5
-        worst = max(problem.violation(x, nl).values())
         history.append({"iteration": it, "cost": problem.cost(x), "violation": worst, "trust_radius": radius,
                         "accepted": accepted, "penalty": mu, "l1_violation": viol0})
         if verbose:

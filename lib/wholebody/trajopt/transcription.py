@@ -245,7 +245,8 @@ class Transcription:
             row[0] += r
 
         q, v = L.get(x, "q"), L.get(x, "v")
-        r, rd, kk, kd = L.get(x, "r"), L.get(x, "rd"), L.get(x, "k"), L.get(x, "kd")
+        r, rd, rdd = L.get(x, "r"), L.get(x, "rd"), L.get(x, "rdd")
+        kk, kd = L.get(x, "k"), L.get(x, "kd")
         F = L.get(x, "F").reshape(n, self.P, 3)
         h = L.get(x, "h").ravel()
         cache = []
@@ -300,11 +301,10 @@ class Transcription:
                        (L.idx["rd"][k], np.full(3, -0.5 * h[k])),
                        (L.idx["rd"][k + 1], np.full(3, -0.5 * h[k])),
                        (hi, -0.5 * (rd[k] + rd[k + 1])[:, None])])
-            rdd1 = L.get(x, "rdd")[k + 1]
-            block("integration rd", rd[k + 1] - rd[k] - h[k] * rdd1,
+            block("integration rd", rd[k + 1] - rd[k] - h[k] * rdd[k + 1],
                   [(L.idx["rd"][k + 1], np.ones(3)), (L.idx["rd"][k], -np.ones(3)),
                    (L.idx["rdd"][k + 1], np.full(3, -h[k])),
-                   (hi, -rdd1[:, None])])
+                   (hi, -rdd[k + 1][:, None])])
             block("integration k", (kk[k + 1] - kk[k]) / self.mg - h[k] * kd[k + 1],
                   [(L.idx["k"][k + 1], np.full(3, 1 / self.mg)), (L.idx["k"][k], np.full(3, -1 / self.mg)),
                    (L.idx["kd"][k + 1], np.full(3, -h[k])), (hi, -kd[k + 1][:, None])])

@@ -25,8 +25,8 @@ def plot_plan(traj, stance: dict[str, np.ndarray], history: list[dict], path: st
     for j, name in enumerate(names):
         on = np.asarray(stance[name], bool)
         for k in np.flatnonzero(on):
-            ax[0, 0].barh(j, t[min(k + 1, len(t) - 1)] - t[k] if k + 1 < len(t) else 0.004, left=t[k],
-                          color="tab:blue", height=0.6)
+            width = t[k + 1] - t[k] if k + 1 < len(t) else 0.004    # the last knot: a thin bar
+            ax[0, 0].barh(j, width, left=t[k], color="tab:blue", height=0.6)
     ax[0, 0].set_yticks(range(len(names)), names)
     ax[0, 0].set_xlabel("t [s]")
     ax[0, 0].set_title("gait diagram (stance)")
@@ -58,11 +58,7 @@ def plot_plan(traj, stance: dict[str, np.ndarray], history: list[dict], path: st
     ax[2, 1].legend(fontsize=7)
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def snapshot_strip(robot, traj, knots, labels, path: str | Path, camera: Camera | None = None,
@@ -70,6 +66,8 @@ def snapshot_strip(robot, traj, knots, labels, path: str | Path, camera: Camera 
     """One offscreen snapshot per knot side by side, each centred on the robot's COM (view
     half-width ``radius`` [m]), with the contact forces drawn as arrows (1 m g drawn as
     ``force_scale`` metres)."""
+    mg = robot.mass * 9.81
+    points = {p.name: p for p in robot.all_contact_points()}
     tiles = []
     for k in knots:
         c = traj.r[k]
@@ -77,8 +75,6 @@ def snapshot_strip(robot, traj, knots, labels, path: str | Path, camera: Camera 
         snap = Snapshot(size=(420, 340), camera=cam)
         snap.add_ground(center=(c[0], c[1]), size=ground)
         snap.add_robot(robot, traj.q[k])
-        mg = robot.mass * 9.81
-        points = {p.name: p for p in robot.all_contact_points()}
         for name, f in traj.forces.items():
             if np.linalg.norm(f[k]) > 1e-3 * mg:
                 p = K.contact_positions(robot, traj.q[k], [points[name]])[0]
@@ -91,8 +87,13 @@ def snapshot_strip(robot, traj, knots, labels, path: str | Path, camera: Camera 
         a.set_title(label, fontsize=10)
         a.axis("off")
         plt.close(tile)
+    return _save(fig, path)
+
+
+def _save(fig, path: str | Path) -> Path:
     fig.tight_layout()
     path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
