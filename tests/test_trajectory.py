@@ -9,9 +9,9 @@ import pytest
 
 from wholebody import kinematics as K
 from wholebody.contact import static_vertical_forces
-from wholebody.errors import DimensionError, ModelLoadError, WholeBodyError
+from wholebody.errors import DimensionError, ModelLoadError, UnknownNameError, WholeBodyError
 from wholebody.trajectory import Trajectory
-from wholebody.verify import verify_trajectory
+from wholebody.verify import airborne_knots, longest_run, verify_trajectory
 
 
 def make(robot, t, qs, vs, forces=None):
@@ -68,6 +68,24 @@ def test_static_stance_verifies(atlas):
     bare = make(atlas, np.linspace(0, 1, n), [q] * n, [np.zeros(atlas.nv)] * n)
     unbalanced = verify_trajectory(atlas, bare).value("inverse dynamics floating-base residual")
     assert unbalanced == pytest.approx(1.0)
+
+
+def test_airborne_knots(littledog):
+    """Standing: no knot airborne; lifted by 1 mm at knots 2-3: those two (one knot interval of
+    flight); a sphere foot counts from its lowest point; an unknown point name is refused."""
+    home = littledog.nominal_posture()
+    qs = np.tile(home, (6, 1))
+    qs[2:4, 5] += 0.001
+    names = ["front_left_foot", "front_right_foot", "back_left_foot", "back_right_foot"]
+    traj = make(littledog, np.linspace(0, 0.5, 6), qs, np.zeros((6, littledog.nv)),
+                {nm: np.zeros((6, 3)) for nm in names})
+    flags = airborne_knots(littledog, traj)
+    assert flags.tolist() == [False, False, True, True, False, False]
+    assert longest_run(flags) == 2 and longest_run([False]) == 0
+    assert not airborne_knots(littledog, traj, margin=0.002).any()
+    bad = make(littledog, np.linspace(0, 0.5, 6), qs, np.zeros((6, littledog.nv)), {"paw": np.zeros((6, 3))})
+    with pytest.raises(UnknownNameError, match="paw"):
+        airborne_knots(littledog, bad)
 
 
 def test_save_load_round_trip(tmp_path, littledog):

@@ -67,19 +67,46 @@ def test_scp_lifts_a_foot(littledog):
     assert lifted[2] - 0.0103 >= 0.01 - 1e-6, "the swing foot clears the ground"
 
 
+def test_subproblem_built_once_resolves_with_new_values(littledog):
+    """SCP's convex subproblem is compiled once: re-solved at a second linearization point
+    (new Jacobian, constants, trust region, penalty) it gives what a subproblem built at that
+    point gives."""
+    from wholebody.trajopt.scp import SCP, _trust_scale
+
+    tr, x0 = lift_one_foot(littledog, n=4)
+    x0 = np.clip(x0, tr.lower, tr.upper)
+    reused = SCP(tr, x0)
+    x1 = reused.project(x0 + 0.01 * np.random.default_rng(1).standard_normal(tr.n))
+    radius = 0.05 * _trust_scale(tr)
+    nl0 = tr.nonlinear(x0)
+    reused.step(x0, nl0[0], reused.jacobian(nl0), 2 * radius, 10.0)
+    nl1 = tr.nonlinear(x1)
+    again = reused.step(x1, nl1[0], reused.jacobian(nl1), radius, 30.0)
+    fresh_scp = SCP(tr, x1)
+    fresh = fresh_scp.step(x1, nl1[0], fresh_scp.jacobian(nl1), radius, 30.0)
+    assert again is not None and fresh is not None
+    np.testing.assert_allclose(again[1], fresh[1], rtol=1e-6)          # model merit
+    np.testing.assert_allclose(again[0], fresh[0], atol=1e-5)
+    np.testing.assert_allclose(reused.jacobian(nl1).toarray(),
+                               sp.coo_matrix((nl1[3], (nl1[1], nl1[2])), shape=(nl1[0].size, tr.n)).toarray())
+
+
 def test_both_solvers_find_the_same_optimum(littledog):
-    """The small problem solved by SCP and by SLSQP through the same solve() entry."""
+    """The small problem solved by SCP, IPOPT and SLSQP through the same solve() entry."""
     results = {}
-    for method in ("scp", "slsqp"):
+    for method in ("scp", "ipopt", "slsqp"):
         tr, x0 = lift_one_foot(littledog, n=4)
         # SCP's default stop (merit change below 1e-4) left this problem 3 % above SLSQP's
         # optimum (measured: cost 0.11692 vs 0.11344); 1e-6 reaches it within 1e-4
-        options = {"optimality": 1e-6} if method == "scp" else {}
+        options = {"optimality": 1e-6} if method in ("scp", "ipopt") else {}
         results[method] = trajopt.solve(tr, x0, method=method, **options)
         assert results[method].success, (method, results[method].message, results[method].violation)
+        assert results[method].history, method
     assert results["scp"].cost == pytest.approx(results["slsqp"].cost, rel=1e-4)
-    with pytest.raises(TranscriptionError, match="unknown solver 'ipopt'"):
-        trajopt.solve(tr, x0, method="ipopt")
+    assert results["ipopt"].cost == pytest.approx(results["slsqp"].cost, rel=1e-4)
+    unknown = r"unknown solver 'snopt'; solvers: \['ipopt', 'scp', 'slsqp'\]"
+    with pytest.raises(TranscriptionError, match=unknown):
+        trajopt.solve(tr, x0, method="snopt")
 
 
 def test_transcription_bad_input(littledog):
@@ -100,9 +127,7 @@ def test_transcription_bad_input(littledog):
 
 def test_walking_trot_converges(littledog):
     """LittleDog's walking trot by SCP at the fact sheet's 21 knots (about 20 s): every check
-    of the verification table within tolerance. (At 41 knots it converges too, 294 iterations,
-    140 s, but the DART floating-base residual does not shrink: 0.132 m g at 21 knots, 0.171 at
-    41, so there is no N-versus-2N test on a planned gait yet.)"""
+    of the verification table within tolerance."""
     from wholebody.scenarios import littledog_gaits as gaits
 
     gait = gaits.GAITS["walking_trot"]
@@ -119,6 +144,50 @@ def test_walking_trot_converges(littledog):
         assert report.value(row) <= 1e-6, (row, report.value(row))
     assert 0.9 * gait.period <= traj.t[-1] <= 1.1 * gait.period
     assert traj.r[-1, 0] - traj.r[0, 0] == pytest.approx(gait.stride / 2, abs=1e-6)
+
+
+def test_residual_shrinks_when_the_knots_double(littledog):
+    """The walking trot planned at 21 and at 41 knots (the same gait, ``refine``; IPOPT, about
+    2.5 min): DART's floating-base residual of the plan, the discretization error of the
+    transcription, shrinks (measured 0.20 and 0.12 m g)."""
+    from wholebody.scenarios import littledog_gaits as gaits
+
+    residual = {}
+    for factor in (1, 2):
+        tr, x0 = gaits.build(gaits.refine(gaits.GAITS["walking_trot"], factor), littledog)
+        result = trajopt.solve(tr, x0, method="ipopt")
+        assert result.success, (tr.N, result.message, result.violation)
+        report = verify_trajectory(littledog, tr.trajectory(result.x), mu=tr.mu, stance=tr.stance_table())
+        residual[tr.N] = report.value("inverse dynamics floating-base residual")
+    print(residual)
+    assert residual[41] < 0.75 * residual[21]
+
+
+def test_swing_clearance_per_knot_and_its_bad_input(littledog):
+    """A (points x knots) clearance array sets the swing rows knot by knot; the gaits' profile
+    ramps from 0 next to a stance to the full height (the same profile in time at 2N knots)."""
+    from wholebody.scenarios import littledog_gaits as gaits
+
+    tr, x0 = lift_one_foot(littledog)
+    ramp = np.zeros((4, 6))
+    ramp[0, 2:4] = [0.004, 0.02]
+    tr2 = Transcription(littledog, 6, ContactSchedule(FEET, tr.stance), (0.02, 0.08), (0.1, 0.4),
+                        clearance=ramp)
+    c, c2 = tr.nonlinear(x0)[0], tr2.nonlinear(x0)[0]
+    swing = tr.row_sets == "swing: clearance"
+    np.testing.assert_allclose(c2[swing] - c[swing], [0.01 - 0.004, 0.01 - 0.02], atol=1e-15)
+    with pytest.raises(DimensionError, match=r"clearance must be one height or an array of shape \(4, 6\)"):
+        Transcription(littledog, 6, ContactSchedule(FEET, tr.stance), (0.02, 0.08), (0.1, 0.4),
+                      clearance=np.zeros((4, 5)))
+    with pytest.raises(TranscriptionError, match="clearance must be finite"):
+        Transcription(littledog, 6, ContactSchedule(FEET, tr.stance), (0.02, 0.08), (0.1, 0.4),
+                      clearance=np.nan)
+    gait = gaits.GAITS["walking_trot"]
+    coarse, fine = gaits.clearance_profile(gait), gaits.clearance_profile(gaits.refine(gait, 2))
+    stance = gaits.schedule(gait).stance
+    assert np.all(coarse[stance] == 0) and np.all(coarse[~stance] > 0)
+    assert coarse.max() == gaits.CLEARANCE
+    np.testing.assert_allclose(fine[:, ::2], coarse, atol=1e-12)     # the same heights at the same times
 
 
 def test_knot_constraints_and_their_bad_input(littledog):

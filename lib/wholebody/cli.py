@@ -1,7 +1,7 @@
 """The ``wholebody`` command line.
 
     wholebody figures [--only NAME] [--list] [--out DIR] [--save-notebooks]
-    wholebody plan ROBOT --gait NAME [--out FILE] [--method scp|slsqp] [--max-iterations K]
+    wholebody plan ROBOT --gait NAME [--out FILE] [--method scp|ipopt|slsqp] [--max-iterations K]
     wholebody show TRAJECTORY.npz [--html FILE]
 """
 
@@ -59,9 +59,11 @@ def _plan(args) -> int:
         return 2
     scenario = importlib.import_module(PLANNERS[args.robot])
     tr, x0 = scenario.build(args.gait)          # an unknown gait raises, naming the gaits
-    print(f"planning {args.robot} {args.gait}: {tr.N} knots, {tr.n} variables, method {args.method}",
+    method = args.method
+    print(f"planning {args.robot} {args.gait}: {tr.N} knots, {tr.n} variables, method {method}",
           flush=True)
-    result = trajopt.solve(tr, x0, method=args.method, max_iterations=args.max_iterations, verbose=True)
+    options = {} if args.max_iterations is None else {"max_iterations": args.max_iterations}
+    result = trajopt.solve(tr, x0, method=method, verbose=True, **options)
     traj = tr.trajectory(result.x)
     out = Path(args.out)
     traj.save(out)
@@ -110,8 +112,9 @@ def main(argv=None) -> int:
     plan.add_argument("robot", help="robot with gait tables (littledog)")
     plan.add_argument("--gait", required=True, help="gait name, e.g. walking_trot")
     plan.add_argument("--out", default="plan.npz", help="trajectory file to write (default plan.npz)")
-    plan.add_argument("--method", default="scp", help="scp (default) or slsqp")
-    plan.add_argument("--max-iterations", type=int, default=300, help="solver iteration limit (300)")
+    plan.add_argument("--method", choices=["scp", "ipopt", "slsqp"], default="scp",
+                      help="solver: scp (sequential convex programming, default), ipopt, slsqp (small problems)")
+    plan.add_argument("--max-iterations", type=int, help="solver iteration limit (default: the solver's)")
     plan.set_defaults(run=_plan)
     show = sub.add_parser("show", help="write a trajectory (.npz) as a static meshcat HTML animation")
     show.add_argument("trajectory", help="a .npz file written by Trajectory.save")

@@ -30,8 +30,10 @@ NOTEBOOKS = (
     FigureNotebook("fig1", "03_contact_wrenches.ipynb", ("fig1_contact_wrenches.png",),
                    "Fig. 1: contact wrenches and the rate of centroidal momentum, checked with DART"),
     FigureNotebook("gaits", "04_littledog_gaits.ipynb",
-                   ("04_walking_trot_plan.png", "04_walking_trot_snapshots.png"),
-                   "trajectory optimization: LittleDog walking trot, verified with DART (Fig. 7 gaits)"),
+                   ("04_walking_trot_plan.png", "04_walking_trot_snapshots.png", "04_running_trot_plan.png",
+                    "fig7_running_trot.png", "04_rotary_gallop_plan.png", "04_rotary_gallop_snapshots.png",
+                    "04_bound_plan.png", "04_bound_snapshots.png"),
+                   "Fig. 7: LittleDog's four gaits planned and verified with DART; running-trot snapshots"),
 )
 
 

@@ -19,7 +19,7 @@ import numpy as np
 
 from .errors import DimensionError, NonFiniteError, UnsupportedModelError
 from .robot import ContactPoint, Robot
-from .spatial import force_cross, motion_cross, skew, so3_exp, so3_left_jacobian, so3_log
+from .spatial import cross, force_cross, motion_cross, skew, so3_exp, so3_left_jacobian, so3_log
 
 # --------------------------------------------------------------------------------- state
 
@@ -282,7 +282,7 @@ def centroidal_momentum_dq(robot: Robot, q, v) -> np.ndarray:
     jc = np.asarray(robot.skeleton.getCOMLinearJacobian())
     out = np.empty((6, nv))
     out[3:] = dh0[3:]
-    out[:3] = dh0[:3] - np.cross(jc, h0[3:][:, None], axis=0) - np.cross(c[:, None], dh0[3:], axis=0)
+    out[:3] = dh0[:3] - cross(jc, h0[3:][:, None]) - cross(c[:, None], dh0[3:])
     return out
 
 

@@ -86,18 +86,24 @@ def transform(rotation: np.ndarray, translation) -> np.ndarray:
     return t
 
 
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b along the first axis, for (3,) or (3, k) arrays that broadcast: np.cross(a, b,
+    axis=0) without its overhead (a tenth of the time on small arrays)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 def motion_cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Spatial motion cross product a x b for twists a, b = [w; v] (6,) or (6, k)."""
     w, v = a[:3], a[3:]
     bw, bv = b[:3], b[3:]
-    return np.concatenate([np.cross(w, bw, axis=0), np.cross(w, bv, axis=0) + np.cross(v, bw, axis=0)])
+    return np.concatenate([cross(w, bw), cross(w, bv) + cross(v, bw)])
 
 
 def force_cross(a: np.ndarray, f: np.ndarray) -> np.ndarray:
     """Spatial force cross product a x* f for a twist a and a wrench/momentum f = [n; f]."""
     w, v = a[:3], a[3:]
     n, lin = f[:3], f[3:]
-    return np.concatenate([np.cross(w, n, axis=0) + np.cross(v, lin, axis=0), np.cross(w, lin, axis=0)])
+    return np.concatenate([cross(w, n) + cross(v, lin), cross(w, lin)])
 
 
 def spatial_inertia(mass: float, com: np.ndarray, inertia_com: np.ndarray) -> np.ndarray:

@@ -187,6 +187,29 @@ def verify_trajectory(robot: Robot, traj, mu: float | None = None, stance=None) 
     return TrajectoryReport(rows)
 
 
+def airborne_knots(robot: Robot, traj, terrain_height: float = 0.0, margin: float = 1e-6) -> np.ndarray:
+    """(N,) bool: the knots at which every contact point of the trajectory (its force names)
+    is more than ``margin`` above flat terrain at ``terrain_height`` (a sphere point by its
+    lowest point). A flight phase lasting at least one knot interval is two consecutive True."""
+    from . import kinematics as K
+
+    traj.check_robot(robot)
+    points = {p.name: p for p in robot.all_contact_points()}
+    names = list(traj.forces)
+    unknown = sorted(set(names) - set(points))
+    if unknown:
+        raise UnknownNameError("contact point", unknown[0], sorted(points))
+    radius = np.array([points[nm].radius for nm in names])
+    heights = np.array([K.contact_positions(robot, q, [points[nm] for nm in names])[:, 2] - radius
+                        for q in traj.q])
+    return np.all(heights - terrain_height > margin, axis=1)
+
+
+def longest_run(flags) -> int:
+    """Length of the longest run of True in a boolean sequence."""
+    return max((last - first + 1 for first, last in _runs(np.asarray(flags, bool))), default=0)
+
+
 def _runs(flags: np.ndarray) -> list[tuple[int, int]]:
     """(first, last) knots of each run of True."""
     out, start = [], None

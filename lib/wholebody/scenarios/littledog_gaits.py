@@ -15,6 +15,8 @@ from ..trajopt.initial_guess import kinematic_guess
 from ..trajopt.transcription import ContactSchedule, Transcription, TranscriptionError
 
 MIN_COM_HEIGHT = 0.125      # [m], the original's com_z >= 0.125
+CLEARANCE = 0.01            # [m], the original's swing foot z >= 0.01
+CLEARANCE_RAMP = 0.03       # [s], see clearance_profile (two time steps of the 21-knot trots)
 FEET = ["front_left_foot", "front_right_foot", "back_left_foot", "back_right_foot"]
 
 
@@ -110,7 +112,8 @@ def build(gait: str | Gait, robot: Robot | None = None, scheme: str = "momentum"
         if "hip_roll" in name:
             Q[i] = 5
     tr = Transcription(robot, n, schedule(gait), (T / (2 * n), 2 * T / n), (0.9 * T, 1.1 * T), mu=1.0,
-                       clearance=0.01, q_nominal=home, Q=Q, Qv=1.0, Q_comddot=1.0, Q_force=5.0,
+                       clearance=clearance_profile(gait), q_nominal=home, Q=Q, Qv=1.0, Q_comddot=1.0,
+                       Q_force=5.0,
                        scheme=scheme)
     L = tr.layout
     # base orientation fixed (the original's q(4:6) = 0)
@@ -126,12 +129,17 @@ def build(gait: str | Gait, robot: Robot | None = None, scheme: str = "momentum"
     tr.lower[L.idx["r"][n - 1, 0]] = tr.upper[L.idx["r"][n - 1, 0]] = goal
     # Periodicity, x_0[i] = sign x_{N-1}[j]: a symmetric half stride ends in the mirror image
     # of its start (mirror()); a full stride ends where it started but for the forward position.
+    # The forces are tied too: nothing else fixes those of the first knot (backward Euler uses
+    # the rates at the end of each step).
     if gait.symmetric:
         pairs = {"q": mirror(robot), "v": [(3 + a, 3 + a, s) for a, s in LATERAL],
-                 "rd": [(a, a, s) for a, s in LATERAL]}
+                 "rd": [(a, a, s) for a, s in LATERAL],
+                 "F": [(3 * j + a, 3 * FEET.index(other_side(foot)) + a, s)
+                       for j, foot in enumerate(FEET) for a, s in LATERAL]}
     else:
         pairs = {"q": [(i, i, 1.0) for i, dof in enumerate(robot.dof_names) if dof != "floating_base_pos_x"],
-                 "v": [(i, i, 1.0) for i in range(robot.nv)], "rd": [(a, a, 1.0) for a in range(3)]}
+                 "v": [(i, i, 1.0) for i in range(robot.nv)], "rd": [(a, a, 1.0) for a in range(3)],
+                 "F": [(i, i, 1.0) for i in range(3 * len(FEET))]}
     for block, ties in pairs.items():
         for i, j, sign in ties:
             tr.add_linear([L.idx[block][0, i], L.idx[block][n - 1, j]], [1.0, -sign], 0.0, 0.0)
@@ -142,45 +150,64 @@ def build(gait: str | Gait, robot: Robot | None = None, scheme: str = "momentum"
     return tr, initial_guess(tr, gait, home)
 
 
-def _stance_intervals(tr: Transcription, gait: Gait, h: float):
-    """Per foot, its stance intervals (t_start, t_end) over one full stride period, and that
-    period: a symmetric gait's second half is the first one with left and right swapped."""
-    n = tr.N
-    half = (n - 1) * h
+def _stance_intervals(gait: Gait, h: float) -> dict[str, list[tuple[float, float]]]:
+    """Per foot, its stance intervals (t_start, t_end) at knot times k h over three stride
+    periods (the one planned and its neighbours), merged where they meet across a period
+    boundary: a symmetric gait's second half is the first one with left and right swapped."""
+    half = (gait.num_knots - 1) * h
     spans = {foot: [] for foot in FEET}
     for foot in FEET:
         span = gait.stance[foot]
         if span is not None:
             spans[foot].append(((span[0] - 1) * h, (span[1] - 1) * h))
-    if not gait.symmetric:
-        return spans, half
-    full = {foot: list(spans[foot]) + [(a + half, b + half) for a, b in spans[other_side(foot)]]
-            for foot in FEET}
-    return full, 2 * half
-
-
-def foot_paths(tr: Transcription, gait: Gait, home, body_x: np.ndarray, h: float, lift: float = 0.025):
-    """Planned foot-centre positions (N, 3) per foot: on the ground under the hip at mid-stance
-    during stance, and in swing a straight line from lift-off to the next touch-down raised by
-    ``clearance`` + ``lift`` sin(pi s). The body moves by body_x (N,) along x."""
-    robot, n = tr.robot, tr.N
-    spans, period = _stance_intervals(tr, gait, h)
-    speed = gait.speed
-    t = np.arange(n) * h
-    points = {p.name: p for p in tr.points}
+    period = half
+    if gait.symmetric:
+        spans = {foot: list(spans[foot]) + [(a + half, b + half) for a, b in spans[other_side(foot)]]
+                 for foot in FEET}
+        period = 2 * half
     out = {}
     for foot in FEET:
-        offset = K.contact_positions(robot, home, [points[foot]])[0] - home[3:6] * [1, 1, 0]
-        z0 = tr.terrain + points[foot].radius
         if not spans[foot]:
             raise TranscriptionError(f"foot {foot} never touches the ground in gait {gait.name!r}")
-        # stance intervals over three periods, with their footholds (under the hip at mid-stance)
         ivals = []
         for a, b in sorted((a + p, b + p) for a, b in spans[foot] for p in (-period, 0.0, period)):
             if ivals and a <= ivals[-1][1] + 1e-9:      # one stance across the period boundary
                 ivals[-1] = (ivals[-1][0], max(b, ivals[-1][1]))
             else:
                 ivals.append((a, b))
+        out[foot] = ivals
+    return out
+
+
+def clearance_profile(gait: Gait, height: float = CLEARANCE, ramp: float = CLEARANCE_RAMP) -> np.ndarray:
+    """(4, N) swing clearance per foot and knot: ``height`` at swing knots at least ``ramp``
+    seconds (at the nominal time step) from the foot's nearest stance, growing linearly from 0
+    towards it. Departure from the original, which asked for the full height at every swing
+    knot: then a foot must drop the whole height in the last time step before touch-down, an
+    impact whose velocity grows as 1/h, so the plan's rigid-body residual could not shrink as
+    N grows (measured: walking trot 0.13 m g at 21 knots, 0.17 at 41)."""
+    n = gait.num_knots
+    h = gait.period / (n - 1)
+    t = np.arange(n) * h
+    out = np.zeros((len(FEET), n))
+    for j, ivals in enumerate(_stance_intervals(gait, h).values()):
+        gap = np.min([np.maximum(0.0, np.maximum(a - t, t - b)) for a, b in ivals], axis=0)
+        out[j] = height * np.minimum(1.0, gap / ramp)
+    return out
+
+
+def foot_paths(tr: Transcription, gait: Gait, home, body_x: np.ndarray, h: float, lift: float = 0.025):
+    """Planned foot-centre positions (N, 3) per foot: on the ground under the hip at mid-stance
+    during stance, and in swing a straight line from lift-off to the next touch-down raised by
+    the largest clearance + ``lift`` sin(pi s). The body moves by body_x (N,) along x."""
+    robot, n = tr.robot, tr.N
+    speed = gait.speed
+    t = np.arange(n) * h
+    points = {p.name: p for p in tr.points}
+    out = {}
+    for foot, ivals in _stance_intervals(gait, h).items():
+        offset = K.contact_positions(robot, home, [points[foot]])[0] - home[3:6] * [1, 1, 0]
+        z0 = tr.terrain + points[foot].radius
         holds = [body_x[0] + speed * 0.5 * (a + b) + offset[0] for a, b in ivals]
         path = np.zeros((n, 3))
         for k, tk in enumerate(t):
@@ -192,7 +219,7 @@ def foot_paths(tr: Transcription, gait: Gait, home, body_x: np.ndarray, h: float
             prev = max(i for i, (a, b) in enumerate(ivals) if b < tk)
             s = (tk - ivals[prev][1]) / (ivals[prev + 1][0] - ivals[prev][1])
             path[k, 0] = (1 - s) * holds[prev] + s * holds[prev + 1]
-            path[k, 2] = z0 + tr.clearance + lift * np.sin(np.pi * s)
+            path[k, 2] = z0 + tr.clearance.max() + lift * np.sin(np.pi * s)
         out[foot] = path
     return out
 

@@ -21,11 +21,13 @@ is why it is not the default.
 
 def solve(problem, x0, method: str = "scp", **options):
     """Solve a :class:`~wholebody.trajopt.transcription.Transcription` from x0 with
-    ``method`` "scp" (sequential convex programming, the default) or "slsqp" (small problems)."""
+    ``method`` "scp" (sequential convex programming, the default), "ipopt" (interior point
+    with a limited-memory Hessian model) or "slsqp" (small problems)."""
+    from .ipopt import solve_ipopt
     from .scp import solve_scp
     from .slsqp import solve_slsqp
 
-    solvers = {"scp": solve_scp, "slsqp": solve_slsqp}
+    solvers = {"scp": solve_scp, "ipopt": solve_ipopt, "slsqp": solve_slsqp}
     if method not in solvers:
         from .transcription import TranscriptionError
 

@@ -10,7 +10,15 @@ convex subproblem (CVXPY, Clarabel)
                 |x - x̄| <= Δ s                         (trust region, s per variable)
 
 with an exact l1 penalty on the linearized violation. The step is accepted when the merit
-cost + mu ||violation||_1 falls by at least 10 % of the decrease the model predicted; the trust
+cost + mu ||violation||_1 falls by at least 10 % of the decrease the model predicted. A step
+that fails that test gets one second-order correction first (Fletcher's SOC): the same
+subproblem is solved again with the constant term c(x_new) - J (x_new - x̄), which brings a
+step that the constraints' curvature carried off them back on, and the corrected point is
+judged instead. Without it the linear model of the bilinear rows (h v, h rdd, (p - r) x F)
+lets only tiny steps through near the constraint manifold (measured on the walking trot: trust
+radius ~3e-5 and the cost still falling by 0.06 % per iteration after 1,000 iterations, 590
+against IPOPT's 317; with it, 105 iterations to cost 332), and the running trot stalled at a
+violation of 5.4e-3 (it now converges in 150 iterations). The trust
 radius grows by half after steps that achieve a quarter of the prediction and shrinks after
 rejected ones; mu triples when the subproblem left violation although the trust region did
 not stop it, or when the violation stalled for ten iterations. The cost is divided by its
@@ -21,6 +29,7 @@ change of cost.
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass, field
 
 import cvxpy as cp
@@ -34,7 +43,9 @@ from .transcription import Transcription
 class TrajOptResult:
     """What every trajectory solver returns: success (every constraint set within the
     tolerance), the solution, iterations, wall time, cost, the violation per constraint set,
-    a message, and the iteration history (cost, violation, trust radius, accepted, penalty)."""
+    a message, and the iteration history (per iteration: cost and largest violation, and the
+    solver's own measures: SCP's trust radius, acceptance, second-order correction and
+    penalty; IPOPT's dual infeasibility, barrier parameter and step length)."""
 
     success: bool
     x: np.ndarray
@@ -67,20 +78,58 @@ def _trust_scale(problem: Transcription) -> np.ndarray:
 
 
 class SCP:
-    """Builds and solves the convex subproblem of one transcription at a linearization point.
-
-    The subproblem is rebuilt with the new Jacobian at every iteration and compiled with
-    ``ignore_dpp``: measured on LittleDog walking_trot (1,343 variables, 964 nonlinear rows,
-    7,000 Jacobian non-zeros), compiling it once as a DPP problem with the Jacobian as a
-    parameter took 42 s, against about 0.1 s for a rebuild.
+    """The convex subproblem of one transcription, built once and re-solved at every
+    linearization point with new parameter values (CVXPY's disciplined parametrized
+    programming): the Jacobian enters as a sparse parameter on the fixed sparsity pattern of
+    the nonlinear rows, the constant terms, trust region and penalty weight as parameters.
+    Measured on the walking trot (1,343 variables, 1,000 nonlinear rows): the first solve
+    compiles in about 3.5 s, later ones spend ~5 ms in CVXPY besides Clarabel's ~0.1 s,
+    against ~0.05 s of CVXPY per solve when the problem was rebuilt every time.
     """
 
     def __init__(self, problem: Transcription, x0: np.ndarray):
         self.problem = problem
-        self.ineq = problem.nonlinear(x0)[4]
+        c, rows, cols, _, self.ineq = problem.nonlinear(x0)
+        n, m = problem.n, c.size
         self.linear = problem.linear_constraints()
         self.cones = problem.cones()
         self.cost_scale = max(1.0, abs(problem.cost(x0)))
+        # the Jacobian's fixed pattern in CSR order; duplicated entries summed through _slot
+        keys = rows.astype(np.int64) * n + cols
+        unique, self._slot = np.unique(keys, return_inverse=True)
+        prow, pcol = unique // n, unique % n
+        self._csr = (pcol, np.searchsorted(prow, np.arange(m + 1)), (m, n), unique.size)
+        self._parts = []
+        x = self._x = cp.Variable(n)
+        penalty = 0
+        cons = []
+        for rows_of_part, inequality in ((~self.ineq, False), (self.ineq, True)):
+            if not rows_of_part.any():
+                continue
+            entries = np.flatnonzero(rows_of_part[prow])
+            rank = np.cumsum(rows_of_part) - 1          # row index within the part
+            size = int(rows_of_part.sum())
+            index = (rank[prow[entries]], pcol[entries])
+            jac = cp.Parameter((size, n), sparsity=index)
+            const = cp.Parameter(size)
+            slack = cp.Variable(size, nonneg=True)
+            lin = const + jac @ x
+            cons += [lin >= -slack] if inequality else [lin <= slack, lin >= -slack]
+            penalty = penalty + cp.sum(slack)
+            self._parts.append((np.flatnonzero(rows_of_part), entries, index, jac, const))
+        self._lo, self._hi = cp.Parameter(n), cp.Parameter(n)
+        self._mu = cp.Parameter(nonneg=True)
+        cons += [x >= self._lo, x <= self._hi] + self._convex_set(x)
+        self._model_cost = (0.5 * cp.sum(cp.multiply(problem.cost_diag, cp.square(x))) + problem.cost_lin @ x
+                            + problem.cost_const) / self.cost_scale
+        self._penalty = penalty
+        self._prob = cp.Problem(cp.Minimize(self._model_cost + self._mu * penalty), cons)
+
+    def jacobian(self, nonlinear) -> sp.csr_matrix:
+        """The Jacobian of problem.nonlinear(x)'s output, on the fixed pattern."""
+        indices, indptr, shape, nnz = self._csr
+        data = np.bincount(self._slot, weights=nonlinear[3], minlength=nnz)
+        return sp.csr_matrix((data, indices, indptr), shape=shape)
 
     def cost(self, x):
         return self.problem.cost(x) / self.cost_scale
@@ -117,39 +166,30 @@ class SCP:
         """||violation||_1 of the nonlinear rows' values c."""
         return float(np.abs(c[~self.ineq]).sum() + np.maximum(0, -c[self.ineq]).sum())
 
-    def step(self, x_bar, c_bar, jac, radius, mu):
-        """The subproblem's minimizer, its model merit and its linearized violation."""
-        problem = self.problem
-        n = problem.n
-        x = cp.Variable(n)
-        lin = (c_bar - jac @ x_bar) + jac @ x
-        eq, iq = np.flatnonzero(~self.ineq), np.flatnonzero(self.ineq)
-        t = cp.Variable(eq.size, nonneg=True)
-        u = cp.Variable(iq.size, nonneg=True)
-        cons = [lin[eq] <= t, lin[eq] >= -t, lin[iq] >= -u] + self._convex_set(x)
-        cons.append(cp.abs(x - x_bar) <= radius)
-        model_cost = (0.5 * cp.sum(cp.multiply(problem.cost_diag, cp.square(x))) + problem.cost_lin @ x
-                      + problem.cost_const) / self.cost_scale
-        penalty = cp.sum(t) + cp.sum(u)
-        prob = cp.Problem(cp.Minimize(model_cost + mu * penalty), cons)
+    def step(self, x_bar, c_bar, jac: sp.csr_matrix, radius, mu):
+        """The subproblem's minimizer, its model merit and its linearized violation, with the
+        rows linearized as c_bar + jac (x - x_bar) (jac from :meth:`jacobian`) and the trust
+        region |x - x_bar| <= radius."""
+        for rows, entries, index, param, const in self._parts:
+            param.value_sparse = sp.coo_array((jac.data[entries], index), shape=param.shape)
+            const.value = c_bar[rows] - jac[rows] @ x_bar
+        self._lo.value, self._hi.value = x_bar - radius, x_bar + radius
+        self._mu.value = mu
         try:
-            prob.solve(solver=cp.CLARABEL, ignore_dpp=True)
+            with warnings.catch_warnings():     # CVXPY reads its own sparse parameters densely
+                warnings.simplefilter("ignore", RuntimeWarning)
+                self._prob.solve(solver=cp.CLARABEL)
         except cp.error.SolverError:
             return None
-        if prob.status not in ("optimal", "optimal_inaccurate"):
+        if self._prob.status not in ("optimal", "optimal_inaccurate"):
             return None
-        merit = float(model_cost.value) + mu * float(penalty.value)
-        return np.asarray(x.value), merit, float(penalty.value)
-
-
-def _jacobian(nonlinear, n: int) -> sp.csr_matrix:
-    c, rows, cols, data, _ = nonlinear
-    return sp.csr_matrix((data, (rows, cols)), shape=(c.size, n))
+        penalty = float(self._penalty.value)
+        return np.asarray(self._x.value), float(self._model_cost.value) + mu * penalty, penalty
 
 
 def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: float = 1e-6,
               optimality: float = 1e-4, trust_radius: float = 0.2, penalty: float = 10.0,
-              max_penalty: float = 1e5, verbose: bool = False) -> TrajOptResult:
+              max_penalty: float = 1e5, second_order: bool = True, verbose: bool = False) -> TrajOptResult:
     """Solve the transcription from x0 by sequential convex programming (module docstring).
 
     Stops when every constraint set is within ``tolerance`` and an accepted step changed the
@@ -163,9 +203,10 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
     history = []
     message = "iteration limit reached"
     nl = problem.nonlinear(x)          # values and Jacobian at the current iterate
-    jac = _jacobian(nl, problem.n)
+    jac = scp.jacobian(nl)
     worst = max(problem.violation(x, nl).values())
     for it in range(1, max_iterations + 1):
+        corrected = False
         c = nl[0]
         viol0 = scp.l1_violation(c)
         merit0 = scp.cost(x) + mu * viol0
@@ -179,10 +220,21 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
             nl_new = problem.nonlinear(x_new)
             actual = merit0 - (scp.cost(x_new) + mu * scp.l1_violation(nl_new[0]))
             ratio = actual / predicted if predicted > 1e-15 else 0.0
+            if second_order and predicted > 1e-15 and ratio <= 0.1:
+                # Second-order correction (Fletcher): the same subproblem with the constant
+                # term c(x_new) - J (x_new - x), which pulls a step that the constraints'
+                # curvature pushed off them back on, before the step is judged.
+                out_soc = scp.step(x, nl_new[0] - jac @ (x_new - x), jac, radius * scale, mu)
+                if out_soc is not None:
+                    nl_soc = problem.nonlinear(out_soc[0])
+                    actual_soc = merit0 - (scp.cost(out_soc[0]) + mu * scp.l1_violation(nl_soc[0]))
+                    if actual_soc / predicted > 0.1:
+                        x_new, nl_new, actual, ratio = out_soc[0], nl_soc, actual_soc, actual_soc / predicted
+                        corrected = True
             accepted = predicted > 1e-15 and ratio > 0.1
             if accepted:
                 x, nl = x_new, nl_new
-                jac = _jacobian(nl, problem.n)
+                jac = scp.jacobian(nl)
                 worst = max(problem.violation(x, nl).values())
                 if ratio > 0.25:
                     radius = min(1.5 * radius, 10.0)
@@ -197,10 +249,11 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
         else:
             radius *= 0.5
         history.append({"iteration": it, "cost": problem.cost(x), "violation": worst, "trust_radius": radius,
-                        "accepted": accepted, "penalty": mu, "l1_violation": viol0})
+                        "accepted": accepted, "corrected": corrected, "penalty": mu, "l1_violation": viol0})
         if verbose:
+            verdict = ("accepted" if accepted else "rejected") + (" (corrected)" if corrected else "")
             print(f"{it:4d}  cost {problem.cost(x):11.5g}  violation {worst:9.2e}  trust {radius:8.2e}  "
-                  f"mu {mu:8.2g}  {'accepted' if accepted else 'rejected'}", flush=True)
+                  f"mu {mu:8.2g}  {verdict}", flush=True)
         if worst <= tolerance and accepted and abs(actual) <= optimality * (1 + abs(merit0)):
             message = "converged"
             break

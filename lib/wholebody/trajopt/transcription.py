@@ -35,15 +35,35 @@ Nonlinear, with analytic Jacobians, as ``c(x) = 0`` or ``c(x) >= 0`` rows:
   discretization. ``scheme="original"`` keeps the original rows (trapezoid r, angular
   coupling only) for comparison;
 * contact schedule: a stance point is on the terrain (z = terrain + radius) and does not slide
-  between consecutive stance knots; a swing point clears the terrain by ``clearance``.
+  between consecutive stance knots; a swing point clears the terrain by ``clearance`` (one
+  height for every swing knot, or a (P, N) array per point and knot).
 
 Cost (convex quadratic): sum_k h0 [(q_k - q_nom)^T Q (q_k - q_nom) + v_k^T Qv v_k +
 rdd_k^T Qc rdd_k + F_k^T Q_F F_k] with forces in newtons and h0 the nominal time step, a fixed
 weight in time (the final 2014 planner weighted each knot by its own h_k; with h free that
 makes the cost non-convex).
 
-Scaling: every nonlinear row is in metres, m/s (momenta over m), radians, or m g x m
-(torques), so a violation of 1e-6 means the same order of thing everywhere.
+Scaling (the units in which ``violation()`` reports each set, and in which the solvers'
+tolerance of 1e-6 applies), forces being in m g as in the original:
+
+==================================  ============================================
+set                                 unit of a row
+==================================  ============================================
+``com(q) = r``                      m
+``A(q) v = H (angular)``            kg m^2/s (the angular momentum itself)
+``A(q) v = H (linear)``             m/s (linear momentum over m)
+``Euler: k' = sum (p - r) x F``     m g x 1 m
+``stance: ...``, ``swing: ...``     m
+``integration q``                   rad or m
+``integration rd``                  m/s
+``integration k``                   m g x 1 m x 1 s (angular momentum over m g)
+linear rows (Newton)                m/s^2 over g, i.e. m g per m
+==================================  ============================================
+
+So 1e-6 is a micrometre, a micro-radian, a micro-m g, or 1e-6 kg m^2/s of angular momentum
+(LittleDog's gaits reach 0.003 to 0.013 kg m^2/s): the two angular-momentum sets are not in
+the same unit (1e-6 in ``integration k`` is 2.7e-5 kg m^2/s for LittleDog), a known unevenness
+left as measured rather than retuned.
 """
 
 from __future__ import annotations
@@ -96,7 +116,7 @@ class Transcription:
     """The nonlinear program of one planning problem (see the module docstring)."""
 
     def __init__(self, robot: Robot, num_knots: int, schedule: ContactSchedule, h_bounds, total_time,
-                 mu: float = 1.0, clearance: float = 0.01, terrain_height: float = 0.0, q_nominal=None,
+                 mu: float = 1.0, clearance=0.01, terrain_height: float = 0.0, q_nominal=None,
                  Q=None, Qv=None, Q_comddot=None, Q_force: float = 0.0, scheme: str = "momentum"):
         if scheme not in SCHEMES:
             raise TranscriptionError(f"unknown integration scheme {scheme!r}; schemes: {sorted(SCHEMES)}")
@@ -120,7 +140,14 @@ class Transcription:
                                      f"{(n - 1) * h_max}])")
         if not (np.isfinite(mu) and mu > 0):
             raise ContactModelError(f"friction coefficient mu must be > 0, got {mu}")
-        self.mu, self.clearance, self.terrain = float(mu), float(clearance), float(terrain_height)
+        self.mu, self.terrain = float(mu), float(terrain_height)
+        clearance = np.asarray(clearance, float)
+        if clearance.ndim not in (0, 2) or (clearance.ndim == 2 and clearance.shape != self.stance.shape):
+            raise DimensionError(f"clearance must be one height or an array of shape {self.stance.shape} "
+                                 f"(points x knots), got shape {clearance.shape}")
+        if not np.all(np.isfinite(clearance)):
+            raise TranscriptionError("clearance must be finite")
+        self.clearance = np.broadcast_to(clearance, self.stance.shape).copy()    # (P, N) [m]
         self.m = robot.mass
         self.mg = robot.mass * 9.81
         nq, nv, P = robot.nq, robot.nv, len(self.points)
@@ -171,6 +198,7 @@ class Transcription:
         self.cost_const = float(h0 * n * self.q_nominal @ (Q * self.q_nominal))
         self._knot_constraints: list = []
         self.row_sets = None          # the constraint set of each nonlinear row (after nonlinear())
+        self._pattern = None          # (rows, cols, inequality mask) of the nonlinear rows, once known
 
     # ------------------------------------------------------------------ problem pieces
     def add_linear(self, idx, coef, lower: float, upper: float):
@@ -220,6 +248,7 @@ class Transcription:
         nq = robot.nq
         vals, rows, cols, data, ineq, sets = [], [], [], [], [], []
         row = [0]
+        known = self._pattern is not None      # then only values and Jacobian entries are built
 
         def block(name, values, jac_blocks, inequality=False):
             """Append rows of the set ``name``: values (r,), jac_blocks [(column indices (c,),
@@ -228,20 +257,21 @@ class Transcription:
             r = values.size
             base = row[0]
             for colidx, mat in jac_blocks:
-                colidx = np.asarray(colidx).ravel()
                 if np.ndim(mat) == 1 and r > 1:          # a diagonal block: row i, column colidx[i]
-                    rows.append(np.arange(r) + base)
-                    cols.append(colidx)
-                    data.append(np.broadcast_to(np.asarray(mat, float), (r,)))
+                    data.append(mat * np.ones(r))
+                    if not known:
+                        rows.append(np.arange(r) + base)
+                        cols.append(np.asarray(colidx).ravel())
                     continue
-                mat = np.asarray(mat, float).reshape(r, colidx.size)
-                rr, cc = np.meshgrid(np.arange(r) + base, colidx, indexing="ij")
-                rows.append(rr.ravel())
-                cols.append(cc.ravel())
-                data.append(mat.ravel())
+                data.append(np.asarray(mat, float).ravel())
+                if not known:
+                    colidx = np.asarray(colidx).ravel()
+                    rows.append(np.repeat(np.arange(r) + base, colidx.size))
+                    cols.append(np.tile(colidx, r))
             vals.append(values)
-            ineq.append(np.full(r, inequality))
-            sets.append((name, r))
+            if not known:
+                ineq.append(np.full(r, inequality))
+                sets.append((name, r))
             row[0] += r
 
         q, v = L.get(x, "q"), L.get(x, "v")
@@ -265,10 +295,11 @@ class Transcription:
             if self.scheme == "momentum":
                 block("A(q) v = H (linear)", (A[3:] @ v[k]) / self.m - rd[k],
                       [(qi, D[3:] / self.m), (vi, A[3:] / self.m), (L.idx["rd"][k], -np.ones(3))])
-            torque = sum((np.cross(pos[j] - r[k], F[k, j]) for j in range(self.P)), np.zeros(3))
+            lever = [skew(pos[j] - r[k]) for j in range(self.P)]
+            torque = sum((lever[j] @ F[k, j] for j in range(self.P)), np.zeros(3))
             jac_q = sum((skew(F[k, j]) @ jp[j] for j in range(self.P)), np.zeros((3, nq)))
             jac_r = -sum((skew(F[k, j]) for j in range(self.P)), np.zeros((3, 3)))
-            fblocks = [(L.idx["F"][k, 3 * j:3 * j + 3], -skew(pos[j] - r[k])) for j in range(self.P)]
+            fblocks = [(L.idx["F"][k, 3 * j:3 * j + 3], -lever[j]) for j in range(self.P)]
             block("Euler: k' = sum (p - r) x F", kd[k] - torque,
                   [(L.idx["kd"][k], np.ones(3)), (qi, jac_q), (L.idx["r"][k], jac_r)] + fblocks)
             for j, point in enumerate(self.points):
@@ -280,7 +311,8 @@ class Transcription:
                         block("stance: no sliding", pos[j][:2] - pp[j][:2],
                               [(qi, jp[j][:2]), (L.idx["q"][k - 1], -jpp[j][:2])])
                 else:
-                    block("swing: clearance", height - self.clearance, [(qi, jp[j][2])], inequality=True)
+                    block("swing: clearance", height - self.clearance[j, k], [(qi, jp[j][2])],
+                          inequality=True)
         for k in range(n - 1):
             dq = K.difference(robot, q[k], q[k + 1])
             hi = L.idx["h"][k]
@@ -321,10 +353,11 @@ class Transcription:
                     if rows_.any():
                         block(constraint.name, sign * (g - bound)[rows_],
                               [(c_, sign * m[rows_]) for c_, m in jac], inequality=True)
-        if self.row_sets is None:
+        if not known:
+            self._pattern = (np.concatenate(rows), np.concatenate(cols), np.concatenate(ineq))
             self.row_sets = np.repeat([name for name, _ in sets], [r for _, r in sets])
-        return (np.concatenate(vals), np.concatenate(rows), np.concatenate(cols), np.concatenate(data),
-                np.concatenate(ineq))
+        rows, cols, ineq = self._pattern
+        return np.concatenate(vals), rows, cols, np.concatenate(data), ineq
 
     def add_constraint(self, constraint, knots):
         """Impose a :mod:`wholebody.constraints` constraint (bounds ``lower <= g(q) <= upper``,
@@ -349,7 +382,7 @@ class Transcription:
                                              f"0..{self.N - 1}")
             out.append(tuple(int(k) for k in ks))
         self._knot_constraints.append((constraint, out))
-        self.row_sets = None
+        self.row_sets = self._pattern = None
 
     def trajectory(self, x):
         """The motion of a solution x as a :class:`~wholebody.trajectory.Trajectory` (forces in

@@ -62,16 +62,17 @@ def plot_plan(traj, stance: dict[str, np.ndarray], history: list[dict], path: st
 
 
 def snapshot_strip(robot, traj, knots, labels, path: str | Path, camera: Camera | None = None,
-                   ground=(0.5, 0.35), radius: float = 0.16, force_scale: float = 0.15) -> Path:
+                   ground=(0.5, 0.35), radius: float = 0.16, force_scale: float = 0.15,
+                   azim: float = -70.0, elev: float = 12.0) -> Path:
     """One offscreen snapshot per knot side by side, each centred on the robot's COM (view
-    half-width ``radius`` [m]), with the contact forces drawn as arrows (1 m g drawn as
-    ``force_scale`` metres)."""
+    half-width ``radius`` [m], seen from ``azim``, ``elev`` [deg]) unless one ``camera`` is
+    given, with the contact forces drawn as arrows (1 m g drawn as ``force_scale`` metres)."""
     mg = robot.mass * 9.81
     points = {p.name: p for p in robot.all_contact_points()}
     tiles = []
     for k in knots:
         c = traj.r[k]
-        cam = camera or Camera(azim=-70, elev=12, target=(c[0], c[1], 0.45 * c[2]), radius=radius)
+        cam = camera or Camera(azim=azim, elev=elev, target=(c[0], c[1], 0.45 * c[2]), radius=radius)
         snap = Snapshot(size=(420, 340), camera=cam)
         snap.add_ground(center=(c[0], c[1]), size=ground)
         snap.add_robot(robot, traj.q[k])

@@ -1,0 +1,137 @@
+"""IPOPT (interior point, through cyipopt) on a :class:`Transcription`.
+
+The nonlinear rows, the linear constraints and the friction cones go to IPOPT as one sparse
+constraint vector; a cone ||F_xy|| <= mu F_z becomes the smooth row mu^2 F_z^2 - |F_xy|^2 >= 0
+with F_z >= 0 as a variable bound. IPOPT has no exact Hessian here: it keeps a limited-memory
+quasi-Newton model of the Lagrangian's curvature. The defaults were measured on the four
+LittleDog gaits from build()'s guesses (2 cores, seconds): memory 3 with the monotone barrier
+update took 15 / 15 / 97 / 43 s (walking trot, running trot, rotary gallop, bound); IPOPT's
+own defaults (memory 6, adaptive barrier) 23 / 34 / - / 46 s, memory 30 took 5x the
+iterations of memory 6 on the walking trot.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import scipy.sparse as sp
+
+from .scp import TrajOptResult
+from .transcription import Transcription, TranscriptionError
+
+INFINITY = 1e20      # IPOPT's "no bound"
+
+
+class _Problem:
+    """The callbacks cyipopt asks for, on a fixed sparsity pattern."""
+
+    def __init__(self, problem: Transcription, x0: np.ndarray, verbose: bool):
+        self.problem, self.verbose = problem, verbose
+        n = problem.n
+        c0, rows, cols, _, self.ineq = problem.nonlinear(x0)
+        self.m_nl = c0.size
+        self.a, self.lin_lo, self.lin_hi = problem.linear_constraints()
+        self.a = sp.csr_matrix(self.a)
+        cones = problem.cones()
+        self.fz = np.array([c[0] for c in cones], dtype=int)
+        self.fxy = np.array([c[1] for c in cones], dtype=int).reshape(-1, 2)
+        self.mu = np.array([c[2] for c in cones], float)
+        a = self.a.tocoo()
+        cone_rows = np.repeat(np.arange(len(cones)), 3)
+        cone_cols = np.c_[self.fz, self.fxy].ravel()
+        # All Jacobian entries in one order: nonlinear, linear, cones. Duplicated (row, col)
+        # pairs are summed onto one pattern entry through ``self.slot``.
+        all_rows = np.r_[rows, self.m_nl + a.row, self.m_nl + a.shape[0] + cone_rows]
+        all_cols = np.r_[cols, a.col, cone_cols]
+        self.m = self.m_nl + a.shape[0] + len(cones)
+        keys = all_rows.astype(np.int64) * n + all_cols
+        unique, self.slot = np.unique(keys, return_inverse=True)
+        self.pattern = (unique // n, unique % n)
+        self.num_entries = unique.size
+        self.a_data = a.data
+        self.scale = max(1.0, abs(problem.cost(x0)))
+        self.history: list[dict] = []
+        self._cache = (None, None)
+
+    def _nonlinear(self, x):
+        """problem.nonlinear(x), evaluated once per point (IPOPT asks for values and Jacobian
+        at the same point in two calls)."""
+        key = x.tobytes()
+        if self._cache[0] != key:
+            self._cache = (key, self.problem.nonlinear(x))
+        return self._cache[1]
+
+    def bounds(self):
+        p = self.problem
+        lb, ub = p.lower.copy(), p.upper.copy()
+        lb[self.fz] = np.maximum(lb[self.fz], 0.0)
+        cl = np.r_[np.zeros(self.m_nl), self.lin_lo, np.zeros(self.fz.size)]
+        cu = np.r_[np.where(self.ineq, np.inf, 0.0), self.lin_hi, np.full(self.fz.size, np.inf)]
+
+        def finite(b, fill):
+            return np.where(np.isfinite(b), b, fill)
+
+        return finite(lb, -INFINITY), finite(ub, INFINITY), finite(cl, -INFINITY), finite(cu, INFINITY)
+
+    def objective(self, x):
+        return self.problem.cost(x) / self.scale
+
+    def gradient(self, x):
+        return (self.problem.cost_diag * x + self.problem.cost_lin) / self.scale
+
+    def constraints(self, x):
+        c = self._nonlinear(x)[0]
+        cone = self.mu**2 * x[self.fz] ** 2 - (x[self.fxy] ** 2).sum(axis=1)
+        return np.r_[c, self.a @ x, cone]
+
+    def jacobianstructure(self):
+        return self.pattern
+
+    def jacobian(self, x):
+        data = self._nonlinear(x)[3]
+        cone = np.c_[2 * self.mu**2 * x[self.fz], -2 * x[self.fxy]].ravel()
+        return np.bincount(self.slot, weights=np.r_[data, self.a_data, cone], minlength=self.num_entries)
+
+    def intermediate(self, alg_mod, iter_count, obj_value, inf_pr, inf_du, mu, d_norm, regularization_size,
+                     alpha_du, alpha_pr, ls_trials):
+        self.history.append({"iteration": iter_count, "cost": obj_value * self.scale, "violation": inf_pr,
+                             "dual_infeasibility": inf_du, "barrier": mu, "step": alpha_pr, "accepted": True})
+        if self.verbose:
+            print(f"{iter_count:4d}  cost {obj_value * self.scale:11.5g}  violation {inf_pr:9.2e}  "
+                  f"dual {inf_du:9.2e}  step {alpha_pr:8.2e}", flush=True)
+        return True
+
+
+def solve_ipopt(problem: Transcription, x0, max_iterations: int = 3000, tolerance: float = 1e-6,
+                optimality: float = 1e-4, memory: int = 3, verbose: bool = False,
+                options: dict | None = None) -> TrajOptResult:
+    """Solve the transcription from x0 with IPOPT and a limited-memory Hessian model.
+
+    Stops at IPOPT's own test with dual infeasibility ``optimality`` (IPOPT's scaled
+    measure, the cost divided by its value at x0) and constraint violation below
+    ``tolerance``; success is re-checked on the returned point with
+    :meth:`Transcription.violation`. ``memory`` is the number of quasi-Newton updates kept;
+    ``options`` passes any further IPOPT option by name."""
+    try:
+        import cyipopt
+    except ImportError as exc:    # pragma: no cover - a core dependency
+        raise TranscriptionError("method 'ipopt' needs cyipopt (pip install cyipopt-wheels)") from exc
+    start = time.perf_counter()
+    x = np.clip(np.asarray(x0, float), problem.lower, problem.upper)
+    cb = _Problem(problem, x, verbose)
+    lb, ub, cl, cu = cb.bounds()
+    nlp = cyipopt.Problem(n=problem.n, m=cb.m, problem_obj=cb, lb=lb, ub=ub, cl=cl, cu=cu)
+    settings = {"hessian_approximation": "limited-memory", "limited_memory_max_history": int(memory),
+                "tol": float(optimality), "constr_viol_tol": 0.1 * float(tolerance),
+                "max_iter": int(max_iterations), "print_level": 0, "sb": "yes", "mu_strategy": "monotone"}
+    settings.update(options or {})
+    for key, value in settings.items():
+        nlp.add_option(key, value)
+    x, info = nlp.solve(x)
+    viol = problem.violation(x)
+    success = max(viol.values()) <= tolerance
+    status = info["status_msg"]
+    message = f"IPOPT: {status.decode() if isinstance(status, bytes) else status}"
+    return TrajOptResult(success, x, len(cb.history), time.perf_counter() - start, problem.cost(x), viol,
+                         message, cb.history)
