@@ -9,7 +9,8 @@ Each gait is solved by SCP and by IPOPT from the same initial guess, side by sid
 {"gaits": {NAME: {"converged", "solve_s", "iterations", "max_violation", "cost", "flight_knots",
 "base_residual_mg", "method", "ipopt": {the same keys}}}, "seconds_per_iteration": {N: s}}: the
 top-level figures of a gait are SCP's (or --method's), ``ipopt`` holds IPOPT's;
-``flight_knots`` is the longest run of knots with every foot above the ground. Reference on this machine class: pydrake 1.51
+``flight_knots`` is the longest run of knots with every foot above the ground.
+Reference on this machine class: pydrake 1.51
 with SNOPT on the Underactuated course's notebook, walking_trot 6.6 s, running_trot 23.6 s,
 rotary_gallop 111 s, bound fails.
 """

@@ -109,6 +109,49 @@ def test_both_solvers_find_the_same_optimum(littledog):
         trajopt.solve(tr, x0, method="snopt")
 
 
+def test_friction_pyramid_warm_start_and_determinism(littledog):
+    """The pyramid option turns each friction cone into linear facets that the plan meets;
+    the same solve twice gives the same plan bit for bit; a warm start from a solution stops
+    at once."""
+    tr, x0 = lift_one_foot(littledog, n=4)
+    pyr = Transcription(littledog, 4, ContactSchedule(FEET, tr.stance), (0.02, 0.08), (0.1, 0.4), Q=1.0,
+                        Qv=0.1, Q_comddot=0.1, Q_force=1e-3, friction="pyramid", pyramid_edges=4)
+    pyr.lower, pyr.upper = tr.lower, tr.upper
+    assert pyr.cones() == [] and len(tr.cones()) == 14
+    assert pyr.linear_constraints()[0].shape[0] == tr.linear_constraints()[0].shape[0] + 4 * 14
+    first = trajopt.solve(pyr, x0)
+    assert first.success, (first.message, first.violation)
+    forces = tr.layout.get(first.x, "F").reshape(-1, 3)
+    # the 4-facet pyramid: |F_x| + ... each facet d . F_xy <= mu cos(pi/4) F_z
+    assert np.all(np.abs(forces[:, :2]).max(axis=1) <= np.cos(np.pi / 4) * forces[:, 2] + 1e-7)
+    second = trajopt.solve(pyr, x0)
+    assert np.array_equal(first.x, second.x) and first.iterations == second.iterations
+    warm = trajopt.solve(pyr, first.x)
+    assert warm.success and warm.iterations <= 3
+    np.testing.assert_allclose(warm.cost, first.cost, rtol=1e-4)
+    unknown = "unknown friction model 'polygon'; models: \\['cone', 'pyramid'\\]"
+    with pytest.raises(ContactModelError, match=unknown):
+        Transcription(littledog, 4, ContactSchedule(FEET, tr.stance), (0.02, 0.08), (0.1, 0.4),
+                      friction="polygon")
+    with pytest.raises(ContactModelError, match="integer number of edges >= 3, got 2"):
+        Transcription(littledog, 4, ContactSchedule(FEET, tr.stance), (0.02, 0.08), (0.1, 0.4),
+                      friction="pyramid", pyramid_edges=2)
+
+
+def test_infeasible_problem_names_the_violated_sets(littledog):
+    """The COM held 0.5 m high while all four feet stand on the ground: no solver can meet
+    it, and the result says which sets are left violated."""
+    tr, x0 = lift_one_foot(littledog, n=4)
+    tr.lower[tr.layout.idx["r"][:, 2]] = 0.5
+    for method, options in (("ipopt", {}), ("scp", {"max_iterations": 40})):
+        result = trajopt.solve(tr, x0, method=method, **options)
+        assert not result.success, method
+        violated = [name for name, value in result.violation.items() if value > 1e-6]
+        assert violated, method
+        assert "violated (tolerance 1e-06): " in result.message, result.message
+        assert violated[0] in result.message, result.message
+
+
 def test_transcription_bad_input(littledog):
     sched = ContactSchedule(FEET, np.ones((4, 5), bool))
     message = r"contact schedule has shape \(4, 5\), expected \(4 points, 6 knots\)"
@@ -149,7 +192,7 @@ def test_walking_trot_converges(littledog):
 def test_residual_shrinks_when_the_knots_double(littledog):
     """The walking trot planned at 21 and at 41 knots (the same gait, ``refine``; IPOPT, about
     2.5 min): DART's floating-base residual of the plan, the discretization error of the
-    transcription, shrinks (measured 0.20 and 0.12 m g)."""
+    transcription, shrinks (measured 0.22 and 0.13 m g)."""
     from wholebody.scenarios import littledog_gaits as gaits
 
     residual = {}

@@ -59,11 +59,10 @@ def _plan(args) -> int:
         return 2
     scenario = importlib.import_module(PLANNERS[args.robot])
     tr, x0 = scenario.build(args.gait)          # an unknown gait raises, naming the gaits
-    method = args.method
-    print(f"planning {args.robot} {args.gait}: {tr.N} knots, {tr.n} variables, method {method}",
+    print(f"planning {args.robot} {args.gait}: {tr.N} knots, {tr.n} variables, method {args.method}",
           flush=True)
     options = {} if args.max_iterations is None else {"max_iterations": args.max_iterations}
-    result = trajopt.solve(tr, x0, method=method, verbose=True, **options)
+    result = trajopt.solve(tr, x0, method=args.method, verbose=True, **options)
     traj = tr.trajectory(result.x)
     out = Path(args.out)
     traj.save(out)
@@ -113,7 +112,8 @@ def main(argv=None) -> int:
     plan.add_argument("--gait", required=True, help="gait name, e.g. walking_trot")
     plan.add_argument("--out", default="plan.npz", help="trajectory file to write (default plan.npz)")
     plan.add_argument("--method", choices=["scp", "ipopt", "slsqp"], default="scp",
-                      help="solver: scp (sequential convex programming, default), ipopt, slsqp (small problems)")
+                      help="solver: scp (sequential convex programming, default), ipopt, "
+                           "slsqp (small problems)")
     plan.add_argument("--max-iterations", type=int, help="solver iteration limit (default: the solver's)")
     plan.set_defaults(run=_plan)
     show = sub.add_parser("show", help="write a trajectory (.npz) as a static meshcat HTML animation")

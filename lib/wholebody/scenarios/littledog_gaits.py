@@ -113,8 +113,7 @@ def build(gait: str | Gait, robot: Robot | None = None, scheme: str = "momentum"
             Q[i] = 5
     tr = Transcription(robot, n, schedule(gait), (T / (2 * n), 2 * T / n), (0.9 * T, 1.1 * T), mu=1.0,
                        clearance=clearance_profile(gait), q_nominal=home, Q=Q, Qv=1.0, Q_comddot=1.0,
-                       Q_force=5.0,
-                       scheme=scheme)
+                       Q_force=5.0, scheme=scheme)
     L = tr.layout
     # base orientation fixed (the original's q(4:6) = 0)
     for k in range(n):
@@ -185,7 +184,8 @@ def clearance_profile(gait: Gait, height: float = CLEARANCE, ramp: float = CLEAR
     towards it. Departure from the original, which asked for the full height at every swing
     knot: then a foot must drop the whole height in the last time step before touch-down, an
     impact whose velocity grows as 1/h, so the plan's rigid-body residual could not shrink as
-    N grows (measured: walking trot 0.13 m g at 21 knots, 0.17 at 41)."""
+    N grows (measured on the walking trot: 0.13 m g at 21 knots, 0.17 at 41; with the ramp,
+    0.22 and 0.13, tests/test_trajopt.py)."""
     n = gait.num_knots
     h = gait.period / (n - 1)
     t = np.arange(n) * h

@@ -1,21 +1,29 @@
 """Trajectory optimization with centroidal dynamics and full kinematics.
 
-Work in progress. ``transcription.Transcription`` builds the nonlinear program (variables,
-centroidal dynamics, kinematic coupling, integration, contact schedule, friction cones, costs)
-with an analytic sparse Jacobian checked against finite differences; ``solve`` runs sequential
-convex programming (``scp``, the default) or SLSQP (``slsqp``, small problems) on it.
+``transcription.Transcription`` builds the nonlinear program (variables, centroidal dynamics,
+kinematic coupling, integration, contact schedule, friction cones or pyramids, costs) with an
+analytic sparse Jacobian checked against finite differences; ``solve`` runs sequential convex
+programming (``scp``, the default: l1 penalty, trust region, second-order correction, the
+convex subproblem compiled once), IPOPT (``ipopt``, interior point with a limited-memory
+Hessian model) or SLSQP (``slsqp``, small problems) on it, and names the violated constraint
+sets when it fails.
 
-Measured (2 cores, ``python benchmarks/littledog_gaits.py``): a LittleDog problem of 4 to 6
-knots (one foot lifted and put down) converges to 1e-6 by both solvers with the same optimal
-cost. The walking trot (21 knots, 1,343 variables) converges in 86 SCP iterations, about 16 s,
-from the kinematic initial guess of ``initial_guess.kinematic_guess`` (DART floating-base
-residual 0.13 m g at 21 knots); pydrake/SNOPT takes 6.6 s on the course's version. The running
-trot, rotary gallop and bound build (``scenarios.littledog_gaits``) but do not converge: the
-running trot stalls at a violation of 5.6e-3 after 300 iterations (the base-height integration
-at take-off against the stance legs' reach), the gallop and bound were at 8.6e-3 and 2.7e-3
-after about 90 iterations when stopped. With the 2014 planner's scheme (``scheme="original"``)
-the walking trot converges too, but its plan is not consistent with rigid-body dynamics, which
-is why it is not the default.
+Measured (2 cores, ``python benchmarks/littledog_gaits.py``; SCP and IPOPT from the same
+kinematic guesses of ``scenarios.littledog_gaits``, every constraint set within 1e-6):
+
+=============  ===========================  ===========================  ============
+gait           SCP                          IPOPT                        pydrake/SNOPT
+=============  ===========================  ===========================  ============
+walking_trot   92 iterations, 29 s          282 iterations, 14 s         6.6 s
+running_trot   164 iterations, 42 s         288 iterations, 16 s         23.6 s
+rotary_gallop  122 iterations, 79 s         713 iterations, 101 s        111 s
+bound          101 iterations, 69 s         445 iterations, 43 s         fails
+=============  ===========================  ===========================  ============
+
+(SNOPT: the Underactuated course's LittleDog notebook, whose motions are not dynamically
+feasible by its own account.) One SCP iteration takes 0.12 / 0.25 / 0.56 s at N = 21 / 41 /
+81 knots; compiling the subproblem once takes 2.5 / 8.4 / 34 s. The DART floating-base
+residual of the planned walking trot falls from 0.22 m g at 21 knots to 0.13 at 41.
 """
 
 
@@ -32,4 +40,10 @@ def solve(problem, x0, method: str = "scp", **options):
         from .transcription import TranscriptionError
 
         raise TranscriptionError(f"unknown solver {method!r}; solvers: {sorted(solvers)}")
-    return solvers[method](problem, x0, **options)
+    result = solvers[method](problem, x0, **options)
+    if not result.success:
+        tolerance = options.get("tolerance", 1e-6)
+        worst = ", ".join(f"{name} ({value:.1e})" for name, value in result.violation.items()
+                          if value > tolerance)
+        result.message += f"; violated (tolerance {tolerance:g}): {worst}"
+    return result

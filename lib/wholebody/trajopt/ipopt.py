@@ -6,8 +6,8 @@ with F_z >= 0 as a variable bound. IPOPT has no exact Hessian here: it keeps a l
 quasi-Newton model of the Lagrangian's curvature. The defaults were measured on the four
 LittleDog gaits from build()'s guesses (2 cores, seconds): memory 3 with the monotone barrier
 update took 15 / 15 / 97 / 43 s (walking trot, running trot, rotary gallop, bound); IPOPT's
-own defaults (memory 6, adaptive barrier) 23 / 34 / - / 46 s, memory 30 took 5x the
-iterations of memory 6 on the walking trot.
+own defaults (memory 6, adaptive barrier) 23 / 34 / (not re-measured) / 46 s; memory 30 took
+1,644 iterations where memory 6 took 366 on the walking trot.
 """
 
 from __future__ import annotations

@@ -16,9 +16,9 @@ subproblem is solved again with the constant term c(x_new) - J (x_new - x̄), wh
 step that the constraints' curvature carried off them back on, and the corrected point is
 judged instead. Without it the linear model of the bilinear rows (h v, h rdd, (p - r) x F)
 lets only tiny steps through near the constraint manifold (measured on the walking trot: trust
-radius ~3e-5 and the cost still falling by 0.06 % per iteration after 1,000 iterations, 590
-against IPOPT's 317; with it, 105 iterations to cost 332), and the running trot stalled at a
-violation of 5.4e-3 (it now converges in 150 iterations). The trust
+radius ~3e-5 and the cost still falling by 0.06 % per iteration after 1,000 iterations, at 590
+where IPOPT finds 317 to 366; with it, 92 iterations to cost 334), and the running trot stalled
+at a violation of 5.4e-3 (with it, it converges in 164 iterations). The trust
 radius grows by half after steps that achieve a quarter of the prediction and shrinks after
 rejected ones; mu triples when the subproblem left violation although the trust region did
 not stop it, or when the violation stalled for ten iterations. The cost is divided by its
@@ -83,8 +83,9 @@ class SCP:
     programming): the Jacobian enters as a sparse parameter on the fixed sparsity pattern of
     the nonlinear rows, the constant terms, trust region and penalty weight as parameters.
     Measured on the walking trot (1,343 variables, 1,000 nonlinear rows): the first solve
-    compiles in about 3.5 s, later ones spend ~5 ms in CVXPY besides Clarabel's ~0.1 s,
-    against ~0.05 s of CVXPY per solve when the problem was rebuilt every time.
+    compiles in 2.5 to 3.5 s, later ones spend ~5 ms in CVXPY besides Clarabel's ~0.1 s,
+    against ~0.05 s of CVXPY per solve when the problem was rebuilt every time. The compile
+    grows faster than N: 8.4 s at 41 knots, 34 s at 81 (``benchmarks/littledog_gaits.py``).
     """
 
     def __init__(self, problem: Transcription, x0: np.ndarray):

@@ -19,7 +19,8 @@ block      shape      meaning [unit]
 Constraints. Linear ones (kept exact in the convex subproblem): Newton's law
 m rdd_k = sum_j F_jk + m g at every knot, forces zero out of stance, bounds (joint limits,
 time steps, total time), and whatever a scenario adds (periodicity, symmetry, COM bounds).
-Convex: friction cones ||F_xy|| <= mu F_z of every stance force (second-order cones).
+Convex: friction cones ||F_xy|| <= mu F_z of every stance force (second-order cones), or with
+``friction="pyramid"`` the inscribed pyramid of ``pyramid_edges`` facets as linear rows.
 Nonlinear, with analytic Jacobians, as ``c(x) = 0`` or ``c(x) >= 0`` rows:
 
 * kinematic coupling: com(q_k) = r_k and A(q_k) v_k = [k_k; m rd_k] (linear rows over m);
@@ -80,6 +81,10 @@ from ..robot import GRAVITY, Robot
 from ..spatial import skew, so3_left_jacobian, so3_left_jacobian_inverse
 from .layout import Layout
 
+FRICTION_MODELS = {
+    "cone": "||F_xy|| <= mu F_z, exact (second-order cones in the convex subproblem)",
+    "pyramid": "the inscribed pyramid of pyramid_edges facets, linear rows (F_z >= 0 follows)",
+}
 SCHEMES = {
     "momentum": "backward Euler for q and both momenta, H = A(q) v, r = com(q) (default)",
     "original": "the 2014 planner: backward Euler for q, rd and k, trapezoid for r, only k = A_ang(q) v",
@@ -117,7 +122,8 @@ class Transcription:
 
     def __init__(self, robot: Robot, num_knots: int, schedule: ContactSchedule, h_bounds, total_time,
                  mu: float = 1.0, clearance=0.01, terrain_height: float = 0.0, q_nominal=None,
-                 Q=None, Qv=None, Q_comddot=None, Q_force: float = 0.0, scheme: str = "momentum"):
+                 Q=None, Qv=None, Q_comddot=None, Q_force: float = 0.0, scheme: str = "momentum",
+                 friction: str = "cone", pyramid_edges: int = 8):
         if scheme not in SCHEMES:
             raise TranscriptionError(f"unknown integration scheme {scheme!r}; schemes: {sorted(SCHEMES)}")
         self.scheme = scheme
@@ -140,6 +146,12 @@ class Transcription:
                                      f"{(n - 1) * h_max}])")
         if not (np.isfinite(mu) and mu > 0):
             raise ContactModelError(f"friction coefficient mu must be > 0, got {mu}")
+        if friction not in FRICTION_MODELS:
+            raise ContactModelError(f"unknown friction model {friction!r}; models: {sorted(FRICTION_MODELS)}")
+        if friction == "pyramid" and (int(pyramid_edges) != pyramid_edges or pyramid_edges < 3):
+            raise ContactModelError(f"a friction pyramid needs an integer number of edges >= 3, "
+                                    f"got {pyramid_edges}")
+        self.friction, self.pyramid_edges = friction, int(pyramid_edges)
         self.mu, self.terrain = float(mu), float(terrain_height)
         clearance = np.asarray(clearance, float)
         if clearance.ndim not in (0, 2) or (clearance.ndim == 2 and clearance.shape != self.stance.shape):
@@ -179,6 +191,13 @@ class Transcription:
                 target = GRAVITY[a] / 9.81
                 self.add_linear(idx, coef, target, target)
         self.add_linear(L.idx["h"].ravel(), np.ones(n - 1), t_min, t_max)
+        if friction == "pyramid":       # inscribed: d_i . F_xy <= mu cos(pi / k) F_z, k facets
+            angles = 2 * np.pi * np.arange(self.pyramid_edges) / self.pyramid_edges
+            inscribed = np.cos(np.pi / self.pyramid_edges)
+            for fz, fxy, mu_j in self._stance_forces():
+                for a in angles:
+                    self.add_linear([fxy[0], fxy[1], fz], [np.cos(a), np.sin(a), -mu_j * inscribed],
+                                    -np.inf, 0.0)
         # cost
         h0 = 0.5 * (t_min + t_max) / (n - 1) if t_max > 0 else h_min
         self.q_nominal = (robot.nominal_posture() if q_nominal is None
@@ -221,7 +240,11 @@ class Transcription:
         return self._linear
 
     def cones(self):
-        """(index of F_z, indices of F_x, F_y, mu) of every stance force."""
+        """(index of F_z, indices of F_x, F_y, mu) of every stance force whose friction cone the
+        solvers keep exact (none with ``friction="pyramid"``: its facets are linear rows)."""
+        return self._stance_forces() if self.friction == "cone" else []
+
+    def _stance_forces(self):
         L = self.layout
         out = []
         for k in range(self.N):
