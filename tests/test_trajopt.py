@@ -126,6 +126,9 @@ def test_friction_pyramid_warm_start_and_determinism(littledog):
     assert np.all(np.abs(forces[:, :2]).max(axis=1) <= np.cos(np.pi / 4) * forces[:, 2] + 1e-7)
     second = trajopt.solve(pyr, x0)
     assert np.array_equal(first.x, second.x) and first.iterations == second.iterations
+    assert sorted(first.cost_terms) == ["COM acceleration", "contact force", "posture", "velocity"]
+    assert sum(first.cost_terms.values()) == pytest.approx(first.cost, rel=1e-12)
+    assert all(value >= 0 for value in first.cost_terms.values())
     warm = trajopt.solve(pyr, first.x)
     assert warm.success and warm.iterations <= 3
     np.testing.assert_allclose(warm.cost, first.cost, rtol=1e-4)

@@ -67,7 +67,7 @@ def _plan(args) -> int:
     out = Path(args.out)
     traj.save(out)
     print(f"\n{result.message}: {result.iterations} iterations, {result.time_s:.1f} s, "
-          f"cost {result.cost:.6g}")
+          f"cost {result.cost:.6g} (" + ", ".join(f"{k} {v:.4g}" for k, v in result.cost_terms.items()) + ")")
     print("\nconstraint set violation (transcription units, tolerance 1e-6):")
     for name, value in result.violation.items():
         print(f"  {name:32s} {value:9.2e}{'' if value <= 1e-6 else '  VIOLATED'}")

@@ -41,6 +41,7 @@ def solve(problem, x0, method: str = "scp", **options):
 
         raise TranscriptionError(f"unknown solver {method!r}; solvers: {sorted(solvers)}")
     result = solvers[method](problem, x0, **options)
+    result.cost_terms = problem.cost_terms(result.x)
     if not result.success:
         tolerance = options.get("tolerance", 1e-6)
         worst = ", ".join(f"{name} ({value:.1e})" for name, value in result.violation.items()

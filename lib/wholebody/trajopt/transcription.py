@@ -262,6 +262,17 @@ class Transcription:
     def cost(self, x) -> float:
         return float(0.5 * x @ (self.cost_diag * x) + self.cost_lin @ x + self.cost_const)
 
+    def cost_terms(self, x) -> dict[str, float]:
+        """The cost per term (each term weighs its own block of variables; they sum to
+        :meth:`cost`)."""
+        out = {}
+        for name, block, const in (("posture", "q", self.cost_const), ("velocity", "v", 0.0),
+                                   ("COM acceleration", "rdd", 0.0), ("contact force", "F", 0.0)):
+            idx = self.layout.idx[block].ravel()
+            xb = x[idx]
+            out[name] = float(0.5 * xb @ (self.cost_diag[idx] * xb) + self.cost_lin[idx] @ xb + const)
+        return out
+
     # ------------------------------------------------------------------- nonlinear rows
     def nonlinear(self, x):
         """Values c (m,), the Jacobian as COO triplets (rows, cols, vals), and a mask of the
