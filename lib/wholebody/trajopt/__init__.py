@@ -14,16 +14,18 @@ kinematic guesses of ``scenarios.littledog_gaits``, every constraint set within 
 =============  ===========================  ===========================  ============
 gait           SCP                          IPOPT                        pydrake/SNOPT
 =============  ===========================  ===========================  ============
-walking_trot   92 iterations, 29 s          282 iterations, 14 s         6.6 s
-running_trot   164 iterations, 42 s         288 iterations, 16 s         23.6 s
-rotary_gallop  122 iterations, 79 s         713 iterations, 101 s        111 s
-bound          101 iterations, 69 s         445 iterations, 43 s         fails
+walking_trot   92 iterations, 25 s          282 iterations, 11 s         6.6 s
+running_trot   164 iterations, 44 s         288 iterations, 11 s         23.6 s
+rotary_gallop  122 iterations, 80 s         713 iterations, 77 s         111 s
+bound          101 iterations, 69 s         445 iterations, 38 s         fails
 =============  ===========================  ===========================  ============
 
 (SNOPT: the Underactuated course's LittleDog notebook, whose motions are not dynamically
-feasible by its own account.) One SCP iteration takes 0.12 / 0.25 / 0.56 s at N = 21 / 41 /
-81 knots; compiling the subproblem once takes 2.5 / 8.4 / 34 s. The DART floating-base
-residual of the planned walking trot falls from 0.22 m g at 21 knots to 0.13 at 41.
+feasible by its own account.) One SCP iteration takes 0.11 / 0.25 / 0.40-0.56 s (two runs)
+at N = 21 / 41 / 81 knots; compiling the subproblem once takes 2.4 / 8.3 / 34 s. SCP's time
+is mostly Clarabel's: ~0.1 s per convex solve at 21 knots, about two solves per iteration.
+The DART floating-base residual of the planned walking trot falls from 0.22 m g at 21 knots
+to 0.13 at 41.
 """
 
 

@@ -7,7 +7,9 @@ quasi-Newton model of the Lagrangian's curvature. The defaults were measured on 
 LittleDog gaits from build()'s guesses (2 cores, seconds): memory 3 with the monotone barrier
 update took 15 / 15 / 97 / 43 s (walking trot, running trot, rotary gallop, bound); IPOPT's
 own defaults (memory 6, adaptive barrier) 23 / 34 / (not re-measured) / 46 s; memory 30 took
-1,644 iterations where memory 6 took 366 on the walking trot.
+1,644 iterations where memory 6 took 366 on the walking trot. Trial points of the line search
+are evaluated without Jacobians (IPOPT evaluates the constraints 3.2 times per iteration on
+the walking trot), which brought the first three to 11 / 11 / 77 s with the same iterates.
 """
 
 from __future__ import annotations
@@ -52,15 +54,16 @@ class _Problem:
         self.a_data = a.data
         self.scale = max(1.0, abs(problem.cost(x0)))
         self.history: list[dict] = []
-        self._cache = (None, None)
+        self._cache = (None, False, None)
 
-    def _nonlinear(self, x):
-        """problem.nonlinear(x), evaluated once per point (IPOPT asks for values and Jacobian
-        at the same point in two calls)."""
+    def _nonlinear(self, x, jacobian: bool):
+        """problem.nonlinear(x), evaluated once per point and with the Jacobian only when asked
+        (IPOPT asks for the values at every trial point of its line search, measured 3.2 per
+        iteration on the walking trot, and for the Jacobian at the accepted one)."""
         key = x.tobytes()
-        if self._cache[0] != key:
-            self._cache = (key, self.problem.nonlinear(x))
-        return self._cache[1]
+        if self._cache[0] != key or (jacobian and not self._cache[1]):
+            self._cache = (key, jacobian, self.problem.nonlinear(x, jacobian=jacobian))
+        return self._cache[2]
 
     def bounds(self):
         p = self.problem
@@ -81,7 +84,7 @@ class _Problem:
         return (self.problem.cost_diag * x + self.problem.cost_lin) / self.scale
 
     def constraints(self, x):
-        c = self._nonlinear(x)[0]
+        c = self._nonlinear(x, jacobian=False)[0]
         cone = self.mu**2 * x[self.fz] ** 2 - (x[self.fxy] ** 2).sum(axis=1)
         return np.r_[c, self.a @ x, cone]
 
@@ -89,7 +92,7 @@ class _Problem:
         return self.pattern
 
     def jacobian(self, x):
-        data = self._nonlinear(x)[3]
+        data = self._nonlinear(x, jacobian=True)[3]
         cone = np.c_[2 * self.mu**2 * x[self.fz], -2 * x[self.fxy]].ravel()
         return np.bincount(self.slot, weights=np.r_[data, self.a_data, cone], minlength=self.num_entries)
 
