@@ -115,7 +115,10 @@ def solve_ipopt(problem: Transcription, x0, max_iterations: int = 3000, toleranc
     measure, the cost divided by its value at x0) and constraint violation below
     ``tolerance``; success is re-checked on the returned point with
     :meth:`Transcription.violation`. ``memory`` is the number of quasi-Newton updates kept;
-    ``options`` passes any further IPOPT option by name."""
+    ``options`` passes any further IPOPT option by name. The history's "violation" is IPOPT's
+    own primal infeasibility, of its internally scaled problem (it read 6e-5 one iteration
+    before the end of a running-trot solve whose result our per-set check puts at 3e-8); the
+    result's violation table is ours."""
     try:
         import cyipopt
     except ImportError as exc:    # pragma: no cover - a core dependency
