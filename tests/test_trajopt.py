@@ -17,12 +17,13 @@ from wholebody.verify import verify_trajectory
 FEET = ["front_left_foot", "front_right_foot", "back_left_foot", "back_right_foot"]
 
 
-def lift_one_foot(robot, n=6):
-    """LittleDog lifts its front left foot for two knots and puts it back down."""
+def lift_one_foot(robot, n=6, **options):
+    """LittleDog lifts its front left foot for two knots and puts it back down (``options``:
+    further or other Transcription arguments)."""
     stance = np.ones((4, n), bool)
     stance[0, 2:4] = False
-    tr = Transcription(robot, n, ContactSchedule(FEET, stance), (0.02, 0.08), (0.1, 0.4), Q=1.0, Qv=0.1,
-                       Q_comddot=0.1, Q_force=1e-3, clearance=0.01)
+    options = {"Q": 1.0, "Qv": 0.1, "Q_comddot": 0.1, "Q_force": 1e-3, "clearance": 0.01} | options
+    tr = Transcription(robot, n, ContactSchedule(FEET, stance), (0.02, 0.08), (0.1, 0.4), **options)
     L, home = tr.layout, robot.nominal_posture()
     x0 = np.zeros(tr.n)
     for k in range(n):
@@ -114,10 +115,8 @@ def test_friction_pyramid_warm_start_and_determinism(littledog):
     the same solve twice gives the same plan bit for bit; a warm start from a solution stops
     at once."""
     tr, x0 = lift_one_foot(littledog, n=4)
-    pyr = Transcription(littledog, 4, ContactSchedule(FEET, tr.stance), (0.02, 0.08), (0.1, 0.4), Q=1.0,
-                        Qv=0.1, Q_comddot=0.1, Q_force=1e-3, friction="pyramid", pyramid_edges=4)
-    pyr.lower, pyr.upper = tr.lower, tr.upper
-    assert pyr.cones() == [] and len(tr.cones()) == 14
+    pyr, _ = lift_one_foot(littledog, n=4, friction="pyramid", pyramid_edges=4)
+    assert pyr.cones()[0].size == 0 and tr.cones()[0].size == 14
     assert pyr.linear_constraints()[0].shape[0] == tr.linear_constraints()[0].shape[0] + 4 * 14
     first = trajopt.solve(pyr, x0)
     assert first.success, (first.message, first.violation)
@@ -134,11 +133,9 @@ def test_friction_pyramid_warm_start_and_determinism(littledog):
     np.testing.assert_allclose(warm.cost, first.cost, rtol=1e-4)
     unknown = "unknown friction model 'polygon'; models: \\['cone', 'pyramid'\\]"
     with pytest.raises(ContactModelError, match=unknown):
-        Transcription(littledog, 4, ContactSchedule(FEET, tr.stance), (0.02, 0.08), (0.1, 0.4),
-                      friction="polygon")
+        lift_one_foot(littledog, n=4, friction="polygon")
     with pytest.raises(ContactModelError, match="integer number of edges >= 3, got 2"):
-        Transcription(littledog, 4, ContactSchedule(FEET, tr.stance), (0.02, 0.08), (0.1, 0.4),
-                      friction="pyramid", pyramid_edges=2)
+        lift_one_foot(littledog, n=4, friction="pyramid", pyramid_edges=2)
 
 
 def test_infeasible_problem_names_the_violated_sets(littledog):
@@ -217,17 +214,14 @@ def test_swing_clearance_per_knot_and_its_bad_input(littledog):
     tr, x0 = lift_one_foot(littledog)
     ramp = np.zeros((4, 6))
     ramp[0, 2:4] = [0.004, 0.02]
-    tr2 = Transcription(littledog, 6, ContactSchedule(FEET, tr.stance), (0.02, 0.08), (0.1, 0.4),
-                        clearance=ramp)
+    tr2, _ = lift_one_foot(littledog, clearance=ramp)
     c, c2 = tr.nonlinear(x0)[0], tr2.nonlinear(x0)[0]
     swing = tr.row_sets == "swing: clearance"
     np.testing.assert_allclose(c2[swing] - c[swing], [0.01 - 0.004, 0.01 - 0.02], atol=1e-15)
     with pytest.raises(DimensionError, match=r"clearance must be one height or an array of shape \(4, 6\)"):
-        Transcription(littledog, 6, ContactSchedule(FEET, tr.stance), (0.02, 0.08), (0.1, 0.4),
-                      clearance=np.zeros((4, 5)))
+        lift_one_foot(littledog, clearance=np.zeros((4, 5)))
     with pytest.raises(TranscriptionError, match="clearance must be finite"):
-        Transcription(littledog, 6, ContactSchedule(FEET, tr.stance), (0.02, 0.08), (0.1, 0.4),
-                      clearance=np.nan)
+        lift_one_foot(littledog, clearance=np.nan)
     gait = gaits.GAITS["walking_trot"]
     coarse, fine = gaits.clearance_profile(gait), gaits.clearance_profile(gaits.refine(gait, 2))
     stance = gaits.schedule(gait).stance

@@ -17,10 +17,10 @@ from __future__ import annotations
 import time
 
 import numpy as np
-import scipy.sparse as sp
 
 from .scp import TrajOptResult
-from .transcription import Transcription, TranscriptionError
+from .sparsity import FixedPattern
+from .transcription import Transcription, TranscriptionError, smooth_cone_rows
 
 INFINITY = 1e20      # IPOPT's "no bound"
 
@@ -34,23 +34,14 @@ class _Problem:
         c0, rows, cols, _, self.ineq = problem.nonlinear(x0)
         self.m_nl = c0.size
         self.a, self.lin_lo, self.lin_hi = problem.linear_constraints()
-        self.a = sp.csr_matrix(self.a)
-        cones = problem.cones()
-        self.fz = np.array([c[0] for c in cones], dtype=int)
-        self.fxy = np.array([c[1] for c in cones], dtype=int).reshape(-1, 2)
-        self.mu = np.array([c[2] for c in cones], float)
+        self.fz, self.fxy, self.mu = problem.cones()
         a = self.a.tocoo()
-        cone_rows = np.repeat(np.arange(len(cones)), 3)
+        cone_rows = np.repeat(np.arange(self.fz.size), 3)
         cone_cols = np.c_[self.fz, self.fxy].ravel()
-        # All Jacobian entries in one order: nonlinear, linear, cones. Duplicated (row, col)
-        # pairs are summed onto one pattern entry through ``self.slot``.
-        all_rows = np.r_[rows, self.m_nl + a.row, self.m_nl + a.shape[0] + cone_rows]
-        all_cols = np.r_[cols, a.col, cone_cols]
-        self.m = self.m_nl + a.shape[0] + len(cones)
-        keys = all_rows.astype(np.int64) * n + all_cols
-        unique, self.slot = np.unique(keys, return_inverse=True)
-        self.pattern = (unique // n, unique % n)
-        self.num_entries = unique.size
+        # All Jacobian entries in one order: nonlinear, linear, cones
+        self.m = self.m_nl + a.shape[0] + self.fz.size
+        self.pattern = FixedPattern(np.r_[rows, self.m_nl + a.row, self.m_nl + a.shape[0] + cone_rows],
+                                    np.r_[cols, a.col, cone_cols], (self.m, n))
         self.a_data = a.data
         self.scale = max(1.0, abs(problem.cost(x0)))
         self.history: list[dict] = []
@@ -85,16 +76,15 @@ class _Problem:
 
     def constraints(self, x):
         c = self._nonlinear(x, jacobian=False)[0]
-        cone = self.mu**2 * x[self.fz] ** 2 - (x[self.fxy] ** 2).sum(axis=1)
-        return np.r_[c, self.a @ x, cone]
+        return np.r_[c, self.a @ x, smooth_cone_rows(x, self.fz, self.fxy, self.mu)[0]]
 
     def jacobianstructure(self):
-        return self.pattern
+        return self.pattern.rows, self.pattern.cols
 
     def jacobian(self, x):
         data = self._nonlinear(x, jacobian=True)[3]
-        cone = np.c_[2 * self.mu**2 * x[self.fz], -2 * x[self.fxy]].ravel()
-        return np.bincount(self.slot, weights=np.r_[data, self.a_data, cone], minlength=self.num_entries)
+        cone = smooth_cone_rows(x, self.fz, self.fxy, self.mu)[1].ravel()
+        return self.pattern.values(np.r_[data, self.a_data, cone])
 
     def intermediate(self, alg_mod, iter_count, obj_value, inf_pr, inf_du, mu, d_norm, regularization_size,
                      alpha_du, alpha_pr, ls_trials):

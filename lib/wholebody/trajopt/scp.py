@@ -36,7 +36,8 @@ import cvxpy as cp
 import numpy as np
 import scipy.sparse as sp
 
-from .transcription import Transcription
+from .sparsity import FixedPattern
+from .transcription import Transcription, row_violation
 
 
 @dataclass
@@ -94,13 +95,9 @@ class SCP:
         c, rows, cols, _, self.ineq = problem.nonlinear(x0)
         n, m = problem.n, c.size
         self.linear = problem.linear_constraints()
-        self.cones = problem.cones()
         self.cost_scale = max(1.0, abs(problem.cost(x0)))
-        # the Jacobian's fixed pattern in CSR order; duplicated entries summed through _slot
-        keys = rows.astype(np.int64) * n + cols
-        unique, self._slot = np.unique(keys, return_inverse=True)
-        prow, pcol = unique // n, unique % n
-        self._csr = (pcol, np.searchsorted(prow, np.arange(m + 1)), (m, n), unique.size)
+        self._pattern = FixedPattern(rows, cols, (m, n))
+        prow, pcol = self._pattern.rows, self._pattern.cols
         self._parts = []
         x = self._x = cp.Variable(n)
         penalty = 0
@@ -129,9 +126,7 @@ class SCP:
 
     def jacobian(self, nonlinear) -> sp.csr_matrix:
         """The Jacobian of problem.nonlinear(x)'s output, on the fixed pattern."""
-        indices, indptr, shape, nnz = self._csr
-        data = np.bincount(self._slot, weights=nonlinear[3], minlength=nnz)
-        return sp.csr_matrix((data, indices, indptr), shape=shape)
+        return self._pattern.csr(nonlinear[3])
 
     def cost(self, x):
         return self.problem.cost(x) / self.cost_scale
@@ -144,11 +139,9 @@ class SCP:
         bl, bu = np.isfinite(problem.lower), np.isfinite(problem.upper)
         cons = [a[fin_lo] @ x >= lo[fin_lo], a[fin_hi] @ x <= hi[fin_hi],
                 x[bl] >= problem.lower[bl], x[bu] <= problem.upper[bu]]
-        if self.cones:
-            fz = np.array([c_[0] for c_ in self.cones])
-            fxy = np.array([c_[1] for c_ in self.cones]).T
-            mus = np.array([c_[2] for c_ in self.cones])
-            cons.append(cp.SOC(cp.multiply(mus, x[fz]), x[fxy], axis=0))
+        fz, fxy, mu = problem.cones()
+        if fz.size:
+            cons.append(cp.SOC(cp.multiply(mu, x[fz]), x[fxy.T], axis=0))
         return cons
 
     def project(self, x0):
@@ -166,7 +159,7 @@ class SCP:
 
     def l1_violation(self, c) -> float:
         """||violation||_1 of the nonlinear rows' values c."""
-        return float(np.abs(c[~self.ineq]).sum() + np.maximum(0, -c[self.ineq]).sum())
+        return float(row_violation(c, self.ineq).sum())
 
     def step(self, x_bar, c_bar, jac: sp.csr_matrix, radius, mu):
         """The subproblem's minimizer, its model merit and its linearized violation, with the

@@ -11,7 +11,7 @@ import scipy.sparse as sp
 from scipy.optimize import minimize
 
 from .scp import TrajOptResult
-from .transcription import Transcription
+from .transcription import Transcription, smooth_cone_rows
 
 
 def solve_slsqp(problem: Transcription, x0, max_iterations: int = 300,
@@ -23,7 +23,7 @@ def solve_slsqp(problem: Transcription, x0, max_iterations: int = 300,
     a, lo, hi = problem.linear_constraints()
     a = a.toarray()
     eq_lin = np.isclose(lo, hi)
-    cones = problem.cones()
+    fz, fxy, mu = problem.cones()
     history = []
 
     def nonlinear(x):
@@ -52,17 +52,15 @@ def solve_slsqp(problem: Transcription, x0, max_iterations: int = 300,
 
     def in_fun(x):
         c, _, ineq = evaluate(x)
-        cone = [mu**2 * x[fz] ** 2 - x[fxy] @ x[fxy] for fz, fxy, mu in cones]
-        return np.r_[c[ineq], a[fin_lo] @ x - lo[fin_lo], hi[fin_hi] - a[fin_hi] @ x, cone,
-                     [x[fz] for fz, _, _ in cones]]
+        return np.r_[c[ineq], a[fin_lo] @ x - lo[fin_lo], hi[fin_hi] - a[fin_hi] @ x,
+                     smooth_cone_rows(x, fz, fxy, mu)[0], x[fz]]
 
     def in_jac(x):
         _, jac, ineq = evaluate(x)
-        cone = np.zeros((2 * len(cones), n))
-        for i, (fz, fxy, mu) in enumerate(cones):
-            cone[i, fz] = 2 * mu**2 * x[fz]
-            cone[i, fxy] = -2 * x[fxy]
-            cone[len(cones) + i, fz] = 1.0
+        k = np.arange(fz.size)
+        cone = np.zeros((2 * fz.size, n))
+        cone[k[:, None], np.c_[fz, fxy]] = smooth_cone_rows(x, fz, fxy, mu)[1]
+        cone[fz.size + k, fz] = 1.0
         return np.vstack([jac[ineq], a[fin_lo], -a[fin_hi], cone])
 
     def cost(x):

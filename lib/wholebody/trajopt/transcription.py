@@ -240,9 +240,13 @@ class Transcription:
         return self._linear
 
     def cones(self):
-        """(index of F_z, indices of F_x, F_y, mu) of every stance force whose friction cone the
-        solvers keep exact (none with ``friction="pyramid"``: its facets are linear rows)."""
-        return self._stance_forces() if self.friction == "cone" else []
+        """Index arrays (fz (K,), fxy (K, 2)) and mu (K,) of the K stance forces whose friction
+        cones ||x[fxy]|| <= mu x[fz] the solvers keep exact (none with ``friction="pyramid"``:
+        its facets are linear rows)."""
+        forces = self._stance_forces() if self.friction == "cone" else []
+        return (np.array([f[0] for f in forces], dtype=int),
+                np.array([f[1] for f in forces], dtype=int).reshape(-1, 2),
+                np.array([f[2] for f in forces], float))
 
     def _stance_forces(self):
         L = self.layout
@@ -443,16 +447,27 @@ class Transcription:
         c, _, _, _, ineq = self.nonlinear(x) if nonlinear is None else nonlinear
         a, lo, hi = self.linear_constraints()
         ax = a @ x
-        row_violation = np.where(ineq, np.maximum(0.0, -c), np.abs(c))
-        out = {name: float(row_violation[self.row_sets == name].max())
-               for name in dict.fromkeys(self.row_sets)}
+        violation = row_violation(c, ineq)
+        out = {name: float(violation[self.row_sets == name].max()) for name in dict.fromkeys(self.row_sets)}
         out["linear constraints"] = float(np.maximum(0, np.maximum(lo - ax, ax - hi)).max(initial=0.0))
         out["variable bounds"] = float(np.maximum(0, np.maximum(self.lower - x, x - self.upper)).max())
-        worst = 0.0
-        for fz, fxy, mu in self.cones():
-            worst = max(worst, float(np.linalg.norm(x[fxy]) - mu * x[fz]))
-        out["friction cones"] = max(worst, 0.0)
+        fz, fxy, mu = self.cones()
+        cone_excess = np.linalg.norm(x[fxy], axis=1) - mu * x[fz]
+        out["friction cones"] = float(np.maximum(0.0, cone_excess).max(initial=0.0))
         return out
 
 
-__all__ = ["ContactSchedule", "Transcription", "TranscriptionError"]
+def row_violation(c, ineq) -> np.ndarray:
+    """Violation of each nonlinear row: |c| for an equality, max(0, -c) for c >= 0."""
+    return np.where(ineq, np.maximum(0.0, -c), np.abs(c))
+
+
+def smooth_cone_rows(x, fz, fxy, mu):
+    """The friction cones (:meth:`Transcription.cones`) as smooth rows mu^2 F_z^2 - |F_xy|^2
+    >= 0 (for solvers without second-order cones; F_z >= 0 must hold besides): their values
+    (K,) and their derivatives (K, 3) with respect to x[fz], x[fxy[:, 0]], x[fxy[:, 1]]."""
+    values = mu**2 * x[fz] ** 2 - (x[fxy] ** 2).sum(axis=1)
+    return values, np.c_[2 * mu**2 * x[fz], -2 * x[fxy]]
+
+
+__all__ = ["ContactSchedule", "Transcription", "TranscriptionError", "row_violation", "smooth_cone_rows"]

@@ -62,8 +62,8 @@ def plot_plan(traj, stance: dict[str, np.ndarray], history: list[dict], path: st
 
 
 def snapshot_strip(robot, traj, knots, labels, path: str | Path, camera: Camera | None = None,
-                   ground=(0.5, 0.35), radius: float = 0.16, force_scale: float = 0.15,
-                   azim: float = -70.0, elev: float = 12.0) -> Path:
+                   ground=(0.5, 0.35), radius: float = 0.22, force_scale: float = 0.15,
+                   azim: float = -80.0, elev: float = 8.0) -> Path:
     """One offscreen snapshot per knot side by side, each centred on the robot's COM (view
     half-width ``radius`` [m], seen from ``azim``, ``elev`` [deg]) unless one ``camera`` is
     given, with the contact forces drawn as arrows (1 m g drawn as ``force_scale`` metres)."""
