@@ -17,9 +17,10 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
+from . import knot_kinematics
 from .errors import DimensionError, NonFiniteError, UnsupportedModelError
 from .robot import ContactPoint, Robot
-from .spatial import cross, force_cross, motion_cross, skew, so3_exp, so3_left_jacobian, so3_log
+from .spatial import skew, so3_exp, so3_left_jacobian, so3_log
 
 # --------------------------------------------------------------------------------- state
 
@@ -158,103 +159,13 @@ def centroidal_momentum(robot: Robot, q, v) -> np.ndarray:
     return centroidal_momentum_matrix(robot, q) @ v
 
 
-class _Tree:
-    """Per-robot topology for the momentum derivative: parents, joint axes, inertias."""
-
-    def __init__(self, robot: Robot):
-        sk = robot.skeleton
-        self.bodies = [sk.getBodyNode(i) for i in range(sk.getNumBodyNodes())]
-        nb = len(self.bodies)
-        self.parent = np.full(nb, -1)
-        self.dof = np.full(nb, -1)       # DOF of the body's parent joint; -1 for weld / root
-        self.revolute = np.zeros(nb, bool)
-        self.axis = np.zeros((nb, 3))    # joint axis and origin in the child-body frame
-        self.origin = np.zeros((nb, 3))
-        for i, b in enumerate(self.bodies):
-            pb = b.getParentBodyNode()
-            p = -1 if pb is None else pb.getIndexInSkeleton()
-            if p >= i:
-                raise UnsupportedModelError("bodies are not ordered parents first")
-            j = b.getParentJoint()
-            kind = j.getType()
-            if kind in ("RevoluteJoint", "PrismaticJoint"):
-                t_cj = j.getTransformFromChildBodyNode().matrix()
-                self.axis[i] = t_cj[:3, :3] @ np.asarray(j.getAxis())
-                self.origin[i] = t_cj[:3, 3]
-                self.revolute[i] = kind == "RevoluteJoint"
-                self.dof[i] = j.getIndexInSkeleton(0)
-            elif not (kind == "WeldJoint" or (kind == "FreeJoint" and p == -1)):
-                raise UnsupportedModelError(
-                    f"the centroidal momentum derivative handles a FreeJoint root and revolute, "
-                    f"prismatic or weld joints; joint {j.getName()!r} is a {kind}")
-            self.parent[i] = p
-        self.moving = np.flatnonzero(self.dof >= 0)
-        self.mass = np.array([b.getInertia().getMass() for b in self.bodies])
-        self.local_com = np.array([b.getInertia().getLocalCOM() for b in self.bodies])
-        self.local_inertia = np.array([b.getInertia().getMoment() for b in self.bodies])
-
-
-def _tree(robot: Robot) -> _Tree:
-    tree = getattr(robot, "_momentum_tree", None)
-    if tree is None:
-        tree = robot._momentum_tree = _Tree(robot)
-    return tree
-
-
-def _batch_skew(w: np.ndarray) -> np.ndarray:
-    out = np.zeros(w.shape[:-1] + (3, 3))
-    out[..., 0, 1], out[..., 0, 2], out[..., 1, 2] = -w[..., 2], w[..., 1], -w[..., 0]
-    out[..., 1, 0], out[..., 2, 0], out[..., 2, 1] = w[..., 2], -w[..., 1], w[..., 0]
-    return out
-
-
-def _composite_pass(robot: Robot, q, v):
-    """Body twists, composite inertias and subtree momenta, all about the world origin, plus
-    every DOF's motion subspace S (6, nv) in the same coordinates."""
-    tree = _tree(robot)
-    _set_q(robot, q)
-    v = robot.check_velocity(v)
-    t = np.array([b.getWorldTransform().matrix() for b in tree.bodies])
-    rot, pos = t[:, :3, :3], t[:, :3, 3]
-    # Spatial inertias about the world origin (see spatial.spatial_inertia), batched.
-    c = np.einsum("bij,bj->bi", rot, tree.local_com) + pos
-    cx = _batch_skew(c)
-    m = tree.mass[:, None, None]
-    inertia = np.empty((len(tree.bodies), 6, 6))
-    inertia[:, :3, :3] = rot @ tree.local_inertia @ rot.transpose(0, 2, 1) - m * cx @ cx
-    inertia[:, :3, 3:] = m * cx
-    inertia[:, 3:, :3] = -m * cx
-    inertia[:, 3:, 3:] = m * np.eye(3)
-    # Motion subspaces: the base (world-aligned), then one column per 1-DOF joint.
-    S = np.zeros((6, robot.nv))
-    S[:3, :3] = np.eye(3)
-    S[3:, :3] = skew(pos[0])
-    S[3:, 3:6] = np.eye(3)
-    mv = tree.moving
-    axis = np.einsum("bij,bj->bi", rot[mv], tree.axis[mv])
-    origin = np.einsum("bij,bj->bi", rot[mv], tree.origin[mv]) + pos[mv]
-    rev = tree.revolute[mv]
-    S[:3, tree.dof[mv]] = (axis * rev[:, None]).T
-    S[3:, tree.dof[mv]] = np.where(rev[:, None], np.cross(origin, axis), axis).T
-    twist = np.zeros((len(tree.bodies), 6))
-    twist[0] = S[:, :6] @ v[:6]
-    for i in range(1, len(tree.bodies)):
-        k = tree.dof[i]
-        twist[i] = twist[tree.parent[i]] + (S[:, k] * v[k] if k >= 0 else 0.0)
-    subtree = np.einsum("bij,bj->bi", inertia, twist)
-    composite = inertia
-    for i in range(len(tree.bodies) - 1, 0, -1):
-        composite[tree.parent[i]] += composite[i]
-        subtree[tree.parent[i]] += subtree[i]
-    return tree, S, twist, composite, subtree
-
-
 def centroidal_momentum_dq(robot: Robot, q, v) -> np.ndarray:
     """d(A(q) v)/dq along tangent perturbations, (6, nv): column k is
     d/dε [A(q ⊕ ε e_k) v] at ε = 0. Multiply by :func:`tangent_map` for d/dq.
 
-    Analytic (no finite differences). With spatial quantities about the world origin, the
-    total momentum is h0 = Σ_i I_i V_i. Moving joint k rigidly moves its subtree, so
+    Analytic (no finite differences), computed by :mod:`wholebody.knot_kinematics`. With
+    spatial quantities about the world origin, the total momentum is h0 = Σ_i I_i V_i.
+    Moving joint k rigidly moves its subtree, so
 
         ∂h0/∂q_k = S_k ×* h_sub(k) − I_c(k) (S_k × V_parent(k))
 
@@ -264,40 +175,17 @@ def centroidal_momentum_dq(robot: Robot, q, v) -> np.ndarray:
     H = [L0 − c × l; l] gives ∂H/∂q_k = [∂L0 − (J_c e_k) × l − c × ∂l; ∂l].
     """
     _require_floating_base(robot, "the centroidal momentum derivative")
-    tree, S, twist, composite, subtree = _composite_pass(robot, q, v)
-    nv = robot.nv
-    h_sub = np.zeros((6, nv))
-    v_parent = np.zeros((6, nv))
-    ic = np.zeros((nv, 6, 6))
-    h_sub[:, :6] = subtree[0][:, None]
-    ic[:6] = composite[0]
-    v_parent[:, :3] = twist[0][:, None]
-    mv = tree.moving
-    h_sub[:, tree.dof[mv]] = subtree[mv].T
-    ic[tree.dof[mv]] = composite[mv]
-    v_parent[:, tree.dof[mv]] = twist[tree.parent[mv]].T
-    dh0 = force_cross(S, h_sub) - np.einsum("kij,jk->ik", ic, motion_cross(S, v_parent))
-    h0 = subtree[0]
-    c = np.asarray(robot.skeleton.getCOM())
-    jc = np.asarray(robot.skeleton.getCOMLinearJacobian())
-    out = np.empty((6, nv))
-    out[3:] = dh0[3:]
-    out[:3] = dh0[:3] - cross(jc, h0[3:][:, None]) - cross(c[:, None], dh0[3:])
-    return out
+    q, v = robot.check_configuration(q), robot.check_velocity(v)
+    return knot_kinematics.evaluate(robot, q[None], v=v[None], tangent=True).momentum_dq[0]
 
 
 def centroidal_momentum_matrix_composite(robot: Robot, q) -> np.ndarray:
-    """A(q) assembled from composite inertias (A0 e_k = I_c(k) S_k), an independent path to
+    """A(q) assembled from composite inertias (A0 e_k = I_c(k) S_k, by
+    :mod:`wholebody.knot_kinematics`), an independent path to
     :func:`centroidal_momentum_matrix` used to cross-check it."""
     _require_floating_base(robot, "the centroidal momentum matrix")
-    tree, S, _, composite, _ = _composite_pass(robot, q, np.zeros(robot.nv))
-    a0 = np.zeros((6, robot.nv))
-    a0[:, :6] = composite[0] @ S[:, :6]
-    mv = tree.moving
-    a0[:, tree.dof[mv]] = np.einsum("bij,jb->ib", composite[mv], S[:, tree.dof[mv]])
-    c = np.asarray(robot.skeleton.getCOM())
-    a0[:3] -= skew(c) @ a0[3:]
-    return a0
+    q = robot.check_configuration(q)
+    return knot_kinematics.evaluate(robot, q[None], derivatives=False).momentum_matrix[0]
 
 
 # ---------------------------------------------------------------- configuration integration
