@@ -1,11 +1,13 @@
 """Kinematics of many configurations at once: the knots of a trajectory.
 
 A trajectory optimizer needs, at every knot, the COM, the centroidal momentum matrix A(q),
-the contact points and their derivatives. Asking DART for each at each knot costs a call per
-quantity per knot; here DART gives only the world transform of every body at every knot, and
-the rest is computed for all knots together from the kinematic tree (numpy, batched over the
+the contact points and their derivatives. Asking DART for each quantity at each knot costs a
+Python call per quantity per knot (measured, it was most of the time of an IPOPT solve of
+the walking trot). Here DART gives the model once (:class:`Tree`: parents, joint frames and
+axes, inertias), and everything is computed for all knots together (numpy, batched over the
 knots), with spatial quantities about the world origin (see :mod:`wholebody.spatial`):
 
+* body poses as products of joint transforms from the root, as DART composes them;
 * motion subspaces S_k of every DOF, composite inertias I_c and A0 e_k = I_c(k) S_k, so that
   A = [[1, -[c]x], [0, 1]] A0 and the COM Jacobian is A0's linear rows over the mass;
 * a point p fixed on body b moves with J_p e_k = v_k + w_k x p for every DOF k on the path
@@ -15,7 +17,7 @@ knots), with spatial quantities about the world origin (see :mod:`wholebody.spat
 
 :func:`wholebody.kinematics.centroidal_momentum_dq` and
 :func:`~wholebody.kinematics.centroidal_momentum_matrix_composite` are the one-knot case of
-this module; the tests compare it with DART's own COM, Jacobians and mass matrix.
+this module; the tests compare it with DART's own poses, COM, Jacobians and mass matrix.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ import numpy as np
 
 from .errors import DimensionError, NonFiniteError, UnsupportedModelError
 from .robot import Robot
-from .spatial import cross, force_cross, motion_cross
+from .spatial import cross, force_cross, motion_cross, skews, so3_exps, so3_left_jacobians
 
 
 class Tree:
@@ -46,6 +48,9 @@ class Tree:
         self.axis = np.zeros((nb, 3))    # joint axis and origin in the child-body frame
         self.origin = np.zeros((nb, 3))
         self.above = np.zeros((nb, robot.nv), bool)     # DOFs on the path from the root
+        self.joint_in_parent = np.zeros((nb, 4, 4))     # parent joint frame in the parent body
+        self.child_in_joint = np.zeros((nb, 4, 4))      # the body in its parent joint's frame
+        self.joint_axis = np.zeros((nb, 3))             # in the joint frame
         for i, b in enumerate(self.bodies):
             pb = b.getParentBodyNode()
             p = -1 if pb is None else pb.getIndexInSkeleton()
@@ -53,9 +58,12 @@ class Tree:
                 raise UnsupportedModelError("bodies are not ordered parents first")
             j = b.getParentJoint()
             kind = j.getType()
+            t_cj = j.getTransformFromChildBodyNode().matrix()
+            self.joint_in_parent[i] = j.getTransformFromParentBodyNode().matrix()
+            self.child_in_joint[i] = np.linalg.inv(t_cj)
             if kind in ("RevoluteJoint", "PrismaticJoint"):
-                t_cj = j.getTransformFromChildBodyNode().matrix()
-                self.axis[i] = t_cj[:3, :3] @ np.asarray(j.getAxis())
+                self.joint_axis[i] = np.asarray(j.getAxis())
+                self.axis[i] = t_cj[:3, :3] @ self.joint_axis[i]
                 self.origin[i] = t_cj[:3, 3]
                 self.revolute[i] = kind == "RevoluteJoint"
                 self.dof[i] = j.getIndexInSkeleton(0)
@@ -100,24 +108,30 @@ class KnotKinematics:
     momentum_dq: np.ndarray | None = None
 
 
-def _skew(w):
-    """(..., 3) -> (..., 3, 3) cross-product matrices."""
-    out = np.zeros(w.shape[:-1] + (3, 3))
-    out[..., 0, 1], out[..., 0, 2], out[..., 1, 2] = -w[..., 2], w[..., 1], -w[..., 0]
-    out[..., 1, 0], out[..., 2, 0], out[..., 2, 1] = w[..., 2], -w[..., 1], w[..., 0]
+def world_transforms(t_: Tree, q: np.ndarray) -> np.ndarray:
+    """(N, nb, 4, 4) world poses of every body at every configuration: the product of joint
+    transforms from the root (DART's own convention: parent body -> joint frame -> motion of
+    the joint -> child body; a FreeJoint moves by [exp(q[:3]), q[3:6]])."""
+    n, nb = q.shape[0], len(t_.bodies)
+    out = np.empty((n, nb, 4, 4))
+    motion = np.zeros((n, 4, 4))
+    motion[:, 3, 3] = 1.0
+    for i in range(nb):
+        k = t_.dof[i]
+        if t_.parent[i] < 0:                                    # the FreeJoint root
+            motion[:, :3, :3] = so3_exps(q[:, :3])
+            motion[:, :3, 3] = q[:, 3:6]
+        elif k < 0:                                             # weld
+            motion[:] = np.eye(4)
+        elif t_.revolute[i]:
+            motion[:, :3, :3] = so3_exps(q[:, k, None] * t_.joint_axis[i])
+            motion[:, :3, 3] = 0.0
+        else:                                                   # prismatic
+            motion[:, :3, :3] = np.eye(3)
+            motion[:, :3, 3] = q[:, k, None] * t_.joint_axis[i]
+        local = t_.joint_in_parent[i] @ motion @ t_.child_in_joint[i]
+        out[:, i] = local if t_.parent[i] < 0 else out[:, t_.parent[i]] @ local
     return out
-
-
-def left_jacobians(rotvecs: np.ndarray) -> np.ndarray:
-    """SO(3) left Jacobians J_l of (N, 3) rotation vectors, (N, 3, 3)
-    (:func:`wholebody.spatial.so3_left_jacobian`, batched)."""
-    theta = np.linalg.norm(rotvecs, axis=1)
-    k = _skew(rotvecs)
-    small = theta < 1e-6
-    t = np.where(small, 1.0, theta)
-    a = np.where(small, 0.5, (1.0 - np.cos(t)) / t**2)
-    b = np.where(small, 1.0 / 6.0, (t - np.sin(t)) / t**3)
-    return np.eye(3) + a[:, None, None] * k + b[:, None, None] * k @ k
 
 
 def _check(robot: Robot, x, size: int, name: str) -> np.ndarray:
@@ -139,12 +153,7 @@ def evaluate(robot: Robot, q, points=(), v=None, derivatives: bool = True,
     t_ = tree(robot)
     q = _check(robot, q, robot.nq, "q")
     n, nv, nb = q.shape[0], robot.nv, len(t_.bodies)
-    transforms = np.empty((n, nb, 4, 4))
-    sk = robot.skeleton
-    for k in range(n):
-        sk.setPositions(q[k])
-        for i, b in enumerate(t_.bodies):
-            transforms[k, i] = b.getWorldTransform().matrix()
+    transforms = world_transforms(t_, q)
     rot, pos = transforms[:, :, :3, :3], transforms[:, :, :3, 3]
     body_com = np.einsum("nbij,bj->nbi", rot, t_.local_com) + pos
     com = np.einsum("b,nbi->ni", t_.mass, body_com) / t_.total_mass
@@ -152,7 +161,7 @@ def evaluate(robot: Robot, q, points=(), v=None, derivatives: bool = True,
     offsets = np.array([p.position for p in points], float).reshape(-1, 3)
     point_pos = np.einsum("npij,pj->npi", rot[:, body_of], offsets) + pos[:, body_of]
     # Spatial inertias about the world origin, then composite inertias (leaves first).
-    cx = _skew(body_com)
+    cx = skews(body_com)
     m = t_.mass[None, :, None, None]
     inertia = np.empty((n, nb, 6, 6))
     inertia[..., :3, :3] = rot @ t_.local_inertia @ rot.transpose(0, 1, 3, 2) - m * cx @ cx
@@ -165,7 +174,7 @@ def evaluate(robot: Robot, q, points=(), v=None, derivatives: bool = True,
     # Motion subspaces S (N, 6, nv): the base (world-aligned), then one column per 1-DOF joint.
     S = np.zeros((n, 6, nv))
     S[:, :3, :3] = np.eye(3)
-    S[:, 3:, :3] = _skew(pos[:, 0])
+    S[:, 3:, :3] = skews(pos[:, 0])
     S[:, 3:, 3:6] = np.eye(3)
     mv, dofs = t_.moving, t_.dof[t_.moving]
     axis = np.einsum("nbij,bj->nbi", rot[:, mv], t_.axis[mv])
@@ -177,11 +186,11 @@ def evaluate(robot: Robot, q, points=(), v=None, derivatives: bool = True,
     a0[:, :, :6] = composite[:, 0] @ S[:, :, :6]
     a0[:, :, dofs] = np.einsum("nbij,njb->nib", composite[:, mv], S[:, :, dofs])
     A = a0.copy()
-    A[:, :3] -= _skew(com) @ a0[:, 3:]
+    A[:, :3] -= skews(com) @ a0[:, 3:]
     out = KnotKinematics(com, A, point_pos)
     if not derivatives:
         return out
-    jl = left_jacobians(q[:, :3])
+    jl = so3_left_jacobians(q[:, :3])
 
     def coordinates(jac):             # tangent derivative -> derivative w.r.t. q, last axis
         if tangent:
@@ -239,4 +248,4 @@ def _momentum_dq(t_: Tree, S, inertia, composite, com, com_tangent, v):
     return out
 
 
-__all__ = ["KnotKinematics", "Tree", "evaluate", "left_jacobians", "tree"]
+__all__ = ["KnotKinematics", "Tree", "evaluate", "tree", "world_transforms"]

@@ -69,6 +69,59 @@ def so3_left_jacobian_inverse(rotvec: np.ndarray) -> np.ndarray:
     return np.eye(3) - 0.5 * k + coef * k @ k
 
 
+# Batched: (N, 3) rotation vectors, (N, 3, 3) matrices; the same formulas as above.
+
+def skews(w: np.ndarray) -> np.ndarray:
+    """(..., 3) -> (..., 3, 3) cross-product matrices (:func:`skew` of each)."""
+    out = np.zeros(w.shape[:-1] + (3, 3))
+    out[..., 0, 1], out[..., 0, 2], out[..., 1, 2] = -w[..., 2], w[..., 1], -w[..., 0]
+    out[..., 1, 0], out[..., 2, 0], out[..., 2, 1] = w[..., 2], -w[..., 1], w[..., 0]
+    return out
+
+
+def _series(rotvecs, small_below: float, exact, small):
+    """I + a(theta) K + b(theta) K^2 per rotation vector, with the series coefficients
+    ``small`` = (a, b) below ``small_below`` and ``exact(theta)`` = (a, b) otherwise."""
+    theta = np.linalg.norm(rotvecs, axis=-1)
+    tiny = theta < small_below
+    a, b = exact(np.where(tiny, 1.0, theta))
+    a, b = np.where(tiny, small[0], a), np.where(tiny, small[1], b)
+    k = skews(rotvecs)
+    return np.eye(3) + a[:, None, None] * k + b[:, None, None] * k @ k
+
+
+def so3_exps(rotvecs: np.ndarray) -> np.ndarray:
+    """:func:`so3_exp` of each row."""
+    return _series(rotvecs, 1e-8, lambda t: (np.sin(t) / t, (1.0 - np.cos(t)) / t**2), (1.0, 0.5))
+
+
+def so3_left_jacobians(rotvecs: np.ndarray) -> np.ndarray:
+    """:func:`so3_left_jacobian` of each row."""
+    return _series(rotvecs, 1e-6, lambda t: ((1.0 - np.cos(t)) / t**2, (t - np.sin(t)) / t**3),
+                   (0.5, 1.0 / 6.0))
+
+
+def so3_left_jacobian_inverses(rotvecs: np.ndarray) -> np.ndarray:
+    """:func:`so3_left_jacobian_inverse` of each row."""
+    return _series(rotvecs, 1e-6, lambda t: (np.full_like(t, -0.5), 1.0 / t**2 - (1.0 + np.cos(t))
+                                             / (2.0 * t * np.sin(t))), (-0.5, 1.0 / 12.0))
+
+
+def so3_logs(rotations: np.ndarray) -> np.ndarray:
+    """:func:`so3_log` of each matrix (rows within 1e-6 of a half turn go through it)."""
+    cos_theta = np.clip(0.5 * (np.trace(rotations, axis1=1, axis2=2) - 1.0), -1.0, 1.0)
+    theta = np.arccos(cos_theta)
+    r = rotations
+    axis_sin = 0.5 * np.stack([r[:, 2, 1] - r[:, 1, 2], r[:, 0, 2] - r[:, 2, 0], r[:, 1, 0] - r[:, 0, 1]],
+                              axis=1)
+    tiny = theta < 1e-8
+    scale = np.where(tiny, 1.0, theta / np.sin(np.where(tiny, 1.0, theta)))
+    out = scale[:, None] * axis_sin
+    for i in np.flatnonzero(np.pi - theta < 1e-6):
+        out[i] = so3_log(rotations[i])
+    return out
+
+
 def rpy_to_matrix(rpy) -> np.ndarray:
     """URDF roll-pitch-yaw to a rotation matrix, R = Rz(yaw) Ry(pitch) Rx(roll)."""
     r, p, y = rpy

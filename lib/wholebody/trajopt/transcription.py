@@ -74,11 +74,11 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from .. import kinematics as K
+from .. import knot_kinematics
 from ..contact import ContactModelError
 from ..errors import DimensionError, WholeBodyError
 from ..robot import GRAVITY, Robot
-from ..spatial import skew, so3_left_jacobian, so3_left_jacobian_inverse
+from ..spatial import skews, so3_exps, so3_left_jacobian_inverses, so3_left_jacobians, so3_logs
 from .layout import Layout
 
 FRICTION_MODELS = {
@@ -281,123 +281,119 @@ class Transcription:
     def nonlinear(self, x, jacobian: bool = True):
         """Values c (m,), the Jacobian as COO triplets (rows, cols, vals), and a mask of the
         rows that are inequalities c >= 0 (the others are c = 0). The sparsity pattern is the
-        same for every x. With ``jacobian=False`` vals is None and the kinematic Jacobians are
-        not computed (a line search's trial points need the values only: measured, 2.8x
-        faster on the walking trot, 2x with the gallop's and bound's self-collision rows)."""
-        L, robot, n = self.layout, self.robot, self.N
-        nq = robot.nq
+        same for every x. With ``jacobian=False`` vals is None and no Jacobian is computed
+        (a line search's trial points need the values only).
+
+        Every set is evaluated for all its knots at once: the kinematics of all knots come from
+        :func:`wholebody.knot_kinematics.evaluate`, and the rows of a set are stacked knot
+        after knot (measured on the walking trot, 2 cores: 4x faster than a loop over knots
+        asking DART for each quantity)."""
+        L, robot, n, P = self.layout, self.robot, self.N, self.P
+        ix = L.idx
         vals, rows, cols, data, ineq, sets = [], [], [], [], [], []
         row = [0]
         known = self._pattern is not None      # then only values and Jacobian entries are built
         jacobian = jacobian or not known        # the first call learns the pattern
 
-        def block(name, values, jac_blocks, inequality=False):
-            """Append rows of the set ``name``: values (r,), jac_blocks [(column indices (c,),
-            matrix (r, c))]."""
-            values = np.atleast_1d(np.asarray(values, float))
-            r = values.size
+        def block(name, values, jac=None, inequality=False):
+            """Append the rows of the set ``name``: values (R, r) for R instances of r rows,
+            and jac() -> [(column indices, matrix)], either columns (R, c) with a dense matrix
+            (R, r, c), or columns (R, r) with the diagonal (anything broadcasting to (R, r))."""
+            values = np.asarray(values, float)
+            if values.size == 0:
+                return
+            values = values.reshape(values.shape[0], -1)
+            count, r = values.shape
             base = row[0]
-            for colidx, mat in jac_blocks if jacobian else ():
-                if np.ndim(mat) == 1 and r > 1:          # a diagonal block: row i, column colidx[i]
-                    data.append(mat * np.ones(r))
+            for colidx, mat in jac() if jacobian and jac is not None else ():
+                colidx = np.asarray(colidx)
+                if np.ndim(mat) == 3:
+                    data.append(np.asarray(mat, float).ravel())
                     if not known:
-                        rows.append(np.arange(r) + base)
-                        cols.append(np.asarray(colidx).ravel())
-                    continue
-                data.append(np.asarray(mat, float).ravel())
-                if not known:
-                    colidx = np.asarray(colidx).ravel()
-                    rows.append(np.repeat(np.arange(r) + base, colidx.size))
-                    cols.append(np.tile(colidx, r))
-            vals.append(values)
+                        c = colidx.shape[1]
+                        rows.append(np.repeat(np.arange(count * r) + base, c))
+                        cols.append(np.repeat(colidx[:, None, :], r, axis=1).ravel())
+                else:
+                    data.append(np.broadcast_to(np.asarray(mat, float), (count, r)).ravel())
+                    if not known:
+                        rows.append(np.arange(count * r) + base)
+                        cols.append(colidx.reshape(count, r).ravel())
+            vals.append(values.ravel())
             if not known:
-                ineq.append(np.full(r, inequality))
-                sets.append((name, r))
-            row[0] += r
+                ineq.append(np.full(count * r, inequality))
+                sets.append((name, count * r))
+            row[0] += count * r
 
         q, v = L.get(x, "q"), L.get(x, "v")
         r, rd, rdd = L.get(x, "r"), L.get(x, "rd"), L.get(x, "rdd")
         kk, kd = L.get(x, "k"), L.get(x, "kd")
-        F = L.get(x, "F").reshape(n, self.P, 3)
-        h = L.get(x, "h").ravel()
-        cache = []
-        zero = (np.zeros((3, nq)), np.zeros((6, nq)), np.zeros((self.P, 3, nq)))
-        for k in range(n):
-            c, A = K.com(robot, q[k]), K.centroidal_momentum_matrix(robot, q[k])
-            pos = K.contact_positions(robot, q[k], self.points)
-            if jacobian:
-                E = K.tangent_map(robot, q[k])
-                jc = K.com_jacobian(robot, q[k]) @ E
-                D = K.centroidal_momentum_dq(robot, q[k], v[k]) @ E
-                jp = (K.contact_jacobians(robot, q[k], self.points) @ E).reshape(self.P, 3, nq)
-            else:                                # placeholders: block() ignores Jacobians then
-                jc, D, jp = zero
-            cache.append((pos, jp))
-            qi, vi = L.idx["q"][k], L.idx["v"][k]
-            block("com(q) = r", c - r[k], [(qi, jc), (L.idx["r"][k], -np.ones(3))])
-            block("A(q) v = H (angular)", A[:3] @ v[k] - kk[k],
-                  [(qi, D[:3]), (vi, A[:3]), (L.idx["k"][k], -np.ones(3))])
-            if self.scheme == "momentum":
-                block("A(q) v = H (linear)", (A[3:] @ v[k]) / self.m - rd[k],
-                      [(qi, D[3:] / self.m), (vi, A[3:] / self.m), (L.idx["rd"][k], -np.ones(3))])
-            lever = [skew(pos[j] - r[k]) for j in range(self.P)]
-            torque = sum((lever[j] @ F[k, j] for j in range(self.P)), np.zeros(3))
-            jac_q = sum((skew(F[k, j]) @ jp[j] for j in range(self.P)), np.zeros((3, nq)))
-            jac_r = -sum((skew(F[k, j]) for j in range(self.P)), np.zeros((3, 3)))
-            fblocks = [(L.idx["F"][k, 3 * j:3 * j + 3], -lever[j]) for j in range(self.P)]
-            block("Euler: k' = sum (p - r) x F", kd[k] - torque,
-                  [(L.idx["kd"][k], np.ones(3)), (qi, jac_q), (L.idx["r"][k], jac_r)] + fblocks)
-            for j, point in enumerate(self.points):
-                height = pos[j][2] - point.radius - self.terrain
-                if self.stance[j, k]:
-                    block("stance: on the terrain", height, [(qi, jp[j][2])])
-                    if k > 0 and self.stance[j, k - 1]:
-                        pp, jpp = cache[k - 1]
-                        block("stance: no sliding", pos[j][:2] - pp[j][:2],
-                              [(qi, jp[j][:2]), (L.idx["q"][k - 1], -jpp[j][:2])])
-                else:
-                    block("swing: clearance", height - self.clearance[j, k], [(qi, jp[j][2])],
-                          inequality=True)
-        for k in range(n - 1):
-            dq = K.difference(robot, q[k], q[k + 1])
-            hi = L.idx["h"][k]
-            qa, qb, va = L.idx["q"][k], L.idx["q"][k + 1], L.idx["v"][k + 1]
-            lin = slice(3, nq) if robot.has_floating_base else slice(0, nq)
-            if robot.has_floating_base:     # rotation rows: the base's exponential coordinates
-                e = dq[:3]
-                block("integration q", dq[:3] - h[k] * v[k + 1][:3],
-                      [(qb[:3], so3_left_jacobian_inverse(e) @ so3_left_jacobian(q[k + 1][:3])),
-                       (qa[:3], -so3_left_jacobian_inverse(-e) @ so3_left_jacobian(q[k][:3])),
-                       (va[:3], np.full(3, -h[k])), (hi, -v[k + 1][:3, None])])
-            block("integration q", dq[lin] - h[k] * v[k + 1][lin],
-                  [(qb[lin], np.ones(nq - lin.start)), (qa[lin], -np.ones(nq - lin.start)),
-                   (va[lin], np.full(nq - lin.start, -h[k])), (hi, -v[k + 1][lin, None])])
-            if self.scheme == "original":
-                block("integration r (trapezoid)", r[k + 1] - r[k] - 0.5 * h[k] * (rd[k] + rd[k + 1]),
-                      [(L.idx["r"][k + 1], np.ones(3)), (L.idx["r"][k], -np.ones(3)),
-                       (L.idx["rd"][k], np.full(3, -0.5 * h[k])),
-                       (L.idx["rd"][k + 1], np.full(3, -0.5 * h[k])),
-                       (hi, -0.5 * (rd[k] + rd[k + 1])[:, None])])
-            block("integration rd", rd[k + 1] - rd[k] - h[k] * rdd[k + 1],
-                  [(L.idx["rd"][k + 1], np.ones(3)), (L.idx["rd"][k], -np.ones(3)),
-                   (L.idx["rdd"][k + 1], np.full(3, -h[k])),
-                   (hi, -rdd[k + 1][:, None])])
-            block("integration k", (kk[k + 1] - kk[k]) / self.mg - h[k] * kd[k + 1],
-                  [(L.idx["k"][k + 1], np.full(3, 1 / self.mg)), (L.idx["k"][k], np.full(3, -1 / self.mg)),
-                   (L.idx["kd"][k + 1], np.full(3, -h[k])), (hi, -kd[k + 1][:, None])])
+        F = L.get(x, "F").reshape(n, P, 3)
+        h = L.get(x, "h")                        # (N-1, 1)
+        kin = knot_kinematics.evaluate(robot, q, self.points, v=v if jacobian else None, derivatives=jacobian)
+        A, pos = kin.momentum_matrix, kin.points
+        jc, D, jp = kin.com_dq, kin.momentum_dq, kin.points_dq      # None without jacobian
+        block("com(q) = r", kin.com - r, lambda: [(ix["q"], jc), (ix["r"], -1.0)])
+        Av = np.einsum("nij,nj->ni", A, v)
+        block("A(q) v = H (angular)", Av[:, :3] - kk,
+              lambda: [(ix["q"], D[:, :3]), (ix["v"], A[:, :3]), (ix["k"], -1.0)])
+        if self.scheme == "momentum":
+            block("A(q) v = H (linear)", Av[:, 3:] / self.m - rd,
+                  lambda: [(ix["q"], D[:, 3:] / self.m), (ix["v"], A[:, 3:] / self.m), (ix["rd"], -1.0)])
+        lever = pos - r[:, None]                                    # (N, P, 3)
+        torque = np.cross(lever, F).sum(axis=1)
+
+        def euler_jacobian():
+            skew_f = skews(F)                                      # (N, P, 3, 3)
+            levers = -skews(lever).transpose(0, 2, 1, 3).reshape(n, 3, 3 * P)
+            return [(ix["kd"], 1.0), (ix["q"], np.einsum("npij,npjk->nik", skew_f, jp)),
+                    (ix["r"], -skew_f.sum(axis=1)), (ix["F"], levers)]
+
+        block("Euler: k' = sum (p - r) x F", kd - torque, euler_jacobian)
+        radius = np.array([p.radius for p in self.points])
+        height = pos[..., 2] - radius - self.terrain                # (N, P)
+        stance = self.stance.T                                      # (N, P)
+        ks, js = np.nonzero(stance)
+        block("stance: on the terrain", height[ks, js], lambda: [(ix["q"][ks], jp[ks, js, 2][:, None])])
+        ks, js = np.nonzero(stance[1:] & stance[:-1])
+        block("stance: no sliding", pos[ks + 1, js, :2] - pos[ks, js, :2],
+              lambda: [(ix["q"][ks + 1], jp[ks + 1, js, :2]), (ix["q"][ks], -jp[ks, js, :2])])
+        ks, js = np.nonzero(~stance)
+        block("swing: clearance", height[ks, js] - self.clearance.T[ks, js],
+              lambda: [(ix["q"][ks], jp[ks, js, 2][:, None])], inequality=True)
+        # integration between knots k and k+1 (rows of interval k)
+        qa, qb, vb, hi = ix["q"][:-1], ix["q"][1:], ix["v"][1:], ix["h"]
+        lin = slice(3, robot.nq) if robot.has_floating_base else slice(0, robot.nq)
+        if robot.has_floating_base:     # rotation rows: the base's exponential coordinates
+            e = so3_logs(so3_exps(q[1:, :3]) @ so3_exps(q[:-1, :3]).transpose(0, 2, 1))
+            block("integration q", e - h * v[1:, :3],
+                  lambda: [(qb[:, :3], so3_left_jacobian_inverses(e) @ so3_left_jacobians(q[1:, :3])),
+                           (qa[:, :3], -so3_left_jacobian_inverses(-e) @ so3_left_jacobians(q[:-1, :3])),
+                           (vb[:, :3], -h), (hi, -v[1:, :3, None])])
+        block("integration q", q[1:, lin] - q[:-1, lin] - h * v[1:, lin],
+              lambda: [(qb[:, lin], 1.0), (qa[:, lin], -1.0), (vb[:, lin], -h), (hi, -v[1:, lin, None])])
+        if self.scheme == "original":
+            block("integration r (trapezoid)", r[1:] - r[:-1] - 0.5 * h * (rd[:-1] + rd[1:]),
+                  lambda: [(ix["r"][1:], 1.0), (ix["r"][:-1], -1.0), (ix["rd"][:-1], -0.5 * h),
+                           (ix["rd"][1:], -0.5 * h), (hi, -0.5 * (rd[:-1] + rd[1:])[..., None])])
+        block("integration rd", rd[1:] - rd[:-1] - h * rdd[1:],
+              lambda: [(ix["rd"][1:], 1.0), (ix["rd"][:-1], -1.0), (ix["rdd"][1:], -h),
+                       (hi, -rdd[1:, :, None])])
+        block("integration k", (kk[1:] - kk[:-1]) / self.mg - h * kd[1:],
+              lambda: [(ix["k"][1:], 1 / self.mg), (ix["k"][:-1], -1 / self.mg), (ix["kd"][1:], -h),
+                       (hi, -kd[1:, :, None])])
         for constraint, knots in self._knot_constraints:
             for ks in knots:
                 g, jq, _ = constraint.evaluate([q[k] for k in ks])
-                jac = [(L.idx["q"][k], jk) for k, jk in zip(ks, jq, strict=True)]
-                lo, hi = constraint.lower, constraint.upper
-                eq = lo == hi
+                jac = [(ix["q"][k][None], jk[None]) for k, jk in zip(ks, jq, strict=True)]
+                lo, up = constraint.lower, constraint.upper
+                eq = lo == up
                 if eq.any():
-                    block(constraint.name, (g - lo)[eq], [(c_, m[eq]) for c_, m in jac])
-                for bound, sign in ((lo, 1.0), (hi, -1.0)):
+                    block(constraint.name, (g - lo)[eq][None], lambda: [(c_, m[:, eq]) for c_, m in jac])
+                for bound, sign in ((lo, 1.0), (up, -1.0)):
                     rows_ = ~eq & np.isfinite(bound)
                     if rows_.any():
-                        block(constraint.name, sign * (g - bound)[rows_],
-                              [(c_, sign * m[rows_]) for c_, m in jac], inequality=True)
+                        block(constraint.name, sign * (g - bound)[rows_][None],
+                              lambda: [(c_, sign * m[:, rows_]) for c_, m in jac], inequality=True)
         if not known:
             self._pattern = (np.concatenate(rows), np.concatenate(cols), np.concatenate(ineq))
             self.row_sets = np.repeat([name for name, _ in sets], [r for _, r in sets])
