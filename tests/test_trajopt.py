@@ -38,9 +38,13 @@ def lift_one_foot(robot, n=6, **options):
 
 def test_transcription_jacobian(littledog):
     tr, _ = lift_one_foot(littledog, n=4)
+    assert_jacobian_matches_finite_differences(tr)
+
+
+def assert_jacobian_matches_finite_differences(tr):
     rng = np.random.default_rng(0)
     x = rng.normal(scale=0.3, size=tr.n)
-    x[tr.layout.idx["q"][:, :3]] = rng.normal(scale=0.5, size=(4, 3))   # the base rotation too
+    x[tr.layout.idx["q"][:, :3]] = rng.normal(scale=0.5, size=(tr.N, 3))   # the base rotation too
     x[tr.layout.idx["h"]] = 0.03
     c, rows, cols, data, _ = tr.nonlinear(x)
     jac = sp.coo_matrix((data, (rows, cols)), shape=(c.size, tr.n)).toarray()
@@ -48,6 +52,34 @@ def test_transcription_jacobian(littledog):
     fd = np.column_stack([(tr.nonlinear(x + eps * e)[0] - tr.nonlinear(x - eps * e)[0]) / (2 * eps)
                           for e in np.eye(tr.n)])
     np.testing.assert_allclose(jac, fd, atol=1e-7 * max(1, np.abs(fd).max()))
+
+
+def test_contact_torques(littledog):
+    """A contact that allows a torque (a grasp, as Atlas's hands will): its torque enters
+    Euler's equation with the right Jacobian, is zero out of stance, stays within its limit,
+    and reaches the trajectory and the verification table in N m."""
+    options = {"torque_points": ["front_left_foot", "back_right_foot"], "torque_limit": 0.05}
+    tr, x0 = lift_one_foot(littledog, n=4, **options)
+    assert_jacobian_matches_finite_differences(tr)
+    tau = tr.layout.idx["tau"]
+    assert tau.shape == (4, 6)
+    assert np.all(tr.upper[tau[2:4, :3]] == 0) and np.all(tr.lower[tau[2:4, :3]] == 0), "swing: no torque"
+    np.testing.assert_allclose(tr.upper[tau[0]], 0.05 / tr.mg)
+    result = trajopt.solve(tr, x0)
+    assert result.success, (result.message, result.violation)
+    traj = tr.trajectory(result.x)
+    assert sorted(traj.torques) == ["back_right_foot", "front_left_foot"]
+    assert 0.025 <= np.abs(traj.torques["back_right_foot"]).max() <= 0.05 + 1e-9, "used, within its limit"
+    assert np.abs(traj.torques["front_left_foot"][2:4]).max() <= 1e-9      # fixed at 0 in swing
+    report = verify_trajectory(littledog, traj, mu=1.0, stance=tr.stance_table())
+    print(report.table())
+    assert report.value("integration angular momentum (Euler)") <= 1e-6 * tr.mg   # N m s (rows over m g)
+    with pytest.raises(TranscriptionError, match=r"torque point 'left_hand' is not in the contact schedule"):
+        lift_one_foot(littledog, torque_points=["left_hand"])
+    with pytest.raises(TranscriptionError, match="torque_limit must be a finite number >= 0"):
+        lift_one_foot(littledog, torque_points=["back_right_foot"], torque_limit=-1.0)
+    with pytest.raises(DimensionError, match=rf"x0 has shape \(255,\), expected \({tr.n},\)"):
+        trajopt.solve(tr, x0[:255])
 
 
 def test_scp_lifts_a_foot(littledog):
@@ -130,7 +162,9 @@ def test_friction_pyramid_warm_start_and_determinism(littledog):
     assert all(value >= 0 for value in first.cost_terms.values())
     warm = trajopt.solve(pyr, first.x)
     assert warm.success and warm.iterations <= 3
-    np.testing.assert_allclose(warm.cost, first.cost, rtol=1e-4)
+    # SCP stops once an accepted step changes the merit by < 1e-4 of it, so a warm start may
+    # still gain about that much (measured 1.0e-4: 0.113452 -> 0.113441); it must not lose.
+    assert first.cost * (1 - 3e-4) <= warm.cost <= first.cost * (1 + 1e-6)
     unknown = "unknown friction model 'polygon'; models: \\['cone', 'pyramid'\\]"
     with pytest.raises(ContactModelError, match=unknown):
         lift_one_foot(littledog, n=4, friction="polygon")

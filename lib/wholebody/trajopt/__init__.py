@@ -8,25 +8,34 @@ convex subproblem compiled once), IPOPT (``ipopt``, interior point with a limite
 Hessian model) or SLSQP (``slsqp``, small problems) on it, and names the violated constraint
 sets when it fails.
 
-Measured (2 cores, ``python benchmarks/littledog_gaits.py``; SCP and IPOPT from the same
-kinematic guesses of ``scenarios.littledog_gaits``, every constraint set within 1e-6):
+Measured (2 cores, ``python benchmarks/littledog_gaits.py``, one run with both solvers side by
+side; SCP and IPOPT from the same kinematic guesses of ``scenarios.littledog_gaits``, every
+constraint set within 1e-6):
 
 =============  ===========================  ===========================  ============
-gait           SCP                          IPOPT                        pydrake/SNOPT
+gait           SCP (the default)            IPOPT                        pydrake/SNOPT
 =============  ===========================  ===========================  ============
-walking_trot   92 iterations, 25 s          282 iterations, 11 s         6.6 s
-running_trot   164 iterations, 44 s         288 iterations, 11 s         23.6 s
-rotary_gallop  122 iterations, 80 s         713 iterations, 77 s         111 s
-bound          101 iterations, 69 s         445 iterations, 38 s         fails
+walking_trot   92 iterations, 25.6 s        293 iterations, 5.6 s        6.6 s
+running_trot   142 iterations, 41.5 s       275 iterations, 5.0 s        23.6 s
+rotary_gallop  115 iterations, 76.3 s       625 iterations, 54.0 s       111 s
+bound          44 iterations, 31.5 s        411 iterations, 30.0 s       fails
 =============  ===========================  ===========================  ============
 
 (SNOPT: the Underactuated course's LittleDog notebook, whose motions are not dynamically
-feasible by its own account.) One SCP iteration takes 0.11 / 0.25 / 0.40-0.56 s (two runs)
-at N = 21 / 41 / 81 knots; compiling the subproblem once takes 2.4 / 8.3 / 34 s. SCP's time
-is mostly Clarabel's: ~0.1 s per convex solve at 21 knots, about two solves per iteration.
-The DART floating-base residual of the planned walking trot falls from 0.22 m g at 21 knots
-to 0.13 at 41.
+feasible by its own account, measured on this machine class, not in the same run.) IPOPT
+meets SNOPT's times on all four; SCP, which shows its work step by step, meets them on the
+gallop and the bound only. SCP's time is Clarabel's: about two convex solves per iteration
+(the second-order correction), 0.08 s each at 21 knots. One SCP iteration takes 0.13 / 0.26 /
+0.39 s at N = 21 / 41 / 81 knots; compiling the subproblem once takes 1.3 / 4.0 / 16.5 s. The
+nonlinear rows of all knots are evaluated at once (``wholebody.knot_kinematics``): 4 ms with
+the Jacobian, 2.8 ms without, on the walking trot. The DART floating-base residual of the
+planned walking trot falls from 0.22 m g at 21 knots to 0.13 at 41.
 """
+
+
+import numpy as np
+
+from ..errors import DimensionError
 
 
 def solve(problem, x0, method: str = "scp", **options):
@@ -42,6 +51,10 @@ def solve(problem, x0, method: str = "scp", **options):
         from .transcription import TranscriptionError
 
         raise TranscriptionError(f"unknown solver {method!r}; solvers: {sorted(solvers)}")
+    x0 = np.asarray(x0, float)
+    if x0.shape != (problem.n,):
+        raise DimensionError(f"x0 has shape {x0.shape}, expected ({problem.n},): one value per variable "
+                             f"of the transcription (its layout: {problem.layout.names()})")
     result = solvers[method](problem, x0, **options)
     result.cost_terms = problem.cost_terms(result.x)
     if not result.success:

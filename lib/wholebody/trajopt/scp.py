@@ -67,7 +67,7 @@ class TrajOptResult:
 # k integration could move by only ~1e-5 per step); F 10, kd 100, k 10 converged in 86
 # iterations (16.8 s); F 30, kd 300, k 30 in 87.
 TRUST_SCALE = {"q": 1.0, "v": 10.0, "r": 1.0, "rd": 10.0, "rdd": 100.0, "k": 10.0, "kd": 100.0, "F": 10.0,
-               "h": 0.05}
+               "tau": 10.0, "h": 0.05}
 
 
 def _trust_scale(problem: Transcription) -> np.ndarray:
@@ -85,9 +85,9 @@ class SCP:
     programming): the Jacobian enters as a sparse parameter on the fixed sparsity pattern of
     the nonlinear rows, the constant terms, trust region and penalty weight as parameters.
     Measured on the walking trot (1,343 variables, 1,000 nonlinear rows): the first solve
-    compiles in 2.5 to 3.5 s, later ones spend ~5 ms in CVXPY besides Clarabel's ~0.1 s,
-    against ~0.05 s of CVXPY per solve when the problem was rebuilt every time. The compile
-    grows faster than N: 8.4 s at 41 knots, 34 s at 81 (``benchmarks/littledog_gaits.py``).
+    compiles in 1.3 s, later ones spend ~5 ms in CVXPY besides Clarabel's ~0.08 s, against
+    ~0.05 s of CVXPY per solve when the problem was rebuilt every time. The compile grows
+    faster than N: 4.0 s at 41 knots, 16.5 s at 81 (``benchmarks/littledog_gaits.py``).
     """
 
     def __init__(self, problem: Transcription, x0: np.ndarray):
@@ -113,12 +113,26 @@ class SCP:
             const = cp.Parameter(size)
             slack = cp.Variable(size, nonneg=True)
             lin = const + jac @ x
-            cons += [lin >= -slack] if inequality else [lin <= slack, lin >= -slack]
-            penalty = penalty + cp.sum(slack)
+            if inequality:
+                cons.append(lin >= -slack)
+                penalty = penalty + cp.sum(slack)
+            else:       # lin = slack - surplus: the Jacobian enters once (not in two rows)
+                surplus = cp.Variable(size, nonneg=True)
+                cons.append(lin == slack - surplus)
+                penalty = penalty + cp.sum(slack) + cp.sum(surplus)
             self._parts.append((np.flatnonzero(rows_of_part), entries, index, jac, const))
-        self._lo, self._hi = cp.Parameter(n), cp.Parameter(n)
+        # Variables fixed by their bounds are equalities, the others' bounds are folded into the
+        # trust region's box, linear equalities stay equalities, and an equality row's Jacobian
+        # enters once (lin = slack - surplus). Measured on the walking trot's first subproblem:
+        # 6,640 inequality rows with the Jacobian twice -> 1,141 equalities and 4,146
+        # inequalities, Clarabel 0.109 -> 0.078 s (15 interior-point iterations).
+        self._fixed = problem.lower == problem.upper
+        self._free = ~self._fixed
+        self._lo, self._hi = cp.Parameter(int(self._free.sum())), cp.Parameter(int(self._free.sum()))
         self._mu = cp.Parameter(nonneg=True)
-        cons += [x >= self._lo, x <= self._hi] + self._convex_set(x)
+        cons += [x[self._free] >= self._lo, x[self._free] <= self._hi] + self._convex_set(x, bounds=False)
+        if self._fixed.any():
+            cons.append(x[self._fixed] == problem.lower[self._fixed])
         self._model_cost = (0.5 * cp.sum(cp.multiply(problem.cost_diag, cp.square(x))) + problem.cost_lin @ x
                             + problem.cost_const) / self.cost_scale
         self._penalty = penalty
@@ -131,14 +145,17 @@ class SCP:
     def cost(self, x):
         return self.problem.cost(x) / self.cost_scale
 
-    def _convex_set(self, x):
-        """The exact constraints of the subproblem on a cvxpy variable x."""
+    def _convex_set(self, x, bounds: bool = True):
+        """The exact constraints on a cvxpy variable x: linear rows (equalities as such), the
+        friction cones, and with ``bounds`` the variable bounds."""
         problem = self.problem
         a, lo, hi = self.linear
-        fin_lo, fin_hi = np.isfinite(lo), np.isfinite(hi)
-        bl, bu = np.isfinite(problem.lower), np.isfinite(problem.upper)
-        cons = [a[fin_lo] @ x >= lo[fin_lo], a[fin_hi] @ x <= hi[fin_hi],
-                x[bl] >= problem.lower[bl], x[bu] <= problem.upper[bu]]
+        eq = lo == hi
+        fin_lo, fin_hi = np.isfinite(lo) & ~eq, np.isfinite(hi) & ~eq
+        cons = [a[eq] @ x == lo[eq], a[fin_lo] @ x >= lo[fin_lo], a[fin_hi] @ x <= hi[fin_hi]]
+        if bounds:
+            bl, bu = np.isfinite(problem.lower), np.isfinite(problem.upper)
+            cons += [x[bl] >= problem.lower[bl], x[bu] <= problem.upper[bu]]
         fz, fxy, mu = problem.cones()
         if fz.size:
             cons.append(cp.SOC(cp.multiply(mu, x[fz]), x[fxy.T], axis=0))
@@ -168,7 +185,9 @@ class SCP:
         for rows, entries, index, param, const in self._parts:
             param.value_sparse = sp.coo_array((jac.data[entries], index), shape=param.shape)
             const.value = c_bar[rows] - jac[rows] @ x_bar
-        self._lo.value, self._hi.value = x_bar - radius, x_bar + radius
+        free, problem = self._free, self.problem
+        self._lo.value = np.maximum(x_bar - radius, problem.lower)[free]
+        self._hi.value = np.minimum(x_bar + radius, problem.upper)[free]
         self._mu.value = mu
         try:
             with warnings.catch_warnings():     # CVXPY reads its own sparse parameters densely

@@ -13,18 +13,21 @@ block      shape      meaning [unit]
 ``k``      (N, 3)     angular momentum about the COM [kg m^2/s]
 ``kd``     (N, 3)     its rate, in units of m g x 1 m
 ``F``      (N, 3P)    contact force of each of the P scheduled points, in units of m g
+``tau``    (N, 3T)    contact torque of each of the T points that allow one
+                      (``torque_points``, e.g. a grasping hand), in units of m g x 1 m
 ``h``      (N-1, 1)   time steps [s]
 =========  =========  ==================================================================
 
 Constraints. Linear ones (kept exact in the convex subproblem): Newton's law
-m rdd_k = sum_j F_jk + m g at every knot, forces zero out of stance, bounds (joint limits,
+m rdd_k = sum_j F_jk + m g at every knot, forces and torques zero out of stance, contact
+torques within ``torque_limit`` [N m] per axis when given, bounds (joint limits,
 time steps, total time), and whatever a scenario adds (periodicity, symmetry, COM bounds).
 Convex: friction cones ||F_xy|| <= mu F_z of every stance force (second-order cones), or with
 ``friction="pyramid"`` the inscribed pyramid of ``pyramid_edges`` facets as linear rows.
 Nonlinear, with analytic Jacobians, as ``c(x) = 0`` or ``c(x) >= 0`` rows:
 
 * kinematic coupling: com(q_k) = r_k and A(q_k) v_k = [k_k; m rd_k] (linear rows over m);
-* Euler: kd_k = sum_j (p_j(q_k) - r_k) x F_jk (units m g x m);
+* Euler: kd_k = sum_j (p_j(q_k) - r_k) x F_jk + sum_i tau_ik (units m g x m);
 * integration between knots k and k+1, backward Euler for the configuration and for both
   momenta: q_{k+1} ⊖ q_k = h_k v_{k+1}, rd_{k+1} - rd_k = h_k rdd_{k+1},
   (k_{k+1} - k_k) / (m g) = h_k kd_{k+1}; the COM itself is not integrated (r = com(q)).
@@ -123,7 +126,7 @@ class Transcription:
     def __init__(self, robot: Robot, num_knots: int, schedule: ContactSchedule, h_bounds, total_time,
                  mu: float = 1.0, clearance=0.01, terrain_height: float = 0.0, q_nominal=None,
                  Q=None, Qv=None, Q_comddot=None, Q_force: float = 0.0, scheme: str = "momentum",
-                 friction: str = "cone", pyramid_edges: int = 8):
+                 friction: str = "cone", pyramid_edges: int = 8, torque_points=(), torque_limit=None):
         if scheme not in SCHEMES:
             raise TranscriptionError(f"unknown integration scheme {scheme!r}; schemes: {sorted(SCHEMES)}")
         self.scheme = scheme
@@ -164,9 +167,19 @@ class Transcription:
         self.mg = robot.mass * 9.81
         nq, nv, P = robot.nq, robot.nv, len(self.points)
         self.P = P
+        scheduled = [p.name for p in self.points]
+        for name in torque_points:
+            if name not in scheduled:
+                raise TranscriptionError(f"torque point {name!r} is not in the contact schedule; scheduled "
+                                         f"points: {scheduled}")
+        self.torque_points = [scheduled.index(name) for name in dict.fromkeys(torque_points)]
+        T = len(self.torque_points)
+        if torque_limit is not None and not (np.isfinite(torque_limit) and torque_limit >= 0):
+            raise TranscriptionError(f"torque_limit must be a finite number >= 0 [N m] or None, "
+                                     f"got {torque_limit}")
         L = self.layout = Layout()
         for name, width in (("q", nq), ("v", nv), ("r", 3), ("rd", 3), ("rdd", 3), ("k", 3), ("kd", 3),
-                            ("F", 3 * P)):
+                            ("F", 3 * P), ("tau", 3 * T)):
             L.add(name, n, width)
         L.add("h", n - 1, 1)
         self.n = L.size
@@ -182,6 +195,11 @@ class Transcription:
             cols = L.idx["F"][:, 3 * j:3 * j + 3][off]
             self.lower[cols] = 0.0
             self.upper[cols] = 0.0
+        for i, j in enumerate(self.torque_points):
+            cols = L.idx["tau"][:, 3 * i:3 * i + 3]
+            if torque_limit is not None:
+                self.lower[cols], self.upper[cols] = -torque_limit / self.mg, torque_limit / self.mg
+            self.lower[cols[~self.stance[j]]] = self.upper[cols[~self.stance[j]]] = 0.0
         # linear constraints: rows (index arrays, coefficients), lower, upper
         self._lin_rows: list[tuple[np.ndarray, np.ndarray, float, float]] = []
         for k in range(n):
@@ -340,13 +358,15 @@ class Transcription:
             block("A(q) v = H (linear)", Av[:, 3:] / self.m - rd,
                   lambda: [(ix["q"], D[:, 3:] / self.m), (ix["v"], A[:, 3:] / self.m), (ix["rd"], -1.0)])
         lever = pos - r[:, None]                                    # (N, P, 3)
-        torque = np.cross(lever, F).sum(axis=1)
+        tau = L.get(x, "tau").reshape(n, -1, 3)
+        torque = np.cross(lever, F).sum(axis=1) + tau.sum(axis=1)
 
         def euler_jacobian():
             skew_f = skews(F)                                      # (N, P, 3, 3)
             levers = -skews(lever).transpose(0, 2, 1, 3).reshape(n, 3, 3 * P)
             return [(ix["kd"], 1.0), (ix["q"], np.einsum("npij,npjk->nik", skew_f, jp)),
-                    (ix["r"], -skew_f.sum(axis=1)), (ix["F"], levers)]
+                    (ix["r"], -skew_f.sum(axis=1)), (ix["F"], levers),
+                    (ix["tau"], np.broadcast_to(-np.tile(np.eye(3), tau.shape[1]), (n, 3, tau.size // n)))]
 
         block("Euler: k' = sum (p - r) x F", kd - torque, euler_jacobian)
         radius = np.array([p.radius for p in self.points])
@@ -427,15 +447,17 @@ class Transcription:
 
     def trajectory(self, x):
         """The motion of a solution x as a :class:`~wholebody.trajectory.Trajectory` (forces in
-        newtons, H = [k; m rd])."""
+        newtons, torques in N m, H = [k; m rd])."""
         from ..trajectory import Trajectory
 
         L = self.layout
         t = np.r_[0.0, np.cumsum(L.get(x, "h").ravel())]
         forces = L.get(x, "F").reshape(self.N, self.P, 3) * self.mg
+        torques = L.get(x, "tau").reshape(self.N, -1, 3) * self.mg
         return Trajectory(self.robot.name, self.robot.dof_names, t, L.get(x, "q"), L.get(x, "v"),
                           L.get(x, "r"), L.get(x, "rd"), np.c_[L.get(x, "k"), self.m * L.get(x, "rd")],
-                          {p.name: forces[:, j] for j, p in enumerate(self.points)})
+                          {p.name: forces[:, j] for j, p in enumerate(self.points)},
+                          {self.points[j].name: torques[:, i] for i, j in enumerate(self.torque_points)})
 
     def violation(self, x, nonlinear=None) -> dict[str, float]:
         """Largest violation of each constraint set at x, in the scaled units above
