@@ -15,18 +15,18 @@ constraint set within 1e-6):
 =============  ===========================  ===========================  ============
 gait           SCP (the default)            IPOPT                        pydrake/SNOPT
 =============  ===========================  ===========================  ============
-walking_trot   92 iterations, 25.6 s        293 iterations, 5.6 s        6.6 s
-running_trot   142 iterations, 41.5 s       275 iterations, 5.0 s        23.6 s
-rotary_gallop  115 iterations, 76.3 s       625 iterations, 54.0 s       111 s
-bound          44 iterations, 31.5 s        411 iterations, 30.0 s       fails
+walking_trot   105 iterations, 23.0 s       293 iterations, 6.0 s        6.6 s
+running_trot   158 iterations, 39.9 s       275 iterations, 5.3 s        23.6 s
+rotary_gallop  125 iterations, 66.9 s       625 iterations, 51.7 s       111 s
+bound          47 iterations, 28.3 s        411 iterations, 30.1 s       fails
 =============  ===========================  ===========================  ============
 
 (SNOPT: the Underactuated course's LittleDog notebook, whose motions are not dynamically
 feasible by its own account, measured on this machine class, not in the same run.) IPOPT
 meets SNOPT's times on all four; SCP, which shows its work step by step, meets them on the
 gallop and the bound only. SCP's time is Clarabel's: about two convex solves per iteration
-(the second-order correction), 0.08 s each at 21 knots. One SCP iteration takes 0.13 / 0.26 /
-0.39 s at N = 21 / 41 / 81 knots; compiling the subproblem once takes 1.3 / 4.0 / 16.5 s. The
+(the second-order correction), 0.08 s each at 21 knots. One SCP iteration takes 0.09 / 0.20 /
+0.25 s at N = 21 / 41 / 81 knots; compiling the subproblem once takes 1.6 / 5.0 / 20.7 s. The
 nonlinear rows of all knots are evaluated at once (``wholebody.knot_kinematics``): 4 ms with
 the Jacobian, 2.8 ms without, on the walking trot. The DART floating-base residual of the
 planned walking trot falls from 0.22 m g at 21 knots to 0.13 at 41.

@@ -85,9 +85,9 @@ class SCP:
     programming): the Jacobian enters as a sparse parameter on the fixed sparsity pattern of
     the nonlinear rows, the constant terms, trust region and penalty weight as parameters.
     Measured on the walking trot (1,343 variables, 1,000 nonlinear rows): the first solve
-    compiles in 1.3 s, later ones spend ~5 ms in CVXPY besides Clarabel's ~0.08 s, against
-    ~0.05 s of CVXPY per solve when the problem was rebuilt every time. The compile grows
-    faster than N: 4.0 s at 41 knots, 16.5 s at 81 (``benchmarks/littledog_gaits.py``).
+    compiles in 1.3 to 1.6 s, later ones spend ~5 ms in CVXPY besides Clarabel's ~0.08 s,
+    against ~0.05 s of CVXPY per solve when the problem was rebuilt every time. The compile
+    grows faster than N: 5.0 s at 41 knots, 20.7 s at 81 (``benchmarks/littledog_gaits.py``).
     """
 
     def __init__(self, problem: Transcription, x0: np.ndarray):
