@@ -59,7 +59,7 @@ def kinematic_guess(tr: Transcription, base: np.ndarray, points: dict[str, np.nd
         v[k] = K.difference(robot, q[k - 1], q[k]) / h
     v[0] = v[1]
     x[L.idx["v"]] = v
-    H = np.array([K.centroidal_momentum_matrix(robot, q[k]) @ v[k] for k in range(n)])
+    H = np.array([K.centroidal_momentum(robot, q[k], v[k]) for k in range(n)])
     rd = H[:, 3:] / tr.m
     rdd = _backward_rate(rd, h)
     x[L.idx["r"]] = [K.com(robot, qk) for qk in q]

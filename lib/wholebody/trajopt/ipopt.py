@@ -18,7 +18,7 @@ import time
 
 import numpy as np
 
-from .scp import TrajOptResult
+from .result import TrajOptResult
 from .sparsity import FixedPattern
 from .transcription import Transcription, TranscriptionError, smooth_cone_rows
 

@@ -10,7 +10,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.optimize import minimize
 
-from .scp import TrajOptResult
+from .result import TrajOptResult
 from .transcription import Transcription, smooth_cone_rows
 
 
