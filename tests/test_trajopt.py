@@ -82,6 +82,24 @@ def test_contact_torques(littledog):
         trajopt.solve(tr, x0[:255])
 
 
+def test_progress_display_and_callback(littledog, capsys):
+    """solve() reports every iteration to a progress callable, draws a live line on stderr
+    when asked outside a notebook (none by default there), and refuses unknown settings."""
+    tr, x0 = lift_one_foot(littledog, n=4)
+    seen = []
+    result = trajopt.solve(tr, x0, progress=seen.append)
+    assert seen == result.history and len(seen) == result.iterations
+    capsys.readouterr()
+    trajopt.solve(tr, x0, method="ipopt")                     # "auto": silent outside a notebook
+    assert capsys.readouterr().err == ""
+    shown = trajopt.solve(tr, x0, method="ipopt", progress=True)
+    err = capsys.readouterr().err
+    assert err.startswith("\rIPOPT: iteration 0, cost") and err.endswith("\n")
+    assert f"IPOPT: converged after {shown.iterations} iterations" in err
+    with pytest.raises(TranscriptionError, match="unknown progress setting 'loud'; settings: 'auto', True"):
+        trajopt.solve(tr, x0, progress="loud")
+
+
 def test_scp_lifts_a_foot(littledog):
     tr, x0 = lift_one_foot(littledog)
     result = solve_scp(tr, x0, max_iterations=100)

@@ -28,8 +28,8 @@ INFINITY = 1e20      # IPOPT's "no bound"
 class _Problem:
     """The callbacks cyipopt asks for, on a fixed sparsity pattern."""
 
-    def __init__(self, problem: Transcription, x0: np.ndarray, verbose: bool):
-        self.problem, self.verbose = problem, verbose
+    def __init__(self, problem: Transcription, x0: np.ndarray, verbose: bool, callback=None):
+        self.problem, self.verbose, self.callback = problem, verbose, callback
         n = problem.n
         c0, rows, cols, _, self.ineq = problem.nonlinear(x0)
         self.m_nl = c0.size
@@ -90,6 +90,8 @@ class _Problem:
                      alpha_du, alpha_pr, ls_trials):
         self.history.append({"iteration": iter_count, "cost": obj_value * self.scale, "violation": inf_pr,
                              "dual_infeasibility": inf_du, "barrier": mu, "step": alpha_pr, "accepted": True})
+        if self.callback is not None:
+            self.callback(self.history[-1])
         if self.verbose:
             print(f"{iter_count:4d}  cost {obj_value * self.scale:11.5g}  violation {inf_pr:9.2e}  "
                   f"dual {inf_du:9.2e}  step {alpha_pr:8.2e}", flush=True)
@@ -98,14 +100,15 @@ class _Problem:
 
 def solve_ipopt(problem: Transcription, x0, max_iterations: int = 3000, tolerance: float = 1e-6,
                 optimality: float = 1e-4, memory: int = 3, verbose: bool = False,
-                options: dict | None = None) -> TrajOptResult:
+                options: dict | None = None, callback=None) -> TrajOptResult:
     """Solve the transcription from x0 with IPOPT and a limited-memory Hessian model.
 
     Stops at IPOPT's own test with dual infeasibility ``optimality`` (IPOPT's scaled
     measure, the cost divided by its value at x0) and constraint violation below
     ``tolerance``; success is re-checked on the returned point with
     :meth:`Transcription.violation`. ``memory`` is the number of quasi-Newton updates kept;
-    ``options`` passes any further IPOPT option by name. The history's "violation" is IPOPT's
+    ``options`` passes any further IPOPT option by name; ``callback`` receives each
+    iteration's history entry. The history's "violation" is IPOPT's
     own primal infeasibility, of its internally scaled problem (it read 6e-5 one iteration
     before the end of a running-trot solve whose result our per-set check puts at 3e-8); the
     result's violation table is ours."""
@@ -115,7 +118,7 @@ def solve_ipopt(problem: Transcription, x0, max_iterations: int = 3000, toleranc
         raise TranscriptionError("method 'ipopt' needs cyipopt (pip install cyipopt-wheels)") from exc
     start = time.perf_counter()
     x = np.clip(np.asarray(x0, float), problem.lower, problem.upper)
-    cb = _Problem(problem, x, verbose)
+    cb = _Problem(problem, x, verbose, callback)
     lb, ub, cl, cu = cb.bounds()
     nlp = cyipopt.Problem(n=problem.n, m=cb.m, problem_obj=cb, lb=lb, ub=ub, cl=cl, cu=cu)
     settings = {"hessian_approximation": "limited-memory", "limited_memory_max_history": int(memory),

@@ -179,11 +179,13 @@ class SCP:
 
 def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: float = 1e-6,
               optimality: float = 1e-4, trust_radius: float = 0.2, penalty: float = 10.0,
-              max_penalty: float = 1e5, second_order: bool = True, verbose: bool = False) -> TrajOptResult:
+              max_penalty: float = 1e5, second_order: bool = True, verbose: bool = False,
+              callback=None) -> TrajOptResult:
     """Solve the transcription from x0 by sequential convex programming (module docstring).
 
     Stops when every constraint set is within ``tolerance`` and an accepted step changed the
-    (scaled) merit by less than ``optimality`` relative to its value."""
+    (scaled) merit by less than ``optimality`` relative to its value. ``callback`` receives
+    each iteration's history entry."""
     start = time.perf_counter()
     x = np.clip(np.asarray(x0, float), problem.lower, problem.upper)
     scp = SCP(problem, x)
@@ -240,6 +242,8 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
             radius *= 0.5
         history.append({"iteration": it, "cost": problem.cost(x), "violation": worst, "trust_radius": radius,
                         "accepted": accepted, "corrected": corrected, "penalty": mu, "l1_violation": viol0})
+        if callback is not None:
+            callback(history[-1])
         if verbose:
             verdict = ("accepted" if accepted else "rejected") + (" (corrected)" if corrected else "")
             print(f"{it:4d}  cost {problem.cost(x):11.5g}  violation {worst:9.2e}  trust {radius:8.2e}  "

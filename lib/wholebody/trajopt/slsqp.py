@@ -15,7 +15,9 @@ from .transcription import Transcription, smooth_cone_rows
 
 
 def solve_slsqp(problem: Transcription, x0, max_iterations: int = 300,
-                tolerance: float = 1e-6, verbose: bool = False) -> TrajOptResult:
+                tolerance: float = 1e-6, verbose: bool = False, callback=None) -> TrajOptResult:
+    """SciPy's SLSQP on the transcription (dense: small problems); ``callback`` receives each
+    iteration's history entry."""
     start = time.perf_counter()
     n = problem.n
     x0 = np.clip(np.asarray(x0, float), problem.lower, problem.upper)
@@ -66,16 +68,18 @@ def solve_slsqp(problem: Transcription, x0, max_iterations: int = 300,
     def cost(x):
         return problem.cost(x) / scale, (problem.cost_diag * x + problem.cost_lin) / scale
 
-    def callback(x):
+    def record(x):
         history.append({"iteration": len(history) + 1, "cost": problem.cost(x),
                         "violation": max(problem.violation(x).values()), "accepted": True})
+        if callback is not None:
+            callback(history[-1])
         if verbose:
             h = history[-1]
             print(f"{h['iteration']:4d}  cost {h['cost']:11.5g}  violation {h['violation']:9.2e}", flush=True)
 
     bounds = list(zip(np.where(np.isfinite(problem.lower), problem.lower, None),
                       np.where(np.isfinite(problem.upper), problem.upper, None), strict=True))
-    res = minimize(cost, x0, jac=True, method="SLSQP", bounds=bounds, callback=callback,
+    res = minimize(cost, x0, jac=True, method="SLSQP", bounds=bounds, callback=record,
                    constraints=[{"type": "eq", "fun": eq_fun, "jac": eq_jac},
                                 {"type": "ineq", "fun": in_fun, "jac": in_jac}],
                    options={"maxiter": max_iterations, "ftol": 1e-10})
