@@ -41,10 +41,24 @@ def test_transcription_jacobian(littledog):
     assert_jacobian_matches_finite_differences(tr)
 
 
-def assert_jacobian_matches_finite_differences(tr):
+def test_transcription_jacobian_on_atlas(atlas):
+    """Nothing in the transcription is LittleDog's: Atlas with four sole points per foot
+    and a grasping hand that pushes a torque (the monkey-bar contact), the left foot lifted
+    at the middle knot."""
+    points = [p.name for p in atlas.all_contact_points()]
+    stance = np.ones((len(points), 3), bool)
+    stance[:4, 1] = False                                 # the left sole's four points
+    tr = Transcription(atlas, 3, ContactSchedule(points, stance), (0.02, 0.08), (0.04, 0.16), mu=0.8,
+                       Q=1.0, Qv=0.1, torque_points=["r_hand_grasp"], torque_limit=20.0)
+    assert tr.P == 10 and tr.layout.idx["tau"].shape == (3, 3)
+    assert_jacobian_matches_finite_differences(tr, rotation_scale=0.3)
+
+
+def assert_jacobian_matches_finite_differences(tr, rotation_scale=0.5):
+    """The whole transcription's Jacobian against central differences at a random point."""
     rng = np.random.default_rng(0)
     x = rng.normal(scale=0.3, size=tr.n)
-    x[tr.layout.idx["q"][:, :3]] = rng.normal(scale=0.5, size=(tr.N, 3))   # the base rotation too
+    x[tr.layout.idx["q"][:, :3]] = rng.normal(scale=rotation_scale, size=(tr.N, 3))   # the base rotation too
     x[tr.layout.idx["h"]] = 0.03
     c, rows, cols, data, _ = tr.nonlinear(x)
     jac = sp.coo_matrix((data, (rows, cols)), shape=(c.size, tr.n)).toarray()
