@@ -15,21 +15,21 @@ constraint set within 1e-6):
 =============  ===========================  ===========================  ============
 gait           SCP (the default)            IPOPT                        pydrake/SNOPT
 =============  ===========================  ===========================  ============
-walking_trot   105 iterations, 23.0 s       293 iterations, 6.0 s        6.6 s
-running_trot   158 iterations, 39.9 s       275 iterations, 5.3 s        23.6 s
-rotary_gallop  125 iterations, 66.9 s       625 iterations, 51.7 s       111 s
-bound          47 iterations, 28.3 s        411 iterations, 30.1 s       fails
+walking_trot   27 iterations, 5.5 s         293 iterations, 5.5 s        6.6 s
+running_trot   83 iterations, 18.9 s        275 iterations, 5.3 s        23.6 s
+rotary_gallop  64 iterations, 37.9 s        625 iterations, 53.9 s       111 s
+bound          57 iterations, 40.3 s        411 iterations, 36.7 s       fails
 =============  ===========================  ===========================  ============
 
 (SNOPT: the Underactuated course's LittleDog notebook, whose motions are not dynamically
-feasible by its own account, measured on this machine class, not in the same run.) IPOPT
-meets SNOPT's times on all four; SCP, which shows its work step by step, meets them on the
-gallop and the bound only. SCP's time is Clarabel's: about two convex solves per iteration
-(the second-order correction), 0.08 s each at 21 knots. One SCP iteration takes 0.09 / 0.20 /
-0.25 s at N = 21 / 41 / 81 knots; compiling the subproblem once takes 1.6 / 5.0 / 20.7 s. The
-nonlinear rows of all knots are evaluated at once (``wholebody.knot_kinematics``): 4 ms with
-the Jacobian, 2.8 ms without, on the walking trot. The DART floating-base residual of the
-planned walking trot falls from 0.22 m g at 21 knots to 0.13 at 41.
+feasible by its own account, measured on this machine class, not in the same run.) Both
+solvers are within SNOPT's times on all four gaits. SCP's time is Clarabel's: about two convex
+solves per iteration (the second-order correction), 0.06 to 0.1 s each at 21 knots. One SCP
+iteration takes 0.10 / 0.23 / 0.30 s at N = 21 / 41 / 81 knots; compiling the subproblem once
+takes 1.8 / 6.0 / 23.4 s. The nonlinear rows of all knots are evaluated at once
+(``wholebody.knot_kinematics``): 4 ms with the Jacobian, 2.8 ms without, on the walking trot.
+The DART floating-base residual of the planned walking trot falls from 0.22 m g at 21 knots
+to 0.13 at 41.
 """
 
 

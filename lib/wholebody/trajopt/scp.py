@@ -17,11 +17,12 @@ step that the constraints' curvature carried off them back on, and the corrected
 judged instead. Without it the linear model of the bilinear rows (h v, h rdd, (p - r) x F)
 lets only tiny steps through near the constraint manifold (measured on the walking trot: trust
 radius ~3e-5 and the cost still falling by 0.06 % per iteration after 1,000 iterations, at 590
-where IPOPT finds 317 to 366; with it, 92 iterations to cost 334), and the running trot stalled
-at a violation of 5.4e-3 (with it, it converges in 164 iterations). The trust
-radius grows by half after steps that achieve a quarter of the prediction and shrinks after
-rejected ones; mu triples when the subproblem left violation although the trust region did
-not stop it, or when the violation stalled for ten iterations. The cost is divided by its
+where IPOPT finds 317 to 366; with it, 92 iterations to cost 334, with the trust-radius
+factors of then), and the running trot stalled at a violation of 5.4e-3 (with it, it
+converged in 164 iterations; 83 with today's factors, see GROW). The trust
+radius grows by 5 % after steps that achieve a quarter of the prediction and shrinks by 10 %
+(30 % if the merit rose) after rejected ones; mu triples when the subproblem left violation
+although the trust region did not stop it, or when the violation stalled for ten iterations. The cost is divided by its
 value at the initial guess, so that the penalty weight mu compares a violation with a relative
 change of cost.
 """
@@ -44,6 +45,16 @@ from .transcription import Transcription, row_violation
 # iterations (16.8 s); F 30, kd 300, k 30 in 87.
 TRUST_SCALE = {"q": 1.0, "v": 10.0, "r": 1.0, "rd": 10.0, "rdd": 100.0, "k": 10.0, "kd": 100.0, "F": 10.0,
                "tau": 10.0, "h": 0.05}
+
+
+# Trust-radius updates: x GROW after a step that achieved a quarter of the predicted decrease,
+# x SHRINK after a rejected one (x SHRINK_NEG when the merit rose). Swept on the four LittleDog
+# gaits (iterations: walking trot, running trot, gallop, bound; two runs at a time on 2 cores):
+# 1.5 / 0.5 / 0.3 took 105, 158, 125, 47; 1.2 / 0.7 / 0.5 took 42, 109; 1.1 / 0.8 / 0.6 46, 82;
+# 1.1 / 0.9 / 0.7 22, 85, 118, 71; 1.1 / 0.95 / 0.8 89, 80; 1.05 / 0.9 / 0.7 27, 83, 64, 57.
+# Gentle changes keep the radius near the size at which the corrected model holds, where the
+# old factors swung it by 10x (see the notebook's trust-radius plot).
+GROW, SHRINK, SHRINK_NEG = 1.05, 0.9, 0.7
 
 
 def _trust_scale(problem: Transcription) -> np.ndarray:
@@ -229,9 +240,9 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
                 jac = scp.jacobian(nl)
                 worst = max(problem.violation(x, nl).values())
                 if ratio > 0.25:
-                    radius = min(1.5 * radius, 10.0)
+                    radius = min(GROW * radius, 10.0)
             else:
-                radius *= 0.3 if ratio < 0 else 0.5
+                radius *= SHRINK_NEG if ratio < 0 else SHRINK
             # Raise mu only when the model could have gone further but preferred cost to
             # feasibility: the step did not reach the trust region and left violation.
             stalled = (len(history) >= 10 and viol0 > tolerance
