@@ -22,9 +22,9 @@ factors of then), and the running trot stalled at a violation of 5.4e-3 (with it
 converged in 164 iterations; 83 with today's factors, see GROW). The trust
 radius grows by 5 % after steps that achieve a quarter of the prediction and shrinks by 10 %
 (30 % if the merit rose) after rejected ones; mu triples when the subproblem left violation
-although the trust region did not stop it, or when the violation stalled for ten iterations. The cost is divided by its
-value at the initial guess, so that the penalty weight mu compares a violation with a relative
-change of cost.
+although the trust region did not stop it, or when the violation stalled for ten iterations.
+The cost is divided by its value at the initial guess, so that the penalty weight mu compares
+a violation with a relative change of cost.
 """
 
 from __future__ import annotations
