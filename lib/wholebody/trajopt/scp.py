@@ -53,7 +53,7 @@ TRUST_SCALE = {"q": 1.0, "v": 10.0, "r": 1.0, "rd": 10.0, "rdd": 100.0, "k": 10.
 # 1.5 / 0.5 / 0.3 took 105, 158, 125, 47; 1.2 / 0.7 / 0.5 took 42, 109; 1.1 / 0.8 / 0.6 46, 82;
 # 1.1 / 0.9 / 0.7 22, 85, 118, 71; 1.1 / 0.95 / 0.8 89, 80; 1.05 / 0.9 / 0.7 27, 83, 64, 57.
 # Gentle changes keep the radius near the size at which the corrected model holds, where the
-# old factors swung it by 10x (see the notebook's trust-radius plot).
+# old factors swung it by 10x within a few iterations (1e-3 to 1e-2 on the walking trot).
 GROW, SHRINK, SHRINK_NEG = 1.05, 0.9, 0.7
 
 
