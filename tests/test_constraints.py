@@ -108,6 +108,37 @@ def test_collision_penalty_jacobian_including_penetration(littledog):
     assert checked["penetrating"] >= 5 and checked["clear"] >= 2, checked
 
 
+def test_collision_at_many_knots_equals_one_at_a_time(littledog):
+    """MinDistance.evaluate_many (bounding volumes of all knots at once, DART only where a
+    pair comes near) gives what evaluate gives knot by knot; CollisionModel.near agrees with
+    the pairs distances() finds: the left vs right lower legs (the gallop's set) and the feet
+    against the ground."""
+    legs = (["front_left_lower_leg", "back_left_lower_leg"],
+            ["front_right_lower_leg", "back_right_lower_leg"])
+    rng = np.random.default_rng(8)
+    qs = np.tile(littledog.nominal_posture(), (60, 1))
+    qs[:, 6:] += rng.normal(scale=0.6, size=(60, 12))
+    qs[:, 5] += rng.uniform(-0.01, 0.1, size=60)
+    upper = [b for b in littledog.body_names if "lower_leg" not in b]
+    for model in (CollisionModel(littledog, only_between=legs),
+                  CollisionModel(littledog, world=[WorldBox.ground()], touching={"ground": upper},
+                                 only_between=(legs[0][:1], legs[1][:1]))):
+        check_near_and_many(model, qs)
+
+
+def check_near_and_many(model, qs):
+    c = C.MinDistance(model, d_min=0.02)
+    near = model.near(qs, within=0.02)
+    assert near.sum() >= 5 and (~near).sum() >= 5, near.sum()
+    assert [len(model.distances(q, within=0.02)) > 0 for q in qs] == near.tolist()
+    g, jac = c.evaluate_many(qs)
+    for k, q in enumerate(qs):
+        gk, jk, _ = c.evaluate(q)
+        np.testing.assert_array_equal(g[k], gk)
+        np.testing.assert_array_equal(jac[k], jk[0])
+    assert np.all(g[~near] == 0) and np.any(g[near] > 0)
+
+
 def test_gamma_hinge():
     from wholebody.collision import gamma, gamma_derivative
     x = np.linspace(-50, 5, 2001)

@@ -264,25 +264,46 @@ class CollisionModel:
                            for i in range(len(self.robot.body_names))])
         return np.einsum("bij,bj->bi", body_t[self.node_body], self.node_rel[:, :, 3])[:, :3]
 
+    def _bounds(self, centers: np.ndarray):
+        """Lower bounds on the distance of every self pair and every world pair from the shape
+        centres (..., nodes, 3): bounding spheres, and a sphere against a box's bounds."""
+        i, j = (self.self_pairs[:, 0], self.self_pairs[:, 1]) if len(self.self_pairs) else ([], [])
+        self_bound = (np.linalg.norm(centers[..., i, :] - centers[..., j, :], axis=-1)
+                      - (self.node_radius[i] + self.node_radius[j]))
+        world_bound = np.zeros(centers.shape[:-2] + (len(self.world_pairs),))
+        for n, (a, w) in enumerate(self.world_pairs):
+            lo, hi = self.world_aabb[w]
+            c = centers[..., a, :]
+            world_bound[..., n] = (np.linalg.norm(np.maximum(0, np.maximum(lo - c, c - hi)), axis=-1)
+                                   - self.node_radius[a])
+        return self_bound, world_bound
+
     def distances(self, q, within: float = np.inf) -> list[PairDistance]:
         """Signed distances of the pairs whose bounding volumes are closer than ``within``
         (every pair for the default), with witness points."""
         self.robot.skeleton.setPositions(self.robot.check_configuration(q))
-        centers = self._shape_centers()
+        self_bound, world_bound = self._bounds(self._shape_centers())
         out = []
-        if len(self.self_pairs):
-            i, j = self.self_pairs[:, 0], self.self_pairs[:, 1]
-            radii = self.node_radius[i] + self.node_radius[j]
-            bound = np.linalg.norm(centers[i] - centers[j], axis=1) - radii
-            for k in np.flatnonzero(bound < within):
-                a, b = self.self_pairs[k]
-                out.append(self._distance(("s", a, b), self.nodes[a], self.nodes[b], a, b))
-        for a, w in self.world_pairs:
-            lo, hi = self.world_aabb[w]
-            gap = np.linalg.norm(np.maximum(0, np.maximum(lo - centers[a], centers[a] - hi)))
-            if gap - self.node_radius[a] < within:
-                out.append(self._distance(("w", a, w), self.nodes[a], self.world_frames[w], a, None, w))
+        for k in np.flatnonzero(self_bound < within):
+            a, b = self.self_pairs[k]
+            out.append(self._distance(("s", a, b), self.nodes[a], self.nodes[b], a, b))
+        for n in np.flatnonzero(world_bound < within):
+            a, w = self.world_pairs[n]
+            out.append(self._distance(("w", a, w), self.nodes[a], self.world_frames[w], a, None, w))
         return out
+
+    def near(self, qs, within: float) -> np.ndarray:
+        """Which of the configurations qs (K, nq) have a pair whose bounding volumes are closer
+        than ``within``: the test :meth:`distances` starts with, for all at once (body poses
+        from :func:`wholebody.knot_kinematics.world_transforms`, no DART query). Where it is
+        False, no pair is within ``within`` and :meth:`penalty` is 0."""
+        from . import knot_kinematics
+
+        qs = np.asarray(qs, float)
+        poses = knot_kinematics.world_transforms(knot_kinematics.tree(self.robot), qs)
+        centers = np.einsum("kbij,bj->kbi", poses[:, self.node_body], self.node_rel[:, :, 3])[..., :3]
+        self_bound, world_bound = self._bounds(centers)
+        return (self_bound < within).any(axis=-1) | (world_bound < within).any(axis=-1)
 
     def _distance(self, key, f1, f2, a, b, w=None) -> PairDistance:
         group = self._group(key, f1, f2)

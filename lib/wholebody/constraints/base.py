@@ -109,3 +109,11 @@ class SingleKnotConstraint(Constraint):
 
     def _single(self, q: np.ndarray):
         raise NotImplementedError
+
+    def evaluate_many(self, qs):
+        """Values (K, size) and Jacobians (K, size, nq) with respect to the raw coordinates at
+        each of the configurations qs (K, nq) (the knots of a trajectory); subclasses may
+        compute them together."""
+        out = [self.evaluate(q) for q in qs]
+        return (np.array([g for g, _, _ in out]).reshape(len(out), self.size),
+                np.array([j[0] for _, j, _ in out]).reshape(len(out), self.size, self.robot.nq))

@@ -30,5 +30,16 @@ class MinDistance(SingleKnotConstraint):
         value, grad = self.model.penalty(q, self.d_min, self.scale, jacobian=True)
         return np.array([value]), grad[None, :]
 
+    def evaluate_many(self, qs):
+        """As :meth:`evaluate` at each configuration, asking DART only where a pair's bounding
+        volumes come within d_min (elsewhere the penalty and its gradient are 0)."""
+        qs = np.asarray(qs, float)
+        g = np.zeros((len(qs), 1))
+        jac = np.zeros((len(qs), 1, self.robot.nq))
+        for k in np.flatnonzero(self.model.near(qs, self.d_min)):
+            value, jacs, _ = self.evaluate(qs[k])
+            g[k], jac[k] = value, jacs[0]
+        return g, jac
+
     def min_distance(self, q) -> float:
         return self.model.min_distance(q)

@@ -402,17 +402,25 @@ class Transcription:
               lambda: [(ix["k"][1:], 1 / self.mg), (ix["k"][:-1], -1 / self.mg), (ix["kd"][1:], -h),
                        (hi, -kd[1:, :, None])])
         for constraint, knots in self._knot_constraints:
-            for ks in knots:
-                g, jq, _ = constraint.evaluate([q[k] for k in ks])
-                jac = [(ix["q"][k][None], jk[None]) for k, jk in zip(ks, jq, strict=True)]
-                lo, up = constraint.lower, constraint.upper
-                eq = lo == up
+            if constraint.num_knots == 1:       # all its knots at once
+                ks = np.array([kt[0] for kt in knots])
+                g, jq = constraint.evaluate_many(q[ks])
+                groups = [(g, [(ix["q"][ks], jq)])]
+            else:
+                groups = []
+                for kt in knots:
+                    g, jqs, _ = constraint.evaluate([q[k] for k in kt])
+                    jac = [(ix["q"][k][None], jk[None]) for k, jk in zip(kt, jqs, strict=True)]
+                    groups.append((g[None], jac))
+            lo, up = constraint.lower, constraint.upper
+            eq = lo == up
+            for g, jac in groups:
                 if eq.any():
-                    block(constraint.name, (g - lo)[eq][None], lambda: [(c_, m[:, eq]) for c_, m in jac])
+                    block(constraint.name, (g - lo)[:, eq], lambda: [(c_, m[:, eq]) for c_, m in jac])
                 for bound, sign in ((lo, 1.0), (up, -1.0)):
                     rows_ = ~eq & np.isfinite(bound)
                     if rows_.any():
-                        block(constraint.name, sign * (g - bound)[rows_][None],
+                        block(constraint.name, sign * (g - bound)[:, rows_],
                               lambda: [(c_, sign * m[:, rows_]) for c_, m in jac], inequality=True)
         if not known:
             self._pattern = (np.concatenate(rows), np.concatenate(cols), np.concatenate(ineq))
