@@ -305,7 +305,7 @@ class Transcription:
         Every set is evaluated for all its knots at once: the kinematics of all knots come from
         :func:`wholebody.knot_kinematics.evaluate`, and the rows of a set are stacked knot
         after knot (measured on the walking trot against a loop over knots asking DART for each
-        quantity: 27 -> 4 ms with the Jacobian, 8 -> 2.8 ms without)."""
+        quantity: 27 -> 2.7 ms with the Jacobian, 8 -> 1.5 ms without)."""
         L, robot, n, P = self.layout, self.robot, self.N, self.P
         ix = L.idx
         vals, rows, cols, data, ineq, sets = [], [], [], [], [], []
