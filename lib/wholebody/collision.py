@@ -258,11 +258,10 @@ class CollisionModel:
             self._groups[key] = group
         return group
 
-    def _shape_centers(self) -> np.ndarray:
-        sk = self.robot.skeleton
-        body_t = np.array([sk.getBodyNode(i).getWorldTransform().matrix()
-                           for i in range(len(self.robot.body_names))])
-        return np.einsum("bij,bj->bi", body_t[self.node_body], self.node_rel[:, :, 3])[:, :3]
+    def _shape_centers(self, body_poses: np.ndarray) -> np.ndarray:
+        """World centres of the shapes (..., nodes, 3) from the bodies' poses (..., bodies, 4, 4)."""
+        offsets = self.node_rel[:, :, 3]
+        return np.einsum("...bij,bj->...bi", body_poses[..., self.node_body, :, :], offsets)[..., :3]
 
     def _bounds(self, centers: np.ndarray):
         """Lower bounds on the distance of every self pair and every world pair from the shape
@@ -281,8 +280,11 @@ class CollisionModel:
     def distances(self, q, within: float = np.inf) -> list[PairDistance]:
         """Signed distances of the pairs whose bounding volumes are closer than ``within``
         (every pair for the default), with witness points."""
-        self.robot.skeleton.setPositions(self.robot.check_configuration(q))
-        self_bound, world_bound = self._bounds(self._shape_centers())
+        sk = self.robot.skeleton
+        sk.setPositions(self.robot.check_configuration(q))
+        poses = np.array([sk.getBodyNode(i).getWorldTransform().matrix()
+                          for i in range(len(self.robot.body_names))])
+        self_bound, world_bound = self._bounds(self._shape_centers(poses))
         out = []
         for k in np.flatnonzero(self_bound < within):
             a, b = self.self_pairs[k]
@@ -301,8 +303,7 @@ class CollisionModel:
 
         qs = np.asarray(qs, float)
         poses = knot_kinematics.world_transforms(knot_kinematics.tree(self.robot), qs)
-        centers = np.einsum("kbij,bj->kbi", poses[:, self.node_body], self.node_rel[:, :, 3])[..., :3]
-        self_bound, world_bound = self._bounds(centers)
+        self_bound, world_bound = self._bounds(self._shape_centers(poses))
         return (self_bound < within).any(axis=-1) | (world_bound < within).any(axis=-1)
 
     def _distance(self, key, f1, f2, a, b, w=None) -> PairDistance:

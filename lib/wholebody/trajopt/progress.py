@@ -62,10 +62,11 @@ def make_progress(progress, method: str):
     notebook or on stderr), False, or a callable that receives each history entry."""
     if callable(progress):
         return progress, None
+    notebook = in_notebook()
     if progress == "auto":
-        progress = in_notebook()
+        progress = notebook
     if progress is True or progress is False:
-        line = LiveLine(method.upper(), in_notebook()) if progress else None
+        line = LiveLine(method.upper(), notebook) if progress else None
         return line, line
     raise TranscriptionError(f"unknown progress setting {progress!r}; settings: 'auto', True, False, or a "
                              f"callable that receives each iteration's history entry")

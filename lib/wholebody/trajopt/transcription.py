@@ -167,6 +167,7 @@ class Transcription:
         self.mg = robot.mass * 9.81
         nq, nv, P = robot.nq, robot.nv, len(self.points)
         self.P = P
+        self.radius = np.array([p.radius for p in self.points])     # (P,) sphere radius of each point
         scheduled = [p.name for p in self.points]
         for name in torque_points:
             if name not in scheduled:
@@ -369,8 +370,7 @@ class Transcription:
                     (ix["tau"], np.broadcast_to(-np.tile(np.eye(3), tau.shape[1]), (n, 3, tau.size // n)))]
 
         block("Euler: k' = sum (p - r) x F", kd - torque, euler_jacobian)
-        radius = np.array([p.radius for p in self.points])
-        height = pos[..., 2] - radius - self.terrain                # (N, P)
+        height = pos[..., 2] - self.radius - self.terrain           # (N, P)
         stance = self.stance.T                                      # (N, P)
         ks, js = np.nonzero(stance)
         block("stance: on the terrain", height[ks, js], lambda: [(ix["q"][ks], jp[ks, js, 2][:, None])])
