@@ -6,10 +6,12 @@ the time per SCP iteration as N grows.
 
 Each gait is solved by SCP and by IPOPT from the same initial guess, side by side, unless
 ``--method`` names one. The last line is one JSON object:
-{"gaits": {NAME: {"converged", "solve_s", "iterations", "max_violation", "cost", "flight_knots",
-"base_residual_mg", "method", "ipopt": {the same keys}}}, "seconds_per_iteration": {N: s}}: the
-top-level figures of a gait are SCP's (or --method's), ``ipopt`` holds IPOPT's;
-``flight_knots`` is the longest run of knots with every foot above the ground.
+{"gaits": {NAME: {"converged", "feasible", "solve_s", "iterations", "max_violation", "cost",
+"flight_knots", "base_residual_mg", "certificate_passed", "method", "ipopt": {the same keys}}},
+"seconds_per_iteration": {N: s}}: the top-level figures of a gait are SCP's (or --method's),
+``ipopt`` holds IPOPT's; ``converged`` is feasible and optimal; ``flight_knots`` is the longest
+run of knots with every foot above the ground; ``base_residual_mg`` the plan certificate's
+whole-body floating-base residual (corrected inverse dynamics, vdot by backward difference).
 Reference on this machine class: pydrake 1.51
 with SNOPT on the Underactuated course's notebook, walking_trot 6.6 s, running_trot 23.6 s,
 rotary_gallop 111 s, bound fails.
@@ -25,26 +27,28 @@ from pathlib import Path
 import wholebody
 from wholebody import trajopt
 from wholebody.scenarios import littledog_gaits as G
-from wholebody.trajopt.scp import SCP, _trust_scale
-from wholebody.verify import airborne_knots, longest_run, verify_trajectory
+from wholebody.trajopt.scp import SCP, trust_scale
+from wholebody.verify import airborne_knots, longest_run
 
 ALL = ["walking_trot", "running_trot", "rotary_gallop", "bound"]
 
 
 def run(name: str, method: str, scheme: str, save: Path | None, robot) -> dict:
     tr, x0 = G.build(name, robot, scheme=scheme)
-    result = trajopt.solve(tr, x0, method=method)
+    result = trajopt.solve(tr, x0, method=method, progress=False)
     traj = tr.trajectory(result.x)
-    report = verify_trajectory(robot, traj, mu=tr.mu, stance=tr.stance_table())
+    report = G.certificate(tr, traj, name)
     if save is not None:
         traj.save(save / f"{name}_{method}.npz")
-    out = {"method": method, "converged": bool(result.success), "solve_s": result.time_s,
-           "iterations": result.iterations, "max_violation": result.max_violation, "cost": result.cost,
-           "flight_knots": longest_run(airborne_knots(robot, traj)),
-           "base_residual_mg": report.value("inverse dynamics floating-base residual")}
-    print(f"{name:14s} {method:5s} converged {out['converged']!s:5s}  {out['solve_s']:6.1f} s  "
-          f"{out['iterations']:4d} it  violation {out['max_violation']:.1e}  cost {out['cost']:.4g}  "
-          f"flight knots {out['flight_knots']}  DART residual {out['base_residual_mg']:.2e} m g", flush=True)
+    out = {"method": method, "converged": bool(result.success and result.converged), "feasible": result.success,
+           "solve_s": result.time_s, "iterations": result.iterations, "max_violation": result.max_violation,
+           "cost": result.cost, "flight_knots": longest_run(airborne_knots(robot, traj)),
+           "base_residual_mg": report.value("inverse dynamics floating-base residual"),
+           "certificate_passed": report.passed}
+    print(f"{name:14s} {method:5s} {result.status():32s} {out['solve_s']:6.1f} s  {out['iterations']:4d} it  "
+          f"violation {out['max_violation']:.1e}  cost {out['cost']:.4g}  flight knots {out['flight_knots']}  "
+          f"floating-base residual {out['base_residual_mg']:.3f} m g  certificate "
+          f"{'passed' if report.passed else 'FAILED: ' + ', '.join(report.failed())}", flush=True)
     return out
 
 
@@ -59,12 +63,12 @@ def seconds_per_iteration(robot, scheme: str) -> dict:
         start = time.perf_counter()
         scp = SCP(tr, x0)
         nl = tr.nonlinear(x0)
-        scp.step(x0, nl[0], scp.jacobian(nl), 0.2 * _trust_scale(tr), 10.0)     # compiles the subproblem
+        scp.step(x0, nl[0], scp.jacobian(nl), 0.2 * trust_scale(tr), 10.0)     # compiles the subproblem
         compiled = time.perf_counter() - start
         start = time.perf_counter()
         for _ in range(3):
             nl = tr.nonlinear(x0)
-            scp.step(x0, nl[0], scp.jacobian(nl), 0.2 * _trust_scale(tr), 10.0)
+            scp.step(x0, nl[0], scp.jacobian(nl), 0.2 * trust_scale(tr), 10.0)
         out[n] = (time.perf_counter() - start) / 3
         print(f"N = {n:3d}: {tr.n} variables, {out[n]:.2f} s per SCP iteration (evaluation, Jacobian, convex "
               f"solve), {compiled:.1f} s to build and compile the subproblem once", flush=True)
@@ -74,7 +78,7 @@ def seconds_per_iteration(robot, scheme: str) -> dict:
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--gait", choices=ALL)
-    parser.add_argument("--method", choices=["scp", "ipopt", "slsqp"],
+    parser.add_argument("--method", choices=list(trajopt.SOLVERS),
                         help="only this solver (default: SCP and IPOPT side by side)")
     parser.add_argument("--scheme", default="momentum", choices=["momentum", "original"])
     parser.add_argument("--save", type=Path, metavar="DIR")

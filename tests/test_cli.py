@@ -42,7 +42,7 @@ def test_usage_errors(argv):
 
 def test_plan_refuses_unknown_robot_and_gait(capsys):
     assert cli.main(["plan", "atlas", "--gait", "running"]) == 2
-    assert "no gait planner for robot 'atlas'; robots: ['littledog']" in capsys.readouterr().err
+    assert "no planner for robot 'atlas'; robots: ['littledog']" in capsys.readouterr().err
     assert cli.main(["plan", "littledog", "--gait", "gallop"]) == 2
     err = capsys.readouterr().err
     assert "unknown gait 'gallop'" in err and "rotary_gallop" in err and "walking_trot" in err
@@ -56,7 +56,121 @@ def test_plan_writes_a_verified_trajectory(tmp_path, capsys):
     out = tmp_path / "walk.npz"
     assert cli.main(["plan", "littledog", "--gait", "walking_trot", "--out", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "converged:" in text and "VIOLATED" not in text
+    assert "converged (feasible and optimal):" in text and "VIOLATED" not in text
     assert "integration q (backward Euler)" in text and "accepted" in text
+    assert "certificate" in text and "PASSED" in text and "periodic seam: jump in v" in text
+    assert "floating-base residual" in text and "within the threshold of 0.25 m g" in text
+    assert "discretization" in text
     traj = Trajectory.load(out)
     assert traj.robot == "littledog" and traj.num_knots == 21
+    assert traj.status == "converged (feasible and optimal)" and traj.mu == 1.0 and traj.stance
+    assert cli.main(["show", str(out), "--gait", "walking_trot", "--cycles", "2", "--slow", "4",
+                     "--html", str(tmp_path / "walk.html")]) == 0
+    text = capsys.readouterr().out
+    assert "PASSED" in text and "played 4x slower than real time" in text
+    assert "81 knots" in text, "two strides: four half strides of 21 knots joined at three seams"
+
+
+def test_plan_help_lists_the_gaits():
+    done = subprocess.run([sys.executable, "-m", "wholebody.cli", "plan", "--help"], capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == 0
+    text = " ".join(done.stdout.split())
+    assert "littledog: walking_trot, running_trot, rotary_gallop, bound" in text and "Ctrl-C" in text
+
+
+def test_run_help_exits_zero():
+    from wholebody import paths
+
+    done = subprocess.run(["bash", str(paths.REPO_ROOT / "run"), "--help"], capture_output=True, text=True,
+                          timeout=60)
+    assert done.returncode == 0 and "./run test" in done.stdout
+
+
+@pytest.mark.parametrize("argv,message", [
+    (["plan", "littledog", "--gait", "walking_trot", "--max-iterations", "-1"], "--max-iterations must be >= 0"),
+    (["plan", "littledog", "--gait", "walking_trot", "--method", "slsqp"],
+     "solver 'slsqp' handles at most 1000 variables in practical time"),
+])
+def test_plan_refuses_bad_settings(argv, message, capsys, tmp_path):
+    assert cli.main(argv + ["--out", str(tmp_path / "x.npz")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and message in err, err
+    assert not (tmp_path / "x.npz").exists()
+
+
+def test_ctrl_c_saves_the_last_iterate_and_exits_130(tmp_path):
+    """SIGINT during `wholebody plan`: the solve stops at the end of its iteration, the last
+    accepted iterate is written, marked interrupted, and the command exits 130 with one line."""
+    import signal
+    import time
+
+    from wholebody.trajectory import Trajectory
+
+    out = tmp_path / "run.npz"
+    proc = subprocess.Popen([sys.executable, "-m", "wholebody.cli", "plan", "littledog", "--gait", "running_trot",
+                             "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    first = proc.stdout.readline()          # "planning ..." once the problem is built
+    assert first.startswith("planning littledog running_trot"), first
+    deadline = time.time() + 120
+    while time.time() < deadline and "   3  cost" not in first:   # let three iterations pass
+        first = proc.stdout.readline()
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130, (stdout[-500:], stderr[-2000:])
+    assert "Traceback" not in stderr
+    assert stderr.strip().splitlines()[-1].startswith("interrupted: wrote the last accepted iterate"), stderr
+    traj = Trajectory.load(out)
+    assert traj.status.startswith("interrupted") and traj.num_knots == 21
+
+
+def test_compare_outputs_reports_what_differs(tmp_path):
+    """figures --check's comparison: the same PNG and plan are the same; a changed patch of
+    pixels, a moved plan and other bytes are reported with how much they differ."""
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from wholebody.figures import compare_output
+    from wholebody.trajectory import Trajectory
+
+    old, new = tmp_path / "old", tmp_path / "new"
+    old.mkdir()
+    new.mkdir()
+    img = np.ones((50, 80, 3))
+    plt.imsave(old / "a.png", img)
+    plt.imsave(new / "a.png", img)
+    img[:10, :10] = 0.0
+    plt.imsave(new / "b.png", img)
+    plt.imsave(old / "b.png", np.ones((50, 80, 3)))
+    plan = Trajectory("x", ["a"], [0, 1], np.zeros((2, 1)), np.zeros((2, 1)), np.zeros((2, 3)), np.zeros((2, 3)),
+                      np.zeros((2, 6)))
+    plan.save(old / "p.npz")
+    plan.q[1, 0] = 1e-3
+    plan.save(new / "p.npz")
+    (old / "c.html").write_text("x")
+    (new / "c.html").write_text("y")
+    assert compare_output(new / "a.png", old / "a.png").same
+    b = compare_output(new / "b.png", old / "b.png")
+    assert not b.same and "2.500 % of pixels" in b.detail
+    p = compare_output(new / "p.npz", old / "p.npz")
+    assert not p.same and "1.00e-03" in p.detail
+    assert not compare_output(new / "c.html", old / "c.html").same
+    assert "no committed file" in compare_output(new / "a.png", old / "none.png").detail
+
+
+def test_no_tracked_file_refers_outside_the_repository():
+    """Every fact the project uses is in the repository: no tracked file points a reader to
+    the developers' shared folder."""
+    from wholebody import paths
+
+    listed = subprocess.run(["git", "ls-files"], cwd=paths.REPO_ROOT, capture_output=True, text=True)
+    if listed.returncode != 0:
+        pytest.skip("not a git checkout")
+    offenders = []
+    for name in listed.stdout.split():
+        path = paths.REPO_ROOT / name
+        if path.suffix in {".png", ".npz", ".html"} or not path.is_file():
+            continue
+        if "../" + "shared" in path.read_text(errors="ignore"):
+            offenders.append(name)
+    assert offenders == []

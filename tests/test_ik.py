@@ -33,9 +33,10 @@ def test_fig2_from_random_initial_guesses(fig2):
         for c in fig2.ik.constraints:
             aux = c.aux_initial()
             assert c.violation(c.values([r.q], aux)) <= 1e-6, c.name
+            assert c.measured_violation([r.q], aux)[0] <= 1e-6, c.name
         assert np.all(r.q >= fig2.robot.position_lower - 1e-9)
         assert np.all(r.q <= fig2.robot.position_upper + 1e-9)
-        assert fig2.collision.min_distance(r.q) >= fig2_ik.MIN_DISTANCE - 1e-3
+        assert fig2.collision.min_distance(r.q) >= fig2_ik.MIN_DISTANCE - 1e-6   # metres, not the penalty
         assert fig2_ik.gaze_angle(fig2, r.q) <= fig2_ik.GAZE_HALF_ANGLE + 1e-5
 
 
@@ -81,3 +82,25 @@ def test_ik_bad_input(atlas):
     ik = InverseKinematics(atlas, [C.ComBounds(atlas, [-1, -1, 0.5], [1, 1, 1.5])])
     with pytest.raises(DimensionError, match=r"q_seed has shape \(3,\), expected \(36,\)"):
         ik.solve(np.zeros(3))
+
+
+def test_collision_success_is_judged_in_metres(atlas):
+    """Soles 4.96 mm above the ground at d_min = 5 mm: the hinge penalty is within 1e-6 (its
+    flat band), yet the posture is 0.04 mm short, and IK must report the failure in metres."""
+    from wholebody.collision import CollisionModel, WorldBox
+
+    model = CollisionModel(atlas, world=[WorldBox.ground()])
+    q = atlas.nominal_posture()
+    q[5] += 0.005 - model.min_distance(q) - 0.00004
+    assert model.min_distance(q) == pytest.approx(0.00496, abs=1e-9)
+    c = C.MinDistance(model, d_min=0.005)
+    assert c.violation(c.values([q])) <= 1e-6, "the penalty alone would call this a success"
+    shortfall, units = c.measured_violation([q])
+    assert units == "m" and shortfall == pytest.approx(4e-5, abs=1e-9)
+    rows = {r.name: r for r in InverseKinematics(atlas, [c]).violations(q)}
+    assert not rows["collision avoidance"].satisfied and rows["collision avoidance"].units == "m"
+    assert 0.0008 < c.blind_band() < 0.0009
+    # solved from there, the result holds d_min in metres
+    result = InverseKinematics(atlas, [c], q_nominal=q).solve(q)
+    assert result.success, result.table()
+    assert model.min_distance(result.q) >= 0.005 - 1e-6

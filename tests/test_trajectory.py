@@ -3,6 +3,7 @@ dynamics residual of a sampled motion shrinks as the knots get denser)."""
 
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -48,7 +49,8 @@ def test_free_flight_residual_shrinks_with_more_knots(littledog):
     for n in (16, 31, 61):
         idx = np.linspace(0, len(qs) - 1, n).round().astype(int)
         report = verify_trajectory(littledog, make(littledog, idx * fine, qs[idx], vs[idx]))
-        assert report.value("|com(q) - r|") < 1e-12 and report.value("|A(q) v - H|") < 1e-10
+        assert report.value("|com(q) - r|") < 1e-12 and report.value("|A(q) v - H| (angular)") < 1e-10
+        assert report.value("|A(q) v - H| (linear) / m") < 1e-10
         residual[n] = report.value("inverse dynamics floating-base residual")
     print("free-flight floating-base residual / (m g) at N = 16, 31, 61:", residual)
     assert residual[31] < 0.7 * residual[16] and residual[61] < 0.7 * residual[31]
@@ -62,12 +64,16 @@ def test_static_stance_verifies(atlas):
                 {name: np.tile(f, (n, 1)) for name, f in forces.items()})
     report = verify_trajectory(atlas, traj, mu=0.5, stance={name: np.ones(n, bool) for name in forces})
     for row in report.rows:
-        assert row.value < 1e-9, (row.name, row.value)
+        if row.name != "joint torque / effort limit":
+            assert row.value < 1e-9, (row.name, row.value)
+    assert report.passed and "PASSED" in report.table(), report.table()
+    assert 0 < report.value("joint torque / effort limit") < 1, "standing needs torque, within Atlas's limits"
     assert "inverse dynamics floating-base residual" in report.table()
     # dropping the forces leaves gravity unbalanced, and the table says so
     bare = make(atlas, np.linspace(0, 1, n), [q] * n, [np.zeros(atlas.nv)] * n)
     unbalanced = verify_trajectory(atlas, bare).value("inverse dynamics floating-base residual")
     assert unbalanced == pytest.approx(1.0)
+    assert not verify_trajectory(atlas, bare).passed
 
 
 def test_airborne_knots(littledog):
@@ -131,3 +137,42 @@ def test_trajectory_bad_input(tmp_path, atlas, littledog):
         verify_trajectory(littledog, traj)
     with pytest.raises(DimensionError, match="stance of 'l_foot_toe_in' has shape"):
         verify_trajectory(atlas, traj, stance={"l_foot_toe_in": [True]})
+
+
+def _damaged_files(tmp_path, good: Path) -> dict[str, Path]:
+    raw = good.read_bytes()
+    files = {}
+    for name, content in (("empty", b""), ("truncated", raw[: len(raw) // 2]),
+                          ("random", np.random.default_rng(0).bytes(4096))):
+        files[name] = tmp_path / f"{name}.npz"
+        files[name].write_bytes(content)
+    flipped = bytearray(raw)
+    at = raw.index(b"\x93NUMPY", raw.index(b"q.npy")) + 200      # inside the q array's data
+    flipped[at] ^= 0xFF
+    files["flipped byte"] = tmp_path / "flipped.npz"
+    files["flipped byte"].write_bytes(bytes(flipped))
+    np.savez(tmp_path / "objects.npz", q=np.array([{"code": 1}], dtype=object))
+    files["pickled entry"] = tmp_path / "objects.npz"
+    files["directory"] = tmp_path / "a_folder.npz"
+    files["directory"].mkdir()
+    return files
+
+
+EXPECTED_REASON = {"empty": "is empty", "truncated": "not a trajectory file", "random": "not a trajectory file",
+                   "flipped byte": "damaged", "pickled entry": "not a numpy array", "directory": "is a directory"}
+
+
+def test_damaged_files_give_a_clear_error(tmp_path, littledog):
+    """Each damaged file gets a ModelLoadError naming what is wrong, never numpy's traceback
+    and never the advice to load with allow_pickle (which would run code from the file)."""
+    qs, vs, fine = free_flight(littledog, duration=0.05)
+    good = make(littledog, np.arange(len(qs)) * fine, qs, vs).save(tmp_path / "good.npz")
+    for kind, path in _damaged_files(tmp_path, good).items():
+        with pytest.raises(ModelLoadError) as err:
+            Trajectory.load(path)
+        assert EXPECTED_REASON[kind] in str(err.value), (kind, str(err.value))
+        assert "allow_pickle" not in str(err.value), kind
+        done = subprocess.run([sys.executable, "-m", "wholebody.cli", "show", str(path)], capture_output=True,
+                              text=True, timeout=120)
+        assert done.returncode == 2 and "Traceback" not in done.stderr and "allow_pickle" not in done.stderr, kind
+        assert done.stderr.startswith("error: ") and EXPECTED_REASON[kind] in done.stderr, (kind, done.stderr)

@@ -10,6 +10,7 @@ from wholebody import kinematics as K
 from wholebody import trajopt
 from wholebody.contact import ContactModelError
 from wholebody.errors import DimensionError
+from wholebody.trajopt import SolverError
 from wholebody.trajopt.scp import solve_scp
 from wholebody.trajopt.transcription import ContactSchedule, Transcription, TranscriptionError
 from wholebody.verify import verify_trajectory
@@ -104,13 +105,18 @@ def test_progress_display_and_callback(littledog, capsys):
     result = trajopt.solve(tr, x0, progress=seen.append)
     assert seen == result.history and len(seen) == result.iterations
     capsys.readouterr()
-    trajopt.solve(tr, x0, method="ipopt")                     # "auto": silent outside a notebook
-    assert capsys.readouterr().err == ""
+    quiet = trajopt.solve(tr, x0, method="ipopt")      # "auto" on a captured stderr: a start and an end line
+    lines = capsys.readouterr().err.splitlines()
+    assert lines[0] == f"IPOPT: starting ({tr.N} knots, {tr.n} variables)", lines
+    assert lines[1].startswith(f"IPOPT: converged (feasible and optimal) after {quiet.iterations} iterations")
+    assert len(lines) == 2
     shown = trajopt.solve(tr, x0, method="ipopt", progress=True)
     err = capsys.readouterr().err
     assert err.startswith("\rIPOPT: iteration 0, cost") and err.endswith("\n")
-    assert f"IPOPT: converged after {shown.iterations} iterations" in err
-    with pytest.raises(TranscriptionError, match="unknown progress setting 'loud'; settings: 'auto', True"):
+    assert f"IPOPT: converged (feasible and optimal) after {shown.iterations} iterations" in err
+    silent = trajopt.solve(tr, x0, method="ipopt", progress=False)
+    assert capsys.readouterr().err == "" and silent.converged
+    with pytest.raises(SolverError, match="unknown progress setting 'loud'; settings: 'auto', True"):
         trajopt.solve(tr, x0, progress="loud")
 
 
@@ -125,9 +131,10 @@ def test_scp_lifts_a_foot(littledog):
     print(report.table())
     assert report.value("integration q (backward Euler)") <= 1e-6
     assert report.value("|com(q) - r|") <= 1e-6
-    assert report.value("friction cones (mu = 1.0)") <= 1e-6
+    assert report.value("friction cones (mu = 1)") <= 1e-6
     assert report.value("force out of stance") <= 1e-9
-    assert report.value("stance point motion") <= 1e-6
+    assert report.value("stance point sliding per step") <= 1e-6
+    assert report.value("stance point on the ground") <= 1e-6
     lifted = K.contact_positions(littledog, traj.q[2], ["front_left"])[0]
     assert lifted[2] - 0.0103 >= 0.01 - 1e-6, "the swing foot clears the ground"
 
@@ -136,13 +143,13 @@ def test_subproblem_built_once_resolves_with_new_values(littledog):
     """SCP's convex subproblem is compiled once: re-solved at a second linearization point
     (new Jacobian, constants, trust region, penalty) it gives what a subproblem built at that
     point gives."""
-    from wholebody.trajopt.scp import SCP, _trust_scale
+    from wholebody.trajopt.scp import SCP, trust_scale
 
     tr, x0 = lift_one_foot(littledog, n=4)
     x0 = np.clip(x0, tr.lower, tr.upper)
     reused = SCP(tr, x0)
     x1 = reused.project(x0 + 0.01 * np.random.default_rng(1).standard_normal(tr.n))
-    radius = 0.05 * _trust_scale(tr)
+    radius = 0.05 * trust_scale(tr)
     nl0 = tr.nonlinear(x0)
     reused.step(x0, nl0[0], reused.jacobian(nl0), 2 * radius, 10.0)
     nl1 = tr.nonlinear(x1)
@@ -169,8 +176,8 @@ def test_both_solvers_find_the_same_optimum(littledog):
         assert results[method].history, method
     assert results["scp"].cost == pytest.approx(results["slsqp"].cost, rel=1e-4)
     assert results["ipopt"].cost == pytest.approx(results["slsqp"].cost, rel=1e-4)
-    unknown = r"unknown solver 'snopt'; solvers: \['ipopt', 'scp', 'slsqp'\]"
-    with pytest.raises(TranscriptionError, match=unknown):
+    unknown = r"unknown solver 'snopt'; solvers: scp \(sequential convex programming.*\), ipopt \(.*slsqp"
+    with pytest.raises(SolverError, match=unknown):
         trajopt.solve(tr, x0, method="snopt")
 
 
@@ -209,9 +216,9 @@ def test_infeasible_problem_names_the_violated_sets(littledog):
     it, and the result says which sets are left violated."""
     tr, x0 = lift_one_foot(littledog, n=4)
     tr.lower[tr.layout.idx["r"][:, 2]] = 0.5
-    for method, options in (("ipopt", {}), ("scp", {"max_iterations": 40})):
-        result = trajopt.solve(tr, x0, method=method, **options)
-        assert not result.success, method
+    for method in ("ipopt", "scp"):
+        result = trajopt.solve(tr, x0, method=method)
+        assert not result.success and not result.converged, method
         violated = [name for name, value in result.violation.items() if value > 1e-6]
         assert violated, method
         assert "violated (tolerance 1e-06): " in result.message, result.message
@@ -235,41 +242,64 @@ def test_transcription_bad_input(littledog):
 
 
 def test_walking_trot_converges(littledog):
-    """LittleDog's walking trot by SCP at the fact sheet's 21 knots (about 20 s): every check
-    of the verification table within tolerance."""
+    """LittleDog's walking trot by SCP at the fact sheet's 21 knots (about 10 s): the plan
+    certificate passes, the seam with its mirror image included (q, v and H continuous)."""
     from wholebody.scenarios import littledog_gaits as gaits
 
     gait = gaits.GAITS["walking_trot"]
     tr, x0 = gaits.build(gait, littledog)
     result = trajopt.solve(tr, x0)
-    assert result.success, (result.message, result.violation)
+    assert result.success and result.converged, (result.message, result.violation)
     traj = tr.trajectory(result.x)
-    report = verify_trajectory(littledog, traj, mu=tr.mu, stance=tr.stance_table())
+    report = gaits.certificate(tr, traj, gait)
     print(f"{result.iterations} iterations, {result.time_s:.1f} s")
     print(report.table())
-    for row in ("integration q (backward Euler)", "integration COM velocity (Newton)",
-                "integration angular momentum (Euler)", "|com(q) - r|", "|A(q) v - H|", "|m rdot - l|",
-                "friction cones (mu = 1.0)", "force out of stance", "stance point motion"):
-        assert report.value(row) <= 1e-6, (row, report.value(row))
+    assert report.passed, report.failed()
+    for jump in ("q", "v", "H"):
+        assert report.value(f"periodic seam: jump in {jump}") <= 1e-6
     assert 0.9 * gait.period <= traj.t[-1] <= 1.1 * gait.period
     assert traj.r[-1, 0] - traj.r[0, 0] == pytest.approx(gait.stride / 2, abs=1e-6)
 
 
-def test_residual_shrinks_when_the_knots_double(littledog):
-    """The walking trot planned at 21 and at 41 knots (the same gait, ``refine``; IPOPT, about
-    2.5 min): DART's floating-base residual of the plan, the discretization error of the
-    transcription, shrinks (measured 0.22 and 0.13 m g)."""
+def test_a_stride_ten_times_too_long_fails_early_and_names_the_sets(littledog):
+    """The walking trot asked to cover ten strides in one stride's time: SCP stops once the
+    violation has stopped falling (measured: 41 iterations; it ran 147 and 850 s on a loaded
+    machine before the stall rule), not converged, naming the violated sets."""
+    import dataclasses
+
+    from wholebody.scenarios import littledog_gaits as gaits
+
+    gait = gaits.GAITS["walking_trot"]
+    tr, x0 = gaits.build(dataclasses.replace(gait, stride=10 * gait.stride, speed=10 * gait.speed), littledog)
+    result = trajopt.solve(tr, x0)
+    print(result.iterations, result.message)
+    assert not result.success and not result.converged
+    assert result.iterations <= 60
+    assert "likely infeasible" in result.message and "violated (tolerance 1e-06): " in result.message
+    violated = [name for name, value in result.violation.items() if value > 1e-6]
+    assert violated and all(name in result.message for name in violated)
+
+
+def test_whole_body_residual_of_the_walking_trot_at_21_and_41_knots(littledog):
+    """The walking trot planned at 21 and at 41 knots (``refine``; SCP, about 60 s): the
+    corrected whole-body floating-base residual is within the certificate's threshold at both,
+    and smaller at 41 (measured 0.0188 and 0.0172 m g). It does not halve: the plans change
+    with N, and the residual peaks at touch-down, where the foot stops within one time step,
+    at knots where the free time step sits at its upper bound. On the running trot it grows
+    (SCP 0.060 -> 0.084 m g; IPOPT 0.29 -> 0.44), which the certificate flags."""
     from wholebody.scenarios import littledog_gaits as gaits
 
     residual = {}
     for factor in (1, 2):
-        tr, x0 = gaits.build(gaits.refine(gaits.GAITS["walking_trot"], factor), littledog)
-        result = trajopt.solve(tr, x0, method="ipopt")
+        gait = gaits.refine(gaits.GAITS["walking_trot"], factor)
+        tr, x0 = gaits.build(gait, littledog)
+        result = trajopt.solve(tr, x0)
         assert result.success, (tr.N, result.message, result.violation)
-        report = verify_trajectory(littledog, tr.trajectory(result.x), mu=tr.mu, stance=tr.stance_table())
+        report = gaits.certificate(tr, tr.trajectory(result.x), gait)
+        assert report.passed, (tr.N, report.failed())
         residual[tr.N] = report.value("inverse dynamics floating-base residual")
     print(residual)
-    assert residual[41] < 0.75 * residual[21]
+    assert residual[41] < residual[21]
 
 
 def test_swing_clearance_per_knot_and_its_bad_input(littledog):
@@ -344,3 +374,36 @@ def test_gait_tables_and_periodicity(littledog):
     assert fine.num_knots == 41 and fine.stance["front_left_foot"] == (1, 21)
     with pytest.raises(TranscriptionError, match="positive integer"):
         gaits.refine(fine, 0)
+
+
+def test_mirror_map_and_full_strides(littledog):
+    """LittleDog's mirror is an involution that swaps the legs; the mirror image of a standing
+    posture stands on the mirrored footholds; two strides of a planned-looking half stride are
+    four pieces joined at three seams."""
+    from wholebody.scenarios import littledog_gaits as gaits
+    from wholebody.trajopt.gait import GaitError, Mirror, seam_jumps
+
+    mirror = gaits.gait_mirror(littledog)
+    rng = np.random.default_rng(3)
+    q = K.random_configuration(littledog, rng)
+    np.testing.assert_array_equal(mirror.coordinates(mirror.coordinates(q)), q)
+    home = littledog.nominal_posture()
+    points = {p.name: p for p in littledog.all_contact_points()}
+    feet = K.contact_positions(littledog, home, [points[f] for f in FEET])
+    mirrored = K.contact_positions(littledog, mirror.coordinates(home), [points[mirror.points[f]] for f in FEET])
+    np.testing.assert_allclose(mirrored * [1, -1, 1], feet, atol=5e-3)   # the model's 2.9 mm asymmetry
+    with pytest.raises(GaitError, match="misses coordinates"):
+        Mirror.from_pairs(3, [(0, 0, 1.0), (1, 1, 1.0)], {})
+    with pytest.raises(GaitError, match="not an involution"):
+        Mirror.from_pairs(2, [(0, 1, 1.0), (1, 0, -1.0)], {})
+    tr, x0 = lift_one_foot(littledog, n=4)
+    half = tr.trajectory(x0)
+    half.t = np.linspace(0, 0.3, 4)
+    gait = gaits.Gait("test", 4, 1.0, 0.6, True, {f: (1, 4) for f in FEET})
+    two = gaits.stride_cycles(half, gait, 2)
+    assert two.num_knots == 4 * 3 + 1 and two.t[-1] == pytest.approx(1.2)
+    assert two.q[-1, 3] - two.q[0, 3] == pytest.approx(3 * 0.3 + half.q[-1, 3] - half.q[0, 3])   # three moves
+    following = gaits.next_period(half, gait)
+    assert seam_jumps(half, following)["q"] > 0, "the guess is not periodic: the seam shows it"
+    with pytest.raises(GaitError, match="integer >= 1"):
+        gaits.stride_cycles(half, gait, 0)

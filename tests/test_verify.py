@@ -47,3 +47,44 @@ def test_wrench_with_torque_and_named_frame(atlas):
     pushed = inverse_dynamics(atlas, q, zero, zero, {"l_hand_palm": np.concatenate([torque, np.zeros(3)])})
     np.testing.assert_allclose(plain.base_residual[:3] - pushed.base_residual[:3], torque, atol=1e-9)
     assert isinstance(pushed.torque("l_leg_kny"), float)
+
+
+def _wrenches_at_contact_points(robot, rng):
+    """Random world-frame wrenches at every contact point: a force, and at one point a torque."""
+    names = [p.name for p in robot.all_contact_points()]
+    out = {nm: rng.normal(scale=0.2 * robot.mass * 9.81, size=3) for nm in names}
+    out[names[0]] = np.concatenate([rng.normal(size=3), out[names[0]]])
+    return out
+
+
+def _reference_inverse_dynamics(robot, q, v, vdot, wrenches):
+    """M(q) vdot + C(q, v) + g(q) - sum_j J_j^T w_j straight from DART's mass matrix, Coriolis
+    and gravity terms and world Jacobians (none of inverse_dynamics' code)."""
+    sk = robot.skeleton
+    sk.setPositions(q)
+    sk.setVelocities(v)
+    tau = np.asarray(sk.getMassMatrix()) @ vdot + np.asarray(sk.getCoriolisAndGravityForces())
+    for name, w in wrenches.items():
+        body_name, offset = robot.point_on_body(name)
+        jac = np.asarray(sk.getWorldJacobian(sk.getBodyNode(body_name), offset))   # [angular; linear]
+        tau -= jac.T @ (w if w.shape == (6,) else np.r_[np.zeros(3), w])
+    sk.setVelocities(np.zeros(robot.nv))
+    return tau
+
+
+def test_inverse_dynamics_equals_mass_matrix_form_whatever_pose_came_before(robot):
+    """The generalized forces equal M vdot + C + g - sum J^T w (DART's terms, assembled
+    independently) to 1e-9, and do not depend on the pose the skeleton was left in: a
+    world-frame force added before the pose is set would act through the previous pose."""
+    rng = np.random.default_rng(7)
+    states = random_states(robot, n=4, seed=3)
+    previous = [q for q, _ in random_states(robot, n=3, seed=11)] + [robot.nominal_posture()]
+    for q, v in states:
+        vdot = rng.normal(size=robot.nv)
+        wrenches = _wrenches_at_contact_points(robot, rng)
+        expected = _reference_inverse_dynamics(robot, q, v, vdot, wrenches)
+        scale = max(1.0, np.abs(expected).max())
+        for before in previous:
+            robot.skeleton.setPositions(before)
+            got = inverse_dynamics(robot, q, v, vdot, wrenches).generalized_forces
+            np.testing.assert_allclose(got, expected, rtol=0, atol=1e-9 * scale)

@@ -101,3 +101,68 @@ def _children():
             except (OSError, IndexError):
                 pass
     return out
+
+
+def _flight_plan(littledog, n=9):
+    """A short planned-looking trajectory: standing, then two airborne knots, then standing."""
+    from wholebody.trajectory import Trajectory
+
+    q = np.tile(littledog.nominal_posture(), (n, 1))
+    q[3:6, 5] += 0.02
+    feet = [p.name for p in littledog.all_contact_points()]
+    stance = {nm: np.r_[np.ones(3, bool), np.zeros(3, bool), np.ones(n - 6, bool)] for nm in feet}
+    forces = {nm: np.outer(stance[nm], [0.0, 0.0, 0.25 * littledog.mass * 9.81]) for nm in feet}
+    t = np.linspace(0.0, 0.4, n)
+    r = np.array([K.com(littledog, qk) for qk in q])
+    return Trajectory("littledog", littledog.dof_names, t, q, np.zeros_like(q), r, np.zeros((n, 3)),
+                      np.zeros((n, 6)), forces, {}, stance, 1.0)
+
+
+def test_plan_figure_spans_the_whole_motion_and_keeps_coinciding_curves_apart(littledog):
+    """The gait diagram's time axis is the motion's (flight at the start and end included,
+    the same as the other time plots), flight is shaded, and coinciding force curves get
+    different line styles."""
+    from wholebody.verify import airborne_knots
+    from wholebody.viz.plan_plots import plan_figure
+
+    traj = _flight_plan(littledog)
+    flying = airborne_knots(littledog, traj)
+    assert flying.tolist() == [False] * 3 + [True] * 3 + [False] * 3
+    fig = plan_figure(traj, traj.stance, [{"iteration": 1, "cost": 1.0, "violation": 1e-7}], littledog.mass,
+                      airborne=flying)
+    gait, com, forces, momentum = fig.axes[:4]
+    for ax in (gait, com, forces, momentum):
+        assert ax.get_xlim() == pytest.approx((traj.t[0], traj.t[-1]))
+    assert any(patch.get_label() == "flight" for patch in gait.patches), "flight shaded"
+    styles = {(line.get_linestyle(), line.get_marker()) for line in forces.get_lines()}
+    assert len(styles) == 4, "four feet with the same force: four different styles"
+
+
+def test_snapshot_strip_is_cropped_and_marks_the_stance_feet(tmp_path, littledog):
+    from wholebody.viz.plan_plots import snapshot_strip
+
+    traj = _flight_plan(littledog)
+    path = snapshot_strip(littledog, traj, [0, 4], ["stance", "flight"], tmp_path / "strip.png")
+    img = mpimg.imread(path)[..., :3]
+    blank_rows = np.all(img > 0.98, axis=(1, 2)).mean()
+    assert blank_rows < 0.25, f"{100 * blank_rows:.0f} % of the rows are empty"
+    green = (img[..., 1] > img[..., 0] + 0.15) & (img[..., 1] > img[..., 2] + 0.15)
+    left, right = green[:, : img.shape[1] // 2], green[:, img.shape[1] // 2:]
+    assert left.sum() > 20 and right.sum() == 0, "green stance marks only where the feet are down"
+
+
+def test_animation_is_real_time_by_default_slowed_on_request_and_deterministic(tmp_path, littledog):
+    """Frames at 30 per second of motion (x slow), interpolated between knots, and the same
+    scene twice gives the same page byte for byte (meshcat's random ids numbered instead)."""
+    from wholebody.viz.meshcat_view import animation_viewer, write_animation
+
+    traj = _flight_plan(littledog)
+    for slow in (1, 4):
+        view = animation_viewer(littledog, traj, slow=slow)
+        assert view.window.counts["set_animation"] == 1
+        assert view.frames == int(np.floor(0.4 * slow * 30 + 1e-6)) + 1
+    a = write_animation(littledog, traj, tmp_path / "a.html").read_bytes()
+    b = write_animation(littledog, traj, tmp_path / "b.html").read_bytes()
+    assert a == b
+    with pytest.raises(DimensionError, match="slow-motion factor must be > 0"):
+        animation_viewer(littledog, traj, slow=0)

@@ -1,9 +1,9 @@
 """Write the project's robot models (data/robots/*.urdf) from the reference fact tables.
 
-This is the authoring step, run by developers, not by users: it reads the number tables in
-``../shared/reference/robots/`` (masses, inertias, joint origins, limits and primitive
-collision shapes read off the public robot descriptions cited in ``data/README.md``) and
-writes URDF files of the project's own, with primitive geometry only.
+This is the authoring step, run by developers, not by users: it reads number tables (CSV:
+masses, inertias, joint origins, limits and primitive collision shapes, read off the public
+robot descriptions cited in ``data/README.md``; the tables are not distributed with the
+project) and writes URDF files of the project's own, with primitive geometry only.
 
 Choices made here (documented again in ``data/README.md``):
 
@@ -23,7 +23,7 @@ Choices made here (documented again in ``data/README.md``):
 
 Usage::
 
-    python tools/author_models.py [--reference ../shared/reference/robots]
+    python tools/author_models.py --reference DIR    # DIR: the CSV tables of both robots
 """
 
 from __future__ import annotations
@@ -252,7 +252,8 @@ def author_littledog(ref: Path) -> str:
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--reference", type=Path, default=ROOT.parent / "shared" / "reference" / "robots")
+    parser.add_argument("--reference", type=Path, required=True, metavar="DIR",
+                        help="folder of the reference CSV tables (atlas_links.csv, atlas_joints.csv, ...)")
     args = parser.parse_args()
     out = ROOT / "data" / "robots"
     urdf, capsules = author_atlas(args.reference)

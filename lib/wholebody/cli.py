@@ -2,7 +2,7 @@
 
     wholebody figures [--only NAME] [--list] [--out DIR] [--save-notebooks]
     wholebody plan ROBOT --gait NAME [--out FILE] [--method scp|ipopt|slsqp] [--max-iterations K]
-    wholebody show TRAJECTORY.npz [--html FILE]
+    wholebody show TRAJECTORY.npz [--html FILE] [--gait NAME --cycles K] [--slow S]
 """
 
 from __future__ import annotations
@@ -11,8 +11,6 @@ import argparse
 import sys
 import time
 from pathlib import Path
-
-import numpy as np
 
 from . import paths
 from .errors import WholeBodyError
@@ -28,12 +26,38 @@ def _figures(args) -> int:
                 print(f"{'':10s}   {out}")
         return 0
     selected = figures.select(args.only)
+    if args.check:
+        import tempfile
+
+        with tempfile.TemporaryDirectory(prefix="wholebody-check-") as scratch:
+            status = _run_figures(selected, Path(scratch), save=False)
+            if status:
+                return status
+            return _report_differences(figures.compare_outputs(selected, Path(scratch), paths.figures_dir()))
     out = Path(args.out).resolve() if args.out else paths.figures_dir()
+    return _run_figures(selected, out, args.save_notebooks)
+
+
+def _report_differences(rows) -> int:
+    from . import figures
+
+    print(f"\nregenerated against committed (same: at most {100 * figures.PIXEL_FRACTION:g} % of pixels moved by "
+          f"more than {figures.PIXEL_DIFFERENCE}, plans within {figures.PLAN_DIFFERENCE:g}):")
+    for row in rows:
+        print(f"  {'same   ' if row.same else 'DIFFERS'}  {row.name:32s} {row.detail}")
+    differ = [row.name for row in rows if not row.same]
+    print(f"{len(rows) - len(differ)} of {len(rows)} outputs the same" + (f"; differ: {', '.join(differ)}" if differ else ""))
+    return 1 if differ else 0
+
+
+def _run_figures(selected, out: Path, save: bool) -> int:
+    from . import figures
+
     out.mkdir(parents=True, exist_ok=True)
     for i, nb in enumerate(selected, 1):
         print(f"[{i}/{len(selected)}] running notebooks/{nb.notebook} ...", flush=True)
         started = time.time()
-        seconds = figures.run_notebook(nb, out, save_notebook=args.save_notebooks)
+        seconds = figures.run_notebook(nb, out, save_notebook=save, progress=True)
         for name in nb.outputs:
             path = out / name
             if not path.is_file() or path.stat().st_mtime < started:
@@ -47,52 +71,84 @@ def _figures(args) -> int:
 PLANNERS = {"littledog": "wholebody.scenarios.littledog_gaits"}
 
 
-def _plan(args) -> int:
+def _planner(robot: str):
     import importlib
 
-    from . import trajopt
-    from .verify import verify_trajectory
+    if robot not in PLANNERS:
+        raise WholeBodyError(f"no planner for robot {robot!r}; robots: {sorted(PLANNERS)}")
+    return importlib.import_module(PLANNERS[robot])
 
-    if args.robot not in PLANNERS:
-        print(f"error: no gait planner for robot {args.robot!r}; robots: {sorted(PLANNERS)}",
-              file=sys.stderr)
-        return 2
-    scenario = importlib.import_module(PLANNERS[args.robot])
+
+def _gait_list() -> str:
+    """Every robot's gaits, for --help."""
+    return "; ".join(f"{robot}: {', '.join(_planner(robot).GAITS)}" for robot in PLANNERS)
+
+
+def _plan(args) -> int:
+    from . import trajopt
+
+    if args.max_iterations is not None and args.max_iterations < 0:
+        raise WholeBodyError(f"--max-iterations must be >= 0, got {args.max_iterations}")
+    scenario = _planner(args.robot)
     tr, x0 = scenario.build(args.gait)          # an unknown gait raises, naming the gaits
     print(f"planning {args.robot} {args.gait}: {tr.N} knots, {tr.n} variables, method {args.method}",
           flush=True)
     options = {} if args.max_iterations is None else {"max_iterations": args.max_iterations}
-    result = trajopt.solve(tr, x0, method=args.method, verbose=True, **options)
+    result = trajopt.solve(tr, x0, method=args.method, verbose=True, progress=False, **options)
     traj = tr.trajectory(result.x)
+    traj.status = result.status()
     out = Path(args.out)
     traj.save(out)
-    print(f"\n{result.message}: {result.iterations} iterations, {result.time_s:.1f} s, "
-          f"cost {result.cost:.6g} (" + ", ".join(f"{k} {v:.4g}" for k, v in result.cost_terms.items()) + ")")
+    if result.interrupted:
+        print(f"\ninterrupted: wrote the last accepted iterate ({result.iterations} iterations, "
+              f"{result.status()}) to {out}", file=sys.stderr)
+        return 130
+    print(f"\n{result.status()}: {result.iterations} iterations, {result.time_s:.1f} s, cost {result.cost:.6g} ("
+          + ", ".join(f"{k} {v:.4g}" for k, v in result.cost_terms.items()) + ")")
+    if result.message != "converged":
+        print(f"solver: {result.message}")
     print("\nconstraint set violation (transcription units, tolerance 1e-6):")
     for name, value in result.violation.items():
         print(f"  {name:32s} {value:9.2e}{'' if value <= 1e-6 else '  VIOLATED'}")
-    report = verify_trajectory(tr.robot, traj, mu=tr.mu, stance=tr.stance_table())
-    print("\n" + report.table())
+    _print_certificate(scenario.certificate(tr, traj, args.gait))
     print(f"\nwrote {out}")
     return 0 if result.success else 1
+
+
+def _print_certificate(report) -> None:
+    from .verify import RESIDUAL_MEANING
+
+    print("\nplan certificate (recomputed from the saved trajectory):\n" + report.table())
+    row = report.row("inverse dynamics floating-base residual")
+    verdict = ("within" if row.passed else "ABOVE") + f" the threshold of {row.threshold:g} m g"
+    print(f"\nfloating-base residual {row.value:.2e} m g, {verdict}: " + RESIDUAL_MEANING + ".")
 
 
 def _show(args) -> int:
     from .robot import load_robot
     from .trajectory import Trajectory
-    from .viz.meshcat_view import Viewer
+    from .verify import verify_trajectory
+    from .viz.meshcat_view import write_animation
 
+    if args.slow <= 0:
+        raise WholeBodyError(f"--slow must be > 0 (1 is real time, 4 four times slower), got {args.slow}")
+    if args.cycles < 1:
+        raise WholeBodyError(f"--cycles must be >= 1, got {args.cycles}")
     traj = Trajectory.load(args.trajectory)
     robot = load_robot(traj.robot)
     traj.check_robot(robot)
+    if traj.status:
+        print(f"plan status: {traj.status}")
+    _print_certificate(verify_trajectory(robot, traj))
+    played = traj
+    if args.gait is not None:
+        played = _planner(traj.robot).stride_cycles(traj, args.gait, args.cycles)
+    elif args.cycles > 1:
+        raise WholeBodyError("--cycles needs --gait (how the plan repeats: mirrored half strides or strides)")
     out = Path(args.html) if args.html else Path(args.trajectory).with_suffix(".html")
-    with Viewer() as view:
-        view.add_ground(size=(max(2.0, 2 * float(np.ptp(traj.q[:, 3]))) + 1.0, 2.0))
-        view.add_robot(robot)
-        view.animate(traj.q, traj.t - traj.t[0])
-        view.save_html(out)
-    print(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB): {traj.num_knots} knots over "
-          f"{traj.t[-1] - traj.t[0]:.3f} s of {traj.robot}")
+    write_animation(robot, played, out, slow=args.slow)
+    print(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB): {played.num_knots} knots over "
+          f"{played.t[-1] - played.t[0]:.3f} s of {traj.robot}, played {args.slow:g}x slower than real time")
     return 0
 
 
@@ -104,21 +160,29 @@ def main(argv=None) -> int:
     fig.add_argument("--only", metavar="NAME", help="one notebook (see --list) or one output file")
     fig.add_argument("--list", action="store_true", help="list the notebooks and the files they write")
     fig.add_argument("--out", metavar="DIR", help="write the figures here instead of figures/")
+    fig.add_argument("--check", action="store_true",
+                     help="regenerate into a scratch folder and compare each output with the committed one")
     fig.add_argument("--save-notebooks", action="store_true",
                      help="store the executed notebooks, with outputs, back into notebooks/")
     fig.set_defaults(run=_figures)
-    plan = sub.add_parser("plan", help="plan a gait; prints the iteration log and the verification table")
-    plan.add_argument("robot", help="robot with gait tables (littledog)")
-    plan.add_argument("--gait", required=True, help="gait name, e.g. walking_trot")
+    from .trajopt.solvers import SOLVERS
+
+    plan = sub.add_parser("plan", help="plan a gait; prints the iteration log and the plan certificate",
+                          description=f"Plan a gait. Gaits: {_gait_list()}. Ctrl-C stops the solve and "
+                                      f"saves the last accepted iterate, marked not converged (exit 130).")
+    plan.add_argument("robot", help=f"robot with gait tables ({', '.join(sorted(PLANNERS))})")
+    plan.add_argument("--gait", required=True, help=f"gait name ({_gait_list()})")
     plan.add_argument("--out", default="plan.npz", help="trajectory file to write (default plan.npz)")
-    plan.add_argument("--method", choices=["scp", "ipopt", "slsqp"], default="scp",
-                      help="solver: scp (sequential convex programming, default), ipopt, "
-                           "slsqp (small problems)")
-    plan.add_argument("--max-iterations", type=int, help="solver iteration limit (default: the solver's)")
+    plan.add_argument("--method", choices=list(SOLVERS), default="scp",
+                      help="solver: " + "; ".join(f"{s.name}: {s.about}" for s in SOLVERS.values()))
+    plan.add_argument("--max-iterations", type=int, help="solver iteration limit >= 0 (default: the solver's)")
     plan.set_defaults(run=_plan)
-    show = sub.add_parser("show", help="write a trajectory (.npz) as a static meshcat HTML animation")
+    show = sub.add_parser("show", help="print a plan's certificate and write it as a meshcat HTML animation")
     show.add_argument("trajectory", help="a .npz file written by Trajectory.save")
     show.add_argument("--html", metavar="FILE", help="output page (default: next to the .npz)")
+    show.add_argument("--gait", help=f"the plan's gait, to play full strides ({_gait_list()})")
+    show.add_argument("--cycles", type=int, default=1, help="strides to play (with --gait; default 1)")
+    show.add_argument("--slow", type=float, default=1.0, help="slow-motion factor (default 1: real time)")
     show.set_defaults(run=_show)
     args = parser.parse_args(argv)
     try:

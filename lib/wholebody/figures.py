@@ -4,6 +4,7 @@ source. This module lists the notebooks and what they write, and executes them."
 from __future__ import annotations
 
 import os
+import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -32,7 +33,8 @@ NOTEBOOKS = (
     FigureNotebook("gaits", "04_littledog_gaits.ipynb",
                    ("04_walking_trot_plan.png", "04_walking_trot_snapshots.png", "04_running_trot_plan.png",
                     "fig7_running_trot.png", "04_rotary_gallop_plan.png", "04_rotary_gallop_snapshots.png",
-                    "04_bound_plan.png", "04_bound_snapshots.png"),
+                    "04_bound_plan.png", "04_bound_snapshots.png", "04_running_trot.html", "04_walking_trot.npz",
+                    "04_running_trot.npz", "04_rotary_gallop.npz", "04_bound.npz"),
                    "Fig. 7: LittleDog's four gaits planned and verified with DART; running-trot snapshots"),
 )
 
@@ -48,10 +50,30 @@ def select(only: str | None) -> list[FigureNotebook]:
     raise UnknownNameError("figure", only, names)
 
 
+class CellProgress:
+    """Prints one line per code cell as it finishes: its number, its first line, its time."""
+
+    def __init__(self, book, out=None):
+        self.out = out or sys.stdout
+        self.code = [i for i, c in enumerate(book.cells) if c.cell_type == "code"]
+        self.started = time.perf_counter()
+
+    def start(self, cell, cell_index, **_):
+        self.started = time.perf_counter()
+
+    def done(self, cell, cell_index, **_):
+        first = next((ln for ln in cell.source.splitlines() if ln.strip() and not ln.startswith("#")), "")
+        number = self.code.index(cell_index) + 1 if cell_index in self.code else "?"
+        self.out.write(f"      cell {number}/{len(self.code)} {time.perf_counter() - self.started:6.1f} s  "
+                       f"{first[:70]}\n")
+        self.out.flush()
+
+
 def run_notebook(nb: FigureNotebook, figures: Path, save_notebook: bool = False,
-                 timeout_s: int = 3600) -> float:
+                 timeout_s: int = 3600, progress: bool = False) -> float:
     """Execute one notebook top to bottom with figures going to ``figures``; returns seconds.
-    With ``save_notebook`` the executed notebook (with outputs) replaces the source file."""
+    With ``save_notebook`` the executed notebook (with outputs) replaces the source file;
+    with ``progress`` a line per code cell is printed as it finishes."""
     import nbformat
     from nbclient import NotebookClient
 
@@ -61,9 +83,13 @@ def run_notebook(nb: FigureNotebook, figures: Path, save_notebook: bool = False,
     os.environ["WHOLEBODY_FIGURES_DIR"] = str(figures)
     start = time.perf_counter()
     try:
+        hooks = {}
+        if progress:
+            cells = CellProgress(book)
+            hooks = {"on_cell_start": cells.start, "on_cell_executed": cells.done}
         NotebookClient(book, timeout=timeout_s, kernel_name="python3",
                        extra_arguments=["--IPKernelApp.log_level=ERROR"],  # a local kernel: no TCP warning
-                       resources={"metadata": {"path": str(path.parent)}}).execute()
+                       resources={"metadata": {"path": str(path.parent)}}, **hooks).execute()
     finally:
         if previous is None:
             os.environ.pop("WHOLEBODY_FIGURES_DIR", None)
@@ -74,3 +100,47 @@ def run_notebook(nb: FigureNotebook, figures: Path, save_notebook: bool = False,
             cell.metadata.pop("execution", None)
         nbformat.write(book, path)
     return time.perf_counter() - start
+
+
+# --check: a regenerated figure counts as the same as the committed one within these
+PIXEL_DIFFERENCE = 0.1      # a pixel differs when a channel moves by more than this (0..1)
+PIXEL_FRACTION = 0.005      # ... and a picture differs when more than this fraction of pixels do
+PLAN_DIFFERENCE = 1e-6      # a plan differs when a value of q, v or a force moves by more than this
+
+
+@dataclass(frozen=True)
+class Difference:
+    name: str
+    same: bool
+    detail: str
+
+
+def compare_output(new: Path, old: Path) -> Difference:
+    """One regenerated output against the committed one, by its kind (.png, .npz, .html)."""
+    if not old.is_file():
+        return Difference(new.name, False, "no committed file to compare with")
+    if new.suffix == ".png":
+        import matplotlib.image as mpimg
+
+        a, b = mpimg.imread(new)[..., :3], mpimg.imread(old)[..., :3]
+        if a.shape != b.shape:
+            return Difference(new.name, False, f"size {a.shape[1]}x{a.shape[0]} against {b.shape[1]}x{b.shape[0]}")
+        moved = (abs(a - b).max(axis=2) > PIXEL_DIFFERENCE).mean()
+        return Difference(new.name, moved <= PIXEL_FRACTION,
+                          f"{100 * moved:.3f} % of pixels differ by > {PIXEL_DIFFERENCE} (largest {abs(a - b).max():.2f})")
+    if new.suffix == ".npz":
+        from .trajectory import Trajectory
+
+        a, b = Trajectory.load(new), Trajectory.load(old)
+        if a.q.shape != b.q.shape or set(a.forces) != set(b.forces):
+            return Difference(new.name, False, f"{a.num_knots} knots against {b.num_knots}, or other contacts")
+        moved = max([float(abs(a.q - b.q).max()), float(abs(a.v - b.v).max()), float(abs(a.t - b.t).max())]
+                    + [float(abs(a.forces[k] - b.forces[k]).max()) for k in a.forces])
+        return Difference(new.name, moved <= PLAN_DIFFERENCE, f"largest change of t, q, v, forces {moved:.2e}")
+    same = new.read_bytes() == old.read_bytes()
+    return Difference(new.name, same, "identical bytes" if same else
+                      f"bytes differ ({new.stat().st_size} against {old.stat().st_size})")
+
+
+def compare_outputs(notebooks, new_dir: Path, old_dir: Path) -> list[Difference]:
+    return [compare_output(new_dir / name, old_dir / name) for nb in notebooks for name in nb.outputs]

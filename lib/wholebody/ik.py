@@ -176,13 +176,12 @@ class InverseKinematics:
         auxes = auxes if auxes is not None else [c.aux_initial() for c in self.constraints]
         rows = []
         for c, aux in zip(self.constraints, auxes, strict=True):
-            g = c.values([q], aux)
-            viol = c.violation(g)
+            viol, units = c.measured_violation([q], aux)
             if c.num_aux:
                 a_lo, a_hi = c.aux_bounds()
                 viol = max(viol, float(np.max(np.r_[a_lo - aux, aux - a_hi, 0.0])))
             note = f"min distance {c.min_distance(q):.4f} m" if hasattr(c, "min_distance") else ""
-            rows.append(ViolationRow(c.name, c.units, viol, self.tolerance, note))
+            rows.append(ViolationRow(c.name, units, viol, self.tolerance, note))
         if self.joint_limits:
             over = np.r_[self.robot.position_lower - q, q - self.robot.position_upper, 0.0]
             rows.append(ViolationRow("joint limits", "rad", float(np.max(over)), self.tolerance))
@@ -214,6 +213,11 @@ class InverseKinematics:
                 q0 = warm.q
             result = self._solve_once(q0, max_iterations)
             total_iterations += result.iterations
+            if self._only_distances_short(result):
+                result = self._with_distance_margins()._solve_once(result.q, max_iterations)
+                result.violations = self.violations(result.q)   # judged against the asked d_min
+                result.success = all(r.satisfied for r in result.violations)
+                total_iterations += result.iterations
             if best is None or (result.success, -result.max_violation) > (best.success, -best.max_violation):
                 best = result
             if best.success:
@@ -222,6 +226,20 @@ class InverseKinematics:
         best.iterations = total_iterations
         best.time_s = time.perf_counter() - start
         return best
+
+    def _only_distances_short(self, result: IKResult) -> bool:
+        """True when the only failed rows are minimum distances (in metres): the penalty held
+        within tolerance, but its flat hinge let a pair a fraction of a millimetre inside d_min."""
+        failed = set(result.violated())
+        return bool(failed) and failed <= {c.name for c in self.constraints if isinstance(c, MinDistance)}
+
+    def _with_distance_margins(self) -> InverseKinematics:
+        """This problem with every MinDistance's d_min raised by its blind band (a penalty
+        within tolerance then implies the asked d_min in metres)."""
+        constraints = [c.with_margin(c.blind_band(self.tolerance)) if isinstance(c, MinDistance) else c
+                       for c in self.constraints]
+        return InverseKinematics(self.robot, constraints, self.q_nominal, self.weight, self.joint_limits,
+                                 self.tolerance)
 
     def _solve_once(self, q0, max_iterations: int) -> IKResult:
         x0 = np.r_[np.clip(q0, self.lower[:self.robot.nq], self.upper[:self.robot.nq]),

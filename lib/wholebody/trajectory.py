@@ -17,11 +17,16 @@ array               shape       meaning
 ``H``               (N, 6)      centroidal momentum [angular about the COM; linear]
 ``force/NAME``      (N, 3)      contact force at contact point NAME [N], world
 ``torque/NAME``     (N, 3)      contact torque at NAME [N m], world (contacts that allow one)
+``stance/NAME``     (N,)        optional: True at the knots where NAME is scheduled in contact
+``mu``              ()          optional: the friction coefficient the plan assumed
+``terrain_height``  ()          optional: the ground height [m] the plan assumed (default 0)
+``status``          ()          optional: how the plan ended ("converged", "interrupted, ...")
 ==================  ==========  ===============================================================
 """
 
 from __future__ import annotations
 
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -44,6 +49,10 @@ class Trajectory:
     H: np.ndarray
     forces: dict[str, np.ndarray] = field(default_factory=dict)
     torques: dict[str, np.ndarray] = field(default_factory=dict)
+    stance: dict[str, np.ndarray] = field(default_factory=dict)
+    mu: float | None = None
+    terrain_height: float = 0.0
+    status: str = ""
 
     def __post_init__(self):
         self.t = np.asarray(self.t, float)
@@ -67,6 +76,15 @@ class Trajectory:
                 if value.shape != (n, 3):
                     raise DimensionError(f"{kind[:-1]} at {key!r} has shape {value.shape}, expected ({n}, 3)")
                 table[key] = value
+        for key in list(self.stance):
+            flags = np.asarray(self.stance[key], bool)
+            if flags.shape != (n,):
+                raise DimensionError(f"stance of {key!r} has shape {flags.shape}, expected ({n},)")
+            self.stance[key] = flags
+        if self.mu is not None and not (np.isfinite(self.mu) and self.mu > 0):
+            raise WholeBodyError(f"friction coefficient mu must be > 0, got {self.mu}")
+        self.mu = None if self.mu is None else float(self.mu)
+        self.terrain_height = float(self.terrain_height)
         for name in ("t", "q", "v", "r", "rdot", "H"):
             if not np.all(np.isfinite(getattr(self, name))):
                 raise NonFiniteError(f"trajectory array {name!r} contains NaN or inf")
@@ -88,33 +106,66 @@ class Trajectory:
                   "r": self.r, "rdot": self.rdot, "H": self.H}
         arrays.update({f"force/{k}": v for k, v in self.forces.items()})
         arrays.update({f"torque/{k}": v for k, v in self.torques.items()})
+        arrays.update({f"stance/{k}": v for k, v in self.stance.items()})
+        arrays["terrain_height"] = np.array(self.terrain_height)
+        if self.mu is not None:
+            arrays["mu"] = np.array(self.mu)
+        if self.status:
+            arrays["status"] = np.array(self.status)
         with open(path, "wb") as f:
             np.savez(f, **arrays)
         return path
 
     @classmethod
     def load(cls, path: str | Path) -> Trajectory:
+        """Read a file written by :meth:`save`; a missing, damaged or foreign file raises
+        :class:`~wholebody.errors.ModelLoadError` saying which (never numpy's traceback)."""
         path = Path(path)
-        if not path.is_file():
-            raise ModelLoadError(f"trajectory file '{path}' does not exist")
+        data = _read_arrays(path)
+        if "format" not in data or str(data["format"]) != FORMAT:
+            raise ModelLoadError(f"'{path}' is not a wholebody trajectory (expected format {FORMAT!r})")
+        required = ("robot", "dof_names", "t", "q", "v", "r", "rdot", "H")
+        missing = [k for k in required if k not in data]
+        if missing:
+            raise ModelLoadError(f"trajectory file '{path}' lacks arrays {missing}")
+
+        def table(prefix):
+            return {k.split("/", 1)[1]: data[k] for k in data if k.startswith(prefix + "/")}
+
         try:
-            data = np.load(path, allow_pickle=False)
-        except (OSError, ValueError) as err:
-            raise ModelLoadError(f"'{path}' is not a readable .npz file: {err}") from err
-        with data:
-            if "format" not in data.files or str(data["format"]) != FORMAT:
-                raise ModelLoadError(f"'{path}' is not a wholebody trajectory (expected format {FORMAT!r})")
-            required = ("robot", "dof_names", "t", "q", "v", "r", "rdot", "H")
-            missing = [k for k in required if k not in data.files]
-            if missing:
-                raise ModelLoadError(f"trajectory file '{path}' lacks arrays {missing}")
             return cls(str(data["robot"]), [str(n) for n in data["dof_names"]], data["t"], data["q"],
-                       data["v"], data["r"], data["rdot"], data["H"],
-                       {k.split("/", 1)[1]: data[k] for k in data.files if k.startswith("force/")},
-                       {k.split("/", 1)[1]: data[k] for k in data.files if k.startswith("torque/")})
+                       data["v"], data["r"], data["rdot"], data["H"], table("force"), table("torque"),
+                       table("stance"), float(data["mu"]) if "mu" in data else None,
+                       float(data["terrain_height"]) if "terrain_height" in data else 0.0,
+                       str(data["status"]) if "status" in data else "")
+        except (WholeBodyError, TypeError, ValueError) as err:
+            raise ModelLoadError(f"trajectory file '{path}' holds inconsistent arrays: {err}") from err
 
     def check_robot(self, robot) -> None:
         """Raise unless ``robot`` is the one this trajectory was made for (same DOF names)."""
         if robot.name != self.robot or list(robot.dof_names) != list(self.dof_names):
             raise WholeBodyError(f"trajectory is for robot {self.robot!r} with {len(self.dof_names)} DOFs; "
                                  f"got robot {robot.name!r} with {robot.nq}")
+
+
+def _read_arrays(path: Path) -> dict[str, np.ndarray]:
+    """Every array of a .npz file, read at once, with a plain reason when it cannot be."""
+    if path.is_dir():
+        raise ModelLoadError(f"'{path}' is a directory, not a trajectory file")
+    if not path.is_file():
+        raise ModelLoadError(f"trajectory file '{path}' does not exist")
+    if path.stat().st_size == 0:
+        raise ModelLoadError(f"trajectory file '{path}' is empty")
+    if not zipfile.is_zipfile(path):
+        raise ModelLoadError(f"'{path}' is not a trajectory file: a .npz file is a zip archive, and this "
+                             f"one is not (damaged, truncated, or another kind of file)")
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            return {name: data[name] for name in data.files}
+    except zipfile.BadZipFile as err:
+        raise ModelLoadError(f"trajectory file '{path}' is damaged ({err}): write it again") from err
+    except (OSError, ValueError, EOFError, KeyError) as err:
+        # numpy's message for a member that is not an array suggests allow_pickle, which would
+        # execute code from the file: never pass that advice on
+        reason = "an entry is not a numpy array" if "pickle" in str(err) else str(err)
+        raise ModelLoadError(f"trajectory file '{path}' is damaged or not a trajectory: {reason}") from err

@@ -9,7 +9,7 @@ measures how far a plan is from that.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -41,6 +41,19 @@ class InverseDynamicsResult:
             raise UnknownNameError("joint", joint, self.joint_names) from None
 
 
+def _checked_wrenches(contact_wrenches) -> dict[str, np.ndarray]:
+    out = {}
+    for name, wrench in (contact_wrenches or {}).items():
+        w = np.asarray(wrench, dtype=float)
+        if w.shape not in ((3,), (6,)):
+            raise DimensionError(f"wrench at {name!r} has shape {w.shape}, expected (3,) "
+                                 f"(a force) or (6,) ([torque; force])")
+        if not np.all(np.isfinite(w)):
+            raise NonFiniteError(f"wrench at {name!r} contains NaN or inf: {w.tolist()}")
+        out[name] = w
+    return out
+
+
 def inverse_dynamics(robot: Robot, q, v, vdot,
                      contact_wrenches: Mapping[str, np.ndarray] | None = None) -> InverseDynamicsResult:
     """Joint torques and the floating-base residual of a motion, through DART.
@@ -55,25 +68,23 @@ def inverse_dynamics(robot: Robot, q, v, vdot,
     q = robot.check_configuration(q)
     v = robot.check_velocity(v)
     vdot = robot.check_velocity(vdot, "vdot")
+    wrenches = _checked_wrenches(contact_wrenches)
     sk = robot.skeleton
     sk.clearExternalForces()
     try:
-        for name, wrench in (contact_wrenches or {}).items():
-            w = np.asarray(wrench, dtype=float)
-            if w.shape not in ((3,), (6,)):
-                raise DimensionError(f"wrench at {name!r} has shape {w.shape}, expected (3,) "
-                                     f"(a force) or (6,) ([torque; force])")
-            if not np.all(np.isfinite(w)):
-                raise NonFiniteError(f"wrench at {name!r} contains NaN or inf: {w.tolist()}")
+        # The pose first: DART expresses a world-frame force and its offset through the body's
+        # *current* transform when it is added, so forces added before setPositions(q) would
+        # act in whatever pose the skeleton was left in.
+        sk.setPositions(q)
+        sk.setVelocities(v)
+        sk.setAccelerations(vdot)
+        for name, w in wrenches.items():
             body_name, offset = robot.point_on_body(name)
             body = sk.getBodyNode(body_name)
             force, torque = (w, None) if w.shape == (3,) else (w[3:], w[:3])
             body.addExtForce(force, offset, False, True)
             if torque is not None:
                 body.addExtTorque(torque, False)
-        sk.setPositions(q)
-        sk.setVelocities(v)
-        sk.setAccelerations(vdot)
         sk.computeInverseDynamics(True, False, False)
         tau = np.asarray(sk.getForces(), dtype=float).copy()
     finally:
@@ -86,105 +97,229 @@ def inverse_dynamics(robot: Robot, q, v, vdot,
 
 # ------------------------------------------------------------------------ trajectories
 
+TOLERANCE = 1e-6          # the planner's tolerance per constraint set, in its units
+RESIDUAL_THRESHOLD = 0.25  # [m g] the whole-body floating-base residual a plan may show (see below)
+RESIDUAL_MEANING = (
+    "the floating-base residual measures how far the planned motion is from rigid-body "
+    "dynamics: DART's inverse dynamics of (q, v, vdot = backward difference of v) under the "
+    "planned contact wrenches must need no force on the unactuated base; the planner's "
+    "centroidal model holds exactly, so what is left is the discretization's error, which "
+    "should shrink about in proportion to the time step as N grows")
+
 
 @dataclass(frozen=True)
 class CheckRow:
+    """One check of a plan: its largest value over the knots, its units, the threshold it must
+    stay within (None: reported only) and a note."""
+
     name: str
     value: float
     units: str
+    threshold: float | None = None
+    note: str = ""
+
+    @property
+    def passed(self) -> bool | None:
+        return None if self.threshold is None else bool(self.value <= self.threshold)
 
 
 @dataclass
 class TrajectoryReport:
-    """Verification of a trajectory, one row per check (largest value over the knots)."""
+    """The plan certificate: one row per check (largest value over the knots, with its
+    threshold and a pass or fail mark), and the largest torque of every joint with its
+    effort limit."""
 
     rows: list[CheckRow]
+    joint_torques: dict[str, tuple[float, float]] = field(default_factory=dict)   # name: (max |tau|, limit) [N m]
 
     def value(self, name: str) -> float:
+        return self.row(name).value
+
+    def row(self, name: str) -> CheckRow:
         for r in self.rows:
             if r.name == name:
-                return r.value
+                return r
         raise UnknownNameError("check", name, [r.name for r in self.rows])
+
+    @property
+    def passed(self) -> bool:
+        """Every check that has a threshold is within it."""
+        return all(r.passed is not False for r in self.rows)
+
+    def failed(self) -> list[str]:
+        return [r.name for r in self.rows if r.passed is False]
 
     def table(self) -> str:
         width = max(len(r.name) for r in self.rows)
-        return "\n".join([f"{'check':{width}s}  {'max value':>10s}  units", "-" * (width + 24)] +
-                         [f"{r.name:{width}s}  {r.value:10.2e}  {r.units}" for r in self.rows])
+        lines = [f"{'check':{width}s}  {'max value':>10s}  {'threshold':>9s}  {'ok':4s}  units",
+                 "-" * (width + 40)]
+        for r in self.rows:
+            mark = {True: "pass", False: "FAIL", None: "-"}[r.passed]
+            limit = "-" if r.threshold is None else f"{r.threshold:9.1e}"
+            lines.append(f"{r.name:{width}s}  {r.value:10.2e}  {limit:>9s}  {mark:4s}  {r.units}"
+                         + (f"  ({r.note})" if r.note else ""))
+        lines.append(f"{'certificate':{width}s}  {'PASSED' if self.passed else 'FAILED: ' + ', '.join(self.failed())}")
+        return "\n".join(lines)
 
 
-def verify_trajectory(robot: Robot, traj, mu: float | None = None, stance=None) -> TrajectoryReport:
-    """Check a trajectory against the planner's integration scheme, the kinematics and DART.
+def verify_trajectory(robot: Robot, traj, mu: float | None = None, stance=None, terrain_height=None,
+                      distances=(), next_period=None, tolerance: float = TOLERANCE,
+                      residual_threshold: float = RESIDUAL_THRESHOLD) -> TrajectoryReport:
+    """The plan certificate: a trajectory checked against the planner's integration scheme,
+    the kinematic coupling, its contacts, full rigid-body dynamics and the torque limits.
+
+    Args:
+        mu, stance, terrain_height: the friction coefficient, the stance flags ({point name:
+            (N,) bool}) and the ground height [m]; by default those saved with the trajectory.
+        distances: :class:`~wholebody.constraints.MinDistance` constraints, checked in metres
+            at every knot.
+        next_period: the trajectory that follows this one in a periodic motion (the mirror
+            image of a half stride, or the next stride): the seam between them must be
+            continuous in q, v and H.
+        tolerance: threshold of the rows that the planner imposes (1e-6 in their units; twice
+            that for rows that add two of its sets).
+        residual_threshold: [m g] of the floating-base residual (:data:`RESIDUAL_MEANING`).
 
     Integration (the planner's scheme, see :mod:`wholebody.trajopt.transcription`): backward
     Euler for q and for both momenta (q_{k+1} ⊖ q_k = h_k v_{k+1}, rates taken at k+1 from the
-    contact wrenches); the COM position is compared with its velocity by a backward
-    difference, which holds to O(h) only. Kinematic coupling: com(q) = r, A(q) v = H, l = m rdot. Contact:
-    friction cones of coefficient ``mu`` about the vertical, and with ``stance`` ({point name:
-    (N,) bool}) zero force out of stance and a point that stays put during each stance phase.
-    Dynamics: the DART inverse dynamics floating-base residual at knots 1..N-1 with
-    vdot_{k+1} = (v_{k+1} - v_k)/h_k and the planned wrenches, divided by m g. Forces and
-    wrench defects are divided by m g; the momentum defects are in their own units.
+    contact wrenches); the COM position against its velocity by a backward difference holds to
+    O(h) only and is reported without a threshold. Forces and wrench defects are divided by
+    m g; the momentum defects are in their own units.
     """
-    from . import kinematics as K
-
     traj.check_robot(robot)
-    m, mg = robot.mass, robot.mass * 9.81
     n, h = traj.num_knots, traj.h
     if n < 2 or np.any(h <= 0):
         raise DimensionError("verifying a trajectory needs at least 2 knots at strictly increasing times")
+    mu = traj.mu if mu is None else mu
+    stance = dict(traj.stance if stance is None else stance)
+    terrain = traj.terrain_height if terrain_height is None else float(terrain_height)
+    pos = _point_positions(robot, traj, set(traj.forces) | set(stance))
+    rows = _integration_rows(robot, traj, pos, tolerance) + _coupling_rows(robot, traj, tolerance)
+    rows += _contact_rows(robot, traj, pos, mu, stance, terrain, tolerance)
+    rows += [_distance_row(c, traj, tolerance) for c in distances]
+    if next_period is not None:
+        rows += _seam_rows(traj, next_period, tolerance)
+    residual, torques = _whole_body(robot, traj)
+    rows.append(CheckRow("inverse dynamics floating-base residual", residual, "m g", residual_threshold,
+                         "vdot by backward difference; halves when N doubles"))
+    rows.append(_torque_row(robot, torques))
+    limits = robot.effort_limits[6 if robot.has_floating_base else 0:]
+    names = robot.dof_names[6 if robot.has_floating_base else 0:]
+    joint = {nm: (float(t), float(lim)) for nm, t, lim in zip(names, torques, limits, strict=True)}
+    return TrajectoryReport(rows, joint)
+
+
+def _point_positions(robot, traj, names) -> dict[str, np.ndarray]:
+    from . import kinematics as K
+
+    return {nm: np.array([K.point_position(robot, q, *robot.point_on_body(nm)) for q in traj.q]) for nm in names}
+
+
+def _integration_rows(robot, traj, pos, tol) -> list[CheckRow]:
+    from . import kinematics as K
+
+    m, mg, n, h = robot.mass, robot.mass * 9.81, traj.num_knots, traj.h
     names = list(traj.forces)
-    stance = stance or {}
-    located = set(names) | set(stance)
-    pos = {nm: np.array([K.point_position(robot, q, *robot.point_on_body(nm)) for q in traj.q])
-           for nm in located}
-    zero = np.zeros((n, 3))
-    f_sum = sum((traj.forces[nm] for nm in names), zero)
+    f_sum = sum((traj.forces[nm] for nm in names), np.zeros((n, 3)))
     tau = [sum((np.cross(pos[nm][k] - traj.r[k], traj.forces[nm][k]) for nm in names), np.zeros(3))
            + sum((traj.torques[nm][k] for nm in traj.torques), np.zeros(3)) for k in range(n)]
-    rows = []
     dq = max(np.abs(K.difference(robot, traj.q[k], traj.q[k + 1]) - h[k] * traj.v[k + 1]).max()
              for k in range(n - 1))
-    rows.append(CheckRow("integration q (backward Euler)", float(dq), "rad or m"))
     dr = np.abs(np.diff(traj.r, axis=0) / h[:, None] - traj.rdot[1:]).max()
-    rows.append(CheckRow("COM motion vs COM velocity (backward difference)", float(dr), "m/s"))
     drdot = np.abs(m * np.diff(traj.rdot, axis=0) - h[:, None] * (f_sum[1:] + m * GRAVITY)).max() / mg
-    dk = max(np.abs(traj.H[k + 1, :3] - traj.H[k, :3] - h[k] * tau[k + 1]).max() for k in range(n - 1))
-    rows.append(CheckRow("integration COM velocity (Newton)", float(drdot), "m g s"))
-    rows.append(CheckRow("integration angular momentum (Euler)", float(dk), "N m s"))
-    rows.append(CheckRow("|com(q) - r|", float(max(np.abs(K.com(robot, q) - r).max()
-                                                   for q, r in zip(traj.q, traj.r, strict=True))), "m"))
-    rows.append(CheckRow("|A(q) v - H|", float(max(np.abs(K.centroidal_momentum(robot, q, v) - hh).max()
-                                                   for q, v, hh in zip(traj.q, traj.v, traj.H, strict=True))),
-                         "kg m^2/s or kg m/s"))
-    rows.append(CheckRow("|m rdot - l|", float(np.abs(m * traj.rdot - traj.H[:, 3:]).max()), "kg m/s"))
+    dk = max(np.abs(traj.H[k + 1, :3] - traj.H[k, :3] - h[k] * tau[k + 1]).max() for k in range(n - 1)) / mg
+    return [CheckRow("integration q (backward Euler)", float(dq), "rad or m", tol),
+            CheckRow("COM motion vs COM velocity (backward difference)", float(dr), "m/s", None,
+                     "O(h) by design: the COM is r = com(q), not integrated"),
+            CheckRow("integration COM velocity (Newton)", float(drdot), "m g s", 2 * tol),
+            CheckRow("integration angular momentum (Euler)", float(dk), "m g m s", 2 * tol)]
+
+
+def _coupling_rows(robot, traj, tol) -> list[CheckRow]:
+    from . import kinematics as K
+
+    m = robot.mass
+    com = max(np.abs(K.com(robot, q) - r).max() for q, r in zip(traj.q, traj.r, strict=True))
+    av = np.array([K.centroidal_momentum(robot, q, v) for q, v in zip(traj.q, traj.v, strict=True)]) - traj.H
+    return [CheckRow("|com(q) - r|", float(com), "m", tol),
+            CheckRow("|A(q) v - H| (angular)", float(np.abs(av[:, :3]).max()), "kg m^2/s", tol),
+            CheckRow("|A(q) v - H| (linear) / m", float(np.abs(av[:, 3:]).max() / m), "m/s", tol),
+            CheckRow("|m rdot - l| / m", float(np.abs(m * traj.rdot - traj.H[:, 3:]).max() / m), "m/s", tol)]
+
+
+def _contact_rows(robot, traj, pos, mu, stance, terrain, tol) -> list[CheckRow]:
+    mg, n = robot.mass * 9.81, traj.num_knots
+    rows = []
     if mu is not None:
         worst = 0.0
         for f in traj.forces.values():
             tangential = np.linalg.norm(f[:, :2], axis=1)
             worst = max(worst, float(np.max(np.maximum(0, np.maximum(tangential - mu * f[:, 2], -f[:, 2])))))
-        rows.append(CheckRow(f"friction cones (mu = {mu})", worst / mg, "m g"))
-    if stance:
-        off, drift = 0.0, 0.0
-        for nm, flags in stance.items():
-            flags = np.asarray(flags, bool)
-            if flags.shape != (n,):
-                raise DimensionError(f"stance of {nm!r} has shape {flags.shape}, expected ({n},)")
-            if nm in traj.forces:
-                off = max(off, float(np.abs(traj.forces[nm][~flags]).max(initial=0.0)))
-            for first, last in _runs(flags):  # each contiguous stance phase keeps the point put
-                p = pos[nm][first:last + 1]
-                drift = max(drift, float(np.abs(p - p[0]).max()))
-        rows.append(CheckRow("force out of stance", off / mg, "m g"))
-        rows.append(CheckRow("stance point motion", drift, "m"))
-    residual = 0.0
-    for k in range(1, n):
-        vdot = (traj.v[k] - traj.v[k - 1]) / h[k - 1]
+        rows.append(CheckRow(f"friction cones (mu = {mu:g})", worst / mg, "m g", tol))
+    if not stance:
+        return rows
+    radius = {p.name: p.radius for p in robot.all_contact_points()}
+    off = on = slide = drift = 0.0
+    for nm, flags in stance.items():
+        flags = np.asarray(flags, bool)
+        if flags.shape != (n,):
+            raise DimensionError(f"stance of {nm!r} has shape {flags.shape}, expected ({n},)")
+        if nm in traj.forces:
+            off = max(off, float(np.abs(traj.forces[nm][~flags]).max(initial=0.0)))
+        height = pos[nm][:, 2] - radius.get(nm, 0.0) - terrain
+        on = max(on, float(np.abs(height[flags]).max(initial=0.0)))
+        for first, last in _runs(flags):  # each contiguous stance phase keeps the point put
+            p = pos[nm][first:last + 1]
+            drift = max(drift, float(np.abs(p - p[0]).max()))
+            slide = max(slide, float(np.abs(np.diff(p[:, :2], axis=0)).max(initial=0.0)))
+    return rows + [CheckRow("force out of stance", off / mg, "m g", tol),
+                   CheckRow("stance point on the ground", on, "m", tol, f"terrain at z = {terrain:g} m"),
+                   CheckRow("stance point sliding per step", slide, "m", tol),
+                   CheckRow("stance point motion over a phase", drift, "m", None, "the steps' sliding added up")]
+
+
+def _distance_row(constraint, traj, tol) -> CheckRow:
+    shortfall = max(constraint.measured_violation([q])[0] for q in traj.q)
+    closest = min(constraint.min_distance(q) for q in traj.q)
+    return CheckRow(f"{constraint.name}: short of d_min = {constraint.d_min:g} m", shortfall, "m", tol,
+                    f"closest pair {closest:.4f} m")
+
+
+def _seam_rows(traj, following, tol) -> list[CheckRow]:
+    from .trajopt.gait import seam_jumps
+
+    jumps = seam_jumps(traj, following)
+    return [CheckRow("periodic seam: jump in q", jumps["q"], "rad or m", tol),
+            CheckRow("periodic seam: jump in v", jumps["v"], "rad/s or m/s", tol),
+            CheckRow("periodic seam: jump in H", jumps["H"], "kg m^2/s or kg m/s", tol)]
+
+
+def _whole_body(robot, traj) -> tuple[float, np.ndarray]:
+    """(largest floating-base residual [m g] at knots 1..N-1, largest |torque| per joint [N m])."""
+    nb = 6 if robot.has_floating_base else 0
+    residual, torques = 0.0, np.zeros(robot.nv - nb)
+    for k in range(1, traj.num_knots):
+        vdot = (traj.v[k] - traj.v[k - 1]) / traj.h[k - 1]
         wrenches = {nm: np.r_[traj.torques[nm][k] if nm in traj.torques else np.zeros(3), traj.forces[nm][k]]
-                    for nm in names}
+                    for nm in traj.forces}
         result = inverse_dynamics(robot, traj.q[k], traj.v[k], vdot, wrenches)
         residual = max(residual, float(np.abs(result.base_residual).max()))
-    rows.append(CheckRow("inverse dynamics floating-base residual", residual / mg, "m g"))
-    return TrajectoryReport(rows)
+        torques = np.maximum(torques, np.abs(result.joint_torques))
+    return residual / (robot.mass * 9.81), torques
+
+
+def _torque_row(robot, torques) -> CheckRow:
+    nb = 6 if robot.has_floating_base else 0
+    limits, names = robot.effort_limits[nb:], robot.dof_names[nb:]
+    known = np.isfinite(limits)
+    if not known.any():
+        worst = int(np.argmax(torques))
+        return CheckRow("largest joint torque", float(torques[worst]), "N m", None,
+                        f"{names[worst]}; no effort limits are known for {robot.name}")
+    ratio = np.where(known, torques / np.where(known, limits, 1.0), 0.0)
+    worst = int(np.argmax(ratio))
+    return CheckRow("joint torque / effort limit", float(ratio[worst]), "ratio", 1.0,
+                    f"worst {names[worst]}: {torques[worst]:.1f} of {limits[worst]:.0f} N m")
 
 
 def airborne_knots(robot: Robot, traj, terrain_height: float = 0.0, margin: float = 1e-6) -> np.ndarray:

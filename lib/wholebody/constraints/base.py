@@ -96,6 +96,12 @@ class Constraint:
             return 0.0
         return float(max(0.0, np.max(self.lower - g), np.max(g - self.upper)))
 
+    def measured_violation(self, qs, aux=None) -> tuple[float, str]:
+        """(violation, units) in the quantity the user asked for: by default the bound
+        violation of the values, in ``units``; a constraint whose values are a surrogate
+        (the collision penalty) reports the physical quantity instead (metres)."""
+        return self.violation(self.values(qs, aux)), self.units
+
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.name!r}, size={self.size}, knots={self.num_knots})"
 

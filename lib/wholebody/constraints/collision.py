@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..collision import CollisionModel
+from ..collision import CollisionModel, gamma
 from .base import ConstraintError, SingleKnotConstraint
 
 
@@ -12,7 +12,10 @@ class MinDistance(SingleKnotConstraint):
     """Every collision pair of ``model`` at least ``d_min`` [m] apart, as ONE constraint on
     the smooth penalty P(q) = sum gamma((d - d_min)/scale) (see :mod:`wholebody.collision`):
     P(q) <= 0, and P >= 0 always, so it holds exactly when all pairs are far enough.
-    Units: the penalty is dimensionless; :meth:`min_distance` reports metres."""
+    Units: the penalty is dimensionless; :meth:`min_distance` and :meth:`measured_violation`
+    report metres, and success is judged in metres (distance >= d_min - tolerance): the hinge
+    is so flat near zero that a penalty within a solver's tolerance of 1e-6 still allows a pair
+    up to :meth:`blind_band` (0.85 mm at the default scale of 1 cm) inside d_min."""
 
     units = "penalty"
 
@@ -43,3 +46,26 @@ class MinDistance(SingleKnotConstraint):
 
     def min_distance(self, q) -> float:
         return self.model.min_distance(q)
+
+    def measured_violation(self, qs, aux=None) -> tuple[float, str]:
+        """(max(0, d_min - smallest pair distance), "m")."""
+        q = self._check_qs(qs)[0]
+        return max(0.0, self.d_min - self.min_distance(q)), "m"
+
+    @property
+    def penalty_scale(self) -> float:
+        return max(self.d_min, 0.01) if self.scale is None else self.scale
+
+    def blind_band(self, tolerance: float = 1e-6) -> float:
+        """The largest shortfall below d_min [m] of one pair whose penalty is still within
+        ``tolerance``: scale * |x| with gamma(x) = tolerance."""
+        lo, hi = -10.0, -1e-12          # gamma is decreasing in x on x < 0
+        for _ in range(200):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if gamma(np.array([mid]))[0] > tolerance else (lo, mid)
+        return float(-hi * self.penalty_scale)
+
+    def with_margin(self, margin: float) -> MinDistance:
+        """The same constraint with d_min raised by ``margin`` [m] (same penalty scale): a
+        penalty within tolerance then implies every pair at least d_min + margin - band."""
+        return MinDistance(self.model, self.d_min + margin, self.penalty_scale, name=self.name)

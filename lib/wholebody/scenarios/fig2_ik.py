@@ -85,7 +85,8 @@ def draw(fig: Fig2, q, path, camera=None):
     from ..viz.snapshot import Camera, Snapshot
 
     robot = fig.robot
-    snap = Snapshot(camera=camera or Camera(azim=-20, elev=12, target=(0.25, 0.0, 0.85), radius=1.2))
+    # from the front right, where the right hand in its box is in profile, not hidden by the cone
+    snap = Snapshot(camera=camera or Camera(azim=-55, elev=14, target=(0.3, -0.1, 0.9), radius=1.1))
     snap.add_ground(center=(0.1, 0.0), size=(1.6, 1.6))
     snap.add_ground_region(*fig.left_foot_region)
     snap.add_ground_region(*fig.right_toe_region)

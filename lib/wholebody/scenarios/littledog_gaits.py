@@ -1,5 +1,5 @@
 """LittleDog gaits of the paper's Fig. 7 (gait tables of RobotLocomotion/LittleDog
-gaitOptimization.m, see ../shared/reference/scenes/littledog.md)."""
+gaitOptimization.m; every number and its source: docs/scenes/littledog.md)."""
 
 from __future__ import annotations
 
@@ -11,8 +11,10 @@ from .. import kinematics as K
 from ..collision import CollisionModel
 from ..constraints import MinDistance
 from ..robot import Robot, load_robot
+from ..trajopt.gait import Mirror, cycles, mirror_trajectory, shifted
 from ..trajopt.initial_guess import kinematic_guess
 from ..trajopt.transcription import ContactSchedule, Transcription, TranscriptionError
+from ..verify import verify_trajectory
 
 MIN_COM_HEIGHT = 0.125      # [m], the original's com_z >= 0.125
 CLEARANCE = 0.01            # [m], the original's swing foot z >= 0.01
@@ -79,14 +81,18 @@ def other_side(name: str) -> str:
     return name.replace("left", "@").replace("right", "left").replace("@", "right")
 
 
-def mirror(robot: Robot) -> list[tuple[int, int, float]]:
-    """(i, j, sign): q_i at the start equals sign * q_j at the end of a half stride (left and
-    right legs swap, hip rolls change sign; base y, roll and yaw change sign; base x free)."""
+def mirror(robot: Robot, forward: bool = False) -> list[tuple[int, int, float]]:
+    """(i, j, sign): coordinate i of the left/right mirror image (the reflection y -> -y) of a
+    configuration or a velocity is sign * coordinate j. Left and right legs swap and hip rolls
+    change sign; the base position y and the rotation (a pseudo-vector, as the angular
+    velocity) about x and z change sign. Configurations and velocities have the same DOF order.
+    Without ``forward`` the base's forward position is left out (a stride moves it); with it,
+    it is kept with sign +1 (its velocity is mirrored unchanged)."""
     out = []
     for i, name in enumerate(robot.dof_names):
         if name.startswith("floating_base"):
             axis = name.rsplit("_", 2)[-2:]
-            if axis == ["pos", "x"]:
+            if axis == ["pos", "x"] and not forward:
                 continue
             sign = -1.0 if axis in (["pos", "y"], ["rot", "x"], ["rot", "z"]) else 1.0
             out.append((i, i, sign))
@@ -95,12 +101,55 @@ def mirror(robot: Robot) -> list[tuple[int, int, float]]:
     return out
 
 
+def gait_mirror(robot: Robot) -> Mirror:
+    """LittleDog's left/right mirror (:func:`mirror`, the forward position kept) with the feet
+    swapped, for :mod:`wholebody.trajopt.gait`."""
+    return Mirror.from_pairs(robot.nq, mirror(robot, forward=True), {foot: other_side(foot) for foot in FEET})
+
+
+def _gait(gait: str | Gait) -> Gait:
+    if isinstance(gait, Gait):
+        return gait
+    if gait not in GAITS:
+        raise TranscriptionError(f"unknown gait {gait!r}; gaits: {sorted(GAITS)}")
+    return GAITS[gait]
+
+
+def _advance(gait: Gait) -> tuple[float, float, float]:
+    """How far one planned piece moves the robot forward [m]."""
+    return (gait.stride / 2 if gait.symmetric else gait.stride, 0.0, 0.0)
+
+
+def stride_cycles(traj, gait: str | Gait, count: int = 1):
+    """``count`` full strides of a planned gait: a symmetric gait's half stride followed by
+    its mirror image, each piece moved forward by the distance it covers."""
+    gait = _gait(gait)
+    robot = load_robot(traj.robot)
+    return cycles(traj, count, gait_mirror(robot) if gait.symmetric else None, _advance(gait), robot)
+
+
+def next_period(traj, gait: str | Gait):
+    """The piece of motion that follows a planned one: the mirror image of a half stride, or
+    the same stride moved forward."""
+    gait = _gait(gait)
+    duration = traj.t[-1] - traj.t[0]
+    if gait.symmetric:
+        robot = load_robot(traj.robot)
+        return mirror_trajectory(traj, gait_mirror(robot), _advance(gait), duration, robot)
+    return shifted(traj, _advance(gait), duration)
+
+
+def certificate(tr: Transcription, traj, gait: str | Gait):
+    """The plan certificate of a planned gait (:func:`wholebody.verify.verify_trajectory`):
+    the trajectory's own checks, its collision constraints in metres, and the seam with the
+    piece that follows it."""
+    return verify_trajectory(tr.robot, traj, distances=tr.distance_constraints(),
+                             next_period=next_period(traj, gait))
+
+
 def build(gait: str | Gait, robot: Robot | None = None, scheme: str = "momentum"):
     """The transcription of a gait (a name from GAITS, or a Gait) and its initial guess."""
-    if isinstance(gait, str):
-        if gait not in GAITS:
-            raise TranscriptionError(f"unknown gait {gait!r}; gaits: {sorted(GAITS)}")
-        gait = GAITS[gait]
+    gait = _gait(gait)
     robot = robot or load_robot("littledog")
     n, T = gait.num_knots, gait.period
     home = robot.nominal_posture()
@@ -127,17 +176,21 @@ def build(gait: str | Gait, robot: Robot | None = None, scheme: str = "momentum"
     goal = gait.stride / 2 if gait.symmetric else gait.stride
     tr.lower[L.idx["r"][n - 1, 0]] = tr.upper[L.idx["r"][n - 1, 0]] = goal
     # Periodicity, x_0[i] = sign x_{N-1}[j]: a symmetric half stride ends in the mirror image
-    # of its start (mirror()); a full stride ends where it started but for the forward position.
-    # The forces are tied too: nothing else fixes those of the first knot (backward Euler uses
-    # the rates at the end of each step).
+    # of its start (mirror()), so that the half stride joined to its mirror image is one cycle,
+    # continuous in q and in every velocity (the joints' too: without them the running trot's
+    # seam jumped by 22.5 rad/s in a joint, and its angular momentum by 0.014 of at most 0.019
+    # kg m^2/s, in flight); a full stride ends where it started but for the forward position.
+    # The momenta need no ties of their own: H = A(q) v holds at every knot, so tying q and v
+    # ties H (a tie on it too would be a dependent equality). The forces are tied as well:
+    # nothing else fixes those of the first knot (backward Euler uses the rates at the end of
+    # each step).
     if gait.symmetric:
-        pairs = {"q": mirror(robot), "v": [(3 + a, 3 + a, s) for a, s in LATERAL],
-                 "rd": [(a, a, s) for a, s in LATERAL],
+        pairs = {"q": mirror(robot), "v": mirror(robot, forward=True),
                  "F": [(3 * j + a, 3 * FEET.index(other_side(foot)) + a, s)
                        for j, foot in enumerate(FEET) for a, s in LATERAL]}
     else:
         pairs = {"q": [(i, i, 1.0) for i, dof in enumerate(robot.dof_names) if dof != "floating_base_pos_x"],
-                 "v": [(i, i, 1.0) for i in range(robot.nv)], "rd": [(a, a, 1.0) for a in range(3)],
+                 "v": [(i, i, 1.0) for i in range(robot.nv)],
                  "F": [(i, i, 1.0) for i in range(3 * len(FEET))]}
     for block, ties in pairs.items():
         for i, j, sign in ties:

@@ -35,39 +35,6 @@ to 0.13 at 41.
 """
 
 
-import numpy as np
+from .solvers import SOLVERS, SolverError, solve
 
-from ..errors import DimensionError
-
-
-def solve(problem, x0, method: str = "scp", progress="auto", **options):
-    """Solve a :class:`~wholebody.trajopt.transcription.Transcription` from x0 with
-    ``method`` "scp" (sequential convex programming, the default), "ipopt" (interior point
-    with a limited-memory Hessian model) or "slsqp" (small problems). ``progress``: "auto"
-    (a live line of iteration, cost and violation in a notebook), True, False, or a callable
-    that receives each iteration's history entry; ``options`` go to the solver."""
-    from .ipopt import solve_ipopt
-    from .progress import make_progress
-    from .scp import solve_scp
-    from .slsqp import solve_slsqp
-
-    solvers = {"scp": solve_scp, "ipopt": solve_ipopt, "slsqp": solve_slsqp}
-    if method not in solvers:
-        from .transcription import TranscriptionError
-
-        raise TranscriptionError(f"unknown solver {method!r}; solvers: {sorted(solvers)}")
-    x0 = np.asarray(x0, float)
-    if x0.shape != (problem.n,):
-        raise DimensionError(f"x0 has shape {x0.shape}, expected ({problem.n},): one value per variable "
-                             f"of the transcription (its layout: {problem.layout.names()})")
-    callback, line = make_progress(progress, method)
-    result = solvers[method](problem, x0, callback=callback, **options)
-    result.cost_terms = problem.cost_terms(result.x)
-    if not result.success:
-        tolerance = options.get("tolerance", 1e-6)
-        worst = ", ".join(f"{name} ({value:.1e})" for name, value in result.violation.items()
-                          if value > tolerance)
-        result.message += f"; violated (tolerance {tolerance:g}): {worst}"
-    if line is not None:
-        line.finish(result)
-    return result
+__all__ = ["SOLVERS", "SolverError", "solve"]

@@ -19,8 +19,9 @@ import time
 import numpy as np
 
 from .result import TrajOptResult
+from .solvers import SolverError
 from .sparsity import FixedPattern
-from .transcription import Transcription, TranscriptionError, smooth_cone_rows
+from .transcription import Transcription, smooth_cone_rows
 
 INFINITY = 1e20      # IPOPT's "no bound"
 
@@ -28,8 +29,8 @@ INFINITY = 1e20      # IPOPT's "no bound"
 class _Problem:
     """The callbacks cyipopt asks for, on a fixed sparsity pattern."""
 
-    def __init__(self, problem: Transcription, x0: np.ndarray, verbose: bool, callback=None):
-        self.problem, self.verbose, self.callback = problem, verbose, callback
+    def __init__(self, problem: Transcription, x0: np.ndarray, verbose: bool, callback=None, should_stop=None):
+        self.problem, self.verbose, self.callback, self.should_stop = problem, verbose, callback, should_stop
         n = problem.n
         c0, rows, cols, _, self.ineq = problem.nonlinear(x0)
         self.m_nl = c0.size
@@ -95,12 +96,12 @@ class _Problem:
         if self.verbose:
             print(f"{iter_count:4d}  cost {obj_value * self.scale:11.5g}  violation {inf_pr:9.2e}  "
                   f"dual {inf_du:9.2e}  step {alpha_pr:8.2e}", flush=True)
-        return True
+        return self.should_stop is None or not self.should_stop()      # False: IPOPT stops there
 
 
 def solve_ipopt(problem: Transcription, x0, max_iterations: int = 3000, tolerance: float = 1e-6,
                 optimality: float = 1e-4, memory: int = 3, verbose: bool = False,
-                options: dict | None = None, callback=None) -> TrajOptResult:
+                options: dict | None = None, callback=None, should_stop=None) -> TrajOptResult:
     """Solve the transcription from x0 with IPOPT and a limited-memory Hessian model.
 
     Stops at IPOPT's own test with dual infeasibility ``optimality`` (IPOPT's scaled
@@ -115,10 +116,10 @@ def solve_ipopt(problem: Transcription, x0, max_iterations: int = 3000, toleranc
     try:
         import cyipopt
     except ImportError as exc:    # pragma: no cover - a core dependency
-        raise TranscriptionError("method 'ipopt' needs cyipopt (pip install cyipopt-wheels)") from exc
+        raise SolverError("method 'ipopt' needs cyipopt (pip install cyipopt-wheels)") from exc
     start = time.perf_counter()
     x = np.clip(np.asarray(x0, float), problem.lower, problem.upper)
-    cb = _Problem(problem, x, verbose, callback)
+    cb = _Problem(problem, x, verbose, callback, should_stop)
     lb, ub, cl, cu = cb.bounds()
     nlp = cyipopt.Problem(n=problem.n, m=cb.m, problem_obj=cb, lb=lb, ub=ub, cl=cl, cu=cu)
     settings = {"hessian_approximation": "limited-memory", "limited_memory_max_history": int(memory),
@@ -133,4 +134,4 @@ def solve_ipopt(problem: Transcription, x0, max_iterations: int = 3000, toleranc
     status = info["status_msg"]
     message = f"IPOPT: {status.decode() if isinstance(status, bytes) else status}"
     return TrajOptResult(success, x, len(cb.history), time.perf_counter() - start, problem.cost(x), viol,
-                         message, cb.history)
+                         message, cb.history, converged=info["status"] in (0, 1))   # solved (to acceptable level)

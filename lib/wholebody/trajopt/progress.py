@@ -6,7 +6,7 @@ from __future__ import annotations
 import sys
 import time
 
-from .transcription import TranscriptionError
+from .solvers import SolverError
 
 
 def in_notebook() -> bool:
@@ -21,10 +21,11 @@ def in_notebook() -> bool:
 
 class LiveLine:
     """Shows the latest history entry of a solve, at most every ``interval`` seconds, and the
-    outcome at the end (:meth:`finish`)."""
+    outcome at the end (:meth:`finish`); with ``live=False`` only a start and an end line
+    (for logs, where a rewritten line would be noise)."""
 
-    def __init__(self, method: str, notebook: bool, interval: float = 0.25):
-        self.method, self.interval = method, interval
+    def __init__(self, method: str, notebook: bool, interval: float = 0.25, live: bool = True, about: str = ""):
+        self.method, self.interval, self.live = method, interval, live
         self.start = time.perf_counter()
         self._shown = -float("inf")
         self._handle = None
@@ -32,18 +33,24 @@ class LiveLine:
             from IPython.display import Pretty, display
 
             self._pretty = Pretty
-            self._handle = display(Pretty(f"{method}: starting"), display_id=True)
+            self._handle = display(Pretty(f"{method}: starting{about}"), display_id=True)
+        elif not live:
+            sys.stderr.write(f"{method}: starting{about}\n")
+            sys.stderr.flush()
 
     def _show(self, text: str, end: bool = False):
         if self._handle is not None:
             self._handle.update(self._pretty(text))
-        else:
+        elif self.live:
             sys.stderr.write("\r" + text + ("\n" if end else ""))
+            sys.stderr.flush()
+        elif end:
+            sys.stderr.write(text + "\n")
             sys.stderr.flush()
 
     def __call__(self, entry: dict):
         now = time.perf_counter()
-        if now - self._shown < self.interval:
+        if not self.live or now - self._shown < self.interval:
             return
         self._shown = now
         trust = f", trust radius {entry['trust_radius']:.1e}" if "trust_radius" in entry else ""
@@ -51,22 +58,26 @@ class LiveLine:
                    f"violation {entry['violation']:.1e}{trust}, {now - self.start:.1f} s")
 
     def finish(self, result):
-        verdict = "converged" if result.success else "did not converge"
-        self._show(f"{self.method}: {verdict} after {result.iterations} iterations, {result.time_s:.1f} s, "
-                   f"cost {result.cost:.5g}, largest violation {result.max_violation:.1e}", end=True)
+        self._show(f"{self.method}: {result.status()} after {result.iterations} iterations, "
+                   f"{result.time_s:.1f} s, cost {result.cost:.5g}, largest violation "
+                   f"{result.max_violation:.1e}", end=True)
 
 
-def make_progress(progress, method: str):
+def make_progress(progress, method: str, problem=None):
     """(callback for the solver or None, the LiveLine to finish or None) for a ``progress``
-    setting: "auto" (a live line in a notebook, nothing elsewhere), True (a live line, in a
-    notebook or on stderr), False, or a callable that receives each history entry."""
+    setting: "auto" (a live line in a notebook or on a terminal's stderr, elsewhere a start and
+    an end line on stderr), True (a live line, in a notebook or on stderr), False, or a
+    callable that receives each history entry."""
     if callable(progress):
         return progress, None
     notebook = in_notebook()
+    about = "" if problem is None else f" ({problem.N} knots, {problem.n} variables)"
     if progress == "auto":
-        progress = notebook
-    if progress is True or progress is False:
-        line = LiveLine(method.upper(), notebook) if progress else None
+        live = notebook or sys.stderr.isatty()
+        line = LiveLine(method.upper(), notebook, live=live, about=about)
         return line, line
-    raise TranscriptionError(f"unknown progress setting {progress!r}; settings: 'auto', True, False, or a "
+    if progress is True or progress is False:
+        line = LiveLine(method.upper(), notebook, about=about) if progress else None
+        return line, line
+    raise SolverError(f"unknown progress setting {progress!r}; settings: 'auto', True, False, or a "
                              f"callable that receives each iteration's history entry")

@@ -37,6 +37,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .result import TrajOptResult
+from .solvers import SolverError
 from .sparsity import FixedPattern
 from .transcription import Transcription, row_violation
 
@@ -57,7 +58,7 @@ TRUST_SCALE = {"q": 1.0, "v": 10.0, "r": 1.0, "rd": 10.0, "rdd": 100.0, "k": 10.
 GROW, SHRINK, SHRINK_NEG = 1.05, 0.9, 0.7
 
 
-def _trust_scale(problem: Transcription) -> np.ndarray:
+def trust_scale(problem: Transcription) -> np.ndarray:
     """Trust radius per variable, relative to the radius of q: rates get more room than
     positions (a velocity changes by about a position change over a time step)."""
     scale = np.ones(problem.n)
@@ -155,9 +156,7 @@ class SCP:
         prob = cp.Problem(cp.Minimize(cp.sum_squares(x - x0)), self._convex_set(x))
         prob.solve(solver=cp.CLARABEL, ignore_dpp=True)
         if prob.status not in ("optimal", "optimal_inaccurate"):
-            from .transcription import TranscriptionError
-
-            raise TranscriptionError(f"the linear constraints, bounds and friction cones admit no point "
+            raise SolverError(f"the linear constraints, bounds and friction cones admit no point "
                                      f"(CVXPY status {prob.status}): the problem is infeasible")
         return np.asarray(x.value)
 
@@ -191,17 +190,20 @@ class SCP:
 def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: float = 1e-6,
               optimality: float = 1e-4, trust_radius: float = 0.2, penalty: float = 10.0,
               max_penalty: float = 1e5, second_order: bool = True, verbose: bool = False,
-              callback=None) -> TrajOptResult:
+              callback=None, should_stop=None) -> TrajOptResult:
     """Solve the transcription from x0 by sequential convex programming (module docstring).
 
     Stops when every constraint set is within ``tolerance`` and an accepted step changed the
-    (scaled) merit by less than ``optimality`` relative to its value. ``callback`` receives
-    each iteration's history entry."""
+    (scaled) merit by less than ``optimality`` relative to its value (converged); when the
+    violation has stopped falling although the penalty weight is at its largest (an
+    infeasible problem, see :func:`_stalled_infeasible`); when the trust region collapses; or
+    at ``max_iterations``. ``callback`` receives each iteration's history entry;
+    ``should_stop()`` is asked once per iteration (Ctrl-C, :mod:`.interrupt`)."""
     start = time.perf_counter()
     x = np.clip(np.asarray(x0, float), problem.lower, problem.upper)
     scp = SCP(problem, x)
     x = scp.project(x)
-    scale = _trust_scale(problem)
+    scale = trust_scale(problem)
     radius, mu = trust_radius, penalty
     history = []
     message = "iteration limit reached"
@@ -209,6 +211,9 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
     jac = scp.jacobian(nl)
     worst = max(problem.violation(x, nl).values())
     for it in range(1, max_iterations + 1):
+        if should_stop is not None and should_stop():
+            message = "interrupted"
+            break
         corrected = False
         c = nl[0]
         viol0 = scp.l1_violation(c)
@@ -265,7 +270,34 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
         if radius < 1e-8:
             message = "trust region collapsed"
             break
+        if _stalled_infeasible(history):
+            message = (f"stopped: likely infeasible, the l1 violation fell by less than "
+                       f"{100 * STALL_DECREASE:g} % in {STALL_WINDOW} iterations (now {viol0:.2e})")
+            break
     viol = problem.violation(x, nl)
     success = max(viol.values()) <= tolerance
     return TrajOptResult(success, x, len(history), time.perf_counter() - start, problem.cost(x), viol,
-                         message, history)
+                         message, history, converged=message == "converged")
+
+
+# An infeasible problem: the l1 violation stops falling far from feasibility. Measured on the
+# walking trot with a stride 10x too long for its time: the l1 violation stays at 1.00 +- 0.03
+# from iteration 20 on (the largest set 0.6-0.9), and this rule stops it at iteration 41 (it
+# ran to 147 iterations and a collapsed trust region before). On the four feasible gaits,
+# while their largest violation was above 1e-3, the l1 violation fell over every window of 15
+# iterations by at least 36 % (running trot; 99 % on the others).
+STALL_WINDOW = 15       # iterations
+STALL_DECREASE = 0.01   # the l1 violation falls by less than this fraction over the window
+STALL_FLOOR = 1e-3      # ... while the largest violation stays above this
+
+
+def _stalled_infeasible(history) -> bool:
+    """True when, over the last STALL_WINDOW iterations, the l1 violation fell by less than
+    STALL_DECREASE while the largest violation stayed above STALL_FLOOR: the l1 merit is then
+    stationary at a point far from feasibility."""
+    if len(history) < STALL_WINDOW:
+        return False
+    window = history[-STALL_WINDOW:]
+    if any(e["violation"] <= STALL_FLOOR for e in window):
+        return False
+    return window[-1]["l1_violation"] > (1 - STALL_DECREASE) * window[0]["l1_violation"]

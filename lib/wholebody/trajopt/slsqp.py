@@ -15,7 +15,7 @@ from .transcription import Transcription, smooth_cone_rows
 
 
 def solve_slsqp(problem: Transcription, x0, max_iterations: int = 300,
-                tolerance: float = 1e-6, verbose: bool = False, callback=None) -> TrajOptResult:
+                tolerance: float = 1e-6, verbose: bool = False, callback=None, should_stop=None) -> TrajOptResult:
     """SciPy's SLSQP on the transcription (dense: small problems); ``callback`` receives each
     iteration's history entry."""
     start = time.perf_counter()
@@ -76,6 +76,8 @@ def solve_slsqp(problem: Transcription, x0, max_iterations: int = 300,
         if verbose:
             h = history[-1]
             print(f"{h['iteration']:4d}  cost {h['cost']:11.5g}  violation {h['violation']:9.2e}", flush=True)
+        if should_stop is not None and should_stop():
+            raise StopIteration       # SciPy ends the solve at this iterate
 
     bounds = list(zip(np.where(np.isfinite(problem.lower), problem.lower, None),
                       np.where(np.isfinite(problem.upper), problem.upper, None), strict=True))
@@ -86,4 +88,4 @@ def solve_slsqp(problem: Transcription, x0, max_iterations: int = 300,
     viol = problem.violation(res.x)
     success = max(viol.values()) <= tolerance
     return TrajOptResult(success, res.x, int(res.nit), time.perf_counter() - start, problem.cost(res.x), viol,
-                     f"SLSQP: {res.message}", history)
+                         f"SLSQP: {res.message}", history, converged=bool(res.success))

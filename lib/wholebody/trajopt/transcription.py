@@ -62,6 +62,9 @@ set                                 unit of a row
 ``integration rd``                  m/s
 ``integration k``                   m g x 1 m x 1 s (angular momentum over m g)
 linear rows (Newton)                m/s^2 over g, i.e. m g per m
+a collision set (``MinDistance``)   the larger of its penalty (solved with d_min raised by
+                                    the hinge's blind band, ``MinDistance.blind_band``) and
+                                    the metres by which a pair is closer than d_min
 ==================================  ============================================
 
 So 1e-6 is a micrometre, a micro-radian, a micro-m g, or 1e-6 kg m^2/s of angular momentum
@@ -235,6 +238,7 @@ class Transcription:
         self.cost_diag, self.cost_lin = diag, lin
         self.cost_const = float(h0 * n * self.q_nominal @ (Q * self.q_nominal))
         self._knot_constraints: list = []
+        self._judged: list = []       # (constraint, knots) reported in their own units by violation()
         self.row_sets = None          # the constraint set of each nonlinear row (after nonlinear())
         self._pattern = None          # (rows, cols, inequality mask) of the nonlinear rows, once known
 
@@ -450,8 +454,19 @@ class Transcription:
                     raise TranscriptionError(f"knot {k} of constraint {constraint.name!r} is outside "
                                              f"0..{self.N - 1}")
             out.append(tuple(int(k) for k in ks))
+        if hasattr(constraint, "with_margin"):
+            # A surrogate (the collision penalty) is solved with its blind band added and
+            # judged in metres (violation()): a penalty within 1e-6 allows a pair ~0.85 mm
+            # inside d_min otherwise.
+            self._judged.append((constraint, [k for kt in out for k in kt]))
+            constraint = constraint.with_margin(constraint.blind_band(1e-6))
         self._knot_constraints.append((constraint, out))
         self.row_sets = self._pattern = None
+
+    def distance_constraints(self) -> list:
+        """The minimum-distance constraints as the user gave them (judged in metres; the
+        transcription solves them with their blind band added)."""
+        return [constraint for constraint, _ in self._judged]
 
     def trajectory(self, x):
         """The motion of a solution x as a :class:`~wholebody.trajectory.Trajectory` (forces in
@@ -465,7 +480,8 @@ class Transcription:
         return Trajectory(self.robot.name, self.robot.dof_names, t, L.get(x, "q"), L.get(x, "v"),
                           L.get(x, "r"), L.get(x, "rd"), np.c_[L.get(x, "k"), self.m * L.get(x, "rd")],
                           {p.name: forces[:, j] for j, p in enumerate(self.points)},
-                          {self.points[j].name: torques[:, i] for i, j in enumerate(self.torque_points)})
+                          {self.points[j].name: torques[:, i] for i, j in enumerate(self.torque_points)},
+                          self.stance_table(), self.mu, self.terrain)
 
     def violation(self, x, nonlinear=None) -> dict[str, float]:
         """Largest violation of each constraint set at x, in the scaled units above
@@ -480,6 +496,10 @@ class Transcription:
         fz, fxy, mu = self.cones()
         cone_excess = np.linalg.norm(x[fxy], axis=1) - mu * x[fz]
         out["friction cones"] = float(np.maximum(0.0, cone_excess).max(initial=0.0))
+        q = self.layout.get(x, "q")
+        for constraint, knots in self._judged:
+            shortfall = max(constraint.measured_violation([q[k]])[0] for k in knots)
+            out[constraint.name] = max(out.get(constraint.name, 0.0), shortfall)
         return out
 
 

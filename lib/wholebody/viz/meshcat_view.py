@@ -13,6 +13,7 @@ Shapes are the same triangle meshes as the PNG snapshots (:mod:`wholebody.viz.ge
 
 from __future__ import annotations
 
+import uuid
 from collections import Counter
 from pathlib import Path
 
@@ -52,9 +53,24 @@ class RecordingWindow:
     def __init__(self):
         self.tree = SceneTree()
         self.counts: Counter[str] = Counter()  # commands received, by type
+        self._ids: dict[str, str] = {}         # meshcat's random uuids -> ids numbered in order
+
+    def _number_ids(self, data):
+        """Replace meshcat's time-based uuids by ids numbered in the order they appear, so that
+        the same scene gives the same page byte for byte."""
+        if isinstance(data, dict):
+            return {k: self._number_ids(v) for k, v in data.items()}
+        if isinstance(data, list):
+            return [self._number_ids(v) for v in data]
+        if isinstance(data, str):
+            return self._ids.get(data, data)
+        return data
 
     def send(self, command):
         data = command.lower()
+        if data["type"] == "set_object":
+            self._collect_ids(data)
+            data = self._number_ids(data)
         packed = umsgpack.packb(data)
         path = [p for p in data["path"].split("/") if p]
         kind = data["type"]
@@ -75,6 +91,17 @@ class RecordingWindow:
             node.properties.append(packed)
         elif kind == "set_animation":
             node.animation = packed
+
+    def _collect_ids(self, data):
+        """Number every uuid of an object first (its references may come before it)."""
+        if isinstance(data, dict):
+            if isinstance(data.get("uuid"), str) and data["uuid"] not in self._ids:
+                self._ids[data["uuid"]] = str(uuid.UUID(int=len(self._ids) + 1))
+            for v in data.values():
+                self._collect_ids(v)
+        elif isinstance(data, list):
+            for v in data:
+                self._collect_ids(v)
 
     def get_scene(self, title: str = "wholebody") -> str:
         commands = []
@@ -178,24 +205,34 @@ class Viewer:
             self.vis[name][body].set_transform(t)
 
     def animate(self, qs, times=None, name: str | None = None, fps: int = 30, play: bool = True,
-                repetitions: int = 1000):
+                repetitions: int = 1000, slow: float = 1.0):
         """Animate a trajectory: configurations ``qs`` (N, nq) at ``times`` [s] (default 1/fps
-        apart), resampled at ``fps`` by holding the last knot."""
+        apart), played ``slow`` times slower than real time (1: real time) at ``fps`` frames a
+        second, each frame interpolated between its two knots on the configuration manifold."""
+        from .. import kinematics as K
+
         name, robot = self._robot(name)
         qs = np.asarray(qs, float)
         if qs.ndim != 2 or qs.shape[1] != robot.nq:
             raise DimensionError(f"qs has shape {qs.shape}, expected (N, {robot.nq})")
-        times = np.arange(len(qs)) / fps if times is None else np.asarray(times, float)
+        times = np.arange(len(qs)) / fps if times is None else np.asarray(times, float) - float(times[0])
         if times.shape != (len(qs),) or np.any(np.diff(times) < 0):
             raise DimensionError(f"times must be {len(qs)} non-decreasing values, got shape {times.shape}")
-        frames = np.arange(0.0, times[-1] + 1e-9, 1.0 / fps)
+        if not (np.isfinite(slow) and slow > 0):
+            raise DimensionError(f"slow-motion factor must be > 0 (1: real time), got {slow}")
+        frames = np.arange(0.0, times[-1] * slow + 1e-9, 1.0 / fps) / slow     # motion time of each frame
         anim = Animation(default_framerate=fps)
         for f, t in enumerate(frames):
-            k = min(int(np.searchsorted(times, t, side="right")) - 1, len(qs) - 1)
+            k = int(np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(qs) - 1))
+            q = qs[k]
+            if k + 1 < len(qs) and times[k + 1] > times[k]:
+                s = (t - times[k]) / (times[k + 1] - times[k])
+                q = K.integrate(robot, qs[k], s * K.difference(robot, qs[k], qs[k + 1]))
             with anim.at_frame(self.vis, f) as frame:
-                for body, tf in self._body_transforms(robot, qs[max(k, 0)]).items():
+                for body, tf in self._body_transforms(robot, q).items():
                     frame[name][body].set_transform(tf)
         self.vis.set_animation(anim, play=play, repetitions=repetitions)
+        self.frames = len(frames)
         self.show(qs[0], name)
 
     # ----------------------------------------------------------------------------- output
@@ -208,6 +245,15 @@ class Viewer:
         if isinstance(self.window, RecordingWindow):
             return self.window.get_scene()
         return self.vis.static_html()
+
+    def notebook_display(self, height: int = 400):
+        """The static page as an inline frame for a notebook cell (no server)."""
+        import html
+
+        from IPython.display import HTML
+
+        return HTML(f'<iframe srcdoc="{html.escape(self.static_html())}" style="width: 100%; '
+                    f'height: {int(height)}px; border: none"></iframe>')
 
     def save_html(self, path: str | Path) -> Path:
         path = Path(path)
@@ -233,3 +279,25 @@ class Viewer:
             self.close()
         except Exception:
             pass
+
+
+def animation_viewer(robot, traj, slow: float = 1.0, ghost=None) -> Viewer:
+    """A recording viewer with the ground under a trajectory's whole path and the motion
+    animated (``slow``: slow-motion factor, 1 is real time); ``ghost``: another trajectory of
+    the same robot shown translucent beside it (the plan beside a replay)."""
+    view = Viewer()
+    span = np.ptp(traj.q[:, 3]) if robot.has_floating_base else 0.0
+    center = float(np.mean(traj.q[[0, -1], 3])) if robot.has_floating_base else 0.0
+    view.add_ground(center=(center, 0.0), size=(span + 1.5, 1.5), height=traj.terrain_height)
+    view.add_robot(robot)
+    view.animate(traj.q, traj.t, slow=slow)
+    if ghost is not None:
+        view.add_robot(robot, name="plan", opacity=0.35, color=(0.9, 0.6, 0.3))
+        view.animate(ghost.q, ghost.t, name="plan", slow=slow)
+    return view
+
+
+def write_animation(robot, traj, path, slow: float = 1.0) -> Path:
+    """Write a trajectory as a static meshcat HTML page (:func:`animation_viewer`)."""
+    with animation_viewer(robot, traj, slow) as view:
+        return view.save_html(path)

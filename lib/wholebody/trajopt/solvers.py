@@ -1,0 +1,106 @@
+"""The trajectory solvers, in one registry read by :func:`solve`, the command line and the
+benchmarks. :func:`solve` does what every solver shares: it checks x0, runs the solver with a
+progress display and Ctrl-C handling, and completes the result (feasibility re-checked by
+the solver at its tolerance, the violated sets named, the cost per term)."""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import DimensionError, NonFiniteError, WholeBodyError
+
+
+class SolverError(WholeBodyError, ValueError):
+    """A solver asked for by an unknown name, with bad options, or on a problem it cannot
+    handle (names the problem and the valid choices)."""
+
+
+@dataclass(frozen=True)
+class Solver:
+    name: str
+    about: str
+    function: str                   # "module:function", imported when first used
+    max_variables: int | None = None
+
+    def load(self):
+        module, name = self.function.split(":")
+        return getattr(importlib.import_module(module, __package__), name)
+
+
+# SLSQP is dense: measured about 0.4 s an iteration at 1,000 variables and about 40 s at the
+# walking trot's 1,343 (a dense Jacobian of all rows, and SLSQP's own dense QP); above 1,000
+# variables it is refused rather than left to run for hours.
+SOLVERS = {s.name: s for s in (
+    Solver("scp", "sequential convex programming (CVXPY + Clarabel), the default", ".scp:solve_scp"),
+    Solver("ipopt", "interior point (IPOPT, limited-memory Hessian model)", ".ipopt:solve_ipopt"),
+    Solver("slsqp", "SciPy's SLSQP, dense: small problems only", ".slsqp:solve_slsqp", max_variables=1000),
+)}
+
+
+def get_solver(method: str) -> Solver:
+    if method not in SOLVERS:
+        raise SolverError(f"unknown solver {method!r}; solvers: "
+                          + ", ".join(f"{s.name} ({s.about})" for s in SOLVERS.values()))
+    return SOLVERS[method]
+
+
+def check_start(problem, x0) -> np.ndarray:
+    """x0 as a float array of the problem's size, finite; a NaN or inf is named by its block."""
+    x0 = np.asarray(x0, float)
+    if x0.shape != (problem.n,):
+        raise DimensionError(f"x0 has shape {x0.shape}, expected ({problem.n},): one value per variable "
+                             f"of the transcription (its layout: {problem.layout.names()})")
+    bad = ~np.isfinite(x0)
+    if bad.any():
+        blocks = [name for name, idx in problem.layout.idx.items() if bad[idx].any()]
+        raise NonFiniteError(f"x0 contains NaN or inf in the blocks {blocks} ({int(bad.sum())} values)")
+    return x0
+
+
+def check_options(options: dict) -> None:
+    limit = options.get("max_iterations")
+    if limit is not None and (isinstance(limit, bool) or int(limit) != limit or limit < 0):
+        raise SolverError(f"max_iterations must be an integer >= 0, got {limit!r}")
+
+
+def solve(problem, x0, method: str = "scp", progress="auto", **options):
+    """Solve a :class:`~wholebody.trajopt.transcription.Transcription` from x0 with a solver
+    of :data:`SOLVERS` ("scp", the default; "ipopt"; "slsqp" for small problems).
+
+    ``progress``: "auto" (a live line in a notebook, and a start and an end line on stderr
+    elsewhere when it is a terminal), True (a live line), False, or a callable that receives each
+    iteration's history entry. ``options`` go to the solver. Ctrl-C stops the solve at the end
+    of the current iteration: the result then holds the last accepted iterate, with
+    ``interrupted`` set."""
+    from .interrupt import stop_on_interrupt
+    from .progress import make_progress
+
+    solver = get_solver(method)
+    x0 = check_start(problem, x0)
+    check_options(options)
+    if solver.max_variables is not None and problem.n > solver.max_variables:
+        raise SolverError(f"solver {method!r} handles at most {solver.max_variables} variables in practical "
+                          f"time (it is dense: about 40 s an iteration at 1,343); this problem has "
+                          f"{problem.n}. Use 'scp' or 'ipopt'.")
+    callback, line = make_progress(progress, method, problem)
+    with stop_on_interrupt() as stop:
+        result = solver.load()(problem, x0, callback=callback, should_stop=stop, **options)
+    result.interrupted = stop.requested
+    if result.interrupted:
+        result.converged = False
+        result.message = f"interrupted by the user after {result.iterations} iterations"
+    result.cost_terms = problem.cost_terms(result.x)
+    if not result.success:
+        tolerance = options.get("tolerance", 1e-6)
+        worst = ", ".join(f"{name} ({value:.1e})" for name, value in result.violation.items()
+                          if value > tolerance)
+        result.message += f"; violated (tolerance {tolerance:g}): {worst}"
+    if line is not None:
+        line.finish(result)
+    return result
+
+
+__all__ = ["SOLVERS", "Solver", "SolverError", "check_start", "get_solver", "solve"]
