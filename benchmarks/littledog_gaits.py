@@ -40,13 +40,15 @@ def run(name: str, method: str, scheme: str, save: Path | None, robot) -> dict:
     report = G.certificate(tr, traj, name)
     if save is not None:
         traj.save(save / f"{name}_{method}.npz")
-    out = {"method": method, "converged": bool(result.success and result.converged), "feasible": result.success,
+    out = {"method": method, "converged": bool(result.success and result.converged),
+           "feasible": result.success,
            "solve_s": result.time_s, "iterations": result.iterations, "max_violation": result.max_violation,
            "cost": result.cost, "flight_knots": longest_run(airborne_knots(robot, traj)),
            "base_residual_mg": report.value("inverse dynamics floating-base residual"),
            "certificate_passed": report.passed}
     print(f"{name:14s} {method:5s} {result.status():32s} {out['solve_s']:6.1f} s  {out['iterations']:4d} it  "
-          f"violation {out['max_violation']:.1e}  cost {out['cost']:.4g}  flight knots {out['flight_knots']}  "
+          f"violation {out['max_violation']:.1e}  cost {out['cost']:.4g}  "
+          f"flight knots {out['flight_knots']}  "
           f"floating-base residual {out['base_residual_mg']:.3f} m g  certificate "
           f"{'passed' if report.passed else 'FAILED: ' + ', '.join(report.failed())}", flush=True)
     return out

@@ -88,7 +88,8 @@ def test_run_help_exits_zero():
 
 
 @pytest.mark.parametrize("argv,message", [
-    (["plan", "littledog", "--gait", "walking_trot", "--max-iterations", "-1"], "--max-iterations must be >= 0"),
+    (["plan", "littledog", "--gait", "walking_trot", "--max-iterations", "-1"],
+     "--max-iterations must be >= 0"),
     (["plan", "littledog", "--gait", "walking_trot", "--method", "slsqp"],
      "solver 'slsqp' handles at most 1000 variables in practical time"),
 ])
@@ -108,8 +109,9 @@ def test_ctrl_c_saves_the_last_iterate_and_exits_130(tmp_path):
     from wholebody.trajectory import Trajectory
 
     out = tmp_path / "run.npz"
-    proc = subprocess.Popen([sys.executable, "-m", "wholebody.cli", "plan", "littledog", "--gait", "running_trot",
-                             "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen([sys.executable, "-m", "wholebody.cli", "plan", "littledog", "--gait",
+                             "running_trot", "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     first = proc.stdout.readline()          # "planning ..." once the problem is built
     assert first.startswith("planning littledog running_trot"), first
     deadline = time.time() + 120
@@ -142,8 +144,8 @@ def test_compare_outputs_reports_what_differs(tmp_path):
     img[:10, :10] = 0.0
     plt.imsave(new / "b.png", img)
     plt.imsave(old / "b.png", np.ones((50, 80, 3)))
-    plan = Trajectory("x", ["a"], [0, 1], np.zeros((2, 1)), np.zeros((2, 1)), np.zeros((2, 3)), np.zeros((2, 3)),
-                      np.zeros((2, 6)))
+    plan = Trajectory("x", ["a"], [0, 1], np.zeros((2, 1)), np.zeros((2, 1)), np.zeros((2, 3)),
+                      np.zeros((2, 3)), np.zeros((2, 6)))
     plan.save(old / "p.npz")
     plan.q[1, 0] = 1e-3
     plan.save(new / "p.npz")

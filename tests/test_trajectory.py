@@ -158,8 +158,9 @@ def _damaged_files(tmp_path, good: Path) -> dict[str, Path]:
     return files
 
 
-EXPECTED_REASON = {"empty": "is empty", "truncated": "not a trajectory file", "random": "not a trajectory file",
-                   "flipped byte": "damaged", "pickled entry": "not a numpy array", "directory": "is a directory"}
+EXPECTED_REASON = {"empty": "is empty", "truncated": "not a trajectory file",
+                   "random": "not a trajectory file", "flipped byte": "damaged",
+                   "pickled entry": "not a numpy array", "directory": "is a directory"}
 
 
 def test_damaged_files_give_a_clear_error(tmp_path, littledog):
@@ -174,5 +175,31 @@ def test_damaged_files_give_a_clear_error(tmp_path, littledog):
         assert "allow_pickle" not in str(err.value), kind
         done = subprocess.run([sys.executable, "-m", "wholebody.cli", "show", str(path)], capture_output=True,
                               text=True, timeout=120)
-        assert done.returncode == 2 and "Traceback" not in done.stderr and "allow_pickle" not in done.stderr, kind
+        assert done.returncode == 2 and "Traceback" not in done.stderr, kind
+        assert "allow_pickle" not in done.stderr, kind
         assert done.stderr.startswith("error: ") and EXPECTED_REASON[kind] in done.stderr, (kind, done.stderr)
+
+
+def test_sphere_foot_slip_is_the_speed_of_its_lowest_material_point(littledog):
+    """The certificate's slip row: zero when standing still; with a knee turning, the speed of
+    the sphere's lowest point (fixed in the lower leg), checked by finite differences."""
+    q = littledog.nominal_posture()
+    n = 3
+    stance = {"front_left_foot": np.ones(n, bool)}
+    still = make(littledog, [0, 0.1, 0.2], [q] * n, [np.zeros(littledog.nv)] * n)
+    still.stance = stance
+    assert verify_trajectory(littledog, still).value("sphere foot slip at the ground in stance") == 0.0
+    v = np.zeros(littledog.nv)
+    v[littledog.dof_index("front_left_knee")] = 2.0
+    turning = make(littledog, [0, 0.1, 0.2], [q] * n, [v] * n)
+    turning.stance = stance
+    slip = verify_trajectory(littledog, turning).value("sphere foot slip at the ground in stance")
+    body, centre = littledog.point_on_body("front_left_foot")
+    radius = [p.radius for p in littledog.all_contact_points() if p.name == "front_left_foot"][0]
+    pose = K.frame_pose(littledog, q, body)
+    bottom = np.linalg.solve(pose, np.r_[pose[:3, :3] @ centre + pose[:3, 3] - [0, 0, radius], 1.0])[:3]
+    eps = 1e-6
+    ahead = K.point_position(littledog, K.integrate(littledog, q, eps * v), body, bottom)
+    behind = K.point_position(littledog, K.integrate(littledog, q, -eps * v), body, bottom)
+    assert slip == pytest.approx(np.linalg.norm(((ahead - behind) / (2 * eps))[:2]), rel=1e-6)
+    assert slip > 0.05

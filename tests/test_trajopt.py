@@ -361,7 +361,7 @@ def test_gait_tables_and_periodicity(littledog):
     tr, x0 = gaits.build("bound", littledog)
     assert tr.N == 41
     assert "self-collision (lower legs)" in tr.violation(x0)
-    legs = tr._knot_constraints[0][0].model
+    legs = tr.distance_constraints()[0].model
     assert legs.num_pairs == 4 * 4       # 2 x 2 lower legs, a capsule and a foot sphere each
     a, lo, hi = tr.linear_constraints()
     L = tr.layout
@@ -370,6 +370,13 @@ def test_gait_tables_and_periodicity(littledog):
                 if any(set(a[r].indices) == {q0[i], qn[i]} for r in range(a.shape[0]))]
     free = [littledog.dof_names[i] for i in set(range(littledog.nq)) - set(periodic)]
     assert free == ["floating_base_pos_x"]
+    # a mirrored gait ties every velocity, the joints' too, to its mirror partner at the end
+    tr, _ = gaits.build("walking_trot", littledog)
+    a = tr.linear_constraints()[0].tocsr()
+    v0, vn = tr.layout.idx["v"][0], tr.layout.idx["v"][-1]
+    tied = {next(iter(set(a[r].indices) & set(v0))) for r in range(a.shape[0])
+            if len(a[r].indices) == 2 and set(a[r].indices) & set(v0) and set(a[r].indices) & set(vn)}
+    assert tied == set(int(i) for i in v0), "every velocity of the first knot is tied to the last"
     fine = gaits.refine(gaits.GAITS["walking_trot"], 2)
     assert fine.num_knots == 41 and fine.stance["front_left_foot"] == (1, 21)
     with pytest.raises(TranscriptionError, match="positive integer"):
@@ -390,7 +397,8 @@ def test_mirror_map_and_full_strides(littledog):
     home = littledog.nominal_posture()
     points = {p.name: p for p in littledog.all_contact_points()}
     feet = K.contact_positions(littledog, home, [points[f] for f in FEET])
-    mirrored = K.contact_positions(littledog, mirror.coordinates(home), [points[mirror.points[f]] for f in FEET])
+    mirrored = K.contact_positions(littledog, mirror.coordinates(home),
+                                   [points[mirror.points[f]] for f in FEET])
     np.testing.assert_allclose(mirrored * [1, -1, 1], feet, atol=5e-3)   # the model's 2.9 mm asymmetry
     with pytest.raises(GaitError, match="misses coordinates"):
         Mirror.from_pairs(3, [(0, 0, 1.0), (1, 1, 1.0)], {})
@@ -407,3 +415,62 @@ def test_mirror_map_and_full_strides(littledog):
     assert seam_jumps(half, following)["q"] > 0, "the guess is not periodic: the seam shows it"
     with pytest.raises(GaitError, match="integer >= 1"):
         gaits.stride_cycles(half, gait, 0)
+
+
+def test_trajectory_collision_sets_are_judged_in_metres(littledog):
+    """A knot collision constraint whose pairs are 0.04 mm inside d_min: the hinge penalty is
+    within 1e-6, yet violation() reports the shortfall in metres, and the transcription solves
+    the penalty with d_min raised by its blind band."""
+    from wholebody.collision import CollisionModel
+    from wholebody.constraints import MinDistance
+
+    tr, x0 = lift_one_foot(littledog, n=4)
+    legs = CollisionModel(littledog, only_between=(["front_left_lower_leg"], ["back_left_lower_leg"]))
+    home = littledog.nominal_posture()
+    d_min = legs.min_distance(home) + 4e-5
+    asked = MinDistance(legs, d_min, name="legs apart")
+    assert asked.violation(asked.values([home])) <= 1e-6, "the penalty alone would pass it"
+    tr.add_constraint(asked, range(tr.N))
+    assert tr.distance_constraints() == [asked]
+    violation = tr.violation(x0)["legs apart"]
+    assert violation == pytest.approx(4e-5, rel=1e-3)
+    c = tr.nonlinear(x0)[0][tr.row_sets == "legs apart"]         # rows -P(q) >= 0 of the solved penalty
+    raised = asked.with_margin(asked.blind_band(1e-6))
+    np.testing.assert_allclose(-c, raised.values([home])[0], rtol=1e-9)
+    assert -c.min() > 10 * asked.values([home])[0]
+
+
+@pytest.mark.parametrize("change,message", [
+    ({"num_knots": 1}, "num_knots must be >= 3"),
+    ({"num_knots": 0}, "num_knots must be >= 3"),
+    ({"num_knots": 21.5}, "num_knots must be an integer"),
+    ({"speed": 0.0}, "speed must be > 0"),
+    ({"stride": float("nan")}, "stride must be > 0"),
+    ({"stance": {"front_left_foot": (1, 11)}}, r"missing \['front_right_foot'"),
+    ({"stance": {**{f: None for f in FEET}, "paw": (1, 2)}}, r"unknown \['paw'\]"),
+    ({"stance": {**{f: None for f in FEET}, "front_left_foot": (11, 1)}}, "1 <= first <= last <= 21"),
+    ({"stance": {**{f: None for f in FEET}, "front_left_foot": (0, 11)}}, "1-based"),
+    ({"stance": {**{f: None for f in FEET}, "front_left_foot": (1, 40)}}, "last <= 21"),
+])
+def test_bad_gaits_are_refused_where_they_are_made(change, message):
+    import dataclasses
+
+    from wholebody.scenarios import littledog_gaits as gaits
+
+    with pytest.raises(TranscriptionError, match=message):
+        dataclasses.replace(gaits.GAITS["walking_trot"], **change)
+
+
+def test_bad_start_and_friction_after_the_build(littledog):
+    from wholebody.errors import NonFiniteError
+
+    tr, x0 = lift_one_foot(littledog, n=4)
+    bad = x0.copy()
+    bad[tr.layout.idx["F"][1, 2]] = np.nan
+    bad[tr.layout.idx["h"][0]] = np.inf
+    with pytest.raises(NonFiniteError, match=r"x0 contains NaN or inf in the blocks \['F', 'h'\]"):
+        trajopt.solve(tr, bad, method="ipopt")
+    with pytest.raises(ContactModelError, match="mu must be > 0, got -1"):
+        tr.mu = -1.0
+    with pytest.raises(SolverError, match="max_iterations must be an integer >= 0"):
+        trajopt.solve(tr, x0, max_iterations=-3)

@@ -41,12 +41,14 @@ def _figures(args) -> int:
 def _report_differences(rows) -> int:
     from . import figures
 
-    print(f"\nregenerated against committed (same: at most {100 * figures.PIXEL_FRACTION:g} % of pixels moved by "
+    print(f"\nregenerated against committed (same: at most {100 * figures.PIXEL_FRACTION:g} % of pixels "
+          f"moved by "
           f"more than {figures.PIXEL_DIFFERENCE}, plans within {figures.PLAN_DIFFERENCE:g}):")
     for row in rows:
         print(f"  {'same   ' if row.same else 'DIFFERS'}  {row.name:32s} {row.detail}")
     differ = [row.name for row in rows if not row.same]
-    print(f"{len(rows) - len(differ)} of {len(rows)} outputs the same" + (f"; differ: {', '.join(differ)}" if differ else ""))
+    print(f"{len(rows) - len(differ)} of {len(rows)} outputs the same"
+          + (f"; differ: {', '.join(differ)}" if differ else ""))
     return 1 if differ else 0
 
 
@@ -103,7 +105,8 @@ def _plan(args) -> int:
         print(f"\ninterrupted: wrote the last accepted iterate ({result.iterations} iterations, "
               f"{result.status()}) to {out}", file=sys.stderr)
         return 130
-    print(f"\n{result.status()}: {result.iterations} iterations, {result.time_s:.1f} s, cost {result.cost:.6g} ("
+    print(f"\n{result.status()}: {result.iterations} iterations, {result.time_s:.1f} s, "
+          f"cost {result.cost:.6g} ("
           + ", ".join(f"{k} {v:.4g}" for k, v in result.cost_terms.items()) + ")")
     if result.message != "converged":
         print(f"solver: {result.message}")
@@ -175,7 +178,8 @@ def main(argv=None) -> int:
     plan.add_argument("--out", default="plan.npz", help="trajectory file to write (default plan.npz)")
     plan.add_argument("--method", choices=list(SOLVERS), default="scp",
                       help="solver: " + "; ".join(f"{s.name}: {s.about}" for s in SOLVERS.values()))
-    plan.add_argument("--max-iterations", type=int, help="solver iteration limit >= 0 (default: the solver's)")
+    plan.add_argument("--max-iterations", type=int,
+                      help="solver iteration limit >= 0 (default: the solver's)")
     plan.set_defaults(run=_plan)
     show = sub.add_parser("show", help="print a plan's certificate and write it as a meshcat HTML animation")
     show.add_argument("trajectory", help="a .npz file written by Trajectory.save")

@@ -33,7 +33,8 @@ NOTEBOOKS = (
     FigureNotebook("gaits", "04_littledog_gaits.ipynb",
                    ("04_walking_trot_plan.png", "04_walking_trot_snapshots.png", "04_running_trot_plan.png",
                     "fig7_running_trot.png", "04_rotary_gallop_plan.png", "04_rotary_gallop_snapshots.png",
-                    "04_bound_plan.png", "04_bound_snapshots.png", "04_running_trot.html", "04_walking_trot.npz",
+                    "04_bound_plan.png", "04_bound_snapshots.png", "04_running_trot.html",
+                    "04_walking_trot.npz",
                     "04_running_trot.npz", "04_rotary_gallop.npz", "04_bound.npz"),
                    "Fig. 7: LittleDog's four gaits planned and verified with DART; running-trot snapshots"),
 )
@@ -124,19 +125,23 @@ def compare_output(new: Path, old: Path) -> Difference:
 
         a, b = mpimg.imread(new)[..., :3], mpimg.imread(old)[..., :3]
         if a.shape != b.shape:
-            return Difference(new.name, False, f"size {a.shape[1]}x{a.shape[0]} against {b.shape[1]}x{b.shape[0]}")
+            return Difference(new.name, False,
+                              f"size {a.shape[1]}x{a.shape[0]} against {b.shape[1]}x{b.shape[0]}")
         moved = (abs(a - b).max(axis=2) > PIXEL_DIFFERENCE).mean()
         return Difference(new.name, moved <= PIXEL_FRACTION,
-                          f"{100 * moved:.3f} % of pixels differ by > {PIXEL_DIFFERENCE} (largest {abs(a - b).max():.2f})")
+                          f"{100 * moved:.3f} % of pixels differ by > {PIXEL_DIFFERENCE} "
+                          f"(largest {abs(a - b).max():.2f})")
     if new.suffix == ".npz":
         from .trajectory import Trajectory
 
         a, b = Trajectory.load(new), Trajectory.load(old)
         if a.q.shape != b.q.shape or set(a.forces) != set(b.forces):
-            return Difference(new.name, False, f"{a.num_knots} knots against {b.num_knots}, or other contacts")
+            return Difference(new.name, False,
+                              f"{a.num_knots} knots against {b.num_knots}, or other contacts")
         moved = max([float(abs(a.q - b.q).max()), float(abs(a.v - b.v).max()), float(abs(a.t - b.t).max())]
                     + [float(abs(a.forces[k] - b.forces[k]).max()) for k in a.forces])
-        return Difference(new.name, moved <= PLAN_DIFFERENCE, f"largest change of t, q, v, forces {moved:.2e}")
+        return Difference(new.name, moved <= PLAN_DIFFERENCE,
+                          f"largest change of t, q, v, forces {moved:.2e}")
     same = new.read_bytes() == old.read_bytes()
     return Difference(new.name, same, "identical bytes" if same else
                       f"bytes differ ({new.stat().st_size} against {old.stat().st_size})")

@@ -130,7 +130,7 @@ class TrajectoryReport:
     effort limit."""
 
     rows: list[CheckRow]
-    joint_torques: dict[str, tuple[float, float]] = field(default_factory=dict)   # name: (max |tau|, limit) [N m]
+    joint_torques: dict[str, tuple[float, float]] = field(default_factory=dict)   # (max |tau|, limit) [N m]
 
     def value(self, name: str) -> float:
         return self.row(name).value
@@ -158,7 +158,8 @@ class TrajectoryReport:
             limit = "-" if r.threshold is None else f"{r.threshold:9.1e}"
             lines.append(f"{r.name:{width}s}  {r.value:10.2e}  {limit:>9s}  {mark:4s}  {r.units}"
                          + (f"  ({r.note})" if r.note else ""))
-        lines.append(f"{'certificate':{width}s}  {'PASSED' if self.passed else 'FAILED: ' + ', '.join(self.failed())}")
+        verdict = "PASSED" if self.passed else "FAILED: " + ", ".join(self.failed())
+        lines.append(f"{'certificate':{width}s}  {verdict}")
         return "\n".join(lines)
 
 
@@ -212,7 +213,8 @@ def verify_trajectory(robot: Robot, traj, mu: float | None = None, stance=None, 
 def _point_positions(robot, traj, names) -> dict[str, np.ndarray]:
     from . import kinematics as K
 
-    return {nm: np.array([K.point_position(robot, q, *robot.point_on_body(nm)) for q in traj.q]) for nm in names}
+    return {nm: np.array([K.point_position(robot, q, *robot.point_on_body(nm)) for q in traj.q])
+            for nm in names}
 
 
 def _integration_rows(robot, traj, pos, tol) -> list[CheckRow]:
@@ -272,10 +274,36 @@ def _contact_rows(robot, traj, pos, mu, stance, terrain, tol) -> list[CheckRow]:
             p = pos[nm][first:last + 1]
             drift = max(drift, float(np.abs(p - p[0]).max()))
             slide = max(slide, float(np.abs(np.diff(p[:, :2], axis=0)).max(initial=0.0)))
-    return rows + [CheckRow("force out of stance", off / mg, "m g", tol),
-                   CheckRow("stance point on the ground", on, "m", tol, f"terrain at z = {terrain:g} m"),
-                   CheckRow("stance point sliding per step", slide, "m", tol),
-                   CheckRow("stance point motion over a phase", drift, "m", None, "the steps' sliding added up")]
+    rows += [CheckRow("force out of stance", off / mg, "m g", tol),
+             CheckRow("stance point on the ground", on, "m", tol, f"terrain at z = {terrain:g} m"),
+             CheckRow("stance point sliding per step", slide, "m", tol),
+             CheckRow("stance point motion over a phase", drift, "m", None, "the steps' sliding added up")]
+    if any(radius.get(nm, 0.0) > 0 for nm in stance):
+        slip = _sphere_slip(robot, traj, stance, radius)
+        rows.append(CheckRow("sphere foot slip at the ground in stance", slip,
+                             "m/s", None, "the planner holds a sphere's centre, not its lowest point: a "
+                                          "rolling foot cannot turn in place"))
+    return rows
+
+
+def _sphere_slip(robot, traj, stance, radius) -> float:
+    """Largest horizontal speed [m/s] of the material point at the bottom of a sphere contact
+    point, at the knots inside a stance phase: zero for a foot that rolls without slipping."""
+    from . import kinematics as K
+
+    sk, worst = robot.skeleton, 0.0
+    for nm, flags in stance.items():
+        if radius.get(nm, 0.0) <= 0:
+            continue
+        body_name, centre = robot.point_on_body(nm)
+        flags = np.asarray(flags, bool)
+        for k in np.flatnonzero(flags[1:] & flags[:-1]) + 1:
+            K.point_position(robot, traj.q[k], body_name)             # sets the pose
+            pose = sk.getBodyNode(body_name).getWorldTransform()
+            bottom = pose.inverse().multiply(pose.multiply(centre) - [0.0, 0.0, radius[nm]])
+            speed = K.point_jacobian(robot, traj.q[k], body_name, bottom)[:2] @ traj.v[k]
+            worst = max(worst, float(np.linalg.norm(speed)))
+    return worst
 
 
 def _distance_row(constraint, traj, tol) -> CheckRow:

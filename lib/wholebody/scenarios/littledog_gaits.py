@@ -31,6 +31,31 @@ class Gait:
     symmetric: bool     # half stride, mirrored
     stance: dict        # foot -> (first, last) 1-based stance knots, or None
 
+    def __post_init__(self):
+        """Refuse a gait that cannot be planned, naming the bad field."""
+        if isinstance(self.num_knots, bool) or not isinstance(self.num_knots, (int, np.integer)):
+            raise TranscriptionError(f"gait {self.name!r}: num_knots must be an integer, got {self.num_knots!r}")
+        if self.num_knots < 3:
+            raise TranscriptionError(f"gait {self.name!r}: num_knots must be >= 3 (two knot intervals), "
+                                     f"got {self.num_knots}")
+        for field_name in ("speed", "stride"):
+            value = getattr(self, field_name)
+            if not (np.isfinite(value) and value > 0):
+                raise TranscriptionError(f"gait {self.name!r}: {field_name} must be > 0, got {value}")
+        unknown = sorted(set(self.stance) - set(FEET))
+        missing = [f for f in FEET if f not in self.stance]
+        if unknown or missing:
+            raise TranscriptionError(f"gait {self.name!r}: the stance table needs exactly the feet {FEET} "
+                                     f"(None for a foot never down); unknown {unknown}, missing {missing}")
+        for foot, span in self.stance.items():
+            if span is None:
+                continue
+            first, last = span
+            if not (1 <= first <= last <= self.num_knots) or int(first) != first or int(last) != last:
+                raise TranscriptionError(f"gait {self.name!r}: stance of {foot} is {span}; a span is "
+                                         f"(first, last) knots, 1-based, with 1 <= first <= last <= "
+                                         f"{self.num_knots}")
+
     @property
     def period(self) -> float:
         """Optimized duration [s]: half the stride period when symmetric."""

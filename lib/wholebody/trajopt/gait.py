@@ -50,7 +50,8 @@ class Mirror:
         if np.any(source < 0):
             raise GaitError(f"the mirror map misses coordinates {np.flatnonzero(source < 0).tolist()}")
         if np.any(sign[source] * sign != 1) or np.any(source[source] != np.arange(nq)):
-            raise GaitError("the mirror map is not an involution (the mirror of the mirror must be the identity)")
+            raise GaitError("the mirror map is not an involution (the mirror of the mirror must be "
+                            "the identity)")
         return cls(source, sign, dict(points))
 
     def coordinates(self, q: np.ndarray) -> np.ndarray:
@@ -95,7 +96,8 @@ def shifted(traj: Trajectory, shift, delay: float, base_position=slice(3, 6)) ->
     shift = np.asarray(shift, float)
     q = traj.q.copy()
     q[:, base_position] += shift
-    return Trajectory(traj.robot, traj.dof_names, traj.t + delay, q, traj.v, traj.r + shift, traj.rdot, traj.H,
+    return Trajectory(traj.robot, traj.dof_names, traj.t + delay, q, traj.v, traj.r + shift, traj.rdot,
+                      traj.H,
                       dict(traj.forces), dict(traj.torques))
 
 

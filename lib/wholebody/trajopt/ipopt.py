@@ -29,7 +29,8 @@ INFINITY = 1e20      # IPOPT's "no bound"
 class _Problem:
     """The callbacks cyipopt asks for, on a fixed sparsity pattern."""
 
-    def __init__(self, problem: Transcription, x0: np.ndarray, verbose: bool, callback=None, should_stop=None):
+    def __init__(self, problem: Transcription, x0: np.ndarray, verbose: bool, callback=None,
+                 should_stop=None):
         self.problem, self.verbose, self.callback, self.should_stop = problem, verbose, callback, should_stop
         n = problem.n
         c0, rows, cols, _, self.ineq = problem.nonlinear(x0)
@@ -134,4 +135,4 @@ def solve_ipopt(problem: Transcription, x0, max_iterations: int = 3000, toleranc
     status = info["status_msg"]
     message = f"IPOPT: {status.decode() if isinstance(status, bytes) else status}"
     return TrajOptResult(success, x, len(cb.history), time.perf_counter() - start, problem.cost(x), viol,
-                         message, cb.history, converged=info["status"] in (0, 1))   # solved (to acceptable level)
+                         message, cb.history, converged=info["status"] in (0, 1))   # (acceptably) solved

@@ -24,7 +24,8 @@ class LiveLine:
     outcome at the end (:meth:`finish`); with ``live=False`` only a start and an end line
     (for logs, where a rewritten line would be noise)."""
 
-    def __init__(self, method: str, notebook: bool, interval: float = 0.25, live: bool = True, about: str = ""):
+    def __init__(self, method: str, notebook: bool, interval: float = 0.25, live: bool = True,
+                 about: str = ""):
         self.method, self.interval, self.live = method, interval, live
         self.start = time.perf_counter()
         self._shown = -float("inf")

@@ -15,7 +15,8 @@ from .transcription import Transcription, smooth_cone_rows
 
 
 def solve_slsqp(problem: Transcription, x0, max_iterations: int = 300,
-                tolerance: float = 1e-6, verbose: bool = False, callback=None, should_stop=None) -> TrajOptResult:
+                tolerance: float = 1e-6, verbose: bool = False, callback=None,
+                should_stop=None) -> TrajOptResult:
     """SciPy's SLSQP on the transcription (dense: small problems); ``callback`` receives each
     iteration's history entry."""
     start = time.perf_counter()

@@ -158,7 +158,7 @@ class Transcription:
             raise ContactModelError(f"a friction pyramid needs an integer number of edges >= 3, "
                                     f"got {pyramid_edges}")
         self.friction, self.pyramid_edges = friction, int(pyramid_edges)
-        self.mu, self.terrain = float(mu), float(terrain_height)
+        self._mu, self.terrain = float(mu), float(terrain_height)
         clearance = np.asarray(clearance, float)
         if clearance.ndim not in (0, 2) or (clearance.ndim == 2 and clearance.shape != self.stance.shape):
             raise DimensionError(f"clearance must be one height or an array of shape {self.stance.shape} "
@@ -241,6 +241,20 @@ class Transcription:
         self._judged: list = []       # (constraint, knots) reported in their own units by violation()
         self.row_sets = None          # the constraint set of each nonlinear row (after nonlinear())
         self._pattern = None          # (rows, cols, inequality mask) of the nonlinear rows, once known
+
+    @property
+    def mu(self) -> float:
+        """The friction coefficient of every contact."""
+        return self._mu
+
+    @mu.setter
+    def mu(self, value: float):
+        if self.friction == "pyramid":
+            raise ContactModelError("mu of a friction pyramid is built into its linear rows: build the "
+                                    "transcription again with the new mu")
+        if not (np.isfinite(value) and value > 0):
+            raise ContactModelError(f"friction coefficient mu must be > 0, got {value}")
+        self._mu = float(value)
 
     # ------------------------------------------------------------------ problem pieces
     def add_linear(self, idx, coef, lower: float, upper: float):

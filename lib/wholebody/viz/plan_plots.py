@@ -16,8 +16,8 @@ from .snapshot import Camera, Snapshot  # noqa: E402
 
 # Line styles that keep coinciding curves apart (the bound's left and right feet carry the
 # same force): each contact point gets its own dash pattern, marker and width.
-STYLES = [dict(ls="-", marker="o", lw=2.6), dict(ls="--", marker="s", lw=1.8), dict(ls=":", marker="^", lw=2.2),
-          dict(ls="-.", marker="D", lw=1.2)]
+STYLES = [dict(ls="-", marker="o", lw=2.6), dict(ls="--", marker="s", lw=1.8),
+          dict(ls=":", marker="^", lw=2.2), dict(ls="-.", marker="D", lw=1.2)]
 
 
 def _style(i: int) -> dict:
@@ -113,7 +113,8 @@ def snapshot_strip(robot, traj, knots, labels, path: str | Path, camera: Camera 
         centre[2] = 0.5 * (hi[2] + traj.terrain_height)
         cam = camera or Camera(azim=azim, elev=elev, target=tuple(centre), radius=radius)
         snap = Snapshot(size=(420, 340), camera=cam)
-        snap.add_ground(center=(centre[0], centre[1]), size=(hi[0] - lo[0] + 2 * margin, hi[1] - lo[1] + 2 * margin),
+        snap.add_ground(center=(centre[0], centre[1]),
+                        size=(hi[0] - lo[0] + 2 * margin, hi[1] - lo[1] + 2 * margin),
                         height=traj.terrain_height)
         snap.add_robot(robot, traj.q[k])
         for name, f in traj.forces.items():
