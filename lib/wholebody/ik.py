@@ -217,8 +217,8 @@ class InverseKinematics:
                 result = self._with_distance_margins()._solve_once(result.q, max_iterations)
                 result.violations = self.violations(result.q)   # judged against the asked d_min
                 result.success = all(r.satisfied for r in result.violations)
-                result.message = (result.message.split("; violated")[0] + "; re-solved with d_min raised by the "
-                                  "collision penalty's blind band, to meet d_min in metres")
+                result.message = (result.message.split("; violated")[0] + "; re-solved with d_min raised "
+                                  "by the collision penalty's blind band, to meet d_min in metres")
                 if not result.success:
                     result.message += "; violated: " + ", ".join(result.violated())
                 total_iterations += result.iterations

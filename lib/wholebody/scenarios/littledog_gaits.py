@@ -34,7 +34,8 @@ class Gait:
     def __post_init__(self):
         """Refuse a gait that cannot be planned, naming the bad field."""
         if isinstance(self.num_knots, bool) or not isinstance(self.num_knots, (int, np.integer)):
-            raise TranscriptionError(f"gait {self.name!r}: num_knots must be an integer, got {self.num_knots!r}")
+            raise TranscriptionError(f"gait {self.name!r}: num_knots must be an integer, "
+                                     f"got {self.num_knots!r}")
         if self.num_knots < 3:
             raise TranscriptionError(f"gait {self.name!r}: num_knots must be >= 3 (two knot intervals), "
                                      f"got {self.num_knots}")
