@@ -42,8 +42,7 @@ def _report_differences(rows) -> int:
     from . import figures
 
     print(f"\nregenerated against committed (same: at most {100 * figures.PIXEL_FRACTION:g} % of pixels "
-          f"moved by "
-          f"more than {figures.PIXEL_DIFFERENCE}, plans within {figures.PLAN_DIFFERENCE:g}):")
+          f"moved by more than {figures.PIXEL_DIFFERENCE}, plans within {figures.PLAN_DIFFERENCE:g}):")
     for row in rows:
         print(f"  {'same   ' if row.same else 'DIFFERS'}  {row.name:32s} {row.detail}")
     differ = [row.name for row in rows if not row.same]
