@@ -196,8 +196,9 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
     Stops when every constraint set is within ``tolerance`` and an accepted step changed the
     (scaled) merit by less than ``optimality`` relative to its value (converged); when the
     l1 violation has stopped falling far from feasibility (a likely infeasible problem, see
-    :func:`_stalled_infeasible`); when the trust region collapses; or at ``max_iterations``. ``callback`` receives each iteration's history entry;
-    ``should_stop()`` is asked once per iteration (Ctrl-C, :mod:`.interrupt`)."""
+    :func:`_stalled_infeasible`); when the trust region collapses; or at ``max_iterations``.
+    ``callback`` receives each iteration's history entry; ``should_stop()`` is asked once per
+    iteration (Ctrl-C, :mod:`.interrupt`)."""
     start = time.perf_counter()
     x = np.clip(np.asarray(x0, float), problem.lower, problem.upper)
     scp = SCP(problem, x)
