@@ -280,26 +280,48 @@ def test_a_stride_ten_times_too_long_fails_early_and_names_the_sets(littledog):
     assert violated and all(name in result.message for name in violated)
 
 
-def test_whole_body_residual_of_the_walking_trot_at_21_and_41_knots(littledog):
-    """The walking trot planned at 21 and at 41 knots (``refine``; SCP, about 60 s): the
-    corrected whole-body floating-base residual is within the certificate's threshold at both,
-    and smaller at 41 (measured 0.0188 and 0.0172 m g). It does not halve: the plans change
-    with N, and the residual peaks at touch-down, where the foot stops within one time step,
-    at knots where the free time step sits at its upper bound. On the running trot it grows
-    (SCP 0.060 -> 0.084 m g; IPOPT 0.29 -> 0.44), which the certificate flags."""
+def test_whole_body_residual_shrinks_with_n_under_the_joint_acceleration_cost(littledog):
+    """The running trot planned at 21 and at 41 knots (``refine``; IPOPT, about 25 s) with the
+    optional joint-acceleration cost: the certificate passes at both, and the whole-body
+    floating-base residual shrinks (measured 0.032 and 0.021 m g). Without that cost it grows
+    (IPOPT 0.29 -> 0.44 m g, SCP 0.060 -> 0.084): finer knots let the optimizer sharpen the
+    landings (docs/scenes/littledog.md)."""
     from wholebody.scenarios import littledog_gaits as gaits
 
     residual = {}
     for factor in (1, 2):
-        gait = gaits.refine(gaits.GAITS["walking_trot"], factor)
-        tr, x0 = gaits.build(gait, littledog)
-        result = trajopt.solve(tr, x0)
-        assert result.success, (tr.N, result.message, result.violation)
+        gait = gaits.refine(gaits.GAITS["running_trot"], factor)
+        tr, x0 = gaits.build(gait, littledog, joint_acceleration=gaits.JOINT_ACCELERATION_WEIGHT)
+        result = trajopt.solve(tr, x0, method="ipopt")
+        assert result.success and result.converged, (tr.N, result.message, result.violation)
         report = gaits.certificate(tr, tr.trajectory(result.x), gait)
         assert report.passed, (tr.N, report.failed())
         residual[tr.N] = report.value("inverse dynamics floating-base residual")
     print(residual)
-    assert residual[41] < residual[21]
+    assert residual[41] < 0.8 * residual[21]
+
+
+def test_joint_acceleration_cost_gradient_and_solvers(littledog):
+    """The joint-acceleration term: its gradient against central differences, the terms sum
+    to the cost, and SCP, IPOPT and SLSQP find the same optimum with it."""
+    tr, x0 = lift_one_foot(littledog, n=4, Q_joint_acc=0.5)
+    x = x0 + 0.1 * np.random.default_rng(4).standard_normal(tr.n)
+    eps = 1e-6
+    fd = np.array([(tr.cost(x + eps * e) - tr.cost(x - eps * e)) / (2 * eps) for e in np.eye(tr.n)])
+    np.testing.assert_allclose(tr.cost_gradient(x), fd, rtol=1e-6, atol=1e-6)
+    terms = tr.cost_terms(x)
+    assert terms["joint acceleration"] > 0 and sum(terms.values()) == pytest.approx(tr.cost(x))
+    costs = {}
+    for method in ("scp", "ipopt", "slsqp"):
+        tr, x0 = lift_one_foot(littledog, n=4, Q_joint_acc=1e-3)
+        options = {"optimality": 1e-6} if method in ("scp", "ipopt") else {}
+        result = trajopt.solve(tr, x0, method=method, progress=False, **options)
+        assert result.success, (method, result.message)
+        costs[method] = result.cost
+    assert costs["scp"] == pytest.approx(costs["slsqp"], rel=1e-4)
+    assert costs["ipopt"] == pytest.approx(costs["slsqp"], rel=1e-4)
+    with pytest.raises(TranscriptionError, match="Q_joint_acc must be a finite weight >= 0"):
+        lift_one_foot(littledog, Q_joint_acc=-1.0)
 
 
 def test_swing_clearance_per_knot_and_its_bad_input(littledog):

@@ -80,6 +80,13 @@ GAITS = {
 }
 SELF_COLLISION_GAITS = {"rotary_gallop", "bound"}
 D_MIN = 0.003      # [m], left vs right lower legs (the original's MinDistanceConstraint)
+# An optional addition to the original costs, sum_k h0 |joint acceleration|^2 with this weight
+# (build(..., joint_acceleration=...), Transcription's Q_joint_acc). Measured with IPOPT on the
+# running trot from 21 to 41 knots: without it the plan's rigid-body residual grows (0.29 ->
+# 0.44 m g), with 1e-3 it shrinks (0.032 -> 0.021). Not the default: it makes each SCP
+# subproblem about 5x slower to solve (Clarabel 0.09 -> 0.48 s on the walking trot), and the
+# figures reproduce the original costs.
+JOINT_ACCELERATION_WEIGHT = 1e-3
 LATERAL = ((0, 1.0), (1, -1.0), (2, 1.0))   # (axis, sign) of a velocity under the left/right mirror
 
 
@@ -173,8 +180,11 @@ def certificate(tr: Transcription, traj, gait: str | Gait):
                              next_period=next_period(traj, gait))
 
 
-def build(gait: str | Gait, robot: Robot | None = None, scheme: str = "momentum"):
-    """The transcription of a gait (a name from GAITS, or a Gait) and its initial guess."""
+def build(gait: str | Gait, robot: Robot | None = None, scheme: str = "momentum",
+          joint_acceleration: float = 0.0):
+    """The transcription of a gait (a name from GAITS, or a Gait) and its initial guess;
+    ``joint_acceleration``: the weight of the optional joint-acceleration cost (e.g.
+    JOINT_ACCELERATION_WEIGHT)."""
     gait = _gait(gait)
     robot = robot or load_robot("littledog")
     n, T = gait.num_knots, gait.period
@@ -188,7 +198,7 @@ def build(gait: str | Gait, robot: Robot | None = None, scheme: str = "momentum"
             Q[i] = 5
     tr = Transcription(robot, n, schedule(gait), (T / (2 * n), 2 * T / n), (0.9 * T, 1.1 * T), mu=1.0,
                        clearance=clearance_profile(gait), q_nominal=home, Q=Q, Qv=1.0, Q_comddot=1.0,
-                       Q_force=5.0, scheme=scheme)
+                       Q_force=5.0, scheme=scheme, Q_joint_acc=joint_acceleration)
     L = tr.layout
     # base orientation fixed (the original's q(4:6) = 0)
     for k in range(n):

@@ -30,7 +30,9 @@ running trot converges with a residual of 0.287 m g, above the certificate's thr
 nonlinear rows of all knots are evaluated at once (``wholebody.knot_kinematics``; collision
 pairs go to DART only where their bounding volumes come near): 2.7 ms with the Jacobian, 1.5
 ms without, on the walking trot; 4.4 and 2.9 ms on the gallop with its self-collision rows.
-The residual does not reliably shrink as N grows on these plans (``docs/scenes/littledog.md``).
+The residual does not shrink as N grows on these plans; with the optional joint-acceleration
+cost (``Transcription(Q_joint_acc=...)``) it is 2 to 9 times smaller and does
+(``docs/scenes/littledog.md``).
 """
 
 

@@ -74,7 +74,7 @@ class _Problem:
         return self.problem.cost(x) / self.scale
 
     def gradient(self, x):
-        return (self.problem.cost_diag * x + self.problem.cost_lin) / self.scale
+        return self.problem.cost_gradient(x) / self.scale
 
     def constraints(self, x):
         c = self._nonlinear(x, jacobian=False)[0]

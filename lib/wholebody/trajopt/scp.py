@@ -121,8 +121,14 @@ class SCP:
         cons += [x[self._free] >= self._lo, x[self._free] <= self._hi] + self._convex_set(x, bounds=False)
         if self._fixed.any():
             cons.append(x[self._fixed] == problem.lower[self._fixed])
-        self._model_cost = (0.5 * cp.sum(cp.multiply(problem.cost_diag, cp.square(x))) + problem.cost_lin @ x
-                            + problem.cost_const) / self.cost_scale
+        model_cost = 0.5 * cp.sum(cp.multiply(problem.cost_diag, cp.square(x))) + problem.cost_lin @ x
+        if problem.acc_factor.shape[0]:
+            # through its own variables, a = D x, whose squares CVXPY hands to Clarabel as a
+            # diagonal quadratic (sum_squares(D @ x) became a cone that made every solve 5x slower)
+            acc = cp.Variable(problem.acc_factor.shape[0])
+            cons.append(acc == problem.acc_factor @ x)
+            model_cost = model_cost + 0.5 * cp.sum(cp.square(acc))
+        self._model_cost = (model_cost + problem.cost_const) / self.cost_scale
         self._penalty = penalty
         self._prob = cp.Problem(cp.Minimize(self._model_cost + self._mu * penalty), cons)
 

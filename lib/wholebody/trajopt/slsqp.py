@@ -67,7 +67,7 @@ def solve_slsqp(problem: Transcription, x0, max_iterations: int = 300,
         return np.vstack([jac[ineq], a[fin_lo], -a[fin_hi], cone])
 
     def cost(x):
-        return problem.cost(x) / scale, (problem.cost_diag * x + problem.cost_lin) / scale
+        return problem.cost(x) / scale, problem.cost_gradient(x) / scale
 
     def record(x):
         history.append({"iteration": len(history) + 1, "cost": problem.cost(x),

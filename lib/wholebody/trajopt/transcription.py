@@ -45,7 +45,9 @@ Nonlinear, with analytic Jacobians, as ``c(x) = 0`` or ``c(x) >= 0`` rows:
 Cost (convex quadratic): sum_k h0 [(q_k - q_nom)^T Q (q_k - q_nom) + v_k^T Qv v_k +
 rdd_k^T Qc rdd_k + F_k^T Q_F F_k] with forces in newtons and h0 the nominal time step, a fixed
 weight in time (the final 2014 planner weighted each knot by its own h_k; with h free that
-makes the cost non-convex).
+makes the cost non-convex), plus ``Q_joint_acc`` sum_k h0 |(v_{k+1} - v_k) / h0|^2 over the
+joints (this project's: without it, finer knots let the optimizer sharpen the landings, and a
+plan's rigid-body residual does not shrink with N; ``docs/scenes/littledog.md``).
 
 Scaling (the units in which ``violation()`` reports each set, and in which the solvers'
 tolerance of 1e-6 applies), forces being in m g as in the original:
@@ -129,7 +131,8 @@ class Transcription:
     def __init__(self, robot: Robot, num_knots: int, schedule: ContactSchedule, h_bounds, total_time,
                  mu: float = 1.0, clearance=0.01, terrain_height: float = 0.0, q_nominal=None,
                  Q=None, Qv=None, Q_comddot=None, Q_force: float = 0.0, scheme: str = "momentum",
-                 friction: str = "cone", pyramid_edges: int = 8, torque_points=(), torque_limit=None):
+                 friction: str = "cone", pyramid_edges: int = 8, torque_points=(), torque_limit=None,
+                 Q_joint_acc: float = 0.0):
         if scheme not in SCHEMES:
             raise TranscriptionError(f"unknown integration scheme {scheme!r}; schemes: {sorted(SCHEMES)}")
         self.scheme = scheme
@@ -237,6 +240,7 @@ class Transcription:
             diag[L.idx["F"][k]] += 2 * h0 * Q_force * self.mg**2
         self.cost_diag, self.cost_lin = diag, lin
         self.cost_const = float(h0 * n * self.q_nominal @ (Q * self.q_nominal))
+        self.acc_factor = self._joint_acceleration_factor(Q_joint_acc, h0)
         self._knot_constraints: list = []
         self._judged: list = []       # (constraint, knots) reported in their own units by violation()
         self.row_sets = None          # the constraint set of each nonlinear row (after nonlinear())
@@ -300,18 +304,39 @@ class Transcription:
         verify_trajectory` takes them."""
         return {p.name: self.stance[j] for j, p in enumerate(self.points)}
 
+    def _joint_acceleration_factor(self, weight: float, h0: float) -> sp.csr_matrix:
+        """D with 1/2 |D x|^2 = sum_k h0 Q_joint_acc |(v_{k+1} - v_k) / h0|^2 over the joints:
+        the joint-acceleration term (no rows when the weight is 0)."""
+        if not (np.isfinite(weight) and weight >= 0):
+            raise TranscriptionError(f"Q_joint_acc must be a finite weight >= 0, got {weight}")
+        nb = 6 if self.robot.has_floating_base else 0
+        v = self.layout.idx["v"][:, nb:]
+        if weight == 0:
+            return sp.csr_matrix((0, self.n))
+        count = v[1:].size
+        rows = np.repeat(np.arange(count), 2)
+        cols = np.stack([v[1:].ravel(), v[:-1].ravel()], axis=1).ravel()
+        vals = np.tile([1.0, -1.0], count) * np.sqrt(2 * weight * h0) / h0
+        return sp.csr_matrix((vals, (rows, cols)), shape=(count, self.n))
+
     def cost(self, x) -> float:
-        return float(0.5 * x @ (self.cost_diag * x) + self.cost_lin @ x + self.cost_const)
+        acc = self.acc_factor @ x
+        return float(0.5 * x @ (self.cost_diag * x) + self.cost_lin @ x + self.cost_const + 0.5 * acc @ acc)
+
+    def cost_gradient(self, x) -> np.ndarray:
+        return self.cost_diag * x + self.cost_lin + self.acc_factor.T @ (self.acc_factor @ x)
 
     def cost_terms(self, x) -> dict[str, float]:
-        """The cost per term (each term weighs its own block of variables; they sum to
-        :meth:`cost`)."""
+        """The cost per term (they sum to :meth:`cost`)."""
         out = {}
         for name, block, const in (("posture", "q", self.cost_const), ("velocity", "v", 0.0),
                                    ("COM acceleration", "rdd", 0.0), ("contact force", "F", 0.0)):
             idx = self.layout.idx[block].ravel()
             xb = x[idx]
             out[name] = float(0.5 * xb @ (self.cost_diag[idx] * xb) + self.cost_lin[idx] @ xb + const)
+        if self.acc_factor.shape[0]:
+            acc = self.acc_factor @ x
+            out["joint acceleration"] = float(0.5 * acc @ acc)
         return out
 
     # ------------------------------------------------------------------- nonlinear rows
