@@ -432,6 +432,8 @@ def test_mirror_map_and_full_strides(littledog):
     gait = gaits.Gait("test", 4, 1.0, 0.6, True, {f: (1, 4) for f in FEET})
     two = gaits.stride_cycles(half, gait, 2)
     assert two.num_knots == 4 * 3 + 1 and two.t[-1] == pytest.approx(1.2)
+    assert two.mu == half.mu and set(two.stance) == set(half.stance)     # the schedule comes along
+    np.testing.assert_array_equal(two.stance["front_right_foot"][4:7], half.stance["front_left_foot"][1:])
     assert two.q[-1, 3] - two.q[0, 3] == pytest.approx(3 * 0.3 + half.q[-1, 3] - half.q[0, 3])   # three moves
     following = gaits.next_period(half, gait)
     assert seam_jumps(half, following)["q"] > 0, "the guess is not periodic: the seam shows it"

@@ -88,7 +88,9 @@ def mirror_trajectory(traj: Trajectory, mirror: Mirror, shift=(0.0, 0.0, 0.0), d
         rdot = H[:, 3:] / robot.mass
     return Trajectory(traj.robot, traj.dof_names, traj.t + delay, q, v, r, rdot, H,
                       {mirror.points[k]: f * VECTOR for k, f in traj.forces.items()},
-                      {mirror.points[k]: m * PSEUDO for k, m in traj.torques.items()})
+                      {mirror.points[k]: m * PSEUDO for k, m in traj.torques.items()},
+                      {mirror.points.get(k, k): flags for k, flags in traj.stance.items()},
+                      traj.mu, traj.terrain_height, traj.status)
 
 
 def shifted(traj: Trajectory, shift, delay: float, base_position=slice(3, 6)) -> Trajectory:
@@ -97,8 +99,8 @@ def shifted(traj: Trajectory, shift, delay: float, base_position=slice(3, 6)) ->
     q = traj.q.copy()
     q[:, base_position] += shift
     return Trajectory(traj.robot, traj.dof_names, traj.t + delay, q, traj.v, traj.r + shift, traj.rdot,
-                      traj.H,
-                      dict(traj.forces), dict(traj.torques))
+                      traj.H, dict(traj.forces), dict(traj.torques), dict(traj.stance), traj.mu,
+                      traj.terrain_height, traj.status)
 
 
 def join(first: Trajectory, second: Trajectory, tolerance: float = 1e-9) -> Trajectory:
@@ -111,7 +113,8 @@ def join(first: Trajectory, second: Trajectory, tolerance: float = 1e-9) -> Traj
     if abs(second.t[0] - first.t[-1]) > tolerance:
         raise GaitError(f"the second trajectory starts at t = {second.t[0]:.6g} s, the first ends at "
                         f"{first.t[-1]:.6g} s")
-    if set(first.forces) != set(second.forces) or set(first.torques) != set(second.torques):
+    if (set(first.forces) != set(second.forces) or set(first.torques) != set(second.torques)
+            or set(first.stance) != set(second.stance)):
         raise GaitError("can join only trajectories with the same contact points")
 
     def cat(a, b):
@@ -120,7 +123,9 @@ def join(first: Trajectory, second: Trajectory, tolerance: float = 1e-9) -> Traj
     return Trajectory(first.robot, first.dof_names, cat(first.t, second.t), cat(first.q, second.q),
                       cat(first.v, second.v), cat(first.r, second.r), cat(first.rdot, second.rdot),
                       cat(first.H, second.H), {k: cat(f, second.forces[k]) for k, f in first.forces.items()},
-                      {k: cat(m, second.torques[k]) for k, m in first.torques.items()})
+                      {k: cat(m, second.torques[k]) for k, m in first.torques.items()},
+                      {k: cat(flags, second.stance[k]) for k, flags in first.stance.items()},
+                      first.mu, first.terrain_height, first.status)
 
 
 def seam_jumps(first: Trajectory, second: Trajectory) -> dict[str, float]:
