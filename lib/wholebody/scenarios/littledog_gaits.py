@@ -11,7 +11,7 @@ from .. import kinematics as K
 from ..collision import CollisionModel
 from ..constraints import MinDistance
 from ..robot import Robot, load_robot
-from ..trajopt.gait import Mirror, cycles, mirror_trajectory, shifted
+from ..trajopt.gait import Mirror, cycles, piece
 from ..trajopt.initial_guess import kinematic_guess
 from ..trajopt.transcription import ContactSchedule, Transcription, TranscriptionError
 from ..verify import verify_trajectory
@@ -165,11 +165,8 @@ def next_period(traj, gait: str | Gait):
     """The piece of motion that follows a planned one: the mirror image of a half stride, or
     the same stride moved forward."""
     gait = _gait(gait)
-    duration = traj.t[-1] - traj.t[0]
-    if gait.symmetric:
-        robot = load_robot(traj.robot)
-        return mirror_trajectory(traj, gait_mirror(robot), _advance(gait), duration, robot)
-    return shifted(traj, _advance(gait), duration)
+    robot = load_robot(traj.robot)
+    return piece(traj, 1, gait_mirror(robot) if gait.symmetric else None, _advance(gait), robot)
 
 
 def certificate(tr: Transcription, traj, gait: str | Gait):

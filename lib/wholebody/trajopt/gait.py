@@ -143,17 +143,24 @@ def cycles(plan: Trajectory, count: int, mirror: Mirror | None = None, shift=(0.
     ``robot``: see :func:`mirror_trajectory`); ``shift`` is how far one plan moves the robot [m]."""
     if int(count) != count or count < 1:
         raise GaitError(f"the number of cycles must be an integer >= 1, got {count}")
-    shift = np.asarray(shift, float)
-    duration = plan.t[-1] - plan.t[0]
     pieces = 2 * int(count) if mirror is not None else int(count)
     out = plan
     for i in range(1, pieces):
-        piece = shifted(plan, i * shift, i * duration)
-        if mirror is not None and i % 2 == 1:
-            piece = mirror_trajectory(plan, mirror, i * shift, i * duration, robot)
-        out = join(out, piece, tolerance=1e-9 * max(1.0, duration * pieces))
+        out = join(out, piece(plan, i, mirror, shift, robot),
+                   tolerance=1e-9 * max(1.0, (plan.t[-1] - plan.t[0]) * pieces))
     return out
 
 
-__all__ = ["GaitError", "Mirror", "PSEUDO", "VECTOR", "cycles", "join", "mirror_trajectory", "seam_jumps",
-           "shifted"]
+def piece(plan: Trajectory, i: int, mirror: Mirror | None = None, shift=(0.0, 0.0, 0.0), robot=None):
+    """The i-th piece of a periodic motion made of ``plan`` (the 0th): moved i times by
+    ``shift`` [m] and by the plan's duration, and with ``mirror`` the mirror image when i is odd
+    (``robot``: see :func:`mirror_trajectory`)."""
+    shift = i * np.asarray(shift, float)
+    delay = i * (plan.t[-1] - plan.t[0])
+    if mirror is not None and i % 2 == 1:
+        return mirror_trajectory(plan, mirror, shift, delay, robot)
+    return shifted(plan, shift, delay)
+
+
+__all__ = ["GaitError", "Mirror", "PSEUDO", "VECTOR", "cycles", "join", "mirror_trajectory", "piece",
+           "seam_jumps", "shifted"]
