@@ -307,10 +307,9 @@ def _sphere_slip(robot, traj, stance, radius) -> float:
 
 
 def _distance_row(constraint, traj, tol) -> CheckRow:
-    shortfall = max(constraint.measured_violation([q])[0] for q in traj.q)
     closest = min(constraint.min_distance(q) for q in traj.q)
-    return CheckRow(f"{constraint.name}: short of d_min = {constraint.d_min:g} m", shortfall, "m", tol,
-                    f"closest pair {closest:.4f} m")
+    return CheckRow(f"{constraint.name}: short of d_min = {constraint.d_min:g} m",
+                    max(0.0, constraint.d_min - closest), "m", tol, f"closest pair {closest:.4f} m")
 
 
 def _seam_rows(traj, following, tol) -> list[CheckRow]:

@@ -52,6 +52,14 @@ class MinDistance(SingleKnotConstraint):
         q = self._check_qs(qs)[0]
         return max(0.0, self.d_min - self.min_distance(q)), "m"
 
+    def shortfall_many(self, qs) -> float:
+        """The largest :meth:`measured_violation` [m] over the configurations qs (K, nq),
+        asking DART only where a pair's bounding volumes come within d_min (elsewhere every
+        pair is at least d_min apart)."""
+        qs = np.asarray(qs, float)
+        near = np.flatnonzero(self.model.near(qs, self.d_min))
+        return max((self.measured_violation([qs[k]])[0] for k in near), default=0.0)
+
     @property
     def penalty_scale(self) -> float:
         return max(self.d_min, 0.01) if self.scale is None else self.scale

@@ -537,8 +537,7 @@ class Transcription:
         out["friction cones"] = float(np.maximum(0.0, cone_excess).max(initial=0.0))
         q = self.layout.get(x, "q")
         for constraint, knots in self._judged:
-            shortfall = max(constraint.measured_violation([q[k]])[0] for k in knots)
-            out[constraint.name] = max(out.get(constraint.name, 0.0), shortfall)
+            out[constraint.name] = max(out.get(constraint.name, 0.0), constraint.shortfall_many(q[knots]))
         return out
 
 
