@@ -103,8 +103,9 @@ RESIDUAL_MEANING = (
     "the floating-base residual measures how far the planned motion is from rigid-body "
     "dynamics: DART's inverse dynamics of (q, v, vdot = backward difference of v) under the "
     "planned contact wrenches must need no force on the unactuated base; the planner's "
-    "centroidal model holds exactly, so what is left is the discretization's error, which "
-    "should shrink about in proportion to the time step as N grows")
+    "centroidal model holds exactly, so what is left is the discretization's error (for one "
+    "motion it shrinks with the time step; a plan re-solved at more knots need not, see "
+    "docs/scenes/littledog.md)")
 
 
 @dataclass(frozen=True)
@@ -202,10 +203,10 @@ def verify_trajectory(robot: Robot, traj, mu: float | None = None, stance=None, 
         rows += _seam_rows(traj, next_period, tolerance)
     residual, torques = _whole_body(robot, traj)
     rows.append(CheckRow("inverse dynamics floating-base residual", residual, "m g", residual_threshold,
-                         "vdot by backward difference; halves when N doubles"))
-    rows.append(_torque_row(robot, torques))
-    limits = robot.effort_limits[6 if robot.has_floating_base else 0:]
-    names = robot.dof_names[6 if robot.has_floating_base else 0:]
+                         "vdot by backward difference"))
+    nb = 6 if robot.has_floating_base else 0
+    names, limits = robot.dof_names[nb:], robot.effort_limits[nb:]
+    rows.append(_torque_row(robot.name, names, limits, torques))
     joint = {nm: (float(t), float(lim)) for nm, t, lim in zip(names, torques, limits, strict=True)}
     return TrajectoryReport(rows, joint)
 
@@ -335,14 +336,12 @@ def _whole_body(robot, traj) -> tuple[float, np.ndarray]:
     return residual / (robot.mass * 9.81), torques
 
 
-def _torque_row(robot, torques) -> CheckRow:
-    nb = 6 if robot.has_floating_base else 0
-    limits, names = robot.effort_limits[nb:], robot.dof_names[nb:]
+def _torque_row(robot_name: str, names, limits, torques) -> CheckRow:
     known = np.isfinite(limits)
     if not known.any():
         worst = int(np.argmax(torques))
         return CheckRow("largest joint torque", float(torques[worst]), "N m", None,
-                        f"{names[worst]}; no effort limits are known for {robot.name}")
+                        f"{names[worst]}; no effort limits are known for {robot_name}")
     ratio = np.where(known, torques / np.where(known, limits, 1.0), 0.0)
     worst = int(np.argmax(ratio))
     return CheckRow("joint torque / effort limit", float(ratio[worst]), "ratio", 1.0,

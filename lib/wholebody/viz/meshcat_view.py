@@ -281,19 +281,15 @@ class Viewer:
             pass
 
 
-def animation_viewer(robot, traj, slow: float = 1.0, ghost=None) -> Viewer:
+def animation_viewer(robot, traj, slow: float = 1.0) -> Viewer:
     """A recording viewer with the ground under a trajectory's whole path and the motion
-    animated (``slow``: slow-motion factor, 1 is real time); ``ghost``: another trajectory of
-    the same robot shown translucent beside it (the plan beside a replay)."""
+    animated (``slow``: slow-motion factor, 1 is real time)."""
     view = Viewer()
     span = np.ptp(traj.q[:, 3]) if robot.has_floating_base else 0.0
     center = float(np.mean(traj.q[[0, -1], 3])) if robot.has_floating_base else 0.0
     view.add_ground(center=(center, 0.0), size=(span + 1.5, 1.5), height=traj.terrain_height)
     view.add_robot(robot)
     view.animate(traj.q, traj.t, slow=slow)
-    if ghost is not None:
-        view.add_robot(robot, name="plan", opacity=0.35, color=(0.9, 0.6, 0.3))
-        view.animate(ghost.q, ghost.t, name="plan", slow=slow)
     return view
 
 

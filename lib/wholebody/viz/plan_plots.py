@@ -83,10 +83,10 @@ def _gait_diagram(ax, t, stance, airborne):
             ax.barh(j, width, left=t[k], color="tab:blue", height=0.6)
     if airborne is not None:
         flags = np.asarray(airborne, bool)
-        for k in np.flatnonzero(flags[:-1] & flags[1:]):
-            ax.axvspan(t[k], t[k + 1], color="tab:orange", alpha=0.25, lw=0,
-                       label="flight" if k == np.flatnonzero(flags[:-1] & flags[1:])[0] else None)
-        if (flags[:-1] & flags[1:]).any():
+        flight = np.flatnonzero(flags[:-1] & flags[1:])       # steps with every point in the air
+        for i, k in enumerate(flight):
+            ax.axvspan(t[k], t[k + 1], color="tab:orange", alpha=0.25, lw=0, label=None if i else "flight")
+        if flight.size:
             ax.legend(fontsize=7, loc="upper right")
     ax.set_yticks(range(len(names)), names)
     ax.set_ylim(-0.6, len(names) - 0.4)
