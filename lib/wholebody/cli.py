@@ -3,6 +3,7 @@
     wholebody figures [--only NAME] [--list] [--out DIR] [--save-notebooks]
     wholebody plan ROBOT --gait NAME [--out FILE] [--method scp|ipopt|slsqp] [--max-iterations K]
     wholebody show TRAJECTORY.npz [--html FILE] [--gait NAME --cycles K] [--slow S]
+    wholebody replay TRAJECTORY.npz [--gait NAME --cycles K] [--controller qp|pd] [--html FILE] [--slow S]
 """
 
 from __future__ import annotations
@@ -126,11 +127,11 @@ def _print_certificate(report) -> None:
     print(f"\nfloating-base residual {row.value:.2e} m g, {verdict}: " + RESIDUAL_MEANING + ".")
 
 
-def _show(args) -> int:
+def _load_played(args):
+    """The plan of ``args.trajectory``, its robot, and the motion to play: ``args.cycles``
+    strides of ``args.gait``, or the plan itself."""
     from .robot import load_robot
     from .trajectory import Trajectory
-    from .verify import verify_trajectory
-    from .viz.meshcat_view import write_animation
 
     if args.slow <= 0:
         raise WholeBodyError(f"--slow must be > 0 (1 is real time, 4 four times slower), got {args.slow}")
@@ -139,14 +140,39 @@ def _show(args) -> int:
     traj = Trajectory.load(args.trajectory)
     robot = load_robot(traj.robot)
     traj.check_robot(robot)
-    if traj.status:
-        print(f"plan status: {traj.status}")
-    _print_certificate(verify_trajectory(robot, traj))
     played = traj
     if args.gait is not None:
         played = _planner(traj.robot).stride_cycles(traj, args.gait, args.cycles)
     elif args.cycles > 1:
         raise WholeBodyError("--cycles needs --gait (how the plan repeats: mirrored half strides or strides)")
+    return traj, robot, played
+
+
+def _replay(args) -> int:
+    from .replay import simulate
+    from .viz.meshcat_view import write_animation
+
+    traj, robot, played = _load_played(args)
+    period = (played.t[-1] - played.t[0]) / args.cycles
+    print(f"replaying {played.t[-1] - played.t[0]:.3f} s of {traj.robot} in DART "
+          f"({args.controller} controller, 1 kHz)", flush=True)
+    result = simulate(robot, played, args.controller, period=period)
+    print(result.summary())
+    out = Path(args.html) if args.html else Path(args.trajectory).with_suffix(".replay.html")
+    write_animation(robot, result.trajectory(), out, slow=args.slow, ghost=played)
+    print(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB): the simulation, "
+          f"with the plan as an orange ghost")
+    return 1 if result.stopped else 0
+
+
+def _show(args) -> int:
+    from .verify import verify_trajectory
+    from .viz.meshcat_view import write_animation
+
+    traj, robot, played = _load_played(args)
+    if traj.status:
+        print(f"plan status: {traj.status}")
+    _print_certificate(verify_trajectory(robot, traj))
     out = Path(args.html) if args.html else Path(args.trajectory).with_suffix(".html")
     write_animation(robot, played, out, slow=args.slow)
     print(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB): {played.num_knots} knots over "
@@ -187,6 +213,19 @@ def main(argv=None) -> int:
     show.add_argument("--cycles", type=int, default=1, help="strides to play (with --gait; default 1)")
     show.add_argument("--slow", type=float, default=1.0, help="slow-motion factor (default 1: real time)")
     show.set_defaults(run=_show)
+    from .replay import CONTROLLERS
+
+    rep = sub.add_parser("replay", help="simulate a plan in DART under a tracking controller; prints the "
+                                        "tracking errors and writes a meshcat HTML with the plan as a ghost",
+                         description="Exit status 1 when the simulated robot fell.")
+    rep.add_argument("trajectory", help="a .npz file written by Trajectory.save")
+    rep.add_argument("--gait", help=f"the plan's gait, to replay full strides ({_gait_list()})")
+    rep.add_argument("--cycles", type=int, default=1, help="strides to replay (with --gait; default 1)")
+    rep.add_argument("--controller", choices=CONTROLLERS, default="qp",
+                     help="qp: whole-body QP (default); pd: joint PD plus inverse-dynamics feedforward")
+    rep.add_argument("--html", metavar="FILE", help="output page (default: next to the .npz)")
+    rep.add_argument("--slow", type=float, default=1.0, help="slow-motion factor (default 1: real time)")
+    rep.set_defaults(run=_replay)
     args = parser.parse_args(argv)
     try:
         return args.run(args)

@@ -37,6 +37,9 @@ NOTEBOOKS = (
                     "04_walking_trot.npz",
                     "04_running_trot.npz", "04_rotary_gallop.npz", "04_bound.npz"),
                    "Fig. 7: LittleDog's four gaits planned and verified with DART; running-trot snapshots"),
+    FigureNotebook("replay", "10_replay.ipynb",
+                   ("10_replay_errors.png", "10_walking_trot_torques.png", "10_walking_trot_replay.html"),
+                   "the gaits replayed in DART under the whole-body QP controller and a joint-PD baseline"),
 )
 
 

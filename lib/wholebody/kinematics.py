@@ -224,6 +224,12 @@ def difference(robot: Robot, q0, q1) -> np.ndarray:
     return out
 
 
+def interpolate(robot: Robot, q0, q1, s: float) -> np.ndarray:
+    """The configuration a fraction s of the way from q0 to q1 at constant velocity:
+    integrate(q0, s (q1 ⊖ q0)); the base turns about a fixed world axis."""
+    return integrate(robot, q0, s * difference(robot, q0, q1))
+
+
 def tangent_map(robot: Robot, q) -> np.ndarray:
     """(nv, nq) matrix E with q ⊕ (E dq) = q + dq to first order, so that the derivative of
     any function with respect to the coordinates is its tangent derivative times E.

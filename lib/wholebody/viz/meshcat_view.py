@@ -205,12 +205,29 @@ class Viewer:
             self.vis[name][body].set_transform(t)
 
     def animate(self, qs, times=None, name: str | None = None, fps: int = 30, play: bool = True,
-                repetitions: int = 1000, slow: float = 1.0):
+                repetitions: int = 1000, slow: float = 1.0, others=()):
         """Animate a trajectory: configurations ``qs`` (N, nq) at ``times`` [s] (default 1/fps
         apart), played ``slow`` times slower than real time (1: real time) at ``fps`` frames a
-        second, each frame interpolated between its two knots on the configuration manifold."""
-        from .. import kinematics as K
+        second, each frame interpolated between its two knots on the configuration manifold.
+        ``others``: more robots of the viewer animated in the same clip, as (name, qs, times)."""
+        if not (np.isfinite(slow) and slow > 0):
+            raise DimensionError(f"slow-motion factor must be > 0 (1: real time), got {slow}")
+        tracks = [self._track(name, qs, times, fps)] + [self._track(*other, fps) for other in others]
+        end = max(track[2][-1] for track in tracks)
+        frames = np.arange(0.0, end * slow + 1e-9, 1.0 / fps) / slow     # motion time of each frame
+        anim = Animation(default_framerate=fps)
+        for f, t in enumerate(frames):
+            with anim.at_frame(self.vis, f) as frame:
+                for track_name, robot, track_times, track_qs in tracks:
+                    q = _interpolated(robot, track_qs, track_times, t)
+                    for body, tf in self._body_transforms(robot, q).items():
+                        frame[track_name][body].set_transform(tf)
+        self.vis.set_animation(anim, play=play, repetitions=repetitions)
+        self.frames = len(frames)
+        for track_name, _, _, track_qs in tracks:
+            self.show(track_qs[0], track_name)
 
+    def _track(self, name, qs, times, fps):
         name, robot = self._robot(name)
         qs = np.asarray(qs, float)
         if qs.ndim != 2 or qs.shape[1] != robot.nq:
@@ -218,22 +235,7 @@ class Viewer:
         times = np.arange(len(qs)) / fps if times is None else np.asarray(times, float) - float(times[0])
         if times.shape != (len(qs),) or np.any(np.diff(times) < 0):
             raise DimensionError(f"times must be {len(qs)} non-decreasing values, got shape {times.shape}")
-        if not (np.isfinite(slow) and slow > 0):
-            raise DimensionError(f"slow-motion factor must be > 0 (1: real time), got {slow}")
-        frames = np.arange(0.0, times[-1] * slow + 1e-9, 1.0 / fps) / slow     # motion time of each frame
-        anim = Animation(default_framerate=fps)
-        for f, t in enumerate(frames):
-            k = int(np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(qs) - 1))
-            q = qs[k]
-            if k + 1 < len(qs) and times[k + 1] > times[k]:
-                s = (t - times[k]) / (times[k + 1] - times[k])
-                q = K.integrate(robot, qs[k], s * K.difference(robot, qs[k], qs[k + 1]))
-            with anim.at_frame(self.vis, f) as frame:
-                for body, tf in self._body_transforms(robot, q).items():
-                    frame[name][body].set_transform(tf)
-        self.vis.set_animation(anim, play=play, repetitions=repetitions)
-        self.frames = len(frames)
-        self.show(qs[0], name)
+        return name, robot, times, qs
 
     # ----------------------------------------------------------------------------- output
     def url(self) -> str | None:
@@ -281,19 +283,35 @@ class Viewer:
             pass
 
 
-def animation_viewer(robot, traj, slow: float = 1.0) -> Viewer:
+def _interpolated(robot, qs, times, t):
+    """The configuration at time t of knots qs at times, interpolated on the manifold (the
+    last knot after the end)."""
+    from .. import kinematics as K
+
+    k = int(np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(qs) - 1))
+    if k + 1 < len(qs) and times[k + 1] > times[k]:
+        return K.interpolate(robot, qs[k], qs[k + 1], (t - times[k]) / (times[k + 1] - times[k]))
+    return qs[k]
+
+
+def animation_viewer(robot, traj, slow: float = 1.0, ghost=None) -> Viewer:
     """A recording viewer with the ground under a trajectory's whole path and the motion
-    animated (``slow``: slow-motion factor, 1 is real time)."""
+    animated (``slow``: slow-motion factor, 1 is real time). ``ghost``: a second trajectory
+    of the same robot, drawn translucent in the same clip (a plan beside its replay)."""
     view = Viewer()
     span = np.ptp(traj.q[:, 3]) if robot.has_floating_base else 0.0
     center = float(np.mean(traj.q[[0, -1], 3])) if robot.has_floating_base else 0.0
     view.add_ground(center=(center, 0.0), size=(span + 1.5, 1.5), height=traj.terrain_height)
     view.add_robot(robot)
-    view.animate(traj.q, traj.t, slow=slow)
+    others = ()
+    if ghost is not None:
+        view.add_robot(robot, name=f"{robot.name}_ghost", color=(0.95, 0.6, 0.2), opacity=0.35)
+        others = ((f"{robot.name}_ghost", ghost.q, ghost.t),)
+    view.animate(traj.q, traj.t, name=robot.name, slow=slow, others=others)
     return view
 
 
-def write_animation(robot, traj, path, slow: float = 1.0) -> Path:
+def write_animation(robot, traj, path, slow: float = 1.0, ghost=None) -> Path:
     """Write a trajectory as a static meshcat HTML page (:func:`animation_viewer`)."""
-    with animation_viewer(robot, traj, slow) as view:
+    with animation_viewer(robot, traj, slow, ghost) as view:
         return view.save_html(path)

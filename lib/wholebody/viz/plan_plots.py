@@ -27,7 +27,7 @@ def _style(i: int) -> dict:
 def plot_plan(traj, stance: dict[str, np.ndarray], history: list[dict], path: str | Path, mass: float,
               title: str = "", airborne=None) -> Path:
     """:func:`plan_figure` saved as a PNG at ``path``."""
-    return _save(plan_figure(traj, stance, history, mass, title, airborne), path)
+    return save_figure(plan_figure(traj, stance, history, mass, title, airborne), path)
 
 
 def plan_figure(traj, stance: dict[str, np.ndarray], history: list[dict], mass: float, title: str = "",
@@ -134,7 +134,7 @@ def snapshot_strip(robot, traj, knots, labels, path: str | Path, camera: Camera 
         a.imshow(tile)
         a.set_title(label, fontsize=9)
         a.axis("off")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def _robot_box(robot, q) -> tuple[np.ndarray, np.ndarray]:
@@ -156,7 +156,8 @@ def _crop_together(tiles: list[np.ndarray], pad: int = 6) -> list[np.ndarray]:
     return [tile[r0:r1, c0:c1] for tile in tiles]
 
 
-def _save(fig, path: str | Path) -> Path:
+def save_figure(fig, path: str | Path) -> Path:
+    """Save a matplotlib figure as a PNG (110 dpi), making its folder, and close it."""
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
