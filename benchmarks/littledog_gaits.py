@@ -8,13 +8,15 @@ Each gait is solved by SCP and by IPOPT from the same initial guess, side by sid
 ``--method`` names one. The last line is one JSON object:
 {"gaits": {NAME: {"converged", "feasible", "solve_s", "iterations", "max_violation", "cost",
 "flight_knots", "base_residual_mg", "certificate_passed", "method", "ipopt": {the same keys}}},
-"seconds_per_iteration": {N: s}}: the top-level figures of a gait are SCP's (or --method's),
-``ipopt`` holds IPOPT's; ``converged`` is feasible and optimal; ``flight_knots`` is the longest
+"seconds_per_iteration": {N: {STATEMENT: {"iteration_s", "first_solve_s"}}}}: the top-level
+figures of a gait are SCP's (or --method's), ``ipopt`` holds IPOPT's; ``converged`` is
+feasible and optimal; ``flight_knots`` is the longest
 run of knots with every foot above the ground; ``base_residual_mg`` the plan certificate's
 whole-body floating-base residual (corrected inverse dynamics, vdot by backward difference).
-Reference on this machine class: pydrake 1.51
-with SNOPT on the Underactuated course's notebook, walking_trot 6.6 s, running_trot 23.6 s,
-rotary_gallop 111 s, bound fails.
+Reference: pydrake 1.51 with SNOPT on the Underactuated course's notebook. Measured beside
+this benchmark in one run (2 cores, Intel Xeon): walking_trot 10.0 s, running_trot 33.8 s,
+rotary_gallop 166 s, the bound fails. On other machines of this class: 6.6, 23.6 and 111 s.
+A time against SNOPT means something only side by side.
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ from pathlib import Path
 import wholebody
 from wholebody import trajopt
 from wholebody.scenarios import littledog_gaits as G
-from wholebody.trajopt.scp import SCP, trust_scale
+from wholebody.trajopt.scp import SCP, STATEMENTS, trust_scale
 from wholebody.verify import airborne_knots, longest_run
 
 ALL = ["walking_trot", "running_trot", "rotary_gallop", "bound"]
@@ -55,25 +57,30 @@ def run(name: str, method: str, scheme: str, save: Path | None, robot) -> dict:
 
 
 def seconds_per_iteration(robot, scheme: str) -> dict:
-    """Wall time of one SCP iteration (linearize + convex solve, after the subproblem's one
-    compilation) on walking_trot stretched to
-    N knots (the stance spans scaled with N)."""
+    """Wall time of one SCP iteration (linearize + convex solve) on walking_trot stretched to
+    N knots (the stance spans scaled with N), and the time to build the subproblem and solve
+    it once, for both statements of the subproblem (``scp.STATEMENTS``)."""
     out = {}
     for factor in (1, 2, 4):
         tr, x0 = G.build(G.refine(G.GAITS["walking_trot"], factor), robot, scheme=scheme)
         n = tr.N
-        start = time.perf_counter()
-        scp = SCP(tr, x0)
-        nl = tr.nonlinear(x0)
-        scp.step(x0, nl[0], scp.jacobian(nl), 0.2 * trust_scale(tr), 10.0)     # compiles the subproblem
-        compiled = time.perf_counter() - start
-        start = time.perf_counter()
-        for _ in range(3):
+        out[n] = {}
+        for statement in STATEMENTS:
+            start = time.perf_counter()
+            scp = SCP(tr, x0, statement)
             nl = tr.nonlinear(x0)
-            scp.step(x0, nl[0], scp.jacobian(nl), 0.2 * trust_scale(tr), 10.0)
-        out[n] = (time.perf_counter() - start) / 3
-        print(f"N = {n:3d}: {tr.n} variables, {out[n]:.2f} s per SCP iteration (evaluation, Jacobian, convex "
-              f"solve), {compiled:.1f} s to build and compile the subproblem once", flush=True)
+            scp.step(x0, nl[0], scp.jacobian(nl), 0.2 * trust_scale(tr), 10.0)     # builds (compiles) it
+            first = time.perf_counter() - start
+            start = time.perf_counter()
+            for _ in range(3):
+                nl = tr.nonlinear(x0)
+                scp.step(x0, nl[0], scp.jacobian(nl), 0.2 * trust_scale(tr), 10.0)
+            each = (time.perf_counter() - start) / 3
+            out[n][statement] = {"iteration_s": round(each, 4), "first_solve_s": round(first, 3)}
+            print(f"N = {n:3d}, {statement:8s}: {tr.n} variables, {each:.3f} s per SCP iteration "
+                  f"(evaluation, Jacobian, convex solve), {first:.2f} s for the first (build or compile, "
+                  f"and solve)",
+                  flush=True)
     return out
 
 

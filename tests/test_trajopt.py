@@ -498,3 +498,64 @@ def test_bad_start_and_friction_after_the_build(littledog):
         tr.mu = -1.0
     with pytest.raises(SolverError, match="max_iterations must be an integer >= 0"):
         trajopt.solve(tr, x0, max_iterations=-3)
+
+
+@pytest.mark.parametrize("gait", ["lift_one_foot", "walking_trot"])
+def test_clarabel_form_and_cvxpy_statement_give_the_same_step(littledog, gait):
+    """The subproblem in Clarabel's standard form (the default) and as CVXPY states it: same
+    minimizer, model merit and linearized violation, at two linearization points and penalty
+    weights, the second one reached by updating the first solver in place."""
+    from wholebody.scenarios import littledog_gaits as gaits
+    from wholebody.trajopt.scp import SCP, trust_scale
+
+    if gait == "lift_one_foot":
+        tr, x0 = lift_one_foot(littledog, n=4)
+    else:
+        tr, x0 = gaits.build(gait, littledog)
+    x0 = np.clip(x0, tr.lower, tr.upper)
+    direct, stated = SCP(tr, x0, "clarabel"), SCP(tr, x0, "cvxpy")
+    x1 = direct.project(x0 + 0.01 * np.random.default_rng(2).standard_normal(tr.n))
+    for x, radius, mu in ((x0, 0.2, 10.0), (x1, 0.05, 30.0)):
+        nl = tr.nonlinear(x)
+        a = direct.step(x, nl[0], direct.jacobian(nl), radius * trust_scale(tr), mu)
+        b = stated.step(x, nl[0], stated.jacobian(nl), radius * trust_scale(tr), mu)
+        assert a is not None and b is not None
+        np.testing.assert_allclose(a[1], b[1], rtol=1e-6)       # model merit
+        np.testing.assert_allclose(a[2], b[2], rtol=1e-5, atol=1e-8)
+        np.testing.assert_allclose(a[0], b[0], atol=1e-4 * max(1.0, np.abs(b[0]).max()))
+
+
+def test_unknown_subproblem_statement_names_the_choices(littledog):
+    from wholebody.trajopt.scp import SCP
+
+    tr, x0 = lift_one_foot(littledog, n=4)
+    with pytest.raises(SolverError, match="unknown subproblem statement 'osqp'; available: clarabel, cvxpy"):
+        SCP(tr, x0, "osqp")
+
+
+def test_add_bound_by_block_knot_and_name(littledog):
+    tr, _ = lift_one_foot(littledog, n=4)
+    idx = tr.layout.idx
+    tr.add_bound("q", "all", "floating_base_pos_z", lower=0.1)
+    assert np.all(tr.lower[idx["q"][:, 5]] == 0.1) and np.all(np.isinf(tr.upper[idx["q"][:, 5]]))
+    tr.add_bound("r", [0, 3], [0, 1], 0.0, 0.0)
+    assert np.all(tr.lower[idx["r"][[0, 3], :2]] == 0.0) and np.all(tr.upper[idx["r"][[0, 3], :2]] == 0.0)
+    tr.add_bound("r", 3, 0, upper=np.inf, lower=-np.inf)           # relaxed again
+    assert np.isinf(tr.lower[idx["r"][3, 0]]) and tr.lower[idx["r"][3, 1]] == 0.0
+
+
+@pytest.mark.parametrize("args, kwargs, message", [
+    (("w", 0), {}, r"unknown variable block 'w'; blocks: \["),
+    (("q", 4), {}, r"knots \[4\] of block 'q' must be integers in 0..3"),
+    (("q", -1), {}, r"knots \[-1\] of block 'q' must be integers in 0..3"),
+    (("q", 1.5), {}, r"knots \[1.5\] of block 'q' must be integers"),
+    (("q", "first"), {}, "knots must be knot indices or 'all'"),
+    (("q", 0, "knee"), {}, r"index \['knee'\] of block 'q' must be column numbers in 0..17 or DOF names"),
+    (("r", 0, 3), {}, r"index \[3\] of block 'r' must be column numbers in 0..2"),
+    (("r", 0, 0), {"lower": 1.0, "upper": 0.0}, "lower > upper"),
+    (("r", 0, 0), {"lower": float("nan")}, "lower bound on block 'r' is NaN"),
+])
+def test_bad_bounds_name_the_problem(littledog, args, kwargs, message):
+    tr, _ = lift_one_foot(littledog, n=4)
+    with pytest.raises(TranscriptionError, match=message):
+        tr.add_bound(*args, **kwargs)

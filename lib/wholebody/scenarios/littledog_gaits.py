@@ -11,7 +11,7 @@ from .. import kinematics as K
 from ..collision import CollisionModel
 from ..constraints import MinDistance
 from ..robot import Robot, load_robot
-from ..trajopt.gait import Mirror, cycles, piece
+from ..trajopt.gait import Mirror, PhaseTable, cycles, force_pairs, other_side, periodic_ties, piece
 from ..trajopt.initial_guess import kinematic_guess
 from ..trajopt.transcription import ContactSchedule, Transcription, TranscriptionError
 from ..verify import verify_trajectory
@@ -33,29 +33,16 @@ class Gait:
 
     def __post_init__(self):
         """Refuse a gait that cannot be planned, naming the bad field."""
-        if isinstance(self.num_knots, bool) or not isinstance(self.num_knots, (int, np.integer)):
-            raise TranscriptionError(f"gait {self.name!r}: num_knots must be an integer, "
-                                     f"got {self.num_knots!r}")
-        if self.num_knots < 3:
-            raise TranscriptionError(f"gait {self.name!r}: num_knots must be >= 3 (two knot intervals), "
-                                     f"got {self.num_knots}")
         for field_name in ("speed", "stride"):
             value = getattr(self, field_name)
             if not (np.isfinite(value) and value > 0):
                 raise TranscriptionError(f"gait {self.name!r}: {field_name} must be > 0, got {value}")
-        unknown = sorted(set(self.stance) - set(FEET))
-        missing = [f for f in FEET if f not in self.stance]
-        if unknown or missing:
-            raise TranscriptionError(f"gait {self.name!r}: the stance table needs exactly the feet {FEET} "
-                                     f"(None for a foot never down); unknown {unknown}, missing {missing}")
-        for foot, span in self.stance.items():
-            if span is None:
-                continue
-            first, last = span
-            if not (1 <= first <= last <= self.num_knots) or int(first) != first or int(last) != last:
-                raise TranscriptionError(f"gait {self.name!r}: stance of {foot} is {span}; a span is "
-                                         f"(first, last) knots, 1-based, with 1 <= first <= last <= "
-                                         f"{self.num_knots}")
+        self.table      # noqa: B018 (the phase table validates num_knots and the stance spans)
+
+    @property
+    def table(self) -> PhaseTable:
+        """The stance spans as a :class:`~wholebody.trajopt.gait.PhaseTable`."""
+        return PhaseTable(tuple(FEET), self.num_knots, self.stance, self.name)
 
     @property
     def period(self) -> float:
@@ -87,57 +74,37 @@ D_MIN = 0.003      # [m], left vs right lower legs (the original's MinDistanceCo
 # subproblem about 5x slower to solve (Clarabel 0.09 -> 0.48 s on the walking trot), and the
 # figures reproduce the original costs.
 JOINT_ACCELERATION_WEIGHT = 1e-3
-LATERAL = ((0, 1.0), (1, -1.0), (2, 1.0))   # (axis, sign) of a velocity under the left/right mirror
 
 
 def refine(gait: Gait, factor: int) -> Gait:
     """The same gait with ``factor`` times as many knot intervals (same stance times)."""
-    if int(factor) != factor or factor < 1:
-        raise TranscriptionError(f"refinement factor must be a positive integer, got {factor}")
-    f = int(factor)
-    spans = {foot: None if span is None else ((span[0] - 1) * f + 1, (span[1] - 1) * f + 1)
-             for foot, span in gait.stance.items()}
-    return Gait(gait.name, (gait.num_knots - 1) * f + 1, gait.speed, gait.stride, gait.symmetric, spans)
+    table = gait.table.refined(factor)
+    return Gait(gait.name, table.num_knots, gait.speed, gait.stride, gait.symmetric, table.spans)
 
 
 def schedule(gait: Gait) -> ContactSchedule:
-    stance = np.zeros((len(FEET), gait.num_knots), bool)
-    for j, foot in enumerate(FEET):
-        span = gait.stance[foot]
-        if span is not None:
-            stance[j, span[0] - 1:span[1]] = True
-    return ContactSchedule(list(FEET), stance)
+    return gait.table.schedule()
 
 
-def other_side(name: str) -> str:
-    """The name with left and right swapped (front_left_foot -> front_right_foot)."""
-    return name.replace("left", "@").replace("right", "left").replace("@", "right")
+def _partner(gait: Gait) -> dict[str, str] | None:
+    """A symmetric gait's second half has each foot do what its mirror partner did."""
+    return {foot: other_side(foot) for foot in FEET} if gait.symmetric else None
 
 
 def mirror(robot: Robot, forward: bool = False) -> list[tuple[int, int, float]]:
     """(i, j, sign): coordinate i of the left/right mirror image (the reflection y -> -y) of a
-    configuration or a velocity is sign * coordinate j. Left and right legs swap and hip rolls
-    change sign; the base position y and the rotation (a pseudo-vector, as the angular
-    velocity) about x and z change sign. Configurations and velocities have the same DOF order.
-    Without ``forward`` the base's forward position is left out (a stride moves it); with it,
-    it is kept with sign +1 (its velocity is mirrored unchanged)."""
-    out = []
-    for i, name in enumerate(robot.dof_names):
-        if name.startswith("floating_base"):
-            axis = name.rsplit("_", 2)[-2:]
-            if axis == ["pos", "x"] and not forward:
-                continue
-            sign = -1.0 if axis in (["pos", "y"], ["rot", "x"], ["rot", "z"]) else 1.0
-            out.append((i, i, sign))
-            continue
-        out.append((i, robot.dof_index(other_side(name)), -1.0 if "hip_roll" in name else 1.0))
-    return out
+    configuration or a velocity is sign * coordinate j (:meth:`Mirror.from_robot`: left and
+    right legs swap, hip rolls change sign, and so do the base position y and the rotation
+    about x and z). Without ``forward`` the base's forward position is left out (a stride
+    moves it)."""
+    m = Mirror.from_robot(robot)
+    skip = -1 if forward else robot.dof_index("floating_base_pos_x")
+    return [(i, int(m.source[i]), float(m.sign[i])) for i in range(robot.nq) if i != skip]
 
 
 def gait_mirror(robot: Robot) -> Mirror:
-    """LittleDog's left/right mirror (:func:`mirror`, the forward position kept) with the feet
-    swapped, for :mod:`wholebody.trajopt.gait`."""
-    return Mirror.from_pairs(robot.nq, mirror(robot, forward=True), {foot: other_side(foot) for foot in FEET})
+    """LittleDog's left/right mirror, with the feet swapped (:meth:`Mirror.from_robot`)."""
+    return Mirror.from_robot(robot)
 
 
 def _gait(gait: str | Gait) -> Gait:
@@ -196,18 +163,14 @@ def build(gait: str | Gait, robot: Robot | None = None, scheme: str = "momentum"
     tr = Transcription(robot, n, schedule(gait), (T / (2 * n), 2 * T / n), (0.9 * T, 1.1 * T), mu=1.0,
                        clearance=clearance_profile(gait), q_nominal=home, Q=Q, Qv=1.0, Q_comddot=1.0,
                        Q_force=5.0, scheme=scheme, Q_joint_acc=joint_acceleration)
-    L = tr.layout
-    # base orientation fixed (the original's q(4:6) = 0)
-    for k in range(n):
-        tr.lower[L.idx["q"][k, :3]] = 0.0
-        tr.upper[L.idx["q"][k, :3]] = 0.0
-        tr.lower[L.idx["r"][k, 2]] = MIN_COM_HEIGHT
-        tr.lower[L.idx["rd"][k, 0]] = 0.0                # moving forward
-    tr.lower[L.idx["r"][0, :2]] = 0.0
-    tr.upper[L.idx["r"][0, :2]] = 0.0
-    tr.lower[L.idx["rd"][0, 2]] = tr.upper[L.idx["rd"][0, 2]] = 0.0
+    # the base orientation fixed (the original's q(4:6) = 0), the COM at least MIN_COM_HEIGHT up
+    tr.add_bound("q", "all", ["floating_base_rot_x", "floating_base_rot_y", "floating_base_rot_z"], 0.0, 0.0)
+    tr.add_bound("r", "all", 2, lower=MIN_COM_HEIGHT)
+    tr.add_bound("rd", "all", 0, lower=0.0)                 # moving forward
+    tr.add_bound("r", 0, [0, 1], 0.0, 0.0)
+    tr.add_bound("rd", 0, 2, 0.0, 0.0)
     goal = gait.stride / 2 if gait.symmetric else gait.stride
-    tr.lower[L.idx["r"][n - 1, 0]] = tr.upper[L.idx["r"][n - 1, 0]] = goal
+    tr.add_bound("r", n - 1, 0, goal, goal)
     # Periodicity, x_0[i] = sign x_{N-1}[j]: a symmetric half stride ends in the mirror image
     # of its start (mirror()), so that the half stride joined to its mirror image is one cycle,
     # continuous in q and in every velocity (the joints' too: without them the running trot's
@@ -218,50 +181,16 @@ def build(gait: str | Gait, robot: Robot | None = None, scheme: str = "momentum"
     # nothing else fixes those of the first knot (backward Euler uses the rates at the end of
     # each step).
     if gait.symmetric:
-        pairs = {"q": mirror(robot), "v": mirror(robot, forward=True),
-                 "F": [(3 * j + a, 3 * FEET.index(other_side(foot)) + a, s)
-                       for j, foot in enumerate(FEET) for a, s in LATERAL]}
+        pairs = {"q": mirror(robot), "v": mirror(robot, forward=True), "F": force_pairs(FEET, _partner(gait))}
     else:
         pairs = {"q": [(i, i, 1.0) for i, dof in enumerate(robot.dof_names) if dof != "floating_base_pos_x"],
-                 "v": [(i, i, 1.0) for i in range(robot.nv)],
-                 "F": [(i, i, 1.0) for i in range(3 * len(FEET))]}
-    for block, ties in pairs.items():
-        for i, j, sign in ties:
-            tr.add_linear([L.idx[block][0, i], L.idx[block][n - 1, j]], [1.0, -sign], 0.0, 0.0)
+                 "v": [(i, i, 1.0) for i in range(robot.nv)], "F": force_pairs(FEET)}
+    periodic_ties(tr, pairs)
     if gait.name in SELF_COLLISION_GAITS:
         legs = CollisionModel(robot, only_between=(["front_left_lower_leg", "back_left_lower_leg"],
                                                    ["front_right_lower_leg", "back_right_lower_leg"]))
         tr.add_constraint(MinDistance(legs, D_MIN, name="self-collision (lower legs)"), range(n))
     return tr, initial_guess(tr, gait, home)
-
-
-def _stance_intervals(gait: Gait, h: float) -> dict[str, list[tuple[float, float]]]:
-    """Per foot, its stance intervals (t_start, t_end) at knot times k h over three stride
-    periods (the one planned and its neighbours), merged where they meet across a period
-    boundary: a symmetric gait's second half is the first one with left and right swapped."""
-    half = (gait.num_knots - 1) * h
-    spans = {foot: [] for foot in FEET}
-    for foot in FEET:
-        span = gait.stance[foot]
-        if span is not None:
-            spans[foot].append(((span[0] - 1) * h, (span[1] - 1) * h))
-    period = half
-    if gait.symmetric:
-        spans = {foot: list(spans[foot]) + [(a + half, b + half) for a, b in spans[other_side(foot)]]
-                 for foot in FEET}
-        period = 2 * half
-    out = {}
-    for foot in FEET:
-        if not spans[foot]:
-            raise TranscriptionError(f"foot {foot} never touches the ground in gait {gait.name!r}")
-        ivals = []
-        for a, b in sorted((a + p, b + p) for a, b in spans[foot] for p in (-period, 0.0, period)):
-            if ivals and a <= ivals[-1][1] + 1e-9:      # one stance across the period boundary
-                ivals[-1] = (ivals[-1][0], max(b, ivals[-1][1]))
-            else:
-                ivals.append((a, b))
-        out[foot] = ivals
-    return out
 
 
 def clearance_profile(gait: Gait, height: float = CLEARANCE, ramp: float = CLEARANCE_RAMP) -> np.ndarray:
@@ -272,14 +201,7 @@ def clearance_profile(gait: Gait, height: float = CLEARANCE, ramp: float = CLEAR
     impact whose velocity grows as 1/h, so the plan's rigid-body residual could not shrink as
     N grows (measured on the walking trot: 0.13 m g at 21 knots, 0.17 at 41; with the ramp,
     0.22 and 0.13, tests/test_trajopt.py)."""
-    n = gait.num_knots
-    h = gait.period / (n - 1)
-    t = np.arange(n) * h
-    out = np.zeros((len(FEET), n))
-    for j, ivals in enumerate(_stance_intervals(gait, h).values()):
-        gap = np.min([np.maximum(0.0, np.maximum(a - t, t - b)) for a, b in ivals], axis=0)
-        out[j] = height * np.minimum(1.0, gap / ramp)
-    return out
+    return gait.table.clearance(gait.period / (gait.num_knots - 1), height, ramp, _partner(gait))
 
 
 def foot_paths(tr: Transcription, gait: Gait, home, body_x: np.ndarray, h: float, lift: float = 0.025):
@@ -291,7 +213,7 @@ def foot_paths(tr: Transcription, gait: Gait, home, body_x: np.ndarray, h: float
     t = np.arange(n) * h
     points = {p.name: p for p in tr.points}
     out = {}
-    for foot, ivals in _stance_intervals(gait, h).items():
+    for foot, ivals in gait.table.intervals(h, _partner(gait)).items():
         offset = K.contact_positions(robot, home, [points[foot]])[0] - home[3:6] * [1, 1, 0]
         z0 = tr.terrain + points[foot].radius
         holds = [body_x[0] + speed * 0.5 * (a + b) + offset[0] for a, b in ivals]

@@ -1,5 +1,7 @@
-"""Periodic gaits: the left/right mirror image of a motion, a half stride joined to its mirror
-image, repeated cycles, and the jumps at their seams.
+"""Periodic gaits, for any robot: phase tables (which contact point is down at which knots),
+stance intervals and swing-clearance ramps, the left/right mirror derived from a robot's names
+and joint axes, periodic ties between the first and last knots, the mirror image of a motion,
+a half stride joined to its mirror image, repeated cycles, and the jumps at their seams.
 
 A symmetric gait is planned as a half stride whose last knot is the mirror image of its
 first (shifted forward); the other half is the mirror image of the first, so the two join
@@ -18,15 +20,124 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import WholeBodyError
 from ..trajectory import Trajectory
+from .transcription import ContactSchedule, TranscriptionError
 
 VECTOR = np.array([1.0, -1.0, 1.0])          # the reflection of a vector
 PSEUDO = np.array([-1.0, 1.0, -1.0])         # ... and of a pseudo-vector (cross products)
 
 
-class GaitError(WholeBodyError, ValueError):
+class GaitError(TranscriptionError):
     """An ill-posed gait or stride operation (names what is wrong)."""
+
+
+@dataclass(frozen=True)
+class PhaseTable:
+    """Which contact points are down at which knots of a planned piece of gait: for each
+    point, its stance span (first, last), 1-based knots, both included, or None for a point
+    that stays up. ``name`` only labels the error messages."""
+
+    points: tuple[str, ...]
+    num_knots: int
+    spans: dict
+    name: str = "gait"
+
+    def __post_init__(self):
+        n = self.num_knots
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
+            raise GaitError(f"gait {self.name!r}: num_knots must be an integer, got {n!r}")
+        if n < 3:
+            raise GaitError(f"gait {self.name!r}: num_knots must be >= 3 (two knot intervals), got {n}")
+        unknown = sorted(set(self.spans) - set(self.points))
+        missing = [p for p in self.points if p not in self.spans]
+        if unknown or missing:
+            raise GaitError(f"gait {self.name!r}: the stance table needs exactly the points "
+                            f"{list(self.points)} (None for a point never down); unknown {unknown}, "
+                            f"missing {missing}")
+        for point, span in self.spans.items():
+            if span is None:
+                continue
+            first, last = span
+            if not (1 <= first <= last <= n) or int(first) != first or int(last) != last:
+                raise GaitError(f"gait {self.name!r}: stance of {point} is {span}; a span is (first, last) "
+                                f"knots, 1-based, with 1 <= first <= last <= {n}")
+
+    def stance(self) -> np.ndarray:
+        """(P, N) True where a point is down."""
+        out = np.zeros((len(self.points), self.num_knots), bool)
+        for j, point in enumerate(self.points):
+            span = self.spans[point]
+            if span is not None:
+                out[j, span[0] - 1:span[1]] = True
+        return out
+
+    def schedule(self) -> ContactSchedule:
+        return ContactSchedule(list(self.points), self.stance())
+
+    def refined(self, factor: int) -> PhaseTable:
+        """The same table with ``factor`` times as many knot intervals (same stance times)."""
+        if isinstance(factor, bool) or int(factor) != factor or factor < 1:
+            raise GaitError(f"refinement factor must be a positive integer, got {factor}")
+        f = int(factor)
+        spans = {p: None if s is None else ((s[0] - 1) * f + 1, (s[1] - 1) * f + 1)
+                 for p, s in self.spans.items()}
+        return PhaseTable(self.points, (self.num_knots - 1) * f + 1, spans, self.name)
+
+    def intervals(self, h: float, partner: dict[str, str] | None = None) -> dict[str, list[tuple]]:
+        """Per point, its stance intervals (t_start, t_end) at knot times k h over three
+        periods (the planned one and its neighbours), merged where they meet across a period
+        boundary. With ``partner`` (a symmetric gait, planned as a half period), the second
+        half is the first with each point's role played by its partner."""
+        half = (self.num_knots - 1) * h
+        spans = {p: [] if s is None else [((s[0] - 1) * h, (s[1] - 1) * h)] for p, s in self.spans.items()}
+        period = half
+        if partner is not None:
+            spans = {p: spans[p] + [(a + half, b + half) for a, b in spans[partner[p]]] for p in self.points}
+            period = 2 * half
+        out = {}
+        for point in self.points:
+            if not spans[point]:
+                raise GaitError(f"point {point} never touches the ground in gait {self.name!r}")
+            merged = []
+            for a, b in sorted((a + t, b + t) for a, b in spans[point] for t in (-period, 0.0, period)):
+                if merged and a <= merged[-1][1] + 1e-9:      # one stance across the period boundary
+                    merged[-1] = (merged[-1][0], max(b, merged[-1][1]))
+                else:
+                    merged.append((a, b))
+            out[point] = merged
+        return out
+
+    def clearance(self, h: float, height: float, ramp: float, partner: dict | None = None) -> np.ndarray:
+        """(P, N) swing clearance per point and knot: ``height`` at swing knots at least
+        ``ramp`` seconds from the point's nearest stance (:meth:`intervals`), growing linearly
+        from 0 towards it."""
+        t = np.arange(self.num_knots) * h
+        out = np.zeros((len(self.points), self.num_knots))
+        for j, ivals in enumerate(self.intervals(h, partner).values()):
+            gap = np.min([np.maximum(0.0, np.maximum(a - t, t - b)) for a, b in ivals], axis=0)
+            out[j] = height * np.minimum(1.0, gap / ramp)
+        return out
+
+
+def periodic_ties(problem, pairs: dict) -> None:
+    """Tie the first knot to the last: for each block name of ``pairs`` and each (i, j, sign)
+    of it, x_0[i] = sign x_{N-1}[j] (as a linear equality of the transcription)."""
+    idx, last = problem.layout.idx, problem.N - 1
+    for block, ties in pairs.items():
+        if block not in idx:
+            raise GaitError(f"unknown block {block!r} in the periodic ties; blocks: {sorted(idx)}")
+        for i, j, sign in ties:
+            problem.add_linear([idx[block][0, i], idx[block][last, j]], [1.0, -sign], 0.0, 0.0)
+
+
+def force_pairs(points, partner: dict[str, str] | None = None) -> list[tuple[int, int, float]]:
+    """(i, j, sign) ties of the forces' coordinates (3 per point, in ``points`` order): each
+    force to its own (no ``partner``), or to its partner's mirror image (a vector: y flips)."""
+    points = list(points)
+    if partner is None:
+        return [(i, i, 1.0) for i in range(3 * len(points))]
+    return [(3 * j + a, 3 * points.index(partner[p]) + a, float(VECTOR[a])) for j, p in enumerate(points)
+            for a in range(3)]
 
 
 @dataclass(frozen=True)
@@ -54,9 +165,68 @@ class Mirror:
                             "the identity)")
         return cls(source, sign, dict(points))
 
+    @classmethod
+    def from_robot(cls, robot, swap=None, tolerance: float = 1e-6) -> Mirror:
+        """The mirror of a robot with a floating base, derived from its DOF names and joint
+        axes. Each joint's partner is the joint of the swapped name (``swap``, default
+        :func:`other_side`); a joint whose name names no side is its own partner. The sign
+        takes the joint's world axis a, at the zero configuration, to its partner's axis a':
+        an angle is a rotation about a, whose mirror image is a rotation about PSEUDO * a, so
+        sign = (PSEUDO * a) . a'. It must be +-1: anything else means the model's two sides
+        are not mirror images. The base coordinates are a rotation vector (a pseudo-vector) and
+        a position (a vector). Contact points are paired by the same swap."""
+        swap = swap or other_side
+        if not robot.has_floating_base:
+            raise GaitError(f"robot {robot.name!r} has no floating base to mirror")
+        names = list(robot.dof_names)
+        unknown = [(n, swap(n)) for n in names[6:] if swap(n) not in names]
+        if unknown:
+            raise GaitError(f"joints without a partner of the swapped name: {unknown}")
+        axes = _joint_axes(robot)
+        pairs = [(i, i, s) for i, s in enumerate(np.concatenate([PSEUDO, VECTOR]))]
+        for i, name in enumerate(names[6:], 6):
+            j = names.index(swap(name))
+            sign = float((PSEUDO * axes[i]) @ axes[j])
+            if abs(abs(sign) - 1.0) > tolerance:
+                raise GaitError(f"joint {name!r} and its partner {names[j]!r} have axes that are not mirror "
+                                f"images: (PSEUDO * a) . a' = {sign:.6f}, expected +1 or -1")
+            pairs.append((i, j, float(np.sign(sign))))
+        points = [p.name for p in robot.all_contact_points()]
+        missing = [(p, swap(p)) for p in points if swap(p) not in points]
+        if missing:
+            raise GaitError(f"contact points without a partner of the swapped name: {missing}")
+        return cls.from_pairs(robot.nq, pairs, {p: swap(p) for p in points})
+
     def coordinates(self, q: np.ndarray) -> np.ndarray:
         """The mirror image of q or v (..., nq)."""
         return np.asarray(q)[..., self.source] * self.sign
+
+
+def other_side(name: str) -> str:
+    """The name with its side swapped: "left" and "right" anywhere in it
+    (front_left_foot -> front_right_foot), or a leading "l_" and "r_" (l_leg_hpz -> r_leg_hpz).
+    A name that names no side is returned unchanged."""
+    if "left" in name or "right" in name:
+        return name.replace("left", "\0").replace("right", "left").replace("\0", "right")
+    if name.startswith(("l_", "r_")):
+        return ("r_" if name[0] == "l" else "l_") + name[2:]
+    return name
+
+
+def _joint_axes(robot) -> np.ndarray:
+    """(nv, 3) world axis of each DOF's joint at the zero configuration (a revolute joint's
+    column of its child body's angular Jacobian)."""
+    sk = robot.skeleton
+    sk.setPositions(np.zeros(robot.nq))
+    axes = np.zeros((robot.nv, 3))
+    for b in range(sk.getNumBodyNodes()):
+        body = sk.getBodyNode(b)
+        joint = body.getParentJoint()
+        jac = np.asarray(sk.getAngularJacobian(body))
+        for k in range(joint.getNumDofs()):
+            i = joint.getIndexInSkeleton(k)
+            axes[i] = jac[:, i]
+    return axes
 
 
 def mirror_trajectory(traj: Trajectory, mirror: Mirror, shift=(0.0, 0.0, 0.0), delay: float = 0.0,

@@ -1,7 +1,8 @@
 """Sequential convex programming (the TrajOpt family) for a :class:`Transcription`.
 
 Each iteration linearizes the nonlinear rows c(x) at the current iterate x̄ and solves the
-convex subproblem (CVXPY, Clarabel)
+convex subproblem (stated in CVXPY by :class:`CvxpySubproblem`; handed to Clarabel as matrices
+by :mod:`.subproblem`, the default)
 
     minimize    cost(x) + mu (sum t + sum u)
     subject to  -t <= c(x̄) + J (x - x̄) <= t           (equality rows),   t >= 0
@@ -39,6 +40,7 @@ import scipy.sparse as sp
 from .result import TrajOptResult
 from .solvers import SolverError
 from .sparsity import FixedPattern
+from .subproblem import ClarabelSubproblem
 from .transcription import Transcription, row_violation
 
 # Measured on walking_trot (same guess): F 1, kd 10, k 1 took 300+ iterations (a row of the
@@ -67,30 +69,96 @@ def trust_scale(problem: Transcription) -> np.ndarray:
     return scale
 
 
+STATEMENTS = ("clarabel", "cvxpy")
+
+
 class SCP:
     """The convex subproblem of one transcription, built once and re-solved at every
-    linearization point with new parameter values (CVXPY's disciplined parametrized
-    programming): the Jacobian enters as a sparse parameter on the fixed sparsity pattern of
-    the nonlinear rows, the constant terms, trust region and penalty weight as parameters.
-    Measured on the walking trot (1,343 variables, 1,000 nonlinear rows): the first solve
-    compiles in 1.3 to 1.6 s, later ones spend ~5 ms in CVXPY besides Clarabel's ~0.08 s,
-    against ~0.05 s of CVXPY per solve when the problem was rebuilt every time. The compile
-    grows faster than N: 5.0 s at 41 knots, 20.7 s at 81 (``benchmarks/littledog_gaits.py``).
+    linearization point. Two statements of the same problem (module docstring), chosen by
+    ``statement``:
+
+    * ``"cvxpy"`` (:class:`CvxpySubproblem`): the subproblem as CVXPY reads it, the one to
+      study; CVXPY compiles it on the first solve.
+    * ``"clarabel"`` (:class:`~.subproblem.ClarabelSubproblem`, the default): the same rows in
+      Clarabel's standard form, updated in place. It needs no compile.
+
+    Both give the same step to 1e-10 (a test checks it). Measured on the walking trot (3,115
+    variables): the CVXPY compile takes 1.5 s of its first solve, and later solves take 0.095 s;
+    the Clarabel form builds in 3 ms and solves in 0.085 s.
     """
 
-    def __init__(self, problem: Transcription, x0: np.ndarray):
+    def __init__(self, problem: Transcription, x0: np.ndarray, statement: str = "clarabel"):
+        if statement not in STATEMENTS:
+            raise SolverError(f"unknown subproblem statement {statement!r}; "
+                              f"available: {', '.join(STATEMENTS)}")
         self.problem = problem
         c, rows, cols, _, self.ineq = problem.nonlinear(x0)
-        n, m = problem.n, c.size
-        self.linear = problem.linear_constraints()
         self.cost_scale = max(1.0, abs(problem.cost(x0)))
-        self._pattern = FixedPattern(rows, cols, (m, n))
-        prow, pcol = self._pattern.rows, self._pattern.cols
+        self._pattern = FixedPattern(rows, cols, (c.size, problem.n))
+        make = ClarabelSubproblem if statement == "clarabel" else CvxpySubproblem
+        self.subproblem = make(problem, self.ineq, self._pattern, self.cost_scale)
+
+    def jacobian(self, nonlinear) -> sp.csr_matrix:
+        """The Jacobian of problem.nonlinear(x)'s output, on the fixed pattern."""
+        return self._pattern.csr(nonlinear[3])
+
+    def cost(self, x):
+        return self.problem.cost(x) / self.cost_scale
+
+    def project(self, x0):
+        """The point nearest x0 that satisfies the linear constraints, bounds and cones (the
+        merit measures only the nonlinear rows, so SCP starts from there)."""
+        x = cp.Variable(self.problem.n)
+        prob = cp.Problem(cp.Minimize(cp.sum_squares(x - x0)), convex_set(self.problem, x))
+        prob.solve(solver=cp.CLARABEL, ignore_dpp=True)
+        if prob.status not in ("optimal", "optimal_inaccurate"):
+            raise SolverError(f"the linear constraints, bounds and friction cones admit no point "
+                              f"(CVXPY status {prob.status}): the problem is infeasible")
+        return np.asarray(x.value)
+
+    def l1_violation(self, c) -> float:
+        """||violation||_1 of the nonlinear rows' values c."""
+        return float(row_violation(c, self.ineq).sum())
+
+    def step(self, x_bar, c_bar, jac: sp.csr_matrix, radius, mu):
+        """The subproblem's minimizer, its model merit and its linearized violation, with the
+        rows linearized as c_bar + jac (x - x_bar) (jac from :meth:`jacobian`) and the trust
+        region |x - x_bar| <= radius; None when the convex solver fails."""
+        return self.subproblem.step(x_bar, c_bar, jac, radius, mu)
+
+
+def convex_set(problem: Transcription, x, bounds: bool = True) -> list:
+    """The exact constraints on a cvxpy variable x: linear rows (equalities as such), the
+    friction cones, and with ``bounds`` the variable bounds."""
+    a, lo, hi = problem.linear_constraints()
+    eq = lo == hi
+    fin_lo, fin_hi = np.isfinite(lo) & ~eq, np.isfinite(hi) & ~eq
+    cons = [a[eq] @ x == lo[eq], a[fin_lo] @ x >= lo[fin_lo], a[fin_hi] @ x <= hi[fin_hi]]
+    if bounds:
+        bl, bu = np.isfinite(problem.lower), np.isfinite(problem.upper)
+        cons += [x[bl] >= problem.lower[bl], x[bu] <= problem.upper[bu]]
+    fz, fxy, mu = problem.cones()
+    if fz.size:
+        cons.append(cp.SOC(cp.multiply(mu, x[fz]), x[fxy.T], axis=0))
+    return cons
+
+
+class CvxpySubproblem:
+    """The subproblem as a CVXPY problem, built once and re-solved with new parameter values
+    (disciplined parametrized programming). The Jacobian is a sparse parameter on the fixed
+    sparsity pattern of the nonlinear rows; the constant terms, the trust region and the
+    penalty weight are parameters too. The compile grows faster than N: 1.5 s at 21 knots,
+    5.0 s at 41 and 20.7 s at 81 (``benchmarks/littledog_gaits.py``)."""
+
+    def __init__(self, problem: Transcription, ineq: np.ndarray, pattern: FixedPattern, cost_scale: float):
+        self.problem, self.cost_scale = problem, cost_scale
+        n = problem.n
+        prow, pcol = pattern.rows, pattern.cols
         self._parts = []
         x = self._x = cp.Variable(n)
         penalty = 0
         cons = []
-        for rows_of_part, inequality in ((~self.ineq, False), (self.ineq, True)):
+        for rows_of_part, inequality in ((~ineq, False), (ineq, True)):
             if not rows_of_part.any():
                 continue
             entries = np.flatnonzero(rows_of_part[prow])
@@ -118,7 +186,7 @@ class SCP:
         self._free = ~self._fixed
         self._lo, self._hi = cp.Parameter(int(self._free.sum())), cp.Parameter(int(self._free.sum()))
         self._mu = cp.Parameter(nonneg=True)
-        cons += [x[self._free] >= self._lo, x[self._free] <= self._hi] + self._convex_set(x, bounds=False)
+        cons += [x[self._free] >= self._lo, x[self._free] <= self._hi] + convex_set(problem, x, bounds=False)
         if self._fixed.any():
             cons.append(x[self._fixed] == problem.lower[self._fixed])
         model_cost = 0.5 * cp.sum(cp.multiply(problem.cost_diag, cp.square(x))) + problem.cost_lin @ x
@@ -128,52 +196,12 @@ class SCP:
             acc = cp.Variable(problem.acc_factor.shape[0])
             cons.append(acc == problem.acc_factor @ x)
             model_cost = model_cost + 0.5 * cp.sum(cp.square(acc))
-        self._model_cost = (model_cost + problem.cost_const) / self.cost_scale
+        self._model_cost = (model_cost + problem.cost_const) / cost_scale
         self._penalty = penalty
         self._prob = cp.Problem(cp.Minimize(self._model_cost + self._mu * penalty), cons)
 
-    def jacobian(self, nonlinear) -> sp.csr_matrix:
-        """The Jacobian of problem.nonlinear(x)'s output, on the fixed pattern."""
-        return self._pattern.csr(nonlinear[3])
-
-    def cost(self, x):
-        return self.problem.cost(x) / self.cost_scale
-
-    def _convex_set(self, x, bounds: bool = True):
-        """The exact constraints on a cvxpy variable x: linear rows (equalities as such), the
-        friction cones, and with ``bounds`` the variable bounds."""
-        problem = self.problem
-        a, lo, hi = self.linear
-        eq = lo == hi
-        fin_lo, fin_hi = np.isfinite(lo) & ~eq, np.isfinite(hi) & ~eq
-        cons = [a[eq] @ x == lo[eq], a[fin_lo] @ x >= lo[fin_lo], a[fin_hi] @ x <= hi[fin_hi]]
-        if bounds:
-            bl, bu = np.isfinite(problem.lower), np.isfinite(problem.upper)
-            cons += [x[bl] >= problem.lower[bl], x[bu] <= problem.upper[bu]]
-        fz, fxy, mu = problem.cones()
-        if fz.size:
-            cons.append(cp.SOC(cp.multiply(mu, x[fz]), x[fxy.T], axis=0))
-        return cons
-
-    def project(self, x0):
-        """The point nearest x0 that satisfies the linear constraints, bounds and cones (the
-        merit measures only the nonlinear rows, so SCP starts from there)."""
-        x = cp.Variable(self.problem.n)
-        prob = cp.Problem(cp.Minimize(cp.sum_squares(x - x0)), self._convex_set(x))
-        prob.solve(solver=cp.CLARABEL, ignore_dpp=True)
-        if prob.status not in ("optimal", "optimal_inaccurate"):
-            raise SolverError(f"the linear constraints, bounds and friction cones admit no point "
-                                     f"(CVXPY status {prob.status}): the problem is infeasible")
-        return np.asarray(x.value)
-
-    def l1_violation(self, c) -> float:
-        """||violation||_1 of the nonlinear rows' values c."""
-        return float(row_violation(c, self.ineq).sum())
-
     def step(self, x_bar, c_bar, jac: sp.csr_matrix, radius, mu):
-        """The subproblem's minimizer, its model merit and its linearized violation, with the
-        rows linearized as c_bar + jac (x - x_bar) (jac from :meth:`jacobian`) and the trust
-        region |x - x_bar| <= radius."""
+        """As :meth:`SCP.step`."""
         for rows, entries, index, param, const in self._parts:
             param.value_sparse = sp.coo_array((jac.data[entries], index), shape=param.shape)
             const.value = c_bar[rows] - jac[rows] @ x_bar
@@ -196,7 +224,7 @@ class SCP:
 def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: float = 1e-6,
               optimality: float = 1e-4, trust_radius: float = 0.2, penalty: float = 10.0,
               max_penalty: float = 1e5, second_order: bool = True, verbose: bool = False,
-              callback=None, should_stop=None) -> TrajOptResult:
+              callback=None, should_stop=None, statement: str = "clarabel") -> TrajOptResult:
     """Solve the transcription from x0 by sequential convex programming (module docstring).
 
     Stops when every constraint set is within ``tolerance`` and an accepted step changed the
@@ -204,10 +232,11 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
     l1 violation has stopped falling far from feasibility (a likely infeasible problem, see
     :func:`_stalled_infeasible`); when the trust region collapses; or at ``max_iterations``.
     ``callback`` receives each iteration's history entry; ``should_stop()`` is asked once per
-    iteration (Ctrl-C, :mod:`.interrupt`)."""
+    iteration (Ctrl-C, :mod:`.interrupt`). ``statement``: how the convex subproblem is handed
+    to Clarabel, "clarabel" (matrices, default) or "cvxpy" (:class:`SCP`)."""
     start = time.perf_counter()
     x = np.clip(np.asarray(x0, float), problem.lower, problem.upper)
-    scp = SCP(problem, x)
+    scp = SCP(problem, x, statement)
     x = scp.project(x)
     scale = trust_scale(problem)
     radius, mu = trust_radius, penalty

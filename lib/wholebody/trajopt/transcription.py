@@ -261,6 +261,51 @@ class Transcription:
         self._mu = float(value)
 
     # ------------------------------------------------------------------ problem pieces
+    def add_bound(self, block: str, knots, index=None, lower=None, upper=None) -> None:
+        """Bound variables: ``lower <= x[block][k, index] <= upper`` at every knot k of
+        ``knots`` (an int, a sequence, a range or ``"all"``), for the columns ``index`` of the
+        block (an int, a sequence, or None for all; a DOF name of q or v works too). A bound
+        left None keeps its present value; setting both equal fixes the variable. The new
+        bound replaces the old one, so a bound may also be relaxed."""
+        idx = self.layout.idx
+        if block not in idx:
+            raise TranscriptionError(f"unknown variable block {block!r}; blocks: {sorted(idx)}")
+        rows, width = idx[block].shape
+        ks = self._bound_knots(block, knots, rows)
+        cols = self._bound_columns(block, index, width)
+        sel = idx[block][np.ix_(ks, cols)]
+        for name, value in (("lower", lower), ("upper", upper)):
+            if value is not None and np.any(np.isnan(np.asarray(value, float))):
+                raise TranscriptionError(f"{name} bound on block {block!r} is NaN")
+        new_lo = self.lower[sel] if lower is None else np.broadcast_to(np.asarray(lower, float), sel.shape)
+        new_hi = self.upper[sel] if upper is None else np.broadcast_to(np.asarray(upper, float), sel.shape)
+        if np.any(new_lo > new_hi):
+            raise TranscriptionError(f"bound on block {block!r}: lower > upper at some entries")
+        self.lower[sel], self.upper[sel] = new_lo, new_hi
+
+    @staticmethod
+    def _bound_knots(block, knots, rows) -> np.ndarray:
+        if isinstance(knots, str):
+            if knots != "all":
+                raise TranscriptionError(f"knots must be knot indices or 'all', got {knots!r}")
+            return np.arange(rows)
+        ks = np.atleast_1d(np.asarray(knots))
+        if ks.size == 0 or ks.dtype.kind not in "iu" or ks.min() < 0 or ks.max() >= rows:
+            raise TranscriptionError(f"knots {ks.tolist()} of block {block!r} must be integers "
+                                     f"in 0..{rows - 1}")
+        return ks
+
+    def _bound_columns(self, block, index, width) -> np.ndarray:
+        if index is None:
+            return np.arange(width)
+        names = list(self.robot.dof_names) if block in ("q", "v") else []
+        given = np.atleast_1d(index).tolist()
+        cols = [names.index(i) if isinstance(i, str) and i in names else i for i in given]
+        if not all(isinstance(c, int) and not isinstance(c, bool) and 0 <= c < width for c in cols):
+            raise TranscriptionError(f"index {given} of block {block!r} must be column numbers in "
+                                     f"0..{width - 1}" + (" or DOF names" if names else ""))
+        return np.asarray(cols, int)
+
     def add_linear(self, idx, coef, lower: float, upper: float):
         """Add the linear constraint lower <= sum coef_i x[idx_i] <= upper."""
         self._linear = None

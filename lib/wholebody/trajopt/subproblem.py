@@ -1,0 +1,173 @@
+"""The SCP subproblem handed to Clarabel as matrices, built once and updated in place.
+
+:class:`~wholebody.trajopt.scp.SCP` states the convex subproblem in CVXPY, which reads like
+the mathematics and is the statement to study. CVXPY compiles it before its first solve:
+1.5 s for the walking trot's 21 knots, and 20 s at 81 knots, growing faster than N. Here the
+same problem is written once in Clarabel's standard form,
+
+    minimize    ½ zᵀ P z + qᵀ z
+    subject to  A z + s = b,   s ∈ {0}^e × R₊^i × SOC(3)^K,
+
+over z = (x, p, s, u). Besides the variables x, it holds the slack and the surplus of the
+equality rows (the linearized value is p - s) and the slack of the inequality rows (the
+linearized value is at least -u). At every iteration only three things change: the
+Jacobian's values in A, the right-hand sides b, and the penalty weight in q. Clarabel's
+``update`` keeps A's pattern and re-solves without a rebuild. A test checks that this form
+and the CVXPY statement give the same step.
+"""
+
+from __future__ import annotations
+
+import clarabel
+import numpy as np
+import scipy.sparse as sp
+
+from .transcription import Transcription
+
+
+class _Rows:
+    """Constraint rows collected as COO triplets on z, in order, with named row ranges."""
+
+    def __init__(self, width: int):
+        self.width, self.count = width, 0
+        self.rows, self.cols, self.vals, self.rhs = [], [], [], []
+        self.ranges: dict[str, slice] = {}
+
+    def add(self, name: str, rows, cols, vals, rhs):
+        rhs = np.asarray(rhs, float)
+        self.rows.append(np.asarray(rows, np.int64) + self.count)
+        self.cols.append(np.asarray(cols, np.int64))
+        self.vals.append(np.asarray(vals, float))
+        self.rhs.append(rhs)
+        self.ranges[name] = slice(self.count, self.count + rhs.size)
+        self.count += rhs.size
+
+    def add_matrix(self, name: str, matrix, rhs, column: int = 0):
+        coo = sp.coo_matrix(matrix)
+        self.add(name, coo.row, coo.col + column, coo.data, rhs)
+
+
+def _diagonal(columns, sign=1.0):
+    """Triplets of one row per column, with entry ``sign``."""
+    columns = np.asarray(columns)
+    return np.arange(columns.size), columns, np.full(columns.size, sign)
+
+
+class ClarabelSubproblem:
+    """The SCP subproblem in Clarabel's standard form, with in-place updates.
+
+    Args:
+        problem: the transcription.
+        ineq: (m,) which nonlinear rows are inequalities (value >= 0).
+        pattern: the :class:`~.sparsity.FixedPattern` of the nonlinear rows' Jacobian.
+        cost_scale: the cost is divided by it (as in :class:`~.scp.SCP`).
+    """
+
+    def __init__(self, problem: Transcription, ineq: np.ndarray, pattern, cost_scale: float):
+        self.problem, self.cost_scale = problem, cost_scale
+        n = problem.n
+        self.eq_rows, self.in_rows = np.flatnonzero(~ineq), np.flatnonzero(ineq)
+        me, mi = self.eq_rows.size, self.in_rows.size
+        self.n, nz = n, n + 2 * me + mi
+        self.free = np.flatnonzero(problem.lower != problem.upper)
+        fixed = np.flatnonzero(problem.lower == problem.upper)
+        rank = np.full(ineq.size, -1)
+        rank[self.eq_rows], rank[self.in_rows] = np.arange(me), np.arange(mi)
+        in_eq = ~ineq[pattern.rows]
+        self._eq_entries, self._in_entries = np.flatnonzero(in_eq), np.flatnonzero(~in_eq)
+        a, lo, hi = problem.linear_constraints()
+        a = sp.csr_matrix(a)
+        eq = lo == hi
+        fin_lo, fin_hi = np.isfinite(lo) & ~eq, np.isfinite(hi) & ~eq
+        z = _Rows(nz)
+        # zero cone: linearized equality rows J_e x - p + s = J_e x̄ - c̄_e (the Jacobian's
+        # triplets first), linear equalities, fixed variables
+        e, ie = self._eq_entries, np.arange(me)
+        z.add("jac_eq", np.r_[rank[pattern.rows[e]], ie, ie], np.r_[pattern.cols[e], n + ie, n + me + ie],
+              np.r_[np.zeros(e.size), -np.ones(me), np.ones(me)], np.zeros(me))
+        z.add_matrix("linear_eq", a[eq], lo[eq])
+        z.add("fixed", *_diagonal(fixed), problem.lower[fixed])
+        zero = z.count
+        # nonnegative cone: -J_i x - u <= c̄_i - J_i x̄, slacks >= 0, linear inequalities, trust box
+        i, ii = self._in_entries, np.arange(mi)
+        z.add("jac_in", np.r_[rank[pattern.rows[i]], ii], np.r_[pattern.cols[i], n + 2 * me + ii],
+              np.r_[np.zeros(i.size), -np.ones(mi)], np.zeros(mi))
+        z.add("slacks", *_diagonal(n + np.arange(nz - n), -1.0), np.zeros(nz - n))
+        z.add_matrix("linear_lo", -a[fin_lo], -lo[fin_lo])
+        z.add_matrix("linear_hi", a[fin_hi], hi[fin_hi])
+        z.add("box_hi", *_diagonal(self.free), np.zeros(self.free.size))
+        z.add("box_lo", *_diagonal(self.free, -1.0), np.zeros(self.free.size))
+        nonneg = z.count - zero
+        # second-order cones: (mu fz, fx, fy) in SOC(3)
+        fz, fxy, mu = problem.cones()
+        k = np.arange(len(fz))
+        cols = np.stack([fz, fxy[:, 0], fxy[:, 1]], 1) if len(fz) else np.zeros((0, 3), np.int64)
+        vals = np.stack([-np.asarray(mu, float), -np.ones(len(fz)), -np.ones(len(fz))], 1) if len(fz) \
+            else np.zeros((0, 3))
+        z.add("cones", (3 * k[:, None] + np.arange(3)).ravel(), cols.ravel(), vals.ravel(),
+              np.zeros(3 * len(fz)))
+        self._assemble(z)
+        self.cones = [clarabel.ZeroConeT(zero), clarabel.NonnegativeConeT(nonneg)]
+        self.cones += [clarabel.SecondOrderConeT(3)] * len(fz)
+        p_x = sp.diags(problem.cost_diag) + sp.csr_matrix(problem.acc_factor.T @ problem.acc_factor)
+        self.p = sp.triu(sp.block_diag([p_x / cost_scale, sp.csr_matrix((nz - n, nz - n))]), format="csc")
+        self._q = np.concatenate([problem.cost_lin / cost_scale, np.ones(nz - n)])
+        self.settings = clarabel.DefaultSettings()
+        self.settings.verbose = False
+        self.settings.presolve_enable = False       # keeps every row, so that the data may be updated
+        # Without iterative refinement of the KKT solves, each solve takes 0.060 s instead of
+        # 0.083 s (walking trot, 16 interior-point iterations either way) and lands within 2e-5
+        # of the refined solution. Measured on whole solves, with it / without it: walking trot
+        # 33 / 33 iterations, 4.14 / 3.08 s, same cost to 10 digits; running trot 84 / 84,
+        # 16.2 / 11.6 s, cost within 1.1e-6 relative. The bound is not robust to such
+        # differences: 45 / 52 iterations, cost 1026.8 / 1023.7, as with another choice of
+        # BLAS kernels (environment.md).
+        self.settings.iterative_refinement_enable = False
+        self._solver = None
+
+    def _assemble(self, z: _Rows):
+        """A in CSC, and where each triplet's value lands in A.data."""
+        rows, cols, vals = (np.concatenate(part) for part in (z.rows, z.cols, z.vals))
+        order = sp.csc_matrix((np.arange(1, rows.size + 1, dtype=float), (rows, cols)),
+                              shape=(z.count, z.width))
+        if order.nnz != rows.size:
+            raise AssertionError("repeated entries in the subproblem's constraint matrix")
+        self._slot = np.empty(rows.size, np.int64)
+        self._slot[order.data.astype(np.int64) - 1] = np.arange(rows.size)   # triplet -> A.data index
+        self.a = sp.csc_matrix((np.zeros(rows.size), order.indices, order.indptr), shape=order.shape)
+        self.a.data[self._slot] = vals
+        self.b = np.concatenate(z.rhs)
+        self.ranges = z.ranges
+        start = dict(zip(z.ranges, np.cumsum([0] + [v.size for v in z.vals]), strict=False))
+        # the Jacobian's triplets lead their blocks
+        self._jac_eq = self._slot[start["jac_eq"]:start["jac_eq"] + self._eq_entries.size]
+        self._jac_in = self._slot[start["jac_in"]:start["jac_in"] + self._in_entries.size]
+
+    def step(self, x_bar, c_bar, jac: sp.csr_matrix, radius, mu):
+        """The minimizer x, its model merit (scaled cost + mu * linearized violation) and the
+        linearized violation, with the rows linearized as c_bar + jac (x - x_bar) (jac on the
+        fixed pattern, :meth:`.scp.SCP.jacobian`) and the trust region |x - x_bar| <= radius;
+        None when Clarabel does not solve it."""
+        problem, n, b, r = self.problem, self.n, self.b, self.ranges
+        self.a.data[self._jac_eq] = jac.data[self._eq_entries]
+        self.a.data[self._jac_in] = -jac.data[self._in_entries]
+        jx = jac @ x_bar
+        b[r["jac_eq"]] = jx[self.eq_rows] - c_bar[self.eq_rows]
+        b[r["jac_in"]] = c_bar[self.in_rows] - jx[self.in_rows]
+        b[r["box_hi"]] = np.minimum(x_bar + radius, problem.upper)[self.free]
+        b[r["box_lo"]] = -np.maximum(x_bar - radius, problem.lower)[self.free]
+        q = self._q.copy()
+        q[n:] *= mu
+        if self._solver is None:
+            self._solver = clarabel.DefaultSolver(self.p, q, self.a, b, self.cones, self.settings)
+        else:
+            self._solver.update(q=q, A=self.a.data, b=b)
+        out = self._solver.solve()
+        if str(out.status) not in ("Solved", "AlmostSolved"):
+            return None
+        zsol = np.asarray(out.x)
+        x, penalty = zsol[:n], float(zsol[n:].sum())
+        return x, self._cost(x) + mu * penalty, penalty
+
+    def _cost(self, x) -> float:
+        return self.problem.cost(x) / self.cost_scale
