@@ -10,7 +10,7 @@ from wholebody import kinematics as K
 from wholebody import trajopt
 from wholebody.contact import ContactModelError
 from wholebody.errors import DimensionError
-from wholebody.trajopt import SolverError
+from wholebody.trajopt import SolverError, costs
 from wholebody.trajopt.scp import solve_scp
 from wholebody.trajopt.transcription import ContactSchedule, Transcription, TranscriptionError
 from wholebody.verify import verify_trajectory
@@ -559,3 +559,89 @@ def test_bad_bounds_name_the_problem(littledog, args, kwargs, message):
     tr, _ = lift_one_foot(littledog, n=4)
     with pytest.raises(TranscriptionError, match=message):
         tr.add_bound(*args, **kwargs)
+
+
+def test_cost_terms_by_name_and_their_gradients(littledog):
+    """Every term is reported by name and the terms sum to the cost; a terminal posture and
+    per-knot weights through QuadraticCost.tracking; each gradient against central finite
+    differences."""
+    from wholebody.trajopt.costs import FactorCost, FunctionCost, QuadraticCost
+
+    tr, x0 = lift_one_foot(littledog, n=4)
+    rng = np.random.default_rng(5)
+    x = x0 + 0.01 * rng.standard_normal(tr.n)
+    target = littledog.nominal_posture() + 0.05
+    tr.add_cost(QuadraticCost.tracking("terminal posture", tr.layout, "q", [tr.N - 1], 3.0, target))
+    weights = np.linspace(1.0, 2.0, tr.N)[:, None] * np.ones(3)
+    tr.add_cost(QuadraticCost.tracking("COM height", tr.layout, "r", range(tr.N), weights, scale=0.5))
+    tr.add_cost(FactorCost("joint speed", sp.csr_matrix(np.eye(tr.n)[tr.layout.idx["v"][1]])))
+    z = tr.layout.idx["r"][:, 2]
+    tr.add_cost(FunctionCost("soft height", lambda y: float(np.sum(np.cosh(y[z]))),
+                             lambda y: np.bincount(z, np.sinh(y[z]), tr.n)))
+    terms = tr.cost_terms(x)
+    assert list(terms)[:4] == ["posture", "velocity", "COM acceleration", "contact force"]
+    assert sum(terms.values()) == pytest.approx(tr.cost(x), rel=1e-12)
+    q_last = x[tr.layout.idx["q"][-1]]
+    assert terms["terminal posture"] == pytest.approx(3.0 * np.sum((q_last - target) ** 2), rel=1e-12)
+    r = x[tr.layout.idx["r"]]
+    assert terms["COM height"] == pytest.approx(0.5 * np.sum(weights * r**2), rel=1e-12)
+    for name, term in tr.costs.terms.items():
+        e = np.zeros(tr.n)
+        fd = np.empty(tr.n)
+        for i in range(tr.n):
+            e[i] = 1e-6
+            fd[i] = (term.value(x + e) - term.value(x - e)) / 2e-6
+            e[i] = 0.0
+        np.testing.assert_allclose(term.gradient(x), fd, atol=1e-4, err_msg=name)
+    tr.remove_cost("soft height")
+    assert "soft height" not in tr.cost_terms(x)
+
+
+def test_a_function_cost_solves_like_its_quadratic_form(littledog):
+    """The same cost on the last COM height, once as a QuadraticCost and once as a
+    FunctionCost (value and gradient): SCP (which linearizes function terms) and IPOPT reach
+    the same plan either way."""
+    from wholebody.trajopt.costs import FunctionCost, QuadraticCost
+
+    plans = {}
+    for kind in ("quadratic", "function"):
+        tr, x0 = lift_one_foot(littledog, n=4)
+        i = tr.layout.idx["r"][-1, 2]
+        if kind == "quadratic":
+            tr.add_cost(QuadraticCost.tracking("last height", tr.layout, "r", [tr.N - 1], [0, 0, 50.0],
+                                               [0, 0, 0.2]))
+        else:
+            grad = np.zeros(tr.n)
+
+            def gradient(y):
+                out = grad.copy()
+                out[i] = 100.0 * (y[i] - 0.2)
+                return out
+
+            tr.add_cost(FunctionCost("last height", lambda y: 50.0 * (y[i] - 0.2) ** 2, gradient))
+        for method in ("scp", "ipopt"):
+            result = trajopt.solve(tr, x0, method=method, progress=False)
+            assert result.success, (kind, method, result.message)
+            plans[kind, method] = (result.x[i], result.cost)
+    for method in ("scp", "ipopt"):
+        assert plans["function", method][0] == pytest.approx(plans["quadratic", method][0], abs=1e-4)
+        assert plans["function", method][1] == pytest.approx(plans["quadratic", method][1], rel=1e-4)
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda tr: costs.FunctionCost("bad gradient", lambda y: 0.0, lambda y: np.zeros(3)),
+     r"cost term 'bad gradient': its gradient has shape \(3,\), expected \("),
+    (lambda tr: costs.QuadraticCost("short", np.zeros(2), np.zeros(2)),
+     r"cost term 'short': diag has shape \(2,\)"),
+    (lambda tr: costs.QuadraticCost("concave", -np.ones(tr.n), np.zeros(tr.n)), "negative entries"),
+    (lambda tr: costs.QuadraticCost("posture", np.zeros(tr.n), np.zeros(tr.n)),
+     "a cost term named 'posture' exists already"),
+    (lambda tr: costs.QuadraticCost.tracking("far", tr.layout, "q", [9], 1.0),
+     r"knots \[9\] must be integers"),
+    (lambda tr: "not a term", "a cost term is one of"),
+])
+def test_bad_cost_terms_name_the_problem(littledog, make, message):
+    tr, x0 = lift_one_foot(littledog, n=4)
+    with pytest.raises(costs.CostError, match=message):
+        tr.add_cost(make(tr))
+        tr.cost_gradient(x0)          # a function term's gradient is checked when it is evaluated

@@ -196,6 +196,9 @@ class CvxpySubproblem:
             acc = cp.Variable(problem.acc_factor.shape[0])
             cons.append(acc == problem.acc_factor @ x)
             model_cost = model_cost + 0.5 * cp.sum(cp.square(acc))
+        # function cost terms, linearized at x̄: g · x + c
+        self._lin_f, self._const_f = cp.Parameter(n), cp.Parameter()
+        model_cost = model_cost + self._lin_f @ x + self._const_f
         self._model_cost = (model_cost + problem.cost_const) / cost_scale
         self._penalty = penalty
         self._prob = cp.Problem(cp.Minimize(self._model_cost + self._mu * penalty), cons)
@@ -209,6 +212,7 @@ class CvxpySubproblem:
         self._lo.value = np.maximum(x_bar - radius, problem.lower)[free]
         self._hi.value = np.minimum(x_bar + radius, problem.upper)[free]
         self._mu.value = mu
+        self._lin_f.value, self._const_f.value = problem.costs.linearized_functions(x_bar)
         try:
             with warnings.catch_warnings():     # CVXPY reads its own sparse parameters densely
                 warnings.simplefilter("ignore", RuntimeWarning)

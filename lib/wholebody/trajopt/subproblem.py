@@ -158,6 +158,8 @@ class ClarabelSubproblem:
         b[r["box_lo"]] = -np.maximum(x_bar - radius, problem.lower)[self.free]
         q = self._q.copy()
         q[n:] *= mu
+        lin_f, const_f = problem.costs.linearized_functions(x_bar)      # function cost terms
+        q[:n] += lin_f / self.cost_scale
         if self._solver is None:
             self._solver = clarabel.DefaultSolver(self.p, q, self.a, b, self.cones, self.settings)
         else:
@@ -167,7 +169,5 @@ class ClarabelSubproblem:
             return None
         zsol = np.asarray(out.x)
         x, penalty = zsol[:n], float(zsol[n:].sum())
-        return x, self._cost(x) + mu * penalty, penalty
-
-    def _cost(self, x) -> float:
-        return self.problem.cost(x) / self.cost_scale
+        model = (problem.costs.quadratic_value(x) + lin_f @ x + const_f) / self.cost_scale
+        return x, model + mu * penalty, penalty

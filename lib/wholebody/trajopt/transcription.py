@@ -47,7 +47,10 @@ rdd_k^T Qc rdd_k + F_k^T Q_F F_k] with forces in newtons and h0 the nominal time
 weight in time (the final 2014 planner weighted each knot by its own h_k; with h free that
 makes the cost non-convex), plus ``Q_joint_acc`` sum_k h0 |(v_{k+1} - v_k) / h0|^2 over the
 joints (this project's: without it, finer knots let the optimizer sharpen the landings, and a
-plan's rigid-body residual does not shrink with N; ``docs/scenes/littledog.md``).
+plan's rigid-body residual does not shrink with N; ``docs/scenes/littledog.md``). Each of these
+is a named term of ``self.costs`` ("posture", "velocity", "COM acceleration", "contact force",
+"joint acceleration"); ``add_cost`` adds others (:mod:`.costs`: a terminal posture, per-knot
+weights, any term given by its value and gradient), ``remove_cost`` drops one by name.
 
 Scaling (the units in which ``violation()`` reports each set, and in which the solvers'
 tolerance of 1e-6 applies), forces being in m g as in the original:
@@ -87,6 +90,7 @@ from ..contact import ContactModelError
 from ..errors import DimensionError, WholeBodyError
 from ..robot import GRAVITY, Robot
 from ..spatial import skews, so3_exps, so3_left_jacobian_inverses, so3_left_jacobians, so3_logs
+from .costs import Costs, FactorCost, QuadraticCost
 from .layout import Layout
 
 FRICTION_MODELS = {
@@ -227,20 +231,21 @@ class Transcription:
         h0 = 0.5 * (t_min + t_max) / (n - 1) if t_max > 0 else h_min
         self.q_nominal = (robot.nominal_posture() if q_nominal is None
                           else robot.check_configuration(q_nominal))
-        diag = np.zeros(self.n)
-        lin = np.zeros(self.n)
         Q = np.zeros(nq) if Q is None else np.broadcast_to(np.asarray(Q, float), (nq,))
         Qv = np.zeros(nv) if Qv is None else np.broadcast_to(np.asarray(Qv, float), (nv,))
         Qc = np.zeros(3) if Q_comddot is None else np.broadcast_to(np.asarray(Q_comddot, float), (3,))
-        for k in range(n):
-            diag[L.idx["q"][k]] += 2 * h0 * Q
-            lin[L.idx["q"][k]] -= 2 * h0 * Q * self.q_nominal
-            diag[L.idx["v"][k]] += 2 * h0 * Qv
-            diag[L.idx["rdd"][k]] += 2 * h0 * Qc
-            diag[L.idx["F"][k]] += 2 * h0 * Q_force * self.mg**2
-        self.cost_diag, self.cost_lin = diag, lin
-        self.cost_const = float(h0 * n * self.q_nominal @ (Q * self.q_nominal))
-        self.acc_factor = self._joint_acceleration_factor(Q_joint_acc, h0)
+        every = np.arange(n)
+        self.costs = Costs(self.n)
+        force = np.zeros(self.n)
+        force[L.idx["F"]] = 2 * h0 * Q_force * self.mg**2       # F in m g, weighed in newtons
+        for term in (QuadraticCost.tracking("posture", L, "q", every, Q, self.q_nominal, scale=h0),
+                     QuadraticCost.tracking("velocity", L, "v", every, Qv, scale=h0),
+                     QuadraticCost.tracking("COM acceleration", L, "rdd", every, Qc, scale=h0),
+                     QuadraticCost("contact force", force, np.zeros(self.n))):
+            self.costs.add(term)
+        acc_factor = self._joint_acceleration_factor(Q_joint_acc, h0)
+        if acc_factor.shape[0]:
+            self.costs.add(FactorCost("joint acceleration", acc_factor))
         self._knot_constraints: list = []
         self._judged: list = []       # (constraint, knots) reported in their own units by violation()
         self.row_sets = None          # the constraint set of each nonlinear row (after nonlinear())
@@ -364,25 +369,42 @@ class Transcription:
         vals = np.tile([1.0, -1.0], count) * np.sqrt(2 * weight * h0) / h0
         return sp.csr_matrix((vals, (rows, cols)), shape=(count, self.n))
 
+    # ------------------------------------------------------------------------ costs
+    def add_cost(self, term):
+        """Add a named cost term (:mod:`.costs`: QuadraticCost, FactorCost, FunctionCost);
+        returns it. A name may be used once."""
+        return self.costs.add(term)
+
+    def remove_cost(self, name: str) -> None:
+        self.costs.remove(name)
+
+    @property
+    def cost_diag(self) -> np.ndarray:
+        """The quadratic terms' summed diagonal (the solvers' fast path)."""
+        return self.costs.diag
+
+    @property
+    def cost_lin(self) -> np.ndarray:
+        return self.costs.lin
+
+    @property
+    def cost_const(self) -> float:
+        return self.costs.const
+
+    @property
+    def acc_factor(self) -> sp.csr_matrix:
+        """The factor terms stacked: their sum is ½ ||acc_factor x||²."""
+        return self.costs.factor
+
     def cost(self, x) -> float:
-        acc = self.acc_factor @ x
-        return float(0.5 * x @ (self.cost_diag * x) + self.cost_lin @ x + self.cost_const + 0.5 * acc @ acc)
+        return self.costs.value(x)
 
     def cost_gradient(self, x) -> np.ndarray:
-        return self.cost_diag * x + self.cost_lin + self.acc_factor.T @ (self.acc_factor @ x)
+        return self.costs.gradient(x)
 
     def cost_terms(self, x) -> dict[str, float]:
-        """The cost per term (they sum to :meth:`cost`)."""
-        out = {}
-        for name, block, const in (("posture", "q", self.cost_const), ("velocity", "v", 0.0),
-                                   ("COM acceleration", "rdd", 0.0), ("contact force", "F", 0.0)):
-            idx = self.layout.idx[block].ravel()
-            xb = x[idx]
-            out[name] = float(0.5 * xb @ (self.cost_diag[idx] * xb) + self.cost_lin[idx] @ xb + const)
-        if self.acc_factor.shape[0]:
-            acc = self.acc_factor @ x
-            out["joint acceleration"] = float(0.5 * acc @ acc)
-        return out
+        """The cost per term, by name (they sum to :meth:`cost`)."""
+        return self.costs.by_name(x)
 
     # ------------------------------------------------------------------- nonlinear rows
     def nonlinear(self, x, jacobian: bool = True):
