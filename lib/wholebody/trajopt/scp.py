@@ -253,31 +253,12 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
         if should_stop is not None and should_stop():
             message = "interrupted"
             break
-        corrected = False
-        c = nl[0]
-        viol0 = scp.l1_violation(c)
+        viol0 = scp.l1_violation(nl[0])
         merit0 = scp.cost(x) + mu * viol0
-        out = scp.step(x, c, jac, radius * scale, mu)
-        accepted = False
-        if out is not None:
-            x_new, model, lin_viol = out
-            # the step stopped short of the trust region: the model chose it freely
-            inside = float(np.max(np.abs(x_new - x) / (radius * scale))) < 0.99
-            predicted = merit0 - model
-            nl_new = problem.nonlinear(x_new)
-            actual = merit0 - (scp.cost(x_new) + mu * scp.l1_violation(nl_new[0]))
-            ratio = actual / predicted if predicted > 1e-15 else 0.0
-            if second_order and predicted > 1e-15 and ratio <= 0.1:
-                # Second-order correction (Fletcher): the same subproblem with the constant
-                # term c(x_new) - J (x_new - x), which pulls a step that the constraints'
-                # curvature pushed off them back on, before the step is judged.
-                out_soc = scp.step(x, nl_new[0] - jac @ (x_new - x), jac, radius * scale, mu)
-                if out_soc is not None:
-                    nl_soc = problem.nonlinear(out_soc[0])
-                    actual_soc = merit0 - (scp.cost(out_soc[0]) + mu * scp.l1_violation(nl_soc[0]))
-                    if actual_soc / predicted > 0.1:
-                        x_new, nl_new, actual, ratio = out_soc[0], nl_soc, actual_soc, actual_soc / predicted
-                        corrected = True
+        trial = _trial_step(scp, x, nl, jac, radius * scale, mu, merit0, second_order)
+        accepted = corrected = False
+        if trial is not None:
+            x_new, nl_new, actual, ratio, predicted, lin_viol, inside, corrected = trial
             accepted = predicted > 1e-15 and ratio > 0.1
             if accepted:
                 x, nl = x_new, nl_new
@@ -317,6 +298,36 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
     success = max(viol.values()) <= tolerance
     return TrajOptResult(success, x, len(history), time.perf_counter() - start, problem.cost(x), viol,
                          message, history, converged=message == "converged")
+
+
+def _trial_step(scp: SCP, x, nl, jac, radius, mu, merit0, second_order: bool):
+    """The subproblem's step from x, judged by the merit: (x_new, its nonlinear rows, actual
+    and predicted merit decrease and their ratio, the linearized violation, whether the step
+    stayed inside the trust region, whether it was corrected), or None when the subproblem
+    failed. A step whose ratio is 0.1 or less gets one second-order correction (Fletcher):
+    the same subproblem with the constant term c(x_new) - J (x_new - x), which pulls a step
+    that the constraints' curvature pushed off them back on, before the step is judged."""
+    problem = scp.problem
+    out = scp.step(x, nl[0], jac, radius, mu)
+    if out is None:
+        return None
+    x_new, model, lin_viol = out
+    # the step stopped short of the trust region: the model chose it freely
+    inside = float(np.max(np.abs(x_new - x) / radius)) < 0.99
+    predicted = merit0 - model
+    nl_new = problem.nonlinear(x_new)
+    actual = merit0 - (scp.cost(x_new) + mu * scp.l1_violation(nl_new[0]))
+    ratio = actual / predicted if predicted > 1e-15 else 0.0
+    corrected = False
+    if second_order and predicted > 1e-15 and ratio <= 0.1:
+        out_soc = scp.step(x, nl_new[0] - jac @ (x_new - x), jac, radius, mu)
+        if out_soc is not None:
+            nl_soc = problem.nonlinear(out_soc[0])
+            actual_soc = merit0 - (scp.cost(out_soc[0]) + mu * scp.l1_violation(nl_soc[0]))
+            if actual_soc / predicted > 0.1:
+                x_new, nl_new, actual, ratio = out_soc[0], nl_soc, actual_soc, actual_soc / predicted
+                corrected = True
+    return x_new, nl_new, actual, ratio, predicted, lin_viol, inside, corrected
 
 
 # An infeasible problem: the l1 violation stops falling far from feasibility. Measured on the

@@ -92,6 +92,7 @@ from ..robot import GRAVITY, Robot
 from ..spatial import skews, so3_exps, so3_left_jacobian_inverses, so3_left_jacobians, so3_logs
 from .costs import Costs, FactorCost, QuadraticCost
 from .layout import Layout
+from .rows import RowAssembler
 
 FRICTION_MODELS = {
     "cone": "||F_xy|| <= mu F_z, exact (second-order cones in the convex subproblem)",
@@ -129,6 +130,22 @@ class ContactSchedule:
         return [names[p] for p in self.points]
 
 
+def _time_bounds(n: int, h_bounds, total_time) -> tuple[float, float, float, float]:
+    """(h_min, h_max, T_min, T_max), checked against each other."""
+    h_min, h_max = (float(b) for b in h_bounds)
+    t_min, t_max = (float(b) for b in total_time)
+    if not 0 < h_min <= h_max:
+        raise TranscriptionError(f"time step bounds need 0 < h_min <= h_max, got h_min = {h_min}, "
+                                 f"h_max = {h_max}")
+    if not 0 <= t_min <= t_max:
+        raise TranscriptionError(f"total time bounds need 0 <= T_min <= T_max, got [{t_min}, {t_max}]")
+    if (n - 1) * h_min > t_max or (n - 1) * h_max < t_min:
+        raise TranscriptionError(f"total time [{t_min}, {t_max}] s cannot be reached with {n - 1} steps "
+                                 f"in [{h_min}, {h_max}] s (reachable: [{(n - 1) * h_min}, "
+                                 f"{(n - 1) * h_max}])")
+    return h_min, h_max, t_min, t_max
+
+
 class Transcription:
     """The nonlinear program of one planning problem (see the module docstring)."""
 
@@ -146,17 +163,27 @@ class Transcription:
         self.robot = robot
         self.points = schedule.check(robot, n)
         self.stance = schedule.stance
-        h_min, h_max = (float(b) for b in h_bounds)
-        t_min, t_max = (float(b) for b in total_time)
-        if not 0 < h_min <= h_max:
-            raise TranscriptionError(f"time step bounds need 0 < h_min <= h_max, got h_min = {h_min}, "
-                                     f"h_max = {h_max}")
-        if not 0 <= t_min <= t_max:
-            raise TranscriptionError(f"total time bounds need 0 <= T_min <= T_max, got [{t_min}, {t_max}]")
-        if (n - 1) * h_min > t_max or (n - 1) * h_max < t_min:
-            raise TranscriptionError(f"total time [{t_min}, {t_max}] s cannot be reached with {n - 1} steps "
-                                     f"in [{h_min}, {h_max}] s (reachable: [{(n - 1) * h_min}, "
-                                     f"{(n - 1) * h_max}])")
+        h_min, h_max, t_min, t_max = _time_bounds(n, h_bounds, total_time)
+        self._contact_settings(mu, friction, pyramid_edges, terrain_height, clearance)
+        self.m = robot.mass
+        self.mg = robot.mass * 9.81
+        self.P = len(self.points)
+        self.radius = np.array([p.radius for p in self.points])     # (P,) sphere radius of each point
+        self._torque_settings(torque_points, torque_limit)
+        self._make_layout()
+        self._variable_bounds(h_min, h_max, torque_limit)
+        self._lin_rows: list[tuple[np.ndarray, np.ndarray, float, float]] = []
+        self._linear_rows(t_min, t_max)
+        h0 = 0.5 * (t_min + t_max) / (n - 1) if t_max > 0 else h_min
+        self.q_nominal = (robot.nominal_posture() if q_nominal is None
+                          else robot.check_configuration(q_nominal))
+        self._default_costs(h0, Q, Qv, Q_comddot, Q_force, Q_joint_acc)
+        self._knot_constraints: list = []
+        self._judged: list = []       # (constraint, knots) reported in their own units by violation()
+        self.row_sets = None          # the constraint set of each nonlinear row (after nonlinear())
+        self._pattern = None          # (rows, cols, inequality mask) of the nonlinear rows, once known
+
+    def _contact_settings(self, mu, friction, pyramid_edges, terrain_height, clearance) -> None:
         if not (np.isfinite(mu) and mu > 0):
             raise ContactModelError(f"friction coefficient mu must be > 0, got {mu}")
         if friction not in FRICTION_MODELS:
@@ -173,35 +200,39 @@ class Transcription:
         if not np.all(np.isfinite(clearance)):
             raise TranscriptionError("clearance must be finite")
         self.clearance = np.broadcast_to(clearance, self.stance.shape).copy()    # (P, N) [m]
-        self.m = robot.mass
-        self.mg = robot.mass * 9.81
-        nq, nv, P = robot.nq, robot.nv, len(self.points)
-        self.P = P
-        self.radius = np.array([p.radius for p in self.points])     # (P,) sphere radius of each point
+
+    def _torque_settings(self, torque_points, torque_limit) -> None:
         scheduled = [p.name for p in self.points]
         for name in torque_points:
             if name not in scheduled:
                 raise TranscriptionError(f"torque point {name!r} is not in the contact schedule; scheduled "
                                          f"points: {scheduled}")
         self.torque_points = [scheduled.index(name) for name in dict.fromkeys(torque_points)]
-        T = len(self.torque_points)
         if torque_limit is not None and not (np.isfinite(torque_limit) and torque_limit >= 0):
             raise TranscriptionError(f"torque_limit must be a finite number >= 0 [N m] or None, "
                                      f"got {torque_limit}")
+
+    def _make_layout(self) -> None:
+        """The variable blocks: per knot q, v, r, rd, rdd, k, kd, F (3 per point), tau (3 per
+        torque point); per interval h."""
+        robot, n = self.robot, self.N
         L = self.layout = Layout()
-        for name, width in (("q", nq), ("v", nv), ("r", 3), ("rd", 3), ("rdd", 3), ("k", 3), ("kd", 3),
-                            ("F", 3 * P), ("tau", 3 * T)):
+        for name, width in (("q", robot.nq), ("v", robot.nv), ("r", 3), ("rd", 3), ("rdd", 3), ("k", 3),
+                            ("kd", 3), ("F", 3 * self.P), ("tau", 3 * len(self.torque_points))):
             L.add(name, n, width)
         L.add("h", n - 1, 1)
         self.n = L.size
-        # variable bounds
+
+    def _variable_bounds(self, h_min, h_max, torque_limit) -> None:
+        """Joint limits, time-step bounds, no force (or torque) out of stance, torque limits."""
+        L = self.layout
         self.lower = np.full(self.n, -np.inf)
         self.upper = np.full(self.n, np.inf)
-        self.lower[L.idx["q"]] = robot.position_lower
-        self.upper[L.idx["q"]] = robot.position_upper
+        self.lower[L.idx["q"]] = self.robot.position_lower
+        self.upper[L.idx["q"]] = self.robot.position_upper
         self.lower[L.idx["h"]] = h_min
         self.upper[L.idx["h"]] = h_max
-        for j in range(P):
+        for j in range(self.P):
             off = ~self.stance[j]
             cols = L.idx["F"][:, 3 * j:3 * j + 3][off]
             self.lower[cols] = 0.0
@@ -211,8 +242,10 @@ class Transcription:
             if torque_limit is not None:
                 self.lower[cols], self.upper[cols] = -torque_limit / self.mg, torque_limit / self.mg
             self.lower[cols[~self.stance[j]]] = self.upper[cols[~self.stance[j]]] = 0.0
-        # linear constraints: rows (index arrays, coefficients), lower, upper
-        self._lin_rows: list[tuple[np.ndarray, np.ndarray, float, float]] = []
+
+    def _linear_rows(self, t_min, t_max) -> None:
+        """Newton, m rdd = Σ F + m g (in m g units); the total time; the pyramid's facets."""
+        L, n, P = self.layout, self.N, self.P
         for k in range(n):
             for a in range(3):
                 idx = [L.idx["rdd"][k, a]] + [L.idx["F"][k, 3 * j + a] for j in range(P)]
@@ -220,19 +253,19 @@ class Transcription:
                 target = GRAVITY[a] / 9.81
                 self.add_linear(idx, coef, target, target)
         self.add_linear(L.idx["h"].ravel(), np.ones(n - 1), t_min, t_max)
-        if friction == "pyramid":       # inscribed: d_i . F_xy <= mu cos(pi / k) F_z, k facets
+        if self.friction == "pyramid":       # inscribed: d_i . F_xy <= mu cos(pi / k) F_z, k facets
             angles = 2 * np.pi * np.arange(self.pyramid_edges) / self.pyramid_edges
             inscribed = np.cos(np.pi / self.pyramid_edges)
             for fz, fxy, mu_j in self._stance_forces():
                 for a in angles:
                     self.add_linear([fxy[0], fxy[1], fz], [np.cos(a), np.sin(a), -mu_j * inscribed],
                                     -np.inf, 0.0)
-        # cost
-        h0 = 0.5 * (t_min + t_max) / (n - 1) if t_max > 0 else h_min
-        self.q_nominal = (robot.nominal_posture() if q_nominal is None
-                          else robot.check_configuration(q_nominal))
-        Q = np.zeros(nq) if Q is None else np.broadcast_to(np.asarray(Q, float), (nq,))
-        Qv = np.zeros(nv) if Qv is None else np.broadcast_to(np.asarray(Qv, float), (nv,))
+
+    def _default_costs(self, h0, Q, Qv, Q_comddot, Q_force, Q_joint_acc) -> None:
+        """The named terms of the module docstring's cost."""
+        L, robot, n = self.layout, self.robot, self.N
+        Q = np.zeros(robot.nq) if Q is None else np.broadcast_to(np.asarray(Q, float), (robot.nq,))
+        Qv = np.zeros(robot.nv) if Qv is None else np.broadcast_to(np.asarray(Qv, float), (robot.nv,))
         Qc = np.zeros(3) if Q_comddot is None else np.broadcast_to(np.asarray(Q_comddot, float), (3,))
         every = np.arange(n)
         self.costs = Costs(self.n)
@@ -246,10 +279,6 @@ class Transcription:
         acc_factor = self._joint_acceleration_factor(Q_joint_acc, h0)
         if acc_factor.shape[0]:
             self.costs.add(FactorCost("joint acceleration", acc_factor))
-        self._knot_constraints: list = []
-        self._judged: list = []       # (constraint, knots) reported in their own units by violation()
-        self.row_sets = None          # the constraint set of each nonlinear row (after nonlinear())
-        self._pattern = None          # (rows, cols, inequality mask) of the nonlinear rows, once known
 
     @property
     def mu(self) -> float:
@@ -416,101 +445,108 @@ class Transcription:
         Every set is evaluated for all its knots at once: the kinematics of all knots come from
         :func:`wholebody.knot_kinematics.evaluate`, and the rows of a set are stacked knot
         after knot (measured on the walking trot against a loop over knots asking DART for each
-        quantity: 27 -> 2.7 ms with the Jacobian, 8 -> 1.5 ms without)."""
-        L, robot, n, P = self.layout, self.robot, self.N, self.P
-        ix = L.idx
-        vals, rows, cols, data, ineq, sets = [], [], [], [], [], []
-        row = [0]
+        quantity: 27 -> 2.7 ms with the Jacobian, 8 -> 1.5 ms without). The sets, in order:
+        :meth:`_coupling_rows`, :meth:`_euler_rows`, :meth:`_contact_rows`,
+        :meth:`_integration_rows`, :meth:`_knot_constraint_rows`."""
         known = self._pattern is not None      # then only values and Jacobian entries are built
-        jacobian = jacobian or not known        # the first call learns the pattern
+        rows = RowAssembler(jacobian or not known, known)      # the first call learns the pattern
+        s = self._state(x, rows.jacobian)
+        for add in (self._coupling_rows, self._euler_rows, self._contact_rows, self._integration_rows,
+                    self._knot_constraint_rows):
+            add(rows, s)
+        if not known:
+            self._pattern, self.row_sets = rows.pattern()
+        r, c, ineq = self._pattern
+        return rows.values(), r, c, rows.entries(), ineq
 
-        def block(name, values, jac=None, inequality=False):
-            """Append the rows of the set ``name``: values (R, r) for R instances of r rows,
-            and jac() -> [(column indices, matrix)], either columns (R, c) with a dense matrix
-            (R, r, c), or columns (R, r) with the diagonal (anything broadcasting to (R, r))."""
-            values = np.asarray(values, float)
-            if values.size == 0:
-                return
-            values = values.reshape(values.shape[0], -1)
-            count, r = values.shape
-            base = row[0]
-            for colidx, mat in jac() if jacobian and jac is not None else ():
-                colidx = np.asarray(colidx)
-                if np.ndim(mat) == 3:
-                    data.append(np.asarray(mat, float).ravel())
-                    if not known:
-                        c = colidx.shape[1]
-                        rows.append(np.repeat(np.arange(count * r) + base, c))
-                        cols.append(np.repeat(colidx[:, None, :], r, axis=1).ravel())
-                else:
-                    data.append(np.broadcast_to(np.asarray(mat, float), (count, r)).ravel())
-                    if not known:
-                        rows.append(np.arange(count * r) + base)
-                        cols.append(colidx.reshape(count, r).ravel())
-            vals.append(values.ravel())
-            if not known:
-                ineq.append(np.full(count * r, inequality))
-                sets.append((name, count * r))
-            row[0] += count * r
+    def _state(self, x, jacobian: bool) -> dict:
+        """The blocks of x by name, and the kinematics of every knot (with their derivatives
+        when the Jacobian is wanted)."""
+        L, n = self.layout, self.N
+        s = {name: L.get(x, name) for name in ("q", "v", "r", "rd", "rdd", "k", "kd", "h")}
+        s["F"] = L.get(x, "F").reshape(n, self.P, 3)
+        s["tau"] = L.get(x, "tau").reshape(n, -1, 3)
+        s["kin"] = knot_kinematics.evaluate(self.robot, s["q"], self.points, v=s["v"] if jacobian else None,
+                                            derivatives=jacobian)
+        return s
 
-        q, v = L.get(x, "q"), L.get(x, "v")
-        r, rd, rdd = L.get(x, "r"), L.get(x, "rd"), L.get(x, "rdd")
-        kk, kd = L.get(x, "k"), L.get(x, "kd")
-        F = L.get(x, "F").reshape(n, P, 3)
-        h = L.get(x, "h")                        # (N-1, 1)
-        kin = knot_kinematics.evaluate(robot, q, self.points, v=v if jacobian else None, derivatives=jacobian)
-        A, pos = kin.momentum_matrix, kin.points
-        jc, D, jp = kin.com_dq, kin.momentum_dq, kin.points_dq      # None without jacobian
-        block("com(q) = r", kin.com - r, lambda: [(ix["q"], jc), (ix["r"], -1.0)])
-        Av = np.einsum("nij,nj->ni", A, v)
-        block("A(q) v = H (angular)", Av[:, :3] - kk,
-              lambda: [(ix["q"], D[:, :3]), (ix["v"], A[:, :3]), (ix["k"], -1.0)])
+    def _coupling_rows(self, rows: RowAssembler, s: dict) -> None:
+        """The kinematics tied to the centroidal state: com(q) = r and A(q) v = [k; m rd] (the
+        linear part only with the "momentum" scheme)."""
+        ix, kin, m = self.layout.idx, s["kin"], self.m
+        A, D = kin.momentum_matrix, kin.momentum_dq
+        rows.block("com(q) = r", kin.com - s["r"], lambda: [(ix["q"], kin.com_dq), (ix["r"], -1.0)])
+        Av = np.einsum("nij,nj->ni", A, s["v"])
+        rows.block("A(q) v = H (angular)", Av[:, :3] - s["k"],
+                   lambda: [(ix["q"], D[:, :3]), (ix["v"], A[:, :3]), (ix["k"], -1.0)])
         if self.scheme == "momentum":
-            block("A(q) v = H (linear)", Av[:, 3:] / self.m - rd,
-                  lambda: [(ix["q"], D[:, 3:] / self.m), (ix["v"], A[:, 3:] / self.m), (ix["rd"], -1.0)])
-        lever = pos - r[:, None]                                    # (N, P, 3)
-        tau = L.get(x, "tau").reshape(n, -1, 3)
+            rows.block("A(q) v = H (linear)", Av[:, 3:] / m - s["rd"],
+                       lambda: [(ix["q"], D[:, 3:] / m), (ix["v"], A[:, 3:] / m), (ix["rd"], -1.0)])
+
+    def _euler_rows(self, rows: RowAssembler, s: dict) -> None:
+        """Euler's equation about the COM at every knot: k' = Σ_j (p_j(q) - r) × F_j + Σ τ."""
+        ix, n, P = self.layout.idx, self.N, self.P
+        F, tau, jp = s["F"], s["tau"], s["kin"].points_dq
+        lever = s["kin"].points - s["r"][:, None]                   # (N, P, 3)
         torque = np.cross(lever, F).sum(axis=1) + tau.sum(axis=1)
 
-        def euler_jacobian():
+        def jacobian():
             skew_f = skews(F)                                      # (N, P, 3, 3)
             levers = -skews(lever).transpose(0, 2, 1, 3).reshape(n, 3, 3 * P)
             return [(ix["kd"], 1.0), (ix["q"], np.einsum("npij,npjk->nik", skew_f, jp)),
                     (ix["r"], -skew_f.sum(axis=1)), (ix["F"], levers),
                     (ix["tau"], np.broadcast_to(-np.tile(np.eye(3), tau.shape[1]), (n, 3, tau.size // n)))]
 
-        block("Euler: k' = sum (p - r) x F", kd - torque, euler_jacobian)
+        rows.block("Euler: k' = sum (p - r) x F", s["kd"] - torque, jacobian)
+
+    def _contact_rows(self, rows: RowAssembler, s: dict) -> None:
+        """The schedule: a stance point on the terrain, z(q) - radius = terrain; not sliding
+        between consecutive stance knots, xy(q_k+1) = xy(q_k); a swing point clear of it,
+        z(q) - radius - terrain >= clearance."""
+        ix, pos, jp = self.layout.idx, s["kin"].points, s["kin"].points_dq
         height = pos[..., 2] - self.radius - self.terrain           # (N, P)
         stance = self.stance.T                                      # (N, P)
         ks, js = np.nonzero(stance)
-        block("stance: on the terrain", height[ks, js], lambda: [(ix["q"][ks], jp[ks, js, 2][:, None])])
+        rows.block("stance: on the terrain", height[ks, js], lambda: [(ix["q"][ks], jp[ks, js, 2][:, None])])
         ks, js = np.nonzero(stance[1:] & stance[:-1])
-        block("stance: no sliding", pos[ks + 1, js, :2] - pos[ks, js, :2],
-              lambda: [(ix["q"][ks + 1], jp[ks + 1, js, :2]), (ix["q"][ks], -jp[ks, js, :2])])
+        rows.block("stance: no sliding", pos[ks + 1, js, :2] - pos[ks, js, :2],
+                   lambda: [(ix["q"][ks + 1], jp[ks + 1, js, :2]), (ix["q"][ks], -jp[ks, js, :2])])
         ks, js = np.nonzero(~stance)
-        block("swing: clearance", height[ks, js] - self.clearance.T[ks, js],
-              lambda: [(ix["q"][ks], jp[ks, js, 2][:, None])], inequality=True)
-        # integration between knots k and k+1 (rows of interval k)
+        rows.block("swing: clearance", height[ks, js] - self.clearance.T[ks, js],
+                   lambda: [(ix["q"][ks], jp[ks, js, 2][:, None])], inequality=True)
+
+    def _integration_rows(self, rows: RowAssembler, s: dict) -> None:
+        """Backward Euler between knots k and k+1 (the rows of interval k): q_k+1 = q_k ⊕ h v_k+1
+        (the base rotation in exponential coordinates), rd_k+1 = rd_k + h rdd_k+1,
+        k_k+1 = k_k + h k'_k+1; with the "original" scheme also the trapezoid for r."""
+        ix, robot = self.layout.idx, self.robot
+        q, v, r, rd, rdd, kk, kd, h = (s[name] for name in ("q", "v", "r", "rd", "rdd", "k", "kd", "h"))
         qa, qb, vb, hi = ix["q"][:-1], ix["q"][1:], ix["v"][1:], ix["h"]
         lin = slice(3, robot.nq) if robot.has_floating_base else slice(0, robot.nq)
         if robot.has_floating_base:     # rotation rows: the base's exponential coordinates
             e = so3_logs(so3_exps(q[1:, :3]) @ so3_exps(q[:-1, :3]).transpose(0, 2, 1))
-            block("integration q", e - h * v[1:, :3],
-                  lambda: [(qb[:, :3], so3_left_jacobian_inverses(e) @ so3_left_jacobians(q[1:, :3])),
-                           (qa[:, :3], -so3_left_jacobian_inverses(-e) @ so3_left_jacobians(q[:-1, :3])),
-                           (vb[:, :3], -h), (hi, -v[1:, :3, None])])
-        block("integration q", q[1:, lin] - q[:-1, lin] - h * v[1:, lin],
-              lambda: [(qb[:, lin], 1.0), (qa[:, lin], -1.0), (vb[:, lin], -h), (hi, -v[1:, lin, None])])
+            rows.block("integration q", e - h * v[1:, :3],
+                       lambda: [(qb[:, :3], so3_left_jacobian_inverses(e) @ so3_left_jacobians(q[1:, :3])),
+                                (qa[:, :3], -so3_left_jacobian_inverses(-e) @ so3_left_jacobians(q[:-1, :3])),
+                                (vb[:, :3], -h), (hi, -v[1:, :3, None])])
+        rows.block("integration q", q[1:, lin] - q[:-1, lin] - h * v[1:, lin],
+                   lambda: [(qb[:, lin], 1.0), (qa[:, lin], -1.0), (vb[:, lin], -h), (hi, -v[1:, lin, None])])
         if self.scheme == "original":
-            block("integration r (trapezoid)", r[1:] - r[:-1] - 0.5 * h * (rd[:-1] + rd[1:]),
-                  lambda: [(ix["r"][1:], 1.0), (ix["r"][:-1], -1.0), (ix["rd"][:-1], -0.5 * h),
-                           (ix["rd"][1:], -0.5 * h), (hi, -0.5 * (rd[:-1] + rd[1:])[..., None])])
-        block("integration rd", rd[1:] - rd[:-1] - h * rdd[1:],
-              lambda: [(ix["rd"][1:], 1.0), (ix["rd"][:-1], -1.0), (ix["rdd"][1:], -h),
-                       (hi, -rdd[1:, :, None])])
-        block("integration k", (kk[1:] - kk[:-1]) / self.mg - h * kd[1:],
-              lambda: [(ix["k"][1:], 1 / self.mg), (ix["k"][:-1], -1 / self.mg), (ix["kd"][1:], -h),
-                       (hi, -kd[1:, :, None])])
+            rows.block("integration r (trapezoid)", r[1:] - r[:-1] - 0.5 * h * (rd[:-1] + rd[1:]),
+                       lambda: [(ix["r"][1:], 1.0), (ix["r"][:-1], -1.0), (ix["rd"][:-1], -0.5 * h),
+                                (ix["rd"][1:], -0.5 * h), (hi, -0.5 * (rd[:-1] + rd[1:])[..., None])])
+        rows.block("integration rd", rd[1:] - rd[:-1] - h * rdd[1:],
+                   lambda: [(ix["rd"][1:], 1.0), (ix["rd"][:-1], -1.0), (ix["rdd"][1:], -h),
+                            (hi, -rdd[1:, :, None])])
+        rows.block("integration k", (kk[1:] - kk[:-1]) / self.mg - h * kd[1:],
+                   lambda: [(ix["k"][1:], 1 / self.mg), (ix["k"][:-1], -1 / self.mg), (ix["kd"][1:], -h),
+                            (hi, -kd[1:, :, None])])
+
+    def _knot_constraint_rows(self, rows: RowAssembler, s: dict) -> None:
+        """Each :mod:`wholebody.constraints` constraint of :meth:`add_constraint`, lower <= g(q)
+        <= upper: its equality rows g - lower = 0, its finite bounds as g - lower >= 0 and
+        upper - g >= 0."""
+        ix, q = self.layout.idx, s["q"]
         for constraint, knots in self._knot_constraints:
             if constraint.num_knots == 1:       # all its knots at once
                 ks = np.array([kt[0] for kt in knots])
@@ -526,17 +562,12 @@ class Transcription:
             eq = lo == up
             for g, jac in groups:
                 if eq.any():
-                    block(constraint.name, (g - lo)[:, eq], lambda: [(c_, m[:, eq]) for c_, m in jac])
+                    rows.block(constraint.name, (g - lo)[:, eq], lambda: [(c_, m[:, eq]) for c_, m in jac])
                 for bound, sign in ((lo, 1.0), (up, -1.0)):
-                    rows_ = ~eq & np.isfinite(bound)
-                    if rows_.any():
-                        block(constraint.name, sign * (g - bound)[:, rows_],
-                              lambda: [(c_, sign * m[:, rows_]) for c_, m in jac], inequality=True)
-        if not known:
-            self._pattern = (np.concatenate(rows), np.concatenate(cols), np.concatenate(ineq))
-            self.row_sets = np.repeat([name for name, _ in sets], [r for _, r in sets])
-        rows, cols, ineq = self._pattern
-        return np.concatenate(vals), rows, cols, np.concatenate(data) if jacobian else None, ineq
+                    keep = ~eq & np.isfinite(bound)
+                    if keep.any():
+                        rows.block(constraint.name, sign * (g - bound)[:, keep],
+                                   lambda: [(c_, sign * m[:, keep]) for c_, m in jac], inequality=True)
 
     def add_constraint(self, constraint, knots):
         """Impose a :mod:`wholebody.constraints` constraint (bounds ``lower <= g(q) <= upper``,

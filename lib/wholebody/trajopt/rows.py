@@ -1,0 +1,64 @@
+"""Assembling a transcription's nonlinear rows, one named set after another.
+
+A set's rows come as values (R, r): R instances (its knots, or its knot intervals) of r rows
+each. Its Jacobian comes as blocks (column indices, matrix). Either the columns are (R, c)
+with a dense matrix (R, r, c), or the columns are (R, r) with a diagonal, that is anything
+that broadcasts to (R, r). The sparsity pattern is the same for every x. So the first call
+records the rows, the columns, which rows are inequalities, and the set of each row; later
+calls append only values and Jacobian entries.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class RowAssembler:
+    """The rows of one evaluation. ``jacobian``: build the Jacobian entries too; ``known``:
+    the pattern is known already (only values and entries are appended)."""
+
+    def __init__(self, jacobian: bool, known: bool):
+        self.jacobian, self.known = jacobian, known
+        self.vals, self.rows, self.cols, self.data, self.ineq, self.sets = [], [], [], [], [], []
+        self.count = 0
+
+    def block(self, name: str, values, jac=None, inequality: bool = False) -> None:
+        """Append the rows of the set ``name`` (values c = 0, or c >= 0 with ``inequality``);
+        ``jac()`` returns its Jacobian blocks (module docstring), called only when needed."""
+        values = np.asarray(values, float)
+        if values.size == 0:
+            return
+        values = values.reshape(values.shape[0], -1)
+        count, r = values.shape
+        for colidx, mat in jac() if self.jacobian and jac is not None else ():
+            self._entries(np.asarray(colidx), mat, count, r)
+        self.vals.append(values.ravel())
+        if not self.known:
+            self.ineq.append(np.full(count * r, inequality))
+            self.sets.append((name, count * r))
+        self.count += count * r
+
+    def _entries(self, colidx, mat, count: int, r: int) -> None:
+        base = self.count
+        if np.ndim(mat) == 3:
+            self.data.append(np.asarray(mat, float).ravel())
+            if not self.known:
+                c = colidx.shape[1]
+                self.rows.append(np.repeat(np.arange(count * r) + base, c))
+                self.cols.append(np.repeat(colidx[:, None, :], r, axis=1).ravel())
+        else:
+            self.data.append(np.broadcast_to(np.asarray(mat, float), (count, r)).ravel())
+            if not self.known:
+                self.rows.append(np.arange(count * r) + base)
+                self.cols.append(colidx.reshape(count, r).ravel())
+
+    def pattern(self):
+        """(rows, cols, inequality mask) and the set name of each row, after a first call."""
+        names = np.repeat([name for name, _ in self.sets], [r for _, r in self.sets])
+        return (np.concatenate(self.rows), np.concatenate(self.cols), np.concatenate(self.ineq)), names
+
+    def values(self) -> np.ndarray:
+        return np.concatenate(self.vals)
+
+    def entries(self) -> np.ndarray | None:
+        return np.concatenate(self.data) if self.jacobian else None
