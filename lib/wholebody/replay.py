@@ -231,8 +231,8 @@ def _world(robot: Robot, plan: Trajectory, mu: float, dt: float):
 
 
 class _Kinematics:
-    """What the controller reads off a skeleton at its current state: mass matrix, bias
-    forces, COM, base orientation and contact points, each with its Jacobian and J̇ v."""
+    """What the controller reads off a skeleton at its current state: the COM, the base
+    orientation and the contact points, each with its velocity, Jacobian and J̇ v."""
 
     def __init__(self, robot: Robot, sk, names):
         self.sk = sk
