@@ -18,7 +18,7 @@ import time
 
 import numpy as np
 
-from .result import TrajOptResult
+from .result import TrajOptResult, clipped_start
 from .solvers import SolverError
 from .sparsity import FixedPattern
 from .transcription import Transcription, smooth_cone_rows
@@ -119,7 +119,7 @@ def solve_ipopt(problem: Transcription, x0, max_iterations: int = 3000, toleranc
     except ImportError as exc:    # pragma: no cover - a core dependency
         raise SolverError("method 'ipopt' needs cyipopt (pip install cyipopt-wheels)") from exc
     start = time.perf_counter()
-    x = np.clip(np.asarray(x0, float), problem.lower, problem.upper)
+    x = clipped_start(problem, x0)
     cb = _Problem(problem, x, verbose, callback, should_stop)
     lb, ub, cl, cu = cb.bounds()
     nlp = cyipopt.Problem(n=problem.n, m=cb.m, problem_obj=cb, lb=lb, ub=ub, cl=cl, cu=cu)
@@ -130,9 +130,7 @@ def solve_ipopt(problem: Transcription, x0, max_iterations: int = 3000, toleranc
     for key, value in settings.items():
         nlp.add_option(key, value)
     x, info = nlp.solve(x)
-    viol = problem.violation(x)
-    success = max(viol.values()) <= tolerance
     status = info["status_msg"]
     message = f"IPOPT: {status.decode() if isinstance(status, bytes) else status}"
-    return TrajOptResult(success, x, len(cb.history), time.perf_counter() - start, problem.cost(x), viol,
-                         message, cb.history, converged=info["status"] in (0, 1))   # (acceptably) solved
+    return TrajOptResult.finished(problem, x, tolerance, start, len(cb.history), message, cb.history,
+                                  converged=info["status"] in (0, 1))   # (acceptably) solved

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -38,6 +39,21 @@ class TrajOptResult:
             return "converged (feasible and optimal)"
         return "feasible, not converged" if self.success else "did not converge (not feasible)"
 
+    @classmethod
+    def finished(cls, problem, x, tolerance: float, started: float, iterations: int, message: str,
+                 history: list, converged: bool, nonlinear=None) -> TrajOptResult:
+        """The shared finish of every solver: the violation of each constraint set recomputed
+        at x in the problem's own units, success when the largest is within ``tolerance``,
+        the wall time since ``started`` (``time.perf_counter()``) and the cost."""
+        viol = problem.violation(x, nonlinear)
+        return cls(max(viol.values()) <= tolerance, x, iterations, time.perf_counter() - started,
+                   problem.cost(x), viol, message, history, converged=converged)
+
     @property
     def max_violation(self) -> float:
         return max(self.violation.values())
+
+
+def clipped_start(problem, x0) -> np.ndarray:
+    """The shared start of every solver: x0 as floats, clipped into the variable bounds."""
+    return np.clip(np.asarray(x0, float), problem.lower, problem.upper)

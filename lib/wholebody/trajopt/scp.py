@@ -37,7 +37,7 @@ import cvxpy as cp
 import numpy as np
 import scipy.sparse as sp
 
-from .result import TrajOptResult
+from .result import TrajOptResult, clipped_start
 from .solvers import SolverError
 from .sparsity import FixedPattern
 from .subproblem import ClarabelSubproblem
@@ -239,7 +239,7 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
     iteration (Ctrl-C, :mod:`.interrupt`). ``statement``: how the convex subproblem is handed
     to Clarabel, "clarabel" (matrices, default) or "cvxpy" (:class:`SCP`)."""
     start = time.perf_counter()
-    x = np.clip(np.asarray(x0, float), problem.lower, problem.upper)
+    x = clipped_start(problem, x0)
     scp = SCP(problem, x, statement)
     x = scp.project(x)
     scale = trust_scale(problem)
@@ -294,10 +294,8 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
             message = (f"stopped: likely infeasible, the l1 violation fell by less than "
                        f"{100 * STALL_DECREASE:g} % in {STALL_WINDOW} iterations (now {viol0:.2e})")
             break
-    viol = problem.violation(x, nl)
-    success = max(viol.values()) <= tolerance
-    return TrajOptResult(success, x, len(history), time.perf_counter() - start, problem.cost(x), viol,
-                         message, history, converged=message == "converged")
+    return TrajOptResult.finished(problem, x, tolerance, start, len(history), message, history,
+                                  converged=message == "converged", nonlinear=nl)
 
 
 def _trial_step(scp: SCP, x, nl, jac, radius, mu, merit0, second_order: bool):

@@ -10,7 +10,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.optimize import minimize
 
-from .result import TrajOptResult
+from .result import TrajOptResult, clipped_start
 from .transcription import Transcription, smooth_cone_rows
 
 
@@ -21,7 +21,7 @@ def solve_slsqp(problem: Transcription, x0, max_iterations: int = 300,
     iteration's history entry."""
     start = time.perf_counter()
     n = problem.n
-    x0 = np.clip(np.asarray(x0, float), problem.lower, problem.upper)
+    x0 = clipped_start(problem, x0)
     scale = max(1.0, abs(problem.cost(x0)))
     a, lo, hi = problem.linear_constraints()
     a = a.toarray()
@@ -86,7 +86,5 @@ def solve_slsqp(problem: Transcription, x0, max_iterations: int = 300,
                    constraints=[{"type": "eq", "fun": eq_fun, "jac": eq_jac},
                                 {"type": "ineq", "fun": in_fun, "jac": in_jac}],
                    options={"maxiter": max_iterations, "ftol": 1e-10})
-    viol = problem.violation(res.x)
-    success = max(viol.values()) <= tolerance
-    return TrajOptResult(success, res.x, int(res.nit), time.perf_counter() - start, problem.cost(res.x), viol,
-                         f"SLSQP: {res.message}", history, converged=bool(res.success))
+    return TrajOptResult.finished(problem, res.x, tolerance, start, int(res.nit), f"SLSQP: {res.message}",
+                                  history, converged=bool(res.success))

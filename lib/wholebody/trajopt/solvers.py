@@ -1,7 +1,9 @@
 """The trajectory solvers, in one registry read by :func:`solve`, the command line and the
 benchmarks. :func:`solve` does what every solver shares: it checks x0, runs the solver with a
-progress display and Ctrl-C handling, and completes the result (feasibility re-checked by
-the solver at its tolerance, the violated sets named, the cost per term)."""
+progress display and Ctrl-C handling, and completes the result (the violated sets named, the
+cost per term). Every solver starts from :func:`~.result.clipped_start` and ends with
+:meth:`~.result.TrajOptResult.finished`, which re-checks feasibility at its tolerance in the
+problem's own units."""
 
 from __future__ import annotations
 
@@ -34,7 +36,8 @@ class Solver:
 # walking trot's 1,343 (a dense Jacobian of all rows, and SLSQP's own dense QP); above 1,000
 # variables it is refused rather than left to run for hours.
 SOLVERS = {s.name: s for s in (
-    Solver("scp", "sequential convex programming (CVXPY + Clarabel), the default", ".scp:solve_scp"),
+    Solver("scp", "sequential convex programming (Clarabel, the subproblem stated in CVXPY too), default",
+           ".scp:solve_scp"),
     Solver("ipopt", "interior point (IPOPT, limited-memory Hessian model)", ".ipopt:solve_ipopt"),
     Solver("slsqp", "SciPy's SLSQP, dense: small problems only", ".slsqp:solve_slsqp", max_variables=1000),
 )}
