@@ -45,6 +45,7 @@ from .errors import WholeBodyError
 from .robot import GRAVITY, Robot
 from .spatial import so3_exp, so3_log
 from .trajectory import Trajectory
+from .verify import inverse_dynamics
 
 CONTROLLERS = ("qp", "pd")
 FORCE_LIMIT = 5.0   # largest normal force per contact point, in robot weights
@@ -134,8 +135,8 @@ class ReplayResult:
             j = int(ratio.argmax())
             lines.append(f"  largest torque / effort limit: {ratio[j]:.2f} ({self.joint_names[j]})")
         else:
-            j = int(np.abs(self.torques).max(axis=0).argmax())
-            lines.append(f"  largest torque {np.abs(self.torques).max():.2f} N m ({self.joint_names[j]}); "
+            j = int(largest.argmax())
+            lines.append(f"  largest torque {largest[j]:.2f} N m ({self.joint_names[j]}); "
                          f"the model has no effort limits")
         return "\n".join(lines)
 
@@ -304,9 +305,9 @@ class QPController:
         self._settings = clarabel.DefaultSettings()
         self._settings.verbose = False
 
-    def torques(self, t: float, q, v) -> np.ndarray | None:
-        """The joint torques at time t and state (q, v), or None when the QP has no solution."""
-        ref = self.reference.at(t)
+    def torques(self, ref: dict, q, v) -> np.ndarray | None:
+        """The joint torques at state (q, v) for the reference sample ``ref``
+        (:meth:`Reference.at`), or None when the QP has no solution."""
         self.sim.set_state(q, v)
         self.plan.set_state(ref["q"], ref["v"])
         stance = [i for i, name in enumerate(self.names) if ref["stance"][name]]
@@ -385,15 +386,12 @@ class QPController:
 class PDController:
     """Joint PD on the planned joint angles plus the plan's inverse-dynamics joint torques."""
 
-    def __init__(self, robot: Robot, reference: Reference, gains=(3.0, 0.05)):
-        from .verify import inverse_dynamics
+    def __init__(self, robot: Robot, gains=(3.0, 0.05)):
+        self.robot, (self.kp, self.kd) = robot, gains
 
-        self.robot, self.reference, (self.kp, self.kd) = robot, reference, gains
-        self._id = inverse_dynamics
-
-    def torques(self, t: float, q, v) -> np.ndarray:
-        ref = self.reference.at(t)
-        ff = self._id(self.robot, ref["q"], ref["v"], ref["a"], ref["forces"]).joint_torques
+    def torques(self, ref: dict, q, v) -> np.ndarray:
+        """The joint torques at state (q, v) for the reference sample ``ref``."""
+        ff = inverse_dynamics(self.robot, ref["q"], ref["v"], ref["a"], ref["forces"]).joint_torques
         return ff + self.kp * (ref["q"][6:] - q[6:]) + self.kd * (ref["v"][6:] - v[6:])
 
 
@@ -405,10 +403,10 @@ def solve_once(robot: Robot, reference: Trajectory, t: float, q, v, gains: Gains
     sk = robot.skeleton.clone()
     mu = _check(robot, reference, "qp", 1e-3, None)
     controller = QPController(robot, sk, Reference(robot, reference), mu, gains)
-    if controller.torques(t, q, v) is None:
+    ref = controller.reference.at(t)
+    if controller.torques(ref, q, v) is None:
         raise ReplayError(f"the QP has no solution at t = {t} s")
     com, com_rate, jac, bias = controller.sim.com()
-    ref = controller.reference.at(t)
     return {"forces": controller.last["forces"],
             "com_acceleration": jac @ controller.last["vdot"] + bias,
             "com_target": _servo(gains.com, ref["r"] - com, ref["rd"] - com_rate, ref["rdd"]),
@@ -438,8 +436,7 @@ def simulate(robot: Robot, reference: Trajectory, controller: str = "qp", dt: fl
     world, sk = _world(robot, reference, mu, dt / substeps)
     sk.setPositions(reference.q[0])
     sk.setVelocities(reference.v[0])
-    ctrl = (QPController(robot, sk, ref, mu, gains or Gains()) if controller == "qp"
-            else PDController(robot, ref))
+    ctrl = QPController(robot, sk, ref, mu, gains or Gains()) if controller == "qp" else PDController(robot)
     span = float(reference.t[-1] - reference.t[0])
     if duration is not None and not (np.isfinite(duration) and 0 < duration <= span + 1e-9):
         raise ReplayError(f"duration must be in (0, {span:.4g}] s (the reference's), got {duration}")
@@ -449,13 +446,14 @@ def simulate(robot: Robot, reference: Trajectory, controller: str = "qp", dt: fl
     for i in range(steps + 1):
         t = reference.t[0] + i * dt
         q, v = np.asarray(sk.getPositions()), np.asarray(sk.getVelocities())
-        planned = ref.at(t)["q"]
+        sample = ref.at(t)              # once per step: the controller reads the same sample
+        planned = sample["q"]
         height, planned_height = q[5] - reference.terrain_height, planned[5] - reference.terrain_height
         if not (np.all(np.isfinite(q)) and height >= 0.5 * planned_height):
             stopped = (f"at t = {t:.3f} s the base is {100 * height:.1f} cm above the ground, "
                        f"less than half the planned {100 * planned_height:.1f} cm: it fell")
             break
-        tau = ctrl.torques(t, q, v)
+        tau = ctrl.torques(sample, q, v)
         if tau is None:
             stopped = f"at t = {t:.3f} s the controller's QP had no solution"
             break
@@ -467,5 +465,5 @@ def simulate(robot: Robot, reference: Trajectory, controller: str = "qp", dt: fl
             world.step()
     return ReplayResult(controller, np.array(ts), np.array(qs), np.array(vs), np.array(qp), np.array(taus),
                         list(robot.dof_names[6:]), robot.effort_limits[6:].copy(),
-                        period or float(reference.t[-1] - reference.t[0]), stopped, robot.name,
+                        period or span, stopped, robot.name,
                         list(robot.dof_names))
