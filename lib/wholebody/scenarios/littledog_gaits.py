@@ -97,7 +97,10 @@ def mirror(robot: Robot, forward: bool = False) -> list[tuple[int, int, float]]:
     right legs swap, hip rolls change sign, and so do the base position y and the rotation
     about x and z). Without ``forward`` the base's forward position is left out (a stride
     moves it)."""
-    m = Mirror.from_robot(robot)
+    return _pairs(robot, Mirror.from_robot(robot), forward)
+
+
+def _pairs(robot: Robot, m: Mirror, forward: bool) -> list[tuple[int, int, float]]:
     skip = -1 if forward else robot.dof_index("floating_base_pos_x")
     return [(i, int(m.source[i]), float(m.sign[i])) for i in range(robot.nq) if i != skip]
 
@@ -181,7 +184,9 @@ def build(gait: str | Gait, robot: Robot | None = None, scheme: str = "momentum"
     # nothing else fixes those of the first knot (backward Euler uses the rates at the end of
     # each step).
     if gait.symmetric:
-        pairs = {"q": mirror(robot), "v": mirror(robot, forward=True), "F": force_pairs(FEET, _partner(gait))}
+        m = Mirror.from_robot(robot)
+        pairs = {"q": _pairs(robot, m, False), "v": _pairs(robot, m, True),
+                 "F": force_pairs(FEET, _partner(gait))}
     else:
         pairs = {"q": [(i, i, 1.0) for i, dof in enumerate(robot.dof_names) if dof != "floating_base_pos_x"],
                  "v": [(i, i, 1.0) for i in range(robot.nv)], "F": force_pairs(FEET)}

@@ -22,6 +22,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import WholeBodyError
+from .layout import knot_rows
 
 
 class CostError(WholeBodyError, ValueError):
@@ -70,9 +71,9 @@ class QuadraticCost:
             raise CostError(f"cost term {name!r}: unknown variable block {block!r}; "
                             f"blocks: {sorted(layout.idx)}")
         idx = layout.idx[block]
-        ks = np.atleast_1d(np.asarray(knots))
-        if ks.size == 0 or ks.dtype.kind not in "iu" or ks.min() < 0 or ks.max() >= idx.shape[0]:
-            raise CostError(f"cost term {name!r}: knots {ks.tolist()} must be integers "
+        ks = knot_rows(knots, idx.shape[0])
+        if ks is None:
+            raise CostError(f"cost term {name!r}: knots {np.atleast_1d(knots).tolist()} must be integers "
                             f"in 0..{idx.shape[0] - 1}")
         width = idx.shape[1]
         w = np.broadcast_to(np.asarray(weight, float), (ks.size, width)) if np.ndim(weight) == 2 \

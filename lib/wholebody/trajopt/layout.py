@@ -5,6 +5,15 @@ from __future__ import annotations
 import numpy as np
 
 
+def knot_rows(knots, rows: int) -> np.ndarray | None:
+    """``knots`` (an int or a sequence) as an integer index array into 0..rows-1, or None when
+    they are not such indices (empty, not integers, out of range)."""
+    ks = np.atleast_1d(np.asarray(knots))
+    if ks.size == 0 or ks.dtype.kind not in "iu" or ks.min() < 0 or ks.max() >= rows:
+        return None
+    return ks
+
+
 class Layout:
     """Decision variables as named blocks. ``add(name, rows, width)`` reserves a (rows, width)
     block; ``idx[name]`` is its index array of the same shape into the stacked vector x."""

@@ -130,9 +130,7 @@ class SCP:
 def convex_set(problem: Transcription, x, bounds: bool = True) -> list:
     """The exact constraints on a cvxpy variable x: linear rows (equalities as such), the
     friction cones, and with ``bounds`` the variable bounds."""
-    a, lo, hi = problem.linear_constraints()
-    eq = lo == hi
-    fin_lo, fin_hi = np.isfinite(lo) & ~eq, np.isfinite(hi) & ~eq
+    a, lo, hi, eq, fin_lo, fin_hi = problem.linear_kinds()
     cons = [a[eq] @ x == lo[eq], a[fin_lo] @ x >= lo[fin_lo], a[fin_hi] @ x <= hi[fin_hi]]
     if bounds:
         bl, bu = np.isfinite(problem.lower), np.isfinite(problem.upper)

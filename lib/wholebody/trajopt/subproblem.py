@@ -42,9 +42,9 @@ class _Rows:
         self.ranges[name] = slice(self.count, self.count + rhs.size)
         self.count += rhs.size
 
-    def add_matrix(self, name: str, matrix, rhs, column: int = 0):
+    def add_matrix(self, name: str, matrix, rhs):
         coo = sp.coo_matrix(matrix)
-        self.add(name, coo.row, coo.col + column, coo.data, rhs)
+        self.add(name, coo.row, coo.col, coo.data, rhs)
 
 
 def _diagonal(columns, sign=1.0):
@@ -75,10 +75,8 @@ class ClarabelSubproblem:
         rank[self.eq_rows], rank[self.in_rows] = np.arange(me), np.arange(mi)
         in_eq = ~ineq[pattern.rows]
         self._eq_entries, self._in_entries = np.flatnonzero(in_eq), np.flatnonzero(~in_eq)
-        a, lo, hi = problem.linear_constraints()
+        a, lo, hi, eq, fin_lo, fin_hi = problem.linear_kinds()
         a = sp.csr_matrix(a)
-        eq = lo == hi
-        fin_lo, fin_hi = np.isfinite(lo) & ~eq, np.isfinite(hi) & ~eq
         z = _Rows(nz)
         # zero cone: linearized equality rows J_e x - p + s = J_e x̄ - c̄_e (the Jacobian's
         # triplets first), linear equalities, fixed variables

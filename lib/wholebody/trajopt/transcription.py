@@ -91,7 +91,7 @@ from ..errors import DimensionError, WholeBodyError
 from ..robot import GRAVITY, Robot
 from ..spatial import skews, so3_exps, so3_left_jacobian_inverses, so3_left_jacobians, so3_logs
 from .costs import Costs, FactorCost, QuadraticCost
-from .layout import Layout
+from .layout import Layout, knot_rows
 from .rows import RowAssembler
 
 FRICTION_MODELS = {
@@ -323,10 +323,10 @@ class Transcription:
             if knots != "all":
                 raise TranscriptionError(f"knots must be knot indices or 'all', got {knots!r}")
             return np.arange(rows)
-        ks = np.atleast_1d(np.asarray(knots))
-        if ks.size == 0 or ks.dtype.kind not in "iu" or ks.min() < 0 or ks.max() >= rows:
-            raise TranscriptionError(f"knots {ks.tolist()} of block {block!r} must be integers "
-                                     f"in 0..{rows - 1}")
+        ks = knot_rows(knots, rows)
+        if ks is None:
+            raise TranscriptionError(f"knots {np.atleast_1d(knots).tolist()} of block {block!r} must be "
+                                     f"integers in 0..{rows - 1}")
         return ks
 
     def _bound_columns(self, block, index, width) -> np.ndarray:
@@ -345,6 +345,13 @@ class Transcription:
         self._linear = None
         self._lin_rows.append((np.asarray(idx, int).ravel(), np.asarray(coef, float).ravel(),
                                float(lower), float(upper)))
+
+    def linear_kinds(self):
+        """(A, lower, upper) of :meth:`linear_constraints`, and masks of its rows: the
+        equalities, and of the others those with a finite lower and with a finite upper bound."""
+        a, lo, hi = self.linear_constraints()
+        eq = lo == hi
+        return a, lo, hi, eq, np.isfinite(lo) & ~eq, np.isfinite(hi) & ~eq
 
     def linear_constraints(self):
         """(A sparse (rows, n), lower, upper) of every linear constraint (built once)."""
