@@ -10,6 +10,7 @@ from wholebody import kinematics as K
 from wholebody import trajopt
 from wholebody.contact import ContactModelError
 from wholebody.errors import DimensionError
+from wholebody.testing import assert_jacobian_matches_finite_differences
 from wholebody.trajopt import SolverError, costs
 from wholebody.trajopt.scp import solve_scp
 from wholebody.trajopt.transcription import ContactSchedule, Transcription, TranscriptionError
@@ -53,20 +54,6 @@ def test_transcription_jacobian_on_atlas(atlas):
                        Q=1.0, Qv=0.1, torque_points=["r_hand_grasp"], torque_limit=20.0)
     assert tr.P == 10 and tr.layout.idx["tau"].shape == (3, 3)
     assert_jacobian_matches_finite_differences(tr, rotation_scale=0.3)
-
-
-def assert_jacobian_matches_finite_differences(tr, rotation_scale=0.5):
-    """The whole transcription's Jacobian against central differences at a random point."""
-    rng = np.random.default_rng(0)
-    x = rng.normal(scale=0.3, size=tr.n)
-    x[tr.layout.idx["q"][:, :3]] = rng.normal(scale=rotation_scale, size=(tr.N, 3))   # the base rotation too
-    x[tr.layout.idx["h"]] = 0.03
-    c, rows, cols, data, _ = tr.nonlinear(x)
-    jac = sp.coo_matrix((data, (rows, cols)), shape=(c.size, tr.n)).toarray()
-    eps = 1e-6
-    fd = np.column_stack([(tr.nonlinear(x + eps * e)[0] - tr.nonlinear(x - eps * e)[0]) / (2 * eps)
-                          for e in np.eye(tr.n)])
-    np.testing.assert_allclose(jac, fd, atol=1e-7 * max(1, np.abs(fd).max()))
 
 
 def test_contact_torques(littledog):
@@ -134,7 +121,7 @@ def test_scp_lifts_a_foot(littledog):
     assert report.value("friction cones (mu = 1)") <= 1e-6
     assert report.value("force out of stance") <= 1e-9
     assert report.value("stance point sliding per step") <= 1e-6
-    assert report.value("stance point on the ground") <= 1e-6
+    assert report.value("stance point on its surface") <= 1e-6
     lifted = K.contact_positions(littledog, traj.q[2], ["front_left"])[0]
     assert lifted[2] - 0.0103 >= 0.01 - 1e-6, "the swing foot clears the ground"
 
@@ -187,7 +174,7 @@ def test_friction_pyramid_warm_start_and_determinism(littledog):
     at once."""
     tr, x0 = lift_one_foot(littledog, n=4)
     pyr, _ = lift_one_foot(littledog, n=4, friction="pyramid", pyramid_edges=4)
-    assert pyr.cones()[0].size == 0 and tr.cones()[0].size == 14
+    assert len(pyr.cones()[0]) == 0 and len(tr.cones()[0]) == 14
     assert pyr.linear_constraints()[0].shape[0] == tr.linear_constraints()[0].shape[0] + 4 * 14
     first = trajopt.solve(pyr, x0)
     assert first.success, (first.message, first.violation)

@@ -2,7 +2,8 @@
 penalty that is zero exactly when every pair is at least ``d_min`` apart.
 
 Geometry: the robot's collision shapes (boxes, cylinders, spheres, capsules) and world
-shapes (:class:`WorldBox`: the ground, a door frame, bars). Distances come from DART's
+shapes (:class:`WorldBox`: the ground, walls, a door frame; :class:`WorldCapsule`: a beam, a
+bar). Distances come from DART's
 ``DARTCollisionDetector``, which is exact and signed for these primitives (negative when
 penetrating) and gives witness points p1, p2. With n = (p1 - p2) / d, the gradient of the
 distance is d(d)/dq = n^T (J_1(p1) - J_2(p2)), in or out of penetration.
@@ -98,6 +99,69 @@ class WorldBox:
         """A flat ground whose top face is at z = ``height``."""
         return WorldBox("ground", (0.0, 0.0, height - thickness / 2), (extent, extent, thickness))
 
+    def dart_shape(self):
+        return dart.dynamics.BoxShape(np.asarray(self.size, float))
+
+    def transform(self) -> np.ndarray:
+        t = np.eye(4)
+        t[:3, :3], t[:3, 3] = self.rotation, self.center
+        return t
+
+    def aabb(self) -> tuple[np.ndarray, np.ndarray]:
+        corners = np.array([[sx, sy, sz] for sx in (-.5, .5) for sy in (-.5, .5) for sz in (-.5, .5)])
+        pts = (corners * np.asarray(self.size)) @ np.asarray(self.rotation).T + np.asarray(self.center)
+        return pts.min(axis=0), pts.max(axis=0)
+
+
+@dataclass(frozen=True)
+class WorldCapsule:
+    """A capsule fixed in the world: the points within ``radius`` [m] of the segment from
+    ``start`` to ``end`` (a beam, a bar)."""
+
+    name: str
+    start: tuple
+    end: tuple
+    radius: float
+
+    def __post_init__(self):
+        a, b = np.asarray(self.start, float), np.asarray(self.end, float)
+        if a.shape != (3,) or b.shape != (3,) or not np.all(np.isfinite(np.r_[a, b])):
+            raise WholeBodyError(f"capsule {self.name!r}: start and end must be finite 3-vectors")
+        if np.linalg.norm(b - a) < 1e-9:
+            raise WholeBodyError(f"capsule {self.name!r} has zero length: start and end are both "
+                                 f"{a.tolist()}")
+        if not (np.isfinite(self.radius) and self.radius > 0):
+            raise WholeBodyError(f"capsule {self.name!r}: radius must be > 0 m, got {self.radius}")
+
+    @classmethod
+    def of_bar(cls, bar) -> WorldCapsule:
+        """The collision shape of a :class:`wholebody.surfaces.Bar`."""
+        return cls(bar.name, tuple(bar.start), tuple(bar.end), bar.radius)
+
+    def dart_shape(self):
+        length = float(np.linalg.norm(np.subtract(self.end, self.start)))
+        return dart.dynamics.CapsuleShape(float(self.radius), length)
+
+    def transform(self) -> np.ndarray:
+        """The capsule's frame: its axis is DART's local z."""
+        a, b = np.asarray(self.start, float), np.asarray(self.end, float)
+        z = (b - a) / np.linalg.norm(b - a)
+        axis = np.cross([0.0, 0.0, 1.0], z)
+        angle = np.arctan2(np.linalg.norm(axis), z[2])
+        if np.linalg.norm(axis) < 1e-12:
+            axis = np.array([1.0, 0.0, 0.0])
+        t = np.eye(4)
+        t[:3, :3] = so3_exp(axis / np.linalg.norm(axis) * angle)
+        t[:3, 3] = 0.5 * (a + b)
+        return t
+
+    def aabb(self) -> tuple[np.ndarray, np.ndarray]:
+        pts = np.array([self.start, self.end], float)
+        return pts.min(axis=0) - self.radius, pts.max(axis=0) + self.radius
+
+
+WORLD_SHAPES = (WorldBox, WorldCapsule)
+
 
 @dataclass(frozen=True)
 class PairDistance:
@@ -138,7 +202,7 @@ class CollisionModel:
 
     Args:
         robot: the robot.
-        world: world boxes (ground, obstacles).
+        world: world shapes (WorldBox, WorldCapsule: the ground, walls, beams, bars).
         ignore_pairs: body pairs (name, name) never checked, besides the robot model's own
             ``robot.collision_ignore``; a world box is named by its name.
         touching: {world box name: [bodies allowed to touch it]}, e.g. {"ground": ["l_foot"]}.
@@ -190,18 +254,15 @@ class CollisionModel:
         # World shapes as DART SimpleFrames, with their world AABB.
         self.world_frames, self.world_aabb = [], []
         for w in self.world:
+            if not isinstance(w, WORLD_SHAPES):
+                raise WholeBodyError(f"a world shape is a WorldBox or a WorldCapsule, got {type(w).__name__}")
             frame = dart.dynamics.SimpleFrame(dart.dynamics.Frame.World(), f"world_{w.name}")
-            frame.setShape(dart.dynamics.BoxShape(np.asarray(w.size, float)))
+            frame.setShape(w.dart_shape())
             iso = dart.math.Isometry3()
-            t = np.eye(4)
-            t[:3, :3] = w.rotation
-            t[:3, 3] = w.center
-            iso.set_matrix(t)
+            iso.set_matrix(w.transform())
             frame.setRelativeTransform(iso)
             self.world_frames.append(frame)
-            corners = np.array([[sx, sy, sz] for sx in (-.5, .5) for sy in (-.5, .5) for sz in (-.5, .5)])
-            pts = (corners * np.asarray(w.size)) @ np.asarray(w.rotation).T + np.asarray(w.center)
-            self.world_aabb.append((pts.min(axis=0), pts.max(axis=0)))
+            self.world_aabb.append(w.aabb())
 
         near = self._nearby_bodies(adjacent_depth)
         pairs = []
@@ -415,4 +476,5 @@ def colliding_pairs(model: CollisionModel, q, d_min: float = 0.0) -> list[PairDi
                   key=lambda p: p.distance)
 
 
-__all__ = ["gamma", "gamma_derivative", "WorldBox", "PairDistance", "CollisionModel", "colliding_pairs"]
+__all__ = ["gamma", "gamma_derivative", "WorldBox", "WorldCapsule", "PairDistance", "CollisionModel",
+           "colliding_pairs"]

@@ -1,11 +1,12 @@
 """Checking helpers for tests, notebooks and homework graders: random states and central
-finite differences on the configuration manifold."""
+finite differences on the configuration manifold, and a transcription's Jacobian against them."""
 
 from __future__ import annotations
 
 from collections.abc import Callable
 
 import numpy as np
+import scipy.sparse as sp
 
 from . import kinematics as K
 from .robot import Robot
@@ -29,3 +30,18 @@ def tangent_fd(robot: Robot, q: np.ndarray, fun: Callable[[np.ndarray], np.ndarr
         minus = np.ravel(fun(K.integrate(robot, q, -e)))
         cols.append((plus - minus) / (2 * eps))
     return np.column_stack(cols)
+
+
+def assert_jacobian_matches_finite_differences(tr, rotation_scale=0.5):
+    """The whole transcription's Jacobian (every set of ``tr.sets``) against central differences at
+    a random point (the base rotation random too, of size ``rotation_scale``)."""
+    rng = np.random.default_rng(0)
+    x = rng.normal(scale=0.3, size=tr.n)
+    x[tr.layout.idx["q"][:, :3]] = rng.normal(scale=rotation_scale, size=(tr.N, 3))   # the base rotation too
+    x[tr.layout.idx["h"]] = 0.03
+    c, rows, cols, data, _ = tr.nonlinear(x)
+    jac = sp.coo_matrix((data, (rows, cols)), shape=(c.size, tr.n)).toarray()
+    eps = 1e-6
+    fd = np.column_stack([(tr.nonlinear(x + eps * e)[0] - tr.nonlinear(x - eps * e)[0]) / (2 * eps)
+                          for e in np.eye(tr.n)])
+    np.testing.assert_allclose(jac, fd, atol=1e-7 * max(1, np.abs(fd).max()))

@@ -21,6 +21,10 @@ array               shape       meaning
 ``mu``              ()          optional: the friction coefficient the plan assumed
 ``terrain_height``  ()          optional: the ground height [m] the plan assumed (default 0)
 ``status``          ()          optional: how the plan ended ("converged", "interrupted, ...")
+``surfaces``        (S, 11)     optional: the contact surfaces other than flat ground
+                                (:mod:`wholebody.surfaces`, a row of ``describe()`` each), with
+``surface_names``   (S,)        their names, and
+``surface/NAME``    (N,)        the surface of point NAME at each knot (-1: none, or the ground)
 ==================  ==========  ===============================================================
 """
 
@@ -53,6 +57,7 @@ class Trajectory:
     mu: float | None = None
     terrain_height: float = 0.0
     status: str = ""
+    surfaces: dict = field(default_factory=dict)   # {point: (N,) surface or None per knot}
 
     def __post_init__(self):
         self.t = np.asarray(self.t, float)
@@ -112,6 +117,7 @@ class Trajectory:
             arrays["mu"] = np.array(self.mu)
         if self.status:
             arrays["status"] = np.array(self.status)
+        arrays.update(_surface_arrays(self.surfaces))
         with open(path, "wb") as f:
             np.savez(f, **arrays)
         return path
@@ -137,7 +143,7 @@ class Trajectory:
                        data["v"], data["r"], data["rdot"], data["H"], table("force"), table("torque"),
                        table("stance"), float(data["mu"]) if "mu" in data else None,
                        float(data["terrain_height"]) if "terrain_height" in data else 0.0,
-                       str(data["status"]) if "status" in data else "")
+                       str(data["status"]) if "status" in data else "", _surfaces_of(data))
         except (WholeBodyError, TypeError, ValueError) as err:
             raise ModelLoadError(f"trajectory file '{path}' holds inconsistent arrays: {err}") from err
 
@@ -146,6 +152,33 @@ class Trajectory:
         if robot.name != self.robot or list(robot.dof_names) != list(self.dof_names):
             raise WholeBodyError(f"trajectory is for robot {self.robot!r} with {len(self.dof_names)} DOFs; "
                                  f"got robot {robot.name!r} with {robot.nq}")
+
+
+def _surface_arrays(surfaces: dict) -> dict[str, np.ndarray]:
+    distinct = []
+    for row in surfaces.values():
+        for s in row:
+            if s is not None and not any(s is d for d in distinct):
+                distinct.append(s)
+    if not distinct:
+        return {}
+    out = {"surfaces": np.array([s.describe() for s in distinct]),
+           "surface_names": np.array([s.name for s in distinct])}
+    for point, row in surfaces.items():
+        out[f"surface/{point}"] = np.array([-1 if s is None else [d is s for d in distinct].index(True)
+                                            for s in row])
+    return out
+
+
+def _surfaces_of(data) -> dict:
+    if "surfaces" not in data:
+        return {}
+    from .surfaces import from_description
+
+    distinct = [from_description(row, str(name)) for row, name in zip(data["surfaces"], data["surface_names"],
+                                                                       strict=True)]
+    return {k.split("/", 1)[1]: [None if i < 0 else distinct[i] for i in data[k]]
+            for k in data if k.startswith("surface/")}
 
 
 def _read_arrays(path: Path) -> dict[str, np.ndarray]:

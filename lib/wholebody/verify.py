@@ -250,41 +250,94 @@ def _coupling_rows(robot, traj, tol) -> list[CheckRow]:
             CheckRow("|m rdot - l| / m", float(np.abs(m * traj.rdot - traj.H[:, 3:]).max() / m), "m/s", tol)]
 
 
+def contact_surfaces(traj, stance, mu, terrain) -> dict[str, list]:
+    """{point: (N,) its surface at each knot, None where it is not in stance}: the
+    trajectory's own surfaces (:mod:`wholebody.surfaces`), and flat ground at ``terrain`` with
+    friction ``mu`` for stance knots it names none for."""
+    from .surfaces import Plane
+
+    ground = Plane.ground(terrain, 1.0 if mu is None else mu)
+    out = {}
+    for nm, flags in stance.items():
+        given = traj.surfaces.get(nm)
+        out[nm] = [(ground if given is None or given[k] is None else given[k]) if on else None
+                   for k, on in enumerate(np.asarray(flags, bool))]
+    return out
+
+
 def _contact_rows(robot, traj, pos, mu, stance, terrain, tol) -> list[CheckRow]:
+    from .surfaces import Bar, Plane
+
     mg, n = robot.mass * 9.81, traj.num_knots
-    rows = []
-    if mu is not None:
-        worst = 0.0
-        for f in traj.forces.values():
-            tangential = np.linalg.norm(f[:, :2], axis=1)
-            worst = max(worst, float(np.max(np.maximum(0, np.maximum(tangential - mu * f[:, 2], -f[:, 2])))))
-        rows.append(CheckRow(f"friction cones (mu = {mu:g})", worst / mg, "m g", tol))
+    for nm, flags in stance.items():
+        if np.asarray(flags).shape != (n,):
+            raise DimensionError(f"stance of {nm!r} has shape {np.asarray(flags).shape}, expected ({n},)")
+    table = contact_surfaces(traj, stance, mu, terrain)
+    rows = [] if mu is None and not traj.surfaces else [_wrench_row(traj, table, mu, terrain, mg, tol)]
+    if table and any(isinstance(s, Bar) for row in table.values() for s in row):
+        rows.append(_grasp_torque_row(traj, table, mg, tol))
     if not stance:
         return rows
     radius = {p.name: p.radius for p in robot.all_contact_points()}
     off = on = slide = drift = 0.0
-    for nm, flags in stance.items():
-        flags = np.asarray(flags, bool)
-        if flags.shape != (n,):
-            raise DimensionError(f"stance of {nm!r} has shape {flags.shape}, expected ({n},)")
+    for nm, row in table.items():
+        flags = np.array([s is not None for s in row])
         if nm in traj.forces:
             off = max(off, float(np.abs(traj.forces[nm][~flags]).max(initial=0.0)))
-        height = pos[nm][:, 2] - radius.get(nm, 0.0) - terrain
-        on = max(on, float(np.abs(height[flags]).max(initial=0.0)))
+        for k in np.flatnonzero(flags):
+            d_eq, e_eq, d_in, e_in = row[k].placement(np.array([radius.get(nm, 0.0)]))
+            on = max(on, float(np.abs(d_eq @ pos[nm][k] - e_eq[0]).max(initial=0.0)),
+                     float(np.maximum(0.0, e_in[0] - d_in @ pos[nm][k]).max(initial=0.0)))
+            if k + 1 < n and row[k + 1] is row[k]:
+                slide = max(slide, float(np.abs(row[k].sliding() @ (pos[nm][k + 1] - pos[nm][k])).max()))
         for first, last in _runs(flags):  # each contiguous stance phase keeps the point put
             p = pos[nm][first:last + 1]
             drift = max(drift, float(np.abs(p - p[0]).max()))
-            slide = max(slide, float(np.abs(np.diff(p[:, :2], axis=0)).max(initial=0.0)))
+    names = sorted({s.name for row in table.values() for s in row if s is not None})
     rows += [CheckRow("force out of stance", off / mg, "m g", tol),
-             CheckRow("stance point on the ground", on, "m", tol, f"terrain at z = {terrain:g} m"),
+             CheckRow("stance point on its surface", on, "m", tol, "surfaces: " + ", ".join(names)),
              CheckRow("stance point sliding per step", slide, "m", tol),
              CheckRow("stance point motion over a phase", drift, "m", None, "the steps' sliding added up")]
-    if any(radius.get(nm, 0.0) > 0 for nm in stance):
-        slip = _sphere_slip(robot, traj, stance, radius)
+    ground_points = [nm for nm, row in table.items() if all(s is None or isinstance(s, Plane) for s in row)]
+    if any(radius.get(nm, 0.0) > 0 for nm in ground_points):
+        slip = _sphere_slip(robot, traj, {nm: stance[nm] for nm in ground_points}, radius)
         rows.append(CheckRow("sphere foot slip at the ground in stance", slip,
                              "m/s", None, "the planner holds a sphere's centre, not its lowest point: a "
                                           "rolling foot cannot turn in place"))
     return rows
+
+
+def _wrench_row(traj, table, mu, terrain, mg, tol) -> CheckRow:
+    """The largest excess [m g] of a force over its surface's cone (:mod:`wholebody.surfaces`:
+    friction around the normal, or a grasp's force bound); forces at knots without a surface
+    are held to the ground's cone."""
+    from .surfaces import Plane
+
+    ground = Plane.ground(terrain, 1.0 if mu is None else mu)
+    worst = 0.0
+    for nm, f in traj.forces.items():
+        row = table.get(nm, [None] * len(f))
+        for k, surface in enumerate(row):
+            m, o = (surface or ground).force_cone()
+            s = m @ f[k] + o
+            worst = max(worst, float(np.linalg.norm(s[1:]) - s[0]))
+    name = f"friction cones (mu = {mu:g})" if mu is not None else "friction cones"
+    if traj.surfaces:
+        name = "friction cones and grasp force bounds (each surface's own)"
+    return CheckRow(name, max(0.0, worst) / mg, "m g", tol)
+
+
+def _grasp_torque_row(traj, table, mg, tol) -> CheckRow:
+    from .surfaces import Bar
+
+    worst = 0.0
+    for nm, row in table.items():
+        for k, surface in enumerate(row):
+            if isinstance(surface, Bar):
+                frame, bound = surface.torque_box()
+                tau = traj.torques.get(nm, np.zeros((len(row), 3)))[k]
+                worst = max(worst, float(np.max(np.abs(frame @ tau) - bound)))
+    return CheckRow("grasp torques in their bars' bounds", max(0.0, worst) / mg, "m g", tol, "bar frame")
 
 
 def _sphere_slip(robot, traj, stance, radius) -> float:
@@ -348,11 +401,15 @@ def _torque_row(robot_name: str, names, limits, torques) -> CheckRow:
                     f"worst {names[worst]}: {torques[worst]:.1f} of {limits[worst]:.0f} N m")
 
 
-def airborne_knots(robot: Robot, traj, terrain_height: float = 0.0, margin: float = 1e-6) -> np.ndarray:
+def airborne_knots(robot: Robot, traj, terrain_height: float | None = None,
+                   margin: float = 1e-6) -> np.ndarray:
     """(N,) bool: the knots at which every contact point of the trajectory (its force names)
-    is more than ``margin`` above flat terrain at ``terrain_height`` (a sphere point by its
-    lowest point). A flight phase lasting at least one knot interval is two consecutive True."""
+    is more than ``margin`` away from every contact surface of the plan (a sphere point by its
+    surface): the surfaces its stance knots name (:func:`contact_surfaces`; flat ground at
+    ``terrain_height``, by default the trajectory's, where they name none). A flight phase
+    lasting at least one knot interval is two consecutive True."""
     from . import kinematics as K
+    from .surfaces import Plane
 
     traj.check_robot(robot)
     points = {p.name: p for p in robot.all_contact_points()}
@@ -360,10 +417,15 @@ def airborne_knots(robot: Robot, traj, terrain_height: float = 0.0, margin: floa
     unknown = sorted(set(names) - set(points))
     if unknown:
         raise UnknownNameError("contact point", unknown[0], sorted(points))
+    terrain = traj.terrain_height if terrain_height is None else float(terrain_height)
+    surfaces = []
+    for row in contact_surfaces(traj, traj.stance, traj.mu, terrain).values():
+        surfaces += [s for s in row if s is not None and not any(s is d for d in surfaces)]
+    surfaces = surfaces or [Plane.ground(terrain)]
     radius = np.array([points[nm].radius for nm in names])
-    heights = np.array([K.contact_positions(robot, q, [points[nm] for nm in names])[:, 2] - radius
-                        for q in traj.q])
-    return np.all(heights - terrain_height > margin, axis=1)
+    pos = np.array([K.contact_positions(robot, q, [points[nm] for nm in names]) for q in traj.q])
+    gaps = np.array([surface.gap(pos, radius) for surface in surfaces])      # (S, N, P)
+    return np.all(gaps > margin, axis=(0, 2))
 
 
 def longest_run(flags) -> int:

@@ -127,7 +127,7 @@ def periodic_ties(problem, pairs: dict) -> None:
         if block not in idx:
             raise GaitError(f"unknown block {block!r} in the periodic ties; blocks: {sorted(idx)}")
         for i, j, sign in ties:
-            problem.add_linear([idx[block][0, i], idx[block][last, j]], [1.0, -sign], 0.0, 0.0)
+            problem.add_linear([idx[block][0, i], idx[block][last, j]], [1.0, -sign], 0.0, 0.0, "periodicity")
 
 
 def force_pairs(points, partner: dict[str, str] | None = None) -> list[tuple[int, int, float]]:

@@ -18,10 +18,11 @@ import time
 
 import numpy as np
 
+from .cones import SmoothCones
 from .result import TrajOptResult, clipped_start
 from .solvers import SolverError
 from .sparsity import FixedPattern
-from .transcription import Transcription, smooth_cone_rows
+from .transcription import Transcription
 
 INFINITY = 1e20      # IPOPT's "no bound"
 
@@ -36,14 +37,12 @@ class _Problem:
         c0, rows, cols, _, self.ineq = problem.nonlinear(x0)
         self.m_nl = c0.size
         self.a, self.lin_lo, self.lin_hi = problem.linear_constraints()
-        self.fz, self.fxy, self.mu = problem.cones()
+        self.cones = SmoothCones(problem.cones())
         a = self.a.tocoo()
-        cone_rows = np.repeat(np.arange(self.fz.size), 3)
-        cone_cols = np.c_[self.fz, self.fxy].ravel()
         # All Jacobian entries in one order: nonlinear, linear, cones
-        self.m = self.m_nl + a.shape[0] + self.fz.size
-        self.pattern = FixedPattern(np.r_[rows, self.m_nl + a.row, self.m_nl + a.shape[0] + cone_rows],
-                                    np.r_[cols, a.col, cone_cols], (self.m, n))
+        self.m = self.m_nl + a.shape[0] + self.cones.count
+        self.pattern = FixedPattern(np.r_[rows, self.m_nl + a.row, self.m_nl + a.shape[0] + self.cones.rows],
+                                    np.r_[cols, a.col, self.cones.cols], (self.m, n))
         self.a_data = a.data
         self.scale = max(1.0, abs(problem.cost(x0)))
         self.history: list[dict] = []
@@ -61,9 +60,8 @@ class _Problem:
     def bounds(self):
         p = self.problem
         lb, ub = p.lower.copy(), p.upper.copy()
-        lb[self.fz] = np.maximum(lb[self.fz], 0.0)
-        cl = np.r_[np.zeros(self.m_nl), self.lin_lo, np.zeros(self.fz.size)]
-        cu = np.r_[np.where(self.ineq, np.inf, 0.0), self.lin_hi, np.full(self.fz.size, np.inf)]
+        cl = np.r_[np.zeros(self.m_nl), self.lin_lo, self.cones.lower]
+        cu = np.r_[np.where(self.ineq, np.inf, 0.0), self.lin_hi, np.full(self.cones.count, np.inf)]
 
         def finite(b, fill):
             return np.where(np.isfinite(b), b, fill)
@@ -78,15 +76,14 @@ class _Problem:
 
     def constraints(self, x):
         c = self._nonlinear(x, jacobian=False)[0]
-        return np.r_[c, self.a @ x, smooth_cone_rows(x, self.fz, self.fxy, self.mu)[0]]
+        return np.r_[c, self.a @ x, self.cones.values(x)]
 
     def jacobianstructure(self):
         return self.pattern.rows, self.pattern.cols
 
     def jacobian(self, x):
         data = self._nonlinear(x, jacobian=True)[3]
-        cone = smooth_cone_rows(x, self.fz, self.fxy, self.mu)[1].ravel()
-        return self.pattern.values(np.r_[data, self.a_data, cone])
+        return self.pattern.values(np.r_[data, self.a_data, self.cones.entries(x)])
 
     def intermediate(self, alg_mod, iter_count, obj_value, inf_pr, inf_du, mu, d_norm, regularization_size,
                      alpha_du, alpha_pr, ls_trials):

@@ -6,6 +6,10 @@ with a dense matrix (R, r, c), or the columns are (R, r) with a diagonal, that i
 that broadcasts to (R, r). The sparsity pattern is the same for every x. So the first call
 records the rows, the columns, which rows are inequalities, and the set of each row; later
 calls append only values and Jacobian entries.
+
+Rows are owned by the set being evaluated (:meth:`RowAssembler.begin`), which may be relaxed
+by a band b: an equality c = 0 becomes the two inequalities c + b >= 0 and b - c >= 0, an
+inequality c >= 0 becomes c + b >= 0.
 """
 
 from __future__ import annotations
@@ -21,6 +25,11 @@ class RowAssembler:
         self.jacobian, self.known = jacobian, known
         self.vals, self.rows, self.cols, self.data, self.ineq, self.sets = [], [], [], [], [], []
         self.count = 0
+        self.owners, self.owner, self.band = [], -1, 0.0
+
+    def begin(self, owner: int, band: float = 0.0) -> None:
+        """The rows that follow belong to set number ``owner``, relaxed by ``band``."""
+        self.owner, self.band = owner, float(band)
 
     def block(self, name: str, values, jac=None, inequality: bool = False) -> None:
         """Append the rows of the set ``name`` (values c = 0, or c >= 0 with ``inequality``);
@@ -28,6 +37,16 @@ class RowAssembler:
         values = np.asarray(values, float)
         if values.size == 0:
             return
+        if self.band > 0:
+            if not inequality:
+                self._append(name, values + self.band, jac, True)
+                self._append(name, self.band - values, None if jac is None else
+                             (lambda: [(c, -np.asarray(m)) for c, m in jac()]), True)
+                return
+            values = values + self.band
+        self._append(name, values, jac, inequality)
+
+    def _append(self, name, values, jac, inequality) -> None:
         values = values.reshape(values.shape[0], -1)
         count, r = values.shape
         for colidx, mat in jac() if self.jacobian and jac is not None else ():
@@ -36,6 +55,7 @@ class RowAssembler:
         if not self.known:
             self.ineq.append(np.full(count * r, inequality))
             self.sets.append((name, count * r))
+            self.owners.append((self.owner, count * r))
         self.count += count * r
 
     def _entries(self, colidx, mat, count: int, r: int) -> None:
@@ -53,12 +73,19 @@ class RowAssembler:
                 self.cols.append(colidx.reshape(count, r).ravel())
 
     def pattern(self):
-        """(rows, cols, inequality mask) and the set name of each row, after a first call."""
+        """(rows, cols, inequality mask), the row group name of each row and the number of the
+        set that owns it, after a first call."""
         names = np.repeat([name for name, _ in self.sets], [r for _, r in self.sets])
-        return (np.concatenate(self.rows), np.concatenate(self.cols), np.concatenate(self.ineq)), names
+        owners = np.repeat([o for o, _ in self.owners], [r for _, r in self.owners]).astype(int)
+        def cat(parts, dtype):
+            return np.concatenate(parts) if parts else np.zeros(0, dtype)
+
+        return (cat(self.rows, np.int64), cat(self.cols, np.int64), cat(self.ineq, bool)), names, owners
 
     def values(self) -> np.ndarray:
-        return np.concatenate(self.vals)
+        return np.concatenate(self.vals) if self.vals else np.zeros(0)
 
     def entries(self) -> np.ndarray | None:
-        return np.concatenate(self.data) if self.jacobian else None
+        if not self.jacobian:
+            return None
+        return np.concatenate(self.data) if self.data else np.zeros(0)

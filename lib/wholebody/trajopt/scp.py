@@ -135,9 +135,8 @@ def convex_set(problem: Transcription, x, bounds: bool = True) -> list:
     if bounds:
         bl, bu = np.isfinite(problem.lower), np.isfinite(problem.upper)
         cons += [x[bl] >= problem.lower[bl], x[bu] <= problem.upper[bu]]
-    fz, fxy, mu = problem.cones()
-    if fz.size:
-        cons.append(cp.SOC(cp.multiply(mu, x[fz]), x[fxy.T], axis=0))
+    for group in problem.cones():
+        cons += group.cvxpy(x)
     return cons
 
 
@@ -276,24 +275,35 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
             radius *= 0.5
         history.append({"iteration": it, "cost": problem.cost(x), "violation": worst, "trust_radius": radius,
                         "accepted": accepted, "corrected": corrected, "penalty": mu, "l1_violation": viol0})
-        if callback is not None:
-            callback(history[-1])
-        if verbose:
-            verdict = ("accepted" if accepted else "rejected") + (" (corrected)" if corrected else "")
-            print(f"{it:4d}  cost {problem.cost(x):11.5g}  violation {worst:9.2e}  trust {radius:8.2e}  "
-                  f"mu {mu:8.2g}  {verdict}", flush=True)
-        if worst <= tolerance and accepted and abs(actual) <= optimality * (1 + abs(merit0)):
-            message = "converged"
-            break
-        if radius < 1e-8:
-            message = "trust region collapsed"
-            break
-        if _stalled_infeasible(history):
-            message = (f"stopped: likely infeasible, the l1 violation fell by less than "
-                       f"{100 * STALL_DECREASE:g} % in {STALL_WINDOW} iterations (now {viol0:.2e})")
+        _report(history[-1], callback, verbose)
+        converged = worst <= tolerance and accepted and abs(actual) <= optimality * (1 + abs(merit0))
+        stop = "converged" if converged else _stop_reason(history, radius)
+        if stop:
+            message = stop
             break
     return TrajOptResult.finished(problem, x, tolerance, start, len(history), message, history,
                                   converged=message == "converged", nonlinear=nl)
+
+
+def _report(entry: dict, callback, verbose: bool) -> None:
+    """Hand an iteration's history entry to the callback, and print it when verbose."""
+    if callback is not None:
+        callback(entry)
+    if verbose:
+        verdict = "accepted" if entry["accepted"] else "rejected"
+        verdict += " (corrected)" if entry["corrected"] else ""
+        print(f"{entry['iteration']:4d}  cost {entry['cost']:11.5g}  violation {entry['violation']:9.2e}  "
+              f"trust {entry['trust_radius']:8.2e}  mu {entry['penalty']:8.2g}  {verdict}", flush=True)
+
+
+def _stop_reason(history: list[dict], radius: float) -> str:
+    """Why SCP stops short of convergence after this iteration ("" to go on)."""
+    if radius < 1e-8:
+        return "trust region collapsed"
+    if _stalled_infeasible(history):
+        return (f"stopped: likely infeasible, the l1 violation fell by less than {100 * STALL_DECREASE:g} % "
+                f"in {STALL_WINDOW} iterations (now {history[-1]['l1_violation']:.2e})")
+    return ""
 
 
 def _trial_step(scp: SCP, x, nl, jac, radius, mu, merit0, second_order: bool):

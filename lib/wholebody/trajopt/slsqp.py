@@ -1,6 +1,6 @@
 """SciPy's SLSQP on a :class:`Transcription`, for small problems (dense: about 0.4 s per
-iteration at 1,000 variables). Friction cones become the smooth inequalities
-mu^2 F_z^2 - |F_xy|^2 >= 0 with F_z >= 0."""
+iteration at 1,000 variables). The cones become smooth inequalities
+(:class:`~.cones.SmoothCones`: mu^2 F_n^2 - |F_t|^2 >= 0 with F_n >= 0)."""
 
 from __future__ import annotations
 
@@ -10,24 +10,18 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.optimize import minimize
 
+from .cones import SmoothCones
 from .result import TrajOptResult, clipped_start
-from .transcription import Transcription, smooth_cone_rows
+from .transcription import Transcription
 
 
-def solve_slsqp(problem: Transcription, x0, max_iterations: int = 300,
-                tolerance: float = 1e-6, verbose: bool = False, callback=None,
-                should_stop=None) -> TrajOptResult:
-    """SciPy's SLSQP on the transcription (dense: small problems); ``callback`` receives each
-    iteration's history entry."""
-    start = time.perf_counter()
+def _constraints(problem: Transcription) -> list[dict]:
+    """SciPy's equality and inequality constraints (values and dense Jacobians): the
+    nonlinear rows, the linear rows and the smooth cones."""
     n = problem.n
-    x0 = clipped_start(problem, x0)
-    scale = max(1.0, abs(problem.cost(x0)))
-    a, lo, hi = problem.linear_constraints()
+    a, lo, hi, eq_lin, fin_lo, fin_hi = problem.linear_kinds()
     a = a.toarray()
-    eq_lin = np.isclose(lo, hi)
-    fz, fxy, mu = problem.cones()
-    history = []
+    cones = SmoothCones(problem.cones())
 
     def nonlinear(x):
         c, rows, cols, data, ineq = problem.nonlinear(x)
@@ -50,21 +44,29 @@ def solve_slsqp(problem: Transcription, x0, max_iterations: int = 300,
         _, jac, ineq = evaluate(x)
         return np.vstack([jac[~ineq], a[eq_lin]])
 
-    fin_lo = np.isfinite(lo) & ~eq_lin
-    fin_hi = np.isfinite(hi) & ~eq_lin
-
     def in_fun(x):
         c, _, ineq = evaluate(x)
         return np.r_[c[ineq], a[fin_lo] @ x - lo[fin_lo], hi[fin_hi] - a[fin_hi] @ x,
-                     smooth_cone_rows(x, fz, fxy, mu)[0], x[fz]]
+                     cones.values(x) - cones.lower]
 
     def in_jac(x):
         _, jac, ineq = evaluate(x)
-        k = np.arange(fz.size)
-        cone = np.zeros((2 * fz.size, n))
-        cone[k[:, None], np.c_[fz, fxy]] = smooth_cone_rows(x, fz, fxy, mu)[1]
-        cone[fz.size + k, fz] = 1.0
+        cone = sp.csr_matrix((cones.entries(x), (cones.rows, cones.cols)), shape=(cones.count, n)).toarray()
         return np.vstack([jac[ineq], a[fin_lo], -a[fin_hi], cone])
+
+    return [{"type": "eq", "fun": eq_fun, "jac": eq_jac}, {"type": "ineq", "fun": in_fun, "jac": in_jac}]
+
+
+def solve_slsqp(problem: Transcription, x0, max_iterations: int = 300,
+                tolerance: float = 1e-6, verbose: bool = False, callback=None,
+                should_stop=None) -> TrajOptResult:
+    """SciPy's SLSQP on the transcription (dense: small problems); ``callback`` receives each
+    iteration's history entry."""
+    start = time.perf_counter()
+    x0 = clipped_start(problem, x0)
+    scale = max(1.0, abs(problem.cost(x0)))
+    constraints = _constraints(problem)
+    history = []
 
     def cost(x):
         return problem.cost(x) / scale, problem.cost_gradient(x) / scale
@@ -83,8 +85,6 @@ def solve_slsqp(problem: Transcription, x0, max_iterations: int = 300,
     bounds = list(zip(np.where(np.isfinite(problem.lower), problem.lower, None),
                       np.where(np.isfinite(problem.upper), problem.upper, None), strict=True))
     res = minimize(cost, x0, jac=True, method="SLSQP", bounds=bounds, callback=record,
-                   constraints=[{"type": "eq", "fun": eq_fun, "jac": eq_jac},
-                                {"type": "ineq", "fun": in_fun, "jac": in_jac}],
-                   options={"maxiter": max_iterations, "ftol": 1e-10})
+                   constraints=constraints, options={"maxiter": max_iterations, "ftol": 1e-10})
     return TrajOptResult.finished(problem, res.x, tolerance, start, int(res.nit), f"SLSQP: {res.message}",
                                   history, converged=bool(res.success))

@@ -6,7 +6,7 @@ the mathematics and is the statement to study. CVXPY compiles it before its firs
 same problem is written once in Clarabel's standard form,
 
     minimize    ½ zᵀ P z + qᵀ z
-    subject to  A z + s = b,   s ∈ {0}^e × R₊^i × SOC(3)^K,
+    subject to  A z + s = b,   s ∈ {0}^e × R₊^i × SOC(3)^K × SOC(4)^G,
 
 over z = (x, p, s, u). Besides the variables x, it holds the slack and the surplus of the
 equality rows (the linearized value is p - s) and the slack of the inequality rows (the
@@ -96,17 +96,13 @@ class ClarabelSubproblem:
         z.add("box_hi", *_diagonal(self.free), np.zeros(self.free.size))
         z.add("box_lo", *_diagonal(self.free, -1.0), np.zeros(self.free.size))
         nonneg = z.count - zero
-        # second-order cones: (mu fz, fx, fy) in SOC(3)
-        fz, fxy, mu = problem.cones()
-        k = np.arange(len(fz))
-        cols = np.stack([fz, fxy[:, 0], fxy[:, 1]], 1) if len(fz) else np.zeros((0, 3), np.int64)
-        vals = np.stack([-np.asarray(mu, float), -np.ones(len(fz)), -np.ones(len(fz))], 1) if len(fz) \
-            else np.zeros((0, 3))
-        z.add("cones", (3 * k[:, None] + np.arange(3)).ravel(), cols.ravel(), vals.ravel(),
-              np.zeros(3 * len(fz)))
+        # second-order cones: s = b - A x in SOC(d), group after group (.cones)
+        socs = []
+        for group in problem.cones():
+            z.add(group.name, *group.triplets())
+            socs += [clarabel.SecondOrderConeT(group.dim)] * len(group)
         self._assemble(z)
-        self.cones = [clarabel.ZeroConeT(zero), clarabel.NonnegativeConeT(nonneg)]
-        self.cones += [clarabel.SecondOrderConeT(3)] * len(fz)
+        self.cones = [clarabel.ZeroConeT(zero), clarabel.NonnegativeConeT(nonneg)] + socs
         p_x = sp.diags(problem.cost_diag) + sp.csr_matrix(problem.acc_factor.T @ problem.acc_factor)
         self.p = sp.triu(sp.block_diag([p_x / cost_scale, sp.csr_matrix((nz - n, nz - n))]), format="csc")
         self._q = np.concatenate([problem.cost_lin / cost_scale, np.ones(nz - n)])

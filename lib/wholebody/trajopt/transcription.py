@@ -89,10 +89,12 @@ from .. import knot_kinematics
 from ..contact import ContactModelError
 from ..errors import DimensionError, WholeBodyError
 from ..robot import GRAVITY, Robot
-from ..spatial import skews, so3_exps, so3_left_jacobian_inverses, so3_left_jacobians, so3_logs
+from ..surfaces import Bar, Plane, check_surface
+from .cones import ConeGroup
 from .costs import Costs, FactorCost, QuadraticCost
 from .layout import Layout, knot_rows
 from .rows import RowAssembler
+from .sets import DEFAULT_SETS, ConstraintSet, InterpolatedCollision, KnotConstraintSet, SetHandle
 
 FRICTION_MODELS = {
     "cone": "||F_xy|| <= mu F_z, exact (second-order cones in the convex subproblem)",
@@ -104,6 +106,9 @@ SCHEMES = {
 }
 
 
+NEWTON = "Newton: m rdd = sum F + m g"
+
+
 class TranscriptionError(WholeBodyError, ValueError):
     """An ill-posed trajectory problem (names the offending setting)."""
 
@@ -111,10 +116,13 @@ class TranscriptionError(WholeBodyError, ValueError):
 @dataclass
 class ContactSchedule:
     """Which contact points are in stance at which knot: ``stance[j, k]`` for point
-    ``points[j]`` at knot k."""
+    ``points[j]`` at knot k, and on which surface (:mod:`wholebody.surfaces`): ``surfaces``
+    maps a point to one surface for all its stance knots, or to a list of (surface, knots)
+    pairs, knots 0-based. Stance knots left out are on the transcription's ground."""
 
     points: list[str]
     stance: np.ndarray
+    surfaces: dict | None = None
 
     def check(self, robot: Robot, num_knots: int):
         stance = np.asarray(self.stance, dtype=bool)
@@ -128,6 +136,40 @@ class ContactSchedule:
                                          f"{robot.name}: {sorted(names)}")
         self.stance = stance
         return [names[p] for p in self.points]
+
+    def surface_table(self, ground) -> tuple[list, np.ndarray]:
+        """(surfaces, index (P, N)): the distinct surfaces, the ground first, and the surface
+        of each point at each knot (-1 at swing knots)."""
+        surfaces, index = [ground], np.where(self.stance, 0, -1)
+        given = dict(self.surfaces or {})
+        unknown = sorted(set(given) - set(self.points))
+        if unknown:
+            raise TranscriptionError(f"surfaces given for {unknown}, which are not in the schedule; "
+                                     f"scheduled points: {list(self.points)}")
+        for point, entries in given.items():
+            j = self.points.index(point)
+            entries = [(entries, np.flatnonzero(self.stance[j]))] if not isinstance(entries, list | tuple) \
+                else entries
+            named = np.full(self.stance.shape[1], None, dtype=object)
+            for surface, knots in entries:
+                check_surface(surface, f"the surface of {point!r}")
+                ks = knot_rows(list(knots), self.stance.shape[1])
+                if ks is None:
+                    raise TranscriptionError(f"knots {list(knots)} of {point!r} on {surface.name!r} must be "
+                                             f"integers in 0..{self.stance.shape[1] - 1}")
+                swing = ks[~self.stance[j, ks]]
+                if swing.size:
+                    raise TranscriptionError(f"{point!r} is put on {surface.name!r} at knots "
+                                             f"{swing.tolist()}, where the schedule has it in swing")
+                for k in ks:
+                    if named[k] is not None and named[k] is not surface:
+                        raise TranscriptionError(f"{point!r} is scheduled on two surfaces at knot {k}: "
+                                                 f"{named[k].name!r} and {surface.name!r}")
+                    named[k] = surface
+                if not any(surface is s_ for s_ in surfaces):
+                    surfaces.append(surface)
+                index[j, ks] = next(i for i, s_ in enumerate(surfaces) if s_ is surface)
+        return surfaces, index
 
 
 def _time_bounds(n: int, h_bounds, total_time) -> tuple[float, float, float, float]:
@@ -165,6 +207,7 @@ class Transcription:
         self.stance = schedule.stance
         h_min, h_max, t_min, t_max = _time_bounds(n, h_bounds, total_time)
         self._contact_settings(mu, friction, pyramid_edges, terrain_height, clearance)
+        self.surfaces, self.surface_index = schedule.surface_table(self.ground)
         self.m = robot.mass
         self.mg = robot.mass * 9.81
         self.P = len(self.points)
@@ -172,15 +215,16 @@ class Transcription:
         self._torque_settings(torque_points, torque_limit)
         self._make_layout()
         self._variable_bounds(h_min, h_max, torque_limit)
-        self._lin_rows: list[tuple[np.ndarray, np.ndarray, float, float]] = []
+        self._lin_rows: list[tuple[np.ndarray, np.ndarray, float, float, str]] = []
         self._linear_rows(t_min, t_max)
         h0 = 0.5 * (t_min + t_max) / (n - 1) if t_max > 0 else h_min
         self.q_nominal = (robot.nominal_posture() if q_nominal is None
                           else robot.check_configuration(q_nominal))
         self._default_costs(h0, Q, Qv, Q_comddot, Q_force, Q_joint_acc)
-        self._knot_constraints: list = []
-        self._judged: list = []       # (constraint, knots) reported in their own units by violation()
-        self.row_sets = None          # the constraint set of each nonlinear row (after nonlinear())
+        self.sets: list[ConstraintSet] = [make() for make in DEFAULT_SETS]
+        self._bands: dict[int, float] = {}       # id(set): its relaxation band
+        self.row_sets = None          # the row group name of each nonlinear row (after nonlinear())
+        self.row_owner = None         # the index in self.sets of each row's set
         self._pattern = None          # (rows, cols, inequality mask) of the nonlinear rows, once known
 
     def _contact_settings(self, mu, friction, pyramid_edges, terrain_height, clearance) -> None:
@@ -192,25 +236,34 @@ class Transcription:
             raise ContactModelError(f"a friction pyramid needs an integer number of edges >= 3, "
                                     f"got {pyramid_edges}")
         self.friction, self.pyramid_edges = friction, int(pyramid_edges)
-        self._mu, self.terrain = float(mu), float(terrain_height)
+        self.terrain = float(terrain_height)
+        self.ground = Plane.ground(self.terrain, mu)
         clearance = np.asarray(clearance, float)
         if clearance.ndim not in (0, 2) or (clearance.ndim == 2 and clearance.shape != self.stance.shape):
             raise DimensionError(f"clearance must be one height or an array of shape {self.stance.shape} "
                                  f"(points x knots), got shape {clearance.shape}")
-        if not np.all(np.isfinite(clearance)):
-            raise TranscriptionError("clearance must be finite")
+        if np.any(np.isnan(clearance) | (clearance == np.inf)):
+            raise TranscriptionError("clearance must be finite, or -inf where a swing point need not clear "
+                                     "the ground")
         self.clearance = np.broadcast_to(clearance, self.stance.shape).copy()    # (P, N) [m]
 
     def _torque_settings(self, torque_points, torque_limit) -> None:
+        """The points with a torque block: those named in ``torque_points`` (a torque within
+        ``torque_limit`` per world axis at their stance knots), then every point that grasps a
+        bar at some knot (its torque in the bar's box there, :meth:`_grasp_torque_rows`)."""
         scheduled = [p.name for p in self.points]
         for name in torque_points:
             if name not in scheduled:
                 raise TranscriptionError(f"torque point {name!r} is not in the contact schedule; scheduled "
                                          f"points: {scheduled}")
-        self.torque_points = [scheduled.index(name) for name in dict.fromkeys(torque_points)]
         if torque_limit is not None and not (np.isfinite(torque_limit) and torque_limit >= 0):
             raise TranscriptionError(f"torque_limit must be a finite number >= 0 [N m] or None, "
                                      f"got {torque_limit}")
+        self._declared_torque = [scheduled.index(name) for name in dict.fromkeys(torque_points)]
+        self.on_bar = np.array([[i >= 0 and isinstance(self.surfaces[i], Bar) for i in row]
+                                for row in self.surface_index], bool).reshape(self.stance.shape)
+        grasping = [j for j in range(self.P) if self.on_bar[j].any()]
+        self.torque_points = list(dict.fromkeys(self._declared_torque + grasping))
 
     def _make_layout(self) -> None:
         """The variable blocks: per knot q, v, r, rd, rdd, k, kd, F (3 per point), tau (3 per
@@ -239,27 +292,69 @@ class Transcription:
             self.upper[cols] = 0.0
         for i, j in enumerate(self.torque_points):
             cols = L.idx["tau"][:, 3 * i:3 * i + 3]
-            if torque_limit is not None:
+            declared = j in self._declared_torque
+            if declared and torque_limit is not None:
                 self.lower[cols], self.upper[cols] = -torque_limit / self.mg, torque_limit / self.mg
-            self.lower[cols[~self.stance[j]]] = self.upper[cols[~self.stance[j]]] = 0.0
+            free = self.stance[j] & (self.on_bar[j] | declared)
+            self.lower[cols[~free]] = self.upper[cols[~free]] = 0.0
 
     def _linear_rows(self, t_min, t_max) -> None:
-        """Newton, m rdd = Σ F + m g (in m g units); the total time; the pyramid's facets."""
+        """Newton, m rdd = Σ F + m g (in m g units); the total time; the pyramid's facets; the
+        grasp torques in their bars' boxes."""
         L, n, P = self.layout, self.N, self.P
         for k in range(n):
             for a in range(3):
                 idx = [L.idx["rdd"][k, a]] + [L.idx["F"][k, 3 * j + a] for j in range(P)]
                 coef = [1.0 / 9.81] + [-1.0] * P
                 target = GRAVITY[a] / 9.81
-                self.add_linear(idx, coef, target, target)
-        self.add_linear(L.idx["h"].ravel(), np.ones(n - 1), t_min, t_max)
-        if self.friction == "pyramid":       # inscribed: d_i . F_xy <= mu cos(pi / k) F_z, k facets
-            angles = 2 * np.pi * np.arange(self.pyramid_edges) / self.pyramid_edges
-            inscribed = np.cos(np.pi / self.pyramid_edges)
-            for fz, fxy, mu_j in self._stance_forces():
-                for a in angles:
-                    self.add_linear([fxy[0], fxy[1], fz], [np.cos(a), np.sin(a), -mu_j * inscribed],
-                                    -np.inf, 0.0)
+                self.add_linear(idx, coef, target, target, NEWTON)
+        self.add_linear(L.idx["h"].ravel(), np.ones(n - 1), t_min, t_max, "total time")
+        if self.friction == "pyramid":
+            self._pyramid_rows()
+        self._grasp_torque_rows()
+
+    def _pyramid_rows(self) -> None:
+        """The inscribed pyramid of each plane contact's cone s = M F (:mod:`.cones`):
+        cos(a) s1 + sin(a) s2 <= cos(pi / k) s0 for k facet angles a."""
+        angles = 2 * np.pi * np.arange(self.pyramid_edges) / self.pyramid_edges
+        inscribed = np.cos(np.pi / self.pyramid_edges)
+        for cols, surface in self._stance_contacts(Plane):
+            m = surface.force_cone()[0]
+            for a in angles:
+                self.add_linear(cols, np.cos(a) * m[1] + np.sin(a) * m[2] - inscribed * m[0], -np.inf, 0.0,
+                                "friction pyramids")
+
+    def _grasp_torque_rows(self) -> None:
+        """|B tau| <= bound in the bar frame B at every knot a point grasps a bar (over m g)."""
+        L = self.layout
+        for i, j in enumerate(self.torque_points):
+            for k in np.flatnonzero(self.on_bar[j]):
+                frame, bound = self.surfaces[self.surface_index[j, k]].torque_box()
+                cols = L.idx["tau"][k, 3 * i:3 * i + 3]
+                for axis, b in zip(frame, bound / self.mg, strict=True):
+                    self.add_linear(cols, axis, -b, b, "grasp torque bounds")
+
+    def _stance_contacts(self, kind=None):
+        """(force columns (3,), surface) of every stance point and knot, knot after knot (only
+        those on surfaces of type ``kind`` when given)."""
+        for k in range(self.N):
+            for j in range(self.P):
+                i = self.surface_index[j, k]
+                if i >= 0 and (kind is None or isinstance(self.surfaces[i], kind)):
+                    yield self.layout.idx["F"][k, 3 * j:3 * j + 3], self.surfaces[i]
+
+    def stance_groups(self, held: bool = False):
+        """(surface, knots (R,), points (R,)) of the stance pairs on each surface, knot after
+        knot; with ``held`` the pairs (k, j) with point j on the same surface at k and k+1."""
+        st = self.surface_index.T                                   # (N, P)
+        if held:
+            ks, js = np.nonzero((st[1:] == st[:-1]) & (st[1:] >= 0))
+        else:
+            ks, js = np.nonzero(st >= 0)
+        sid = st[ks, js]
+        for i in np.unique(sid):
+            sel = sid == i
+            yield self.surfaces[i], ks[sel], js[sel]
 
     def _default_costs(self, h0, Q, Qv, Q_comddot, Q_force, Q_joint_acc) -> None:
         """The named terms of the module docstring's cost."""
@@ -282,8 +377,8 @@ class Transcription:
 
     @property
     def mu(self) -> float:
-        """The friction coefficient of every contact."""
-        return self._mu
+        """The friction coefficient of the ground (other surfaces carry their own)."""
+        return self.ground.mu
 
     @mu.setter
     def mu(self, value: float):
@@ -292,7 +387,7 @@ class Transcription:
                                     "transcription again with the new mu")
         if not (np.isfinite(value) and value > 0):
             raise ContactModelError(f"friction coefficient mu must be > 0, got {value}")
-        self._mu = float(value)
+        self.ground = self.surfaces[0] = Plane.ground(self.terrain, value)
 
     # ------------------------------------------------------------------ problem pieces
     def add_bound(self, block: str, knots, index=None, lower=None, upper=None) -> None:
@@ -340,11 +435,30 @@ class Transcription:
                                      f"0..{width - 1}" + (" or DOF names" if names else ""))
         return np.asarray(cols, int)
 
-    def add_linear(self, idx, coef, lower: float, upper: float):
-        """Add the linear constraint lower <= sum coef_i x[idx_i] <= upper."""
+    def add_linear(self, idx, coef, lower: float, upper: float, name: str = "linear constraints"):
+        """Add the linear constraint lower <= sum coef_i x[idx_i] <= upper, to the linear set
+        ``name`` (:meth:`linear_set` gives its handle)."""
+        idx, coef = np.asarray(idx, int).ravel(), np.asarray(coef, float).ravel()
+        if idx.shape != coef.shape or idx.size == 0 or idx.min() < 0 or idx.max() >= self.n:
+            raise TranscriptionError(f"linear row of {name!r}: needs as many coefficients as columns, "
+                                     f"columns in 0..{self.n - 1}; got {idx.size} columns, {coef.size} "
+                                     f"coefficients")
+        if np.isnan(lower) or np.isnan(upper) or lower > upper or not np.all(np.isfinite(coef)):
+            raise TranscriptionError(f"linear row of {name!r}: needs finite coefficients and lower <= "
+                                     f"upper, got [{lower}, {upper}]")
         self._linear = None
-        self._lin_rows.append((np.asarray(idx, int).ravel(), np.asarray(coef, float).ravel(),
-                               float(lower), float(upper)))
+        self._lin_rows.append((idx, coef, float(lower), float(upper), str(name)))
+        return LinearSetHandle(self, str(name))
+
+    def linear_set(self, name: str) -> LinearSetHandle:
+        """The handle of the linear rows named ``name``."""
+        names = self.linear_names()
+        if name not in names:
+            raise TranscriptionError(f"no linear set {name!r}; linear sets: {names}")
+        return LinearSetHandle(self, name)
+
+    def linear_names(self) -> list[str]:
+        return list(dict.fromkeys(r[4] for r in self._lin_rows))
 
     def linear_kinds(self):
         """(A, lower, upper) of :meth:`linear_constraints`, and masks of its rows: the
@@ -358,7 +472,7 @@ class Transcription:
         if getattr(self, "_linear", None) is not None:
             return self._linear
         rows, cols, vals = [], [], []
-        for i, (idx, coef, _, _) in enumerate(self._lin_rows):
+        for i, (idx, coef, *_) in enumerate(self._lin_rows):
             rows += [i] * idx.size
             cols += list(idx)
             vals += list(coef)
@@ -366,24 +480,19 @@ class Transcription:
         self._linear = (a, np.array([r[2] for r in self._lin_rows]), np.array([r[3] for r in self._lin_rows]))
         return self._linear
 
-    def cones(self):
-        """Index arrays (fz (K,), fxy (K, 2)) and mu (K,) of the K stance forces whose friction
-        cones ||x[fxy]|| <= mu x[fz] the solvers keep exact (none with ``friction="pyramid"``:
-        its facets are linear rows)."""
-        forces = self._stance_forces() if self.friction == "cone" else []
-        return (np.array([f[0] for f in forces], dtype=int),
-                np.array([f[1] for f in forces], dtype=int).reshape(-1, 2),
-                np.array([f[2] for f in forces], float))
-
-    def _stance_forces(self):
-        L = self.layout
-        out = []
-        for k in range(self.N):
-            for j in range(self.P):
-                if self.stance[j, k]:
-                    f = L.idx["F"][k, 3 * j:3 * j + 3]
-                    out.append((f[2], f[:2], self.mu))
-        return out
+    def cones(self) -> list[ConeGroup]:
+        """The second-order cones the solvers keep exact (:mod:`.cones`): the friction cone of
+        every stance force on a plane, around the plane's normal (none with
+        ``friction="pyramid"``: its facets are linear rows), and the force bound of every grasp."""
+        planes, grasps = [], []
+        for cols, surface in self._stance_contacts():
+            m, o = surface.force_cone()
+            if isinstance(surface, Bar):
+                grasps.append((cols, m, o / self.mg))
+            elif self.friction == "cone":
+                planes.append((cols, m, o))
+        return [ConeGroup.stack("friction cones", planes, 3),
+                ConeGroup.stack("grasp force bounds", grasps, 4)]
 
     def stance_table(self) -> dict[str, np.ndarray]:
         """{contact point name: stance flags over the knots}, as :func:`~wholebody.verify.
@@ -449,20 +558,19 @@ class Transcription:
         same for every x. With ``jacobian=False`` vals is None and no Jacobian is computed
         (a line search's trial points need the values only).
 
-        Every set is evaluated for all its knots at once: the kinematics of all knots come from
+        The rows are those of ``self.sets`` (:mod:`.sets`), in order, each set evaluated for
+        all its knots at once: the kinematics of all knots come from
         :func:`wholebody.knot_kinematics.evaluate`, and the rows of a set are stacked knot
         after knot (measured on the walking trot against a loop over knots asking DART for each
-        quantity: 27 -> 2.7 ms with the Jacobian, 8 -> 1.5 ms without). The sets, in order:
-        :meth:`_coupling_rows`, :meth:`_euler_rows`, :meth:`_contact_rows`,
-        :meth:`_integration_rows`, :meth:`_knot_constraint_rows`."""
+        quantity: 27 -> 2.7 ms with the Jacobian, 8 -> 1.5 ms without)."""
         known = self._pattern is not None      # then only values and Jacobian entries are built
         rows = RowAssembler(jacobian or not known, known)      # the first call learns the pattern
         s = self._state(x, rows.jacobian)
-        for add in (self._coupling_rows, self._euler_rows, self._contact_rows, self._integration_rows,
-                    self._knot_constraint_rows):
-            add(rows, s)
+        for i, cset in enumerate(self.sets):
+            rows.begin(i, self._bands.get(id(cset), 0.0))
+            cset.add_rows(self, rows, s)
         if not known:
-            self._pattern, self.row_sets = rows.pattern()
+            self._pattern, self.row_sets, self.row_owner = rows.pattern()
         r, c, ineq = self._pattern
         return rows.values(), r, c, rows.entries(), ineq
 
@@ -470,117 +578,58 @@ class Transcription:
         """The blocks of x by name, and the kinematics of every knot (with their derivatives
         when the Jacobian is wanted)."""
         L, n = self.layout, self.N
-        s = {name: L.get(x, name) for name in ("q", "v", "r", "rd", "rdd", "k", "kd", "h")}
+        s = {name: L.get(x, name) for name in L.names()}
         s["F"] = L.get(x, "F").reshape(n, self.P, 3)
         s["tau"] = L.get(x, "tau").reshape(n, -1, 3)
         s["kin"] = knot_kinematics.evaluate(self.robot, s["q"], self.points, v=s["v"] if jacobian else None,
                                             derivatives=jacobian)
         return s
 
-    def _coupling_rows(self, rows: RowAssembler, s: dict) -> None:
-        """The kinematics tied to the centroidal state: com(q) = r and A(q) v = [k; m rd] (the
-        linear part only with the "momentum" scheme)."""
-        ix, kin, m = self.layout.idx, s["kin"], self.m
-        A, D = kin.momentum_matrix, kin.momentum_dq
-        rows.block("com(q) = r", kin.com - s["r"], lambda: [(ix["q"], kin.com_dq), (ix["r"], -1.0)])
-        Av = np.einsum("nij,nj->ni", A, s["v"])
-        rows.block("A(q) v = H (angular)", Av[:, :3] - s["k"],
-                   lambda: [(ix["q"], D[:, :3]), (ix["v"], A[:, :3]), (ix["k"], -1.0)])
-        if self.scheme == "momentum":
-            rows.block("A(q) v = H (linear)", Av[:, 3:] / m - s["rd"],
-                       lambda: [(ix["q"], D[:, 3:] / m), (ix["v"], A[:, 3:] / m), (ix["rd"], -1.0)])
+    # --------------------------------------------------------------------- constraint sets
+    def add_set(self, cset: ConstraintSet) -> SetHandle:
+        """Add a nonlinear constraint set (:class:`~.sets.ConstraintSet`); returns its handle."""
+        if not isinstance(cset, ConstraintSet):
+            raise TranscriptionError(f"a constraint set must be a ConstraintSet, got {type(cset).__name__}")
+        unknown = sorted(set(cset.blocks) - set(self.layout.names()))
+        if unknown:
+            raise TranscriptionError(f"constraint set {cset.name!r} touches unknown blocks {unknown}; "
+                                     f"blocks: {self.layout.names()}")
+        if any(cset is other for other in self.sets):
+            raise TranscriptionError(f"constraint set {cset.name!r} is in the problem already")
+        self.sets.append(cset)
+        self._changed()
+        return SetHandle(self, cset)
 
-    def _euler_rows(self, rows: RowAssembler, s: dict) -> None:
-        """Euler's equation about the COM at every knot: k' = Σ_j (p_j(q) - r) × F_j + Σ τ."""
-        ix, n, P = self.layout.idx, self.N, self.P
-        F, tau, jp = s["F"], s["tau"], s["kin"].points_dq
-        lever = s["kin"].points - s["r"][:, None]                   # (N, P, 3)
-        torque = np.cross(lever, F).sum(axis=1) + tau.sum(axis=1)
+    def set_handle(self, name: str) -> SetHandle:
+        """The handle of the set named ``name`` (the first, if several share it)."""
+        for cset in self.sets:
+            if cset.name == name:
+                return SetHandle(self, cset)
+        raise TranscriptionError(f"no constraint set {name!r}; sets: {[c.name for c in self.sets]}")
 
-        def jacobian():
-            skew_f = skews(F)                                      # (N, P, 3, 3)
-            levers = -skews(lever).transpose(0, 2, 1, 3).reshape(n, 3, 3 * P)
-            return [(ix["kd"], 1.0), (ix["q"], np.einsum("npij,npjk->nik", skew_f, jp)),
-                    (ix["r"], -skew_f.sum(axis=1)), (ix["F"], levers),
-                    (ix["tau"], np.broadcast_to(-np.tile(np.eye(3), tau.shape[1]), (n, 3, tau.size // n)))]
+    def remove_set(self, cset: ConstraintSet) -> None:
+        if not any(cset is other for other in self.sets):
+            raise TranscriptionError(f"constraint set {cset.name!r} is not in the problem")
+        self.sets = [other for other in self.sets if other is not cset]
+        self._changed()
 
-        rows.block("Euler: k' = sum (p - r) x F", s["kd"] - torque, jacobian)
+    def relax_set(self, cset: ConstraintSet, tolerance: float) -> None:
+        if not (np.isfinite(tolerance) and tolerance >= 0):
+            raise TranscriptionError(f"a set is relaxed by a finite tolerance >= 0, got {tolerance}")
+        if not any(cset is other for other in self.sets):
+            raise TranscriptionError(f"constraint set {cset.name!r} is not in the problem")
+        self._bands[id(cset)] = float(tolerance)
+        self._changed()
 
-    def _contact_rows(self, rows: RowAssembler, s: dict) -> None:
-        """The schedule: a stance point on the terrain, z(q) - radius = terrain; not sliding
-        between consecutive stance knots, xy(q_k+1) = xy(q_k); a swing point clear of it,
-        z(q) - radius - terrain >= clearance."""
-        ix, pos, jp = self.layout.idx, s["kin"].points, s["kin"].points_dq
-        height = pos[..., 2] - self.radius - self.terrain           # (N, P)
-        stance = self.stance.T                                      # (N, P)
-        ks, js = np.nonzero(stance)
-        rows.block("stance: on the terrain", height[ks, js], lambda: [(ix["q"][ks], jp[ks, js, 2][:, None])])
-        ks, js = np.nonzero(stance[1:] & stance[:-1])
-        rows.block("stance: no sliding", pos[ks + 1, js, :2] - pos[ks, js, :2],
-                   lambda: [(ix["q"][ks + 1], jp[ks + 1, js, :2]), (ix["q"][ks], -jp[ks, js, :2])])
-        ks, js = np.nonzero(~stance)
-        rows.block("swing: clearance", height[ks, js] - self.clearance.T[ks, js],
-                   lambda: [(ix["q"][ks], jp[ks, js, 2][:, None])], inequality=True)
+    def _changed(self) -> None:
+        self.row_sets = self.row_owner = self._pattern = None
 
-    def _integration_rows(self, rows: RowAssembler, s: dict) -> None:
-        """Backward Euler between knots k and k+1 (the rows of interval k): q_k+1 = q_k ⊕ h v_k+1
-        (the base rotation in exponential coordinates), rd_k+1 = rd_k + h rdd_k+1,
-        k_k+1 = k_k + h k'_k+1; with the "original" scheme also the trapezoid for r."""
-        ix, robot = self.layout.idx, self.robot
-        q, v, r, rd, rdd, kk, kd, h = (s[name] for name in ("q", "v", "r", "rd", "rdd", "k", "kd", "h"))
-        qa, qb, vb, hi = ix["q"][:-1], ix["q"][1:], ix["v"][1:], ix["h"]
-        lin = slice(3, robot.nq) if robot.has_floating_base else slice(0, robot.nq)
-        if robot.has_floating_base:     # rotation rows: the base's exponential coordinates
-            e = so3_logs(so3_exps(q[1:, :3]) @ so3_exps(q[:-1, :3]).transpose(0, 2, 1))
-            rows.block("integration q", e - h * v[1:, :3],
-                       lambda: [(qb[:, :3], so3_left_jacobian_inverses(e) @ so3_left_jacobians(q[1:, :3])),
-                                (qa[:, :3], -so3_left_jacobian_inverses(-e) @ so3_left_jacobians(q[:-1, :3])),
-                                (vb[:, :3], -h), (hi, -v[1:, :3, None])])
-        rows.block("integration q", q[1:, lin] - q[:-1, lin] - h * v[1:, lin],
-                   lambda: [(qb[:, lin], 1.0), (qa[:, lin], -1.0), (vb[:, lin], -h), (hi, -v[1:, lin, None])])
-        if self.scheme == "original":
-            rows.block("integration r (trapezoid)", r[1:] - r[:-1] - 0.5 * h * (rd[:-1] + rd[1:]),
-                       lambda: [(ix["r"][1:], 1.0), (ix["r"][:-1], -1.0), (ix["rd"][:-1], -0.5 * h),
-                                (ix["rd"][1:], -0.5 * h), (hi, -0.5 * (rd[:-1] + rd[1:])[..., None])])
-        rows.block("integration rd", rd[1:] - rd[:-1] - h * rdd[1:],
-                   lambda: [(ix["rd"][1:], 1.0), (ix["rd"][:-1], -1.0), (ix["rdd"][1:], -h),
-                            (hi, -rdd[1:, :, None])])
-        rows.block("integration k", (kk[1:] - kk[:-1]) / self.mg - h * kd[1:],
-                   lambda: [(ix["k"][1:], 1 / self.mg), (ix["k"][:-1], -1 / self.mg), (ix["kd"][1:], -h),
-                            (hi, -kd[1:, :, None])])
-
-    def _knot_constraint_rows(self, rows: RowAssembler, s: dict) -> None:
-        """Each :mod:`wholebody.constraints` constraint of :meth:`add_constraint`, lower <= g(q)
-        <= upper: its equality rows g - lower = 0, its finite bounds as g - lower >= 0 and
-        upper - g >= 0."""
-        ix, q = self.layout.idx, s["q"]
-        for constraint, knots in self._knot_constraints:
-            if constraint.num_knots == 1:       # all its knots at once
-                ks = np.array([kt[0] for kt in knots])
-                g, jq = constraint.evaluate_many(q[ks])
-                groups = [(g, [(ix["q"][ks], jq)])]
-            else:
-                groups = []
-                for kt in knots:
-                    g, jqs, _ = constraint.evaluate([q[k] for k in kt])
-                    jac = [(ix["q"][k][None], jk[None]) for k, jk in zip(kt, jqs, strict=True)]
-                    groups.append((g[None], jac))
-            lo, up = constraint.lower, constraint.upper
-            eq = lo == up
-            for g, jac in groups:
-                if eq.any():
-                    rows.block(constraint.name, (g - lo)[:, eq], lambda: [(c_, m[:, eq]) for c_, m in jac])
-                for bound, sign in ((lo, 1.0), (up, -1.0)):
-                    keep = ~eq & np.isfinite(bound)
-                    if keep.any():
-                        rows.block(constraint.name, sign * (g - bound)[:, keep],
-                                   lambda: [(c_, sign * m[:, keep]) for c_, m in jac], inequality=True)
-
-    def add_constraint(self, constraint, knots):
+    def add_constraint(self, constraint, knots) -> SetHandle:
         """Impose a :mod:`wholebody.constraints` constraint (bounds ``lower <= g(q) <= upper``,
         its Jacobian) on the configurations of the given knots: for a single-knot constraint a
         list of knot indices (it holds at each), for a multi-knot one a list of knot tuples.
-        Its rows form a constraint set named after it."""
+        Its rows form a constraint set named after it (:class:`~.sets.KnotConstraintSet`);
+        returns its handle."""
         if constraint.num_aux:
             raise TranscriptionError(f"constraint {constraint.name!r} has auxiliary variables, which "
                                      f"trajectories do not support yet")
@@ -598,19 +647,31 @@ class Transcription:
                     raise TranscriptionError(f"knot {k} of constraint {constraint.name!r} is outside "
                                              f"0..{self.N - 1}")
             out.append(tuple(int(k) for k in ks))
+        judged = None
         if hasattr(constraint, "with_margin"):
             # A surrogate (the collision penalty) is solved with its blind band added and
             # judged in metres (violation()): a penalty within 1e-6 allows a pair ~0.85 mm
             # inside d_min otherwise.
-            self._judged.append((constraint, [k for kt in out for k in kt]))
-            constraint = constraint.with_margin(constraint.blind_band(1e-6))
-        self._knot_constraints.append((constraint, out))
-        self.row_sets = self._pattern = None
+            judged, constraint = constraint, constraint.with_margin(constraint.blind_band(1e-6))
+        return self.add_set(KnotConstraintSet(constraint, out, judged))
+
+    def add_interpolated_collision(self, constraint, intervals="all", per_interval: int = 7) -> SetHandle:
+        """A :class:`~wholebody.constraints.MinDistance` at ``per_interval`` configurations
+        between the knots of each interval k (0..N-2) of ``intervals`` (:class:`~.sets.
+        InterpolatedCollision`); returns its handle."""
+        if constraint.robot is not self.robot:
+            raise TranscriptionError(f"constraint {constraint.name!r} is for robot "
+                                     f"{constraint.robot.name!r}, the trajectory is for {self.robot.name!r}")
+        ks = np.arange(self.N - 1) if isinstance(intervals, str) and intervals == "all" \
+            else knot_rows(list(intervals), self.N - 1)
+        if ks is None:
+            raise TranscriptionError(f"intervals {intervals!r} must be 'all' or integers in 0..{self.N - 2}")
+        return self.add_set(InterpolatedCollision(constraint, ks, per_interval))
 
     def distance_constraints(self) -> list:
         """The minimum-distance constraints as the user gave them (judged in metres; the
         transcription solves them with their blind band added)."""
-        return [constraint for constraint, _ in self._judged]
+        return list(dict.fromkeys(c.judged for c in self.sets if getattr(c, "judged", None) is not None))
 
     def trajectory(self, x):
         """The motion of a solution x as a :class:`~wholebody.trajectory.Trajectory` (forces in
@@ -625,25 +686,68 @@ class Transcription:
                           L.get(x, "r"), L.get(x, "rd"), np.c_[L.get(x, "k"), self.m * L.get(x, "rd")],
                           {p.name: forces[:, j] for j, p in enumerate(self.points)},
                           {self.points[j].name: torques[:, i] for i, j in enumerate(self.torque_points)},
-                          self.stance_table(), self.mu, self.terrain)
+                          self.stance_table(), self.mu, self.terrain, surfaces=self.surface_table())
+
+    def surface_table(self) -> dict:
+        """{point: (N,) its surface at each knot, None in swing}, or {} when every contact is on
+        the ground (which ``mu`` and ``terrain_height`` describe)."""
+        if len(self.surfaces) == 1:
+            return {}
+        return {p.name: [None if i < 0 else self.surfaces[i] for i in self.surface_index[j]]
+                for j, p in enumerate(self.points)}
 
     def violation(self, x, nonlinear=None) -> dict[str, float]:
         """Largest violation of each constraint set at x, in the scaled units above
-        (``nonlinear``: the output of :meth:`nonlinear` at x, if already computed)."""
+        (``nonlinear``: the output of :meth:`nonlinear` at x, if already computed): each group
+        of nonlinear rows, each linear set, the variable bounds and each cone group."""
         c, _, _, _, ineq = self.nonlinear(x) if nonlinear is None else nonlinear
-        a, lo, hi = self.linear_constraints()
-        ax = a @ x
         violation = row_violation(c, ineq)
         out = {name: float(violation[self.row_sets == name].max()) for name in dict.fromkeys(self.row_sets)}
-        out["linear constraints"] = float(np.maximum(0, np.maximum(lo - ax, ax - hi)).max(initial=0.0))
+        a, lo, hi = self.linear_constraints()
+        ax = a @ x
+        excess = np.maximum(0, np.maximum(lo - ax, ax - hi))
+        names = np.array([r[4] for r in self._lin_rows])
+        out.update({name: float(excess[names == name].max()) for name in self.linear_names()})
         out["variable bounds"] = float(np.maximum(0, np.maximum(self.lower - x, x - self.upper)).max())
-        fz, fxy, mu = self.cones()
-        cone_excess = np.linalg.norm(x[fxy], axis=1) - mu * x[fz]
-        out["friction cones"] = float(np.maximum(0.0, cone_excess).max(initial=0.0))
+        for group in self.cones():
+            out[group.name] = float(np.maximum(0.0, group.excess(x)).max(initial=0.0))
         q = self.layout.get(x, "q")
-        for constraint, knots in self._judged:
-            out[constraint.name] = max(out.get(constraint.name, 0.0), constraint.shortfall_many(q[knots]))
+        for cset in self.sets:
+            measured = cset.measured(self, q)
+            if measured is not None:
+                out[cset.name] = max(out.get(cset.name, 0.0), measured)
         return out
+
+
+class LinearSetHandle:
+    """The linear rows of a transcription that share a name: read their violation, remove
+    them, or relax their bounds."""
+
+    def __init__(self, problem: Transcription, name: str):
+        self.problem, self.name = problem, name
+
+    def _rows(self) -> np.ndarray:
+        return np.flatnonzero([r[4] == self.name for r in self.problem._lin_rows])
+
+    def rows(self, x) -> np.ndarray:
+        """sum coef x of each of its rows at x."""
+        a = self.problem.linear_constraints()[0]
+        return a[self._rows()] @ x
+
+    def violation(self, x) -> float:
+        return self.problem.violation(x).get(self.name, 0.0)
+
+    def remove(self) -> None:
+        self.problem._lin_rows = [r for r in self.problem._lin_rows if r[4] != self.name]
+        self.problem._linear = None
+
+    def relax(self, tolerance: float) -> None:
+        """Widen every row's bounds by ``tolerance``."""
+        if not (np.isfinite(tolerance) and tolerance >= 0):
+            raise TranscriptionError(f"a set is relaxed by a finite tolerance >= 0, got {tolerance}")
+        self.problem._lin_rows = [(i, c, lo - tolerance, hi + tolerance, nm) if nm == self.name
+                                  else (i, c, lo, hi, nm) for i, c, lo, hi, nm in self.problem._lin_rows]
+        self.problem._linear = None
 
 
 def row_violation(c, ineq) -> np.ndarray:
@@ -651,12 +755,4 @@ def row_violation(c, ineq) -> np.ndarray:
     return np.where(ineq, np.maximum(0.0, -c), np.abs(c))
 
 
-def smooth_cone_rows(x, fz, fxy, mu):
-    """The friction cones (:meth:`Transcription.cones`) as smooth rows mu^2 F_z^2 - |F_xy|^2
-    >= 0 (for solvers without second-order cones; F_z >= 0 must hold besides): their values
-    (K,) and their derivatives (K, 3) with respect to x[fz], x[fxy[:, 0]], x[fxy[:, 1]]."""
-    values = mu**2 * x[fz] ** 2 - (x[fxy] ** 2).sum(axis=1)
-    return values, np.c_[2 * mu**2 * x[fz], -2 * x[fxy]]
-
-
-__all__ = ["ContactSchedule", "Transcription", "TranscriptionError", "row_violation", "smooth_cone_rows"]
+__all__ = ["ContactSchedule", "LinearSetHandle", "Transcription", "TranscriptionError", "row_violation"]

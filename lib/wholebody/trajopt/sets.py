@@ -1,0 +1,309 @@
+"""The nonlinear constraint sets of a transcription, one class each, with its equation.
+
+A set declares the variable blocks it touches (``blocks``) and the knots it acts on
+(``knots(problem)``), and appends its rows for all those knots at once to a
+:class:`~.rows.RowAssembler` (``add_rows(problem, rows, state)``): values (R, r) and Jacobian
+blocks, as :mod:`.rows` describes. ``state`` holds the blocks of x by name and the knot
+kinematics (:meth:`~.transcription.Transcription.nonlinear`). A set may name its rows in
+several groups (the contact set: on the surface, within the bar, no sliding, clearance); the
+violation table reports each group.
+
+:meth:`Transcription.add_set <.transcription.Transcription.add_set>` adds one and returns a
+:class:`SetHandle`, which reads the set's rows and violation and can remove or relax it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..spatial import skews, so3_exps, so3_left_jacobian_inverses, so3_left_jacobians, so3_logs
+from .rows import RowAssembler
+
+
+class ConstraintSet:
+    """A named group of nonlinear rows (subclasses give the physics)."""
+
+    name = "constraint set"
+    blocks: tuple[str, ...] = ()
+
+    def knots(self, problem) -> np.ndarray:
+        return np.arange(problem.N)
+
+    def add_rows(self, problem, rows: RowAssembler, s: dict) -> None:
+        raise NotImplementedError
+
+    def measured(self, problem, q) -> float | None:
+        """The violation in the user's own units where the rows are a surrogate (a collision
+        penalty: metres short of d_min), given the configurations q (N, nq); None otherwise."""
+        return None
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.name!r})"
+
+
+class Coupling(ConstraintSet):
+    """The kinematics tied to the centroidal state at every knot: com(q) = r and
+    A(q) v = [k; m rd] (the linear part over m, only with the "momentum" scheme)."""
+
+    name = "coupling"
+    blocks = ("q", "v", "r", "rd", "k")
+
+    def add_rows(self, problem, rows, s):
+        ix, kin, m = problem.layout.idx, s["kin"], problem.m
+        A, D = kin.momentum_matrix, kin.momentum_dq
+        rows.block("com(q) = r", kin.com - s["r"], lambda: [(ix["q"], kin.com_dq), (ix["r"], -1.0)])
+        Av = np.einsum("nij,nj->ni", A, s["v"])
+        rows.block("A(q) v = H (angular)", Av[:, :3] - s["k"],
+                   lambda: [(ix["q"], D[:, :3]), (ix["v"], A[:, :3]), (ix["k"], -1.0)])
+        if problem.scheme == "momentum":
+            rows.block("A(q) v = H (linear)", Av[:, 3:] / m - s["rd"],
+                       lambda: [(ix["q"], D[:, 3:] / m), (ix["v"], A[:, 3:] / m), (ix["rd"], -1.0)])
+
+
+class Euler(ConstraintSet):
+    """Euler's equation about the COM at every knot, in m g x 1 m:
+    k' = Σ_j (p_j(q) - r) × F_j + Σ_i τ_i."""
+
+    name = "Euler"
+    blocks = ("q", "r", "kd", "F", "tau")
+
+    def add_rows(self, problem, rows, s):
+        ix, n, P = problem.layout.idx, problem.N, problem.P
+        F, tau, jp = s["F"], s["tau"], s["kin"].points_dq
+        lever = s["kin"].points - s["r"][:, None]                   # (N, P, 3)
+        torque = np.cross(lever, F).sum(axis=1) + tau.sum(axis=1)
+
+        def jacobian():
+            skew_f = skews(F)                                      # (N, P, 3, 3)
+            levers = -skews(lever).transpose(0, 2, 1, 3).reshape(n, 3, 3 * P)
+            return [(ix["kd"], 1.0), (ix["q"], np.einsum("npij,npjk->nik", skew_f, jp)),
+                    (ix["r"], -skew_f.sum(axis=1)), (ix["F"], levers),
+                    (ix["tau"], np.broadcast_to(-np.tile(np.eye(3), tau.shape[1]), (n, 3, tau.size // n)))]
+
+        rows.block("Euler: k' = sum (p - r) x F", s["kd"] - torque, jacobian)
+
+
+class ContactKinematics(ConstraintSet):
+    """Where the contact points are (:mod:`wholebody.surfaces`): at a stance knot a point is
+    placed on its surface, D_eq p(q) = d_eq and D_in p(q) >= d_in (a plane: n . p = n . o +
+    radius; a bar: on its axis, within its length); between two consecutive stance knots on
+    the same surface it does not slide, T (p(q_k+1) - p(q_k)) = 0; at a swing knot it clears
+    the ground, n . p(q) - n . o - radius >= clearance (no row where the clearance is -inf)."""
+
+    name = "contact kinematics"
+    blocks = ("q",)
+
+    def add_rows(self, problem, rows, s):
+        ix, pos, jp = problem.layout.idx, s["kin"].points, s["kin"].points_dq
+        for surface, ks, js in problem.stance_groups():
+            d_eq_m, d_eq, d_in_m, d_in = surface.placement(problem.radius[js])
+            p = pos[ks, js]
+
+            def jac(m, ks=ks, js=js):       # called at once by rows.block, when the Jacobian is wanted
+                return lambda: [(ix["q"][ks], np.einsum("ij,rjk->rik", m, jp[ks, js]))]
+
+            rows.block("stance: on the surface", p @ d_eq_m.T - d_eq, jac(d_eq_m))
+            if len(d_in_m):
+                rows.block("stance: within the bar", p @ d_in_m.T - d_in, jac(d_in_m), inequality=True)
+        for surface, ks, js in problem.stance_groups(held=True):
+            t = surface.sliding()
+            rows.block("stance: no sliding", (pos[ks + 1, js] - pos[ks, js]) @ t.T,
+                       lambda t=t, ks=ks, js=js: [
+                           (ix["q"][ks + 1], np.einsum("ij,rjk->rik", t, jp[ks + 1, js])),
+                           (ix["q"][ks], -np.einsum("ij,rjk->rik", t, jp[ks, js]))])
+        clear = problem.clearance.T                                  # (N, P)
+        ks, js = np.nonzero(~problem.stance.T & np.isfinite(clear))
+        ground = problem.ground
+        rows.block("swing: clearance", ground.gap(pos[ks, js], problem.radius[js]) - clear[ks, js],
+                   lambda: [(ix["q"][ks], np.einsum("j,rjk->rk", ground.normal, jp[ks, js])[:, None])],
+                   inequality=True)
+
+
+class Integration(ConstraintSet):
+    """Backward Euler between knots k and k+1 (the rows of interval k): q_k+1 = q_k ⊕ h v_k+1
+    (the base rotation in exponential coordinates), rd_k+1 = rd_k + h rdd_k+1,
+    k_k+1 = k_k + h k'_k+1 (over m g); with the "original" scheme also the trapezoid for r."""
+
+    name = "integration"
+    blocks = ("q", "v", "r", "rd", "rdd", "k", "kd", "h")
+
+    def knots(self, problem) -> np.ndarray:
+        return np.arange(1, problem.N)
+
+    def add_rows(self, problem, rows, s):
+        ix, robot = problem.layout.idx, problem.robot
+        q, v, r, rd, rdd, kk, kd, h = (s[name] for name in ("q", "v", "r", "rd", "rdd", "k", "kd", "h"))
+        qa, qb, vb, hi = ix["q"][:-1], ix["q"][1:], ix["v"][1:], ix["h"]
+        lin = slice(3, robot.nq) if robot.has_floating_base else slice(0, robot.nq)
+        if robot.has_floating_base:     # rotation rows: the base's exponential coordinates
+            e = so3_logs(so3_exps(q[1:, :3]) @ so3_exps(q[:-1, :3]).transpose(0, 2, 1))
+            rows.block("integration q", e - h * v[1:, :3],
+                       lambda: [(qb[:, :3], so3_left_jacobian_inverses(e) @ so3_left_jacobians(q[1:, :3])),
+                                (qa[:, :3], -so3_left_jacobian_inverses(-e) @ so3_left_jacobians(q[:-1, :3])),
+                                (vb[:, :3], -h), (hi, -v[1:, :3, None])])
+        rows.block("integration q", q[1:, lin] - q[:-1, lin] - h * v[1:, lin],
+                   lambda: [(qb[:, lin], 1.0), (qa[:, lin], -1.0), (vb[:, lin], -h), (hi, -v[1:, lin, None])])
+        if problem.scheme == "original":
+            rows.block("integration r (trapezoid)", r[1:] - r[:-1] - 0.5 * h * (rd[:-1] + rd[1:]),
+                       lambda: [(ix["r"][1:], 1.0), (ix["r"][:-1], -1.0), (ix["rd"][:-1], -0.5 * h),
+                                (ix["rd"][1:], -0.5 * h), (hi, -0.5 * (rd[:-1] + rd[1:])[..., None])])
+        rows.block("integration rd", rd[1:] - rd[:-1] - h * rdd[1:],
+                   lambda: [(ix["rd"][1:], 1.0), (ix["rd"][:-1], -1.0), (ix["rdd"][1:], -h),
+                            (hi, -rdd[1:, :, None])])
+        mg = problem.mg
+        rows.block("integration k", (kk[1:] - kk[:-1]) / mg - h * kd[1:],
+                   lambda: [(ix["k"][1:], 1 / mg), (ix["k"][:-1], -1 / mg), (ix["kd"][1:], -h),
+                            (hi, -kd[1:, :, None])])
+
+
+class KnotConstraintSet(ConstraintSet):
+    """One :mod:`wholebody.constraints` constraint, lower <= g(q) <= upper, at its knots (a
+    single-knot constraint at each knot of ``knots``, a multi-knot one on each knot tuple):
+    its equality rows g - lower = 0, its finite bounds as g - lower >= 0 and upper - g >= 0."""
+
+    blocks = ("q",)
+
+    def __init__(self, constraint, knots: list[tuple[int, ...]], judged=None):
+        self.constraint, self.knot_tuples, self.judged = constraint, knots, judged
+        self.name = constraint.name
+
+    def measured(self, problem, q) -> float | None:
+        """A collision constraint (``judged``, solved as ``constraint`` with its blind band
+        added): the metres by which a pair at its knots is closer than d_min."""
+        if self.judged is None:
+            return None
+        return self.judged.shortfall_many(q[[k for kt in self.knot_tuples for k in kt]])
+
+    def knots(self, problem) -> np.ndarray:
+        return np.unique([k for kt in self.knot_tuples for k in kt])
+
+    def add_rows(self, problem, rows, s):
+        ix, q, constraint = problem.layout.idx, s["q"], self.constraint
+        if constraint.num_knots == 1:       # all its knots at once
+            ks = np.array([kt[0] for kt in self.knot_tuples])
+            g, jq = constraint.evaluate_many(q[ks])
+            groups = [(g, [(ix["q"][ks], jq)])]
+        else:
+            groups = []
+            for kt in self.knot_tuples:
+                g, jqs, _ = constraint.evaluate([q[k] for k in kt])
+                jac = [(ix["q"][k][None], jk[None]) for k, jk in zip(kt, jqs, strict=True)]
+                groups.append((g[None], jac))
+        lo, up = constraint.lower, constraint.upper
+        eq = lo == up
+        for g, jac in groups:
+            if eq.any():
+                rows.block(self.name, (g - lo)[:, eq], lambda jac=jac: [(c_, m[:, eq]) for c_, m in jac])
+            for bound, sign in ((lo, 1.0), (up, -1.0)):
+                keep = ~eq & np.isfinite(bound)
+                if keep.any():
+                    rows.block(self.name, sign * (g - bound)[:, keep],
+                               lambda jac=jac, keep=keep, sign=sign: [(c_, sign * m[:, keep])
+                                                                      for c_, m in jac],
+                               inequality=True)
+
+
+class InterpolatedCollision(ConstraintSet):
+    """A :class:`~wholebody.constraints.MinDistance` between knots: at ``per_interval``
+    configurations q_s = (1 - s) q_k + s q_k+1, s = i / (per_interval + 1), of every interval k
+    of ``intervals``, one row per interval, -Σ_s P(q_s) >= 0 (P the smooth hinge penalty, zero
+    exactly when every pair is d_min apart). The coordinates are interpolated linearly, the
+    base's rotation vector too: for a step of a few degrees it is within a fraction of a
+    degree of the geodesic. It is solved with the blind band added (as
+    :meth:`~.transcription.Transcription.add_constraint` does at the knots) and judged in
+    metres at the same configurations."""
+
+    blocks = ("q",)
+
+    def __init__(self, constraint, intervals, per_interval: int = 7):
+        from .transcription import TranscriptionError
+
+        if isinstance(per_interval, bool) or int(per_interval) != per_interval or per_interval < 1:
+            raise TranscriptionError(f"per_interval must be an integer >= 1, got {per_interval}")
+        if not hasattr(constraint, "with_margin"):
+            raise TranscriptionError(f"interpolated collision takes a MinDistance constraint, got "
+                                     f"{type(constraint).__name__}")
+        self.judged, self.intervals = constraint, np.asarray(intervals, int)
+        self.constraint = constraint.with_margin(constraint.blind_band(1e-6))
+        self.fractions = np.arange(1, int(per_interval) + 1) / (int(per_interval) + 1)
+        self.name = f"{constraint.name} (between knots)"
+
+    def knots(self, problem) -> np.ndarray:
+        return np.unique(np.r_[self.intervals, self.intervals + 1])
+
+    def _between(self, q) -> np.ndarray:
+        """(K, S, nq) the interpolated configurations of the K intervals."""
+        s = self.fractions[None, :, None]
+        return (1 - s) * q[self.intervals, None] + s * q[self.intervals + 1, None]
+
+    def add_rows(self, problem, rows, s):
+        q, ix = s["q"], problem.layout.idx
+        qs = self._between(q)
+        k, m, nq = qs.shape
+        g, jq = self.constraint.evaluate_many(qs.reshape(k * m, nq))
+        g, jq = g.reshape(k, m), jq.reshape(k, m, nq)
+        w = self.fractions[None, :, None]
+        rows.block(self.name, -g.sum(axis=1)[:, None],
+                   lambda: [(ix["q"][self.intervals], -((1 - w) * jq).sum(axis=1)[:, None]),
+                            (ix["q"][self.intervals + 1], -(w * jq).sum(axis=1)[:, None])], inequality=True)
+
+    def measured(self, problem, q) -> float:
+        qs = self._between(q)
+        return self.judged.shortfall_many(qs.reshape(-1, qs.shape[-1]))
+
+
+class SetHandle:
+    """A set of a transcription: read its rows and violation at x, remove it, or relax it."""
+
+    def __init__(self, problem, cset: ConstraintSet):
+        self.problem, self.set = problem, cset
+
+    @property
+    def name(self) -> str:
+        return self.set.name
+
+    @property
+    def blocks(self) -> tuple[str, ...]:
+        return self.set.blocks
+
+    @property
+    def knots(self) -> np.ndarray:
+        return self.set.knots(self.problem)
+
+    def _mask(self, x):
+        c, *_, ineq = out = self.problem.nonlinear(x, jacobian=False)
+        return out, self.problem.row_owner == self.problem.sets.index(self.set)
+
+    def rows(self, x) -> np.ndarray:
+        """The values of the set's rows at x (c = 0 or c >= 0, see ``inequalities``)."""
+        (c, *_), mask = self._mask(x)
+        return c[mask]
+
+    def violation(self, x) -> float:
+        """The set's largest row violation at x (0 when it holds)."""
+        from .transcription import row_violation
+
+        (c, *_, ineq), mask = self._mask(x)
+        return float(row_violation(c[mask], ineq[mask]).max(initial=0.0))
+
+    def measured(self, x) -> float | None:
+        """The violation in the user's units where the rows are a surrogate (metres short of
+        d_min for a collision set; :meth:`ConstraintSet.measured`), None otherwise."""
+        return self.set.measured(self.problem, self.problem.layout.get(x, "q"))
+
+    def remove(self) -> None:
+        self.problem.remove_set(self.set)
+
+    def relax(self, tolerance: float) -> None:
+        """Let the set's rows be off by up to ``tolerance`` in its units: |c| <= tolerance for an
+        equality, c >= -tolerance for an inequality (0 restores the set)."""
+        self.problem.relax_set(self.set, tolerance)
+
+    def __repr__(self) -> str:
+        return f"SetHandle({self.name!r}, blocks {list(self.blocks)})"
+
+
+DEFAULT_SETS = (Coupling, Euler, ContactKinematics, Integration)
+
+__all__ = ["ConstraintSet", "ContactKinematics", "Coupling", "DEFAULT_SETS", "Euler", "Integration",
+           "InterpolatedCollision", "KnotConstraintSet", "SetHandle"]
