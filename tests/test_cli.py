@@ -40,12 +40,21 @@ def test_usage_errors(argv):
     assert exit_.value.code == 2
 
 
-def test_plan_refuses_unknown_robot_and_gait(capsys):
-    assert cli.main(["plan", "atlas", "--gait", "running"]) == 2
-    assert "no planner for robot 'atlas'; robots: ['littledog']" in capsys.readouterr().err
+def test_plan_refuses_unknown_robot_and_scene(capsys):
+    assert cli.main(["plan", "nao", "--scene", "running"]) == 2
+    assert "no planner for robot 'nao'; robots: ['atlas', 'littledog']" in capsys.readouterr().err
     assert cli.main(["plan", "littledog", "--gait", "gallop"]) == 2
     err = capsys.readouterr().err
-    assert "unknown gait 'gallop'" in err and "rotary_gallop" in err and "walking_trot" in err
+    assert "unknown scene 'gallop' for littledog" in err and "rotary_gallop" in err and "walking_trot" in err
+    assert cli.main(["plan", "atlas", "--scene", "walking_trot"]) == 2
+    assert "unknown scene 'walking_trot' for atlas; scenes: ['running']" in capsys.readouterr().err
+
+
+def test_plan_help_lists_the_scenes_of_each_robot(capsys):
+    with pytest.raises(SystemExit):
+        cli.main(["plan", "--help"])
+    out = " ".join(capsys.readouterr().out.split())
+    assert "atlas: running" in out and "littledog: walking_trot, running_trot" in out
 
 
 def test_plan_writes_a_verified_trajectory(tmp_path, capsys):

@@ -43,6 +43,7 @@ def atlas_constraints(atlas):
         C.Orientation(atlas, "l_hand_palm", rot, tolerance=0.1),
         C.Gaze(atlas, "head_camera", [0, 0, 1], [1.0, -0.3, 1.0], np.radians(15)),
         C.Gaze(atlas, "head_camera", [0, 0, 1], [0, 0, 0], np.radians(15), target_frame="r_hand_grasp"),
+        C.GazeDirection(atlas, "head_camera", [0, 0, 1], [1.0, 0.2, 0.0], np.radians(15)),
         C.ComBounds(atlas, [-0.1, -0.1, 0.9], [0.1, 0.1, np.inf]),
         C.PostureBounds(atlas, ["l_leg_kny", "r_leg_kny"], 0.3, 2.0),
     ]
@@ -187,6 +188,10 @@ def test_bad_constraint_parameters(atlas):
         C.PointInBox(atlas, "l_foot_sole", [np.nan, 0, 0], [1, 1, 1])
     with pytest.raises(NonFiniteError, match="gaze target contains NaN"):
         C.Gaze(atlas, "head_camera", [0, 0, 1], [np.nan, 0, 1], 0.2)
+    with pytest.raises(ConstraintError, match=r"gaze direction must be a finite non-zero vector, got \[0.0"):
+        C.GazeDirection(atlas, "head_camera", [0, 0, 1], [0, 0, 0], 0.2)
+    with pytest.raises(ConstraintError, match=r"half-angle must be in \(0, pi\] rad, got 0.0"):
+        C.GazeDirection(atlas, "head_camera", [0, 0, 1], [1, 0, 0], 0.0)
     with pytest.raises(ConstraintError, match="not a rotation matrix"):
         C.Orientation(atlas, "l_hand_palm", 2 * np.eye(3))
     with pytest.raises(ConstraintError, match=r"tolerance must be in \[0, pi\]"):

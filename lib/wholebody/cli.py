@@ -1,7 +1,8 @@
 """The ``wholebody`` command line.
 
     wholebody figures [--only NAME] [--list] [--out DIR] [--save-notebooks]
-    wholebody plan ROBOT --gait NAME [--out FILE] [--method scp|ipopt|slsqp] [--max-iterations K]
+    wholebody plan ROBOT --scene NAME [--out FILE] [--method scp|ipopt|slsqp] [--max-iterations K]
+                                     (--gait NAME is the same as --scene NAME)
     wholebody show TRAJECTORY.npz [--html FILE] [--gait NAME --cycles K] [--slow S]
     wholebody replay TRAJECTORY.npz [--gait NAME --cycles K] [--controller qp|pd] [--html FILE] [--slow S]
 """
@@ -70,7 +71,7 @@ def _run_figures(selected, out: Path, save: bool) -> int:
     return 0
 
 
-PLANNERS = {"littledog": "wholebody.scenarios.littledog_gaits"}
+PLANNERS = {"littledog": "wholebody.scenarios.littledog_gaits", "atlas": "wholebody.scenarios.atlas_running"}
 
 
 def _planner(robot: str):
@@ -81,9 +82,15 @@ def _planner(robot: str):
     return importlib.import_module(PLANNERS[robot])
 
 
+def _scenes(robot: str) -> list[str]:
+    """A robot's scenes (LittleDog's gaits, Atlas's scenes)."""
+    module = _planner(robot)
+    return list(getattr(module, "SCENES", None) or module.GAITS)
+
+
 def _gait_list() -> str:
-    """Every robot's gaits, for --help."""
-    return "; ".join(f"{robot}: {', '.join(_planner(robot).GAITS)}" for robot in PLANNERS)
+    """Every robot's scenes, for --help."""
+    return "; ".join(f"{robot}: {', '.join(_scenes(robot))}" for robot in PLANNERS)
 
 
 def _plan(args) -> int:
@@ -92,11 +99,14 @@ def _plan(args) -> int:
     if args.max_iterations is not None and args.max_iterations < 0:
         raise WholeBodyError(f"--max-iterations must be >= 0, got {args.max_iterations}")
     scenario = _planner(args.robot)
-    tr, x0 = scenario.build(args.gait)          # an unknown gait raises, naming the gaits
-    print(f"planning {args.robot} {args.gait}: {tr.N} knots, {tr.n} variables, method {args.method}",
+    if args.scene not in _scenes(args.robot):
+        raise WholeBodyError(f"unknown scene {args.scene!r} for {args.robot}; scenes: {_scenes(args.robot)}")
+    tr, x0 = scenario.build(args.scene)
+    method = args.method or getattr(scenario, "METHOD", "scp")
+    print(f"planning {args.robot} {args.scene}: {tr.N} knots, {tr.n} variables, method {method}",
           flush=True)
     options = {} if args.max_iterations is None else {"max_iterations": args.max_iterations}
-    result = trajopt.solve(tr, x0, method=args.method, verbose=True, progress=False, **options)
+    result = trajopt.solve(tr, x0, method=method, verbose=True, progress=False, **options)
     traj = tr.trajectory(result.x)
     traj.status = result.status()
     out = Path(args.out)
@@ -113,7 +123,7 @@ def _plan(args) -> int:
     print("\nconstraint set violation (transcription units, tolerance 1e-6):")
     for name, value in result.violation.items():
         print(f"  {name:32s} {value:9.2e}{'' if value <= 1e-6 else '  VIOLATED'}")
-    _print_certificate(scenario.certificate(tr, traj, args.gait))
+    _print_certificate(scenario.certificate(tr, traj, args.scene))
     print(f"\nwrote {out}")
     return 0 if result.success else 1
 
@@ -195,14 +205,16 @@ def main(argv=None) -> int:
     fig.set_defaults(run=_figures)
     from .trajopt.solvers import SOLVERS
 
-    plan = sub.add_parser("plan", help="plan a gait; prints the iteration log and the plan certificate",
-                          description=f"Plan a gait. Gaits: {_gait_list()}. Ctrl-C stops the solve and "
+    plan = sub.add_parser("plan", help="plan a scene or gait; prints the iteration log and the certificate",
+                          description=f"Plan a scene. Scenes: {_gait_list()}. Ctrl-C stops the solve and "
                                       f"saves the last accepted iterate, marked not converged (exit 130).")
-    plan.add_argument("robot", help=f"robot with gait tables ({', '.join(sorted(PLANNERS))})")
-    plan.add_argument("--gait", required=True, help=f"gait name ({_gait_list()})")
+    plan.add_argument("robot", help=f"robot with scenes ({', '.join(sorted(PLANNERS))})")
+    plan.add_argument("--scene", "--gait", dest="scene", required=True,
+                      help=f"scene or gait name ({_gait_list()})")
     plan.add_argument("--out", default="plan.npz", help="trajectory file to write (default plan.npz)")
-    plan.add_argument("--method", choices=list(SOLVERS), default="scp",
-                      help="solver: " + "; ".join(f"{s.name}: {s.about}" for s in SOLVERS.values()))
+    plan.add_argument("--method", choices=list(SOLVERS),
+                      help="solver (default: the scene's: scp for LittleDog, ipopt for Atlas running): "
+                           + "; ".join(f"{s.name}: {s.about}" for s in SOLVERS.values()))
     plan.add_argument("--max-iterations", type=int,
                       help="solver iteration limit >= 0 (default: the solver's)")
     plan.set_defaults(run=_plan)

@@ -389,9 +389,10 @@ class CollisionModel:
                             f1.getWorldTransform().translation(), f2.getWorldTransform().translation(),
                             box_depth)
 
-    def min_distance(self, q) -> float:
-        """The smallest signed distance over all pairs [m]."""
-        found = self.distances(q)
+    def min_distance(self, q, within: float = np.inf) -> float:
+        """The smallest signed distance over all pairs [m] (over the pairs whose bounding
+        volumes are closer than ``within``: inf when none is)."""
+        found = self.distances(q, within)
         return min((p.distance for p in found), default=np.inf)
 
     def penalty(self, q, d_min: float, scale: float | None = None, jacobian: bool = False):

@@ -5,12 +5,13 @@ and, at one knot or across several, trajectory optimization."""
 from .base import Constraint, ConstraintError, SingleKnotConstraint
 from .collision import MinDistance
 from .com import ComBounds, QuasiStaticBalance
-from .orientation import Gaze, Orientation
+from .orientation import Gaze, GazeDirection, Orientation
 from .position import FixedPoint, PointInBox, PointInPolytope, point_and_jacobian
 from .posture import PostureBounds, PostureChange
 
 __all__ = [
     "Constraint", "ConstraintError", "SingleKnotConstraint", "MinDistance", "ComBounds",
-    "QuasiStaticBalance", "Gaze", "Orientation", "FixedPoint", "PointInBox", "PointInPolytope",
+    "QuasiStaticBalance", "Gaze", "GazeDirection", "Orientation", "FixedPoint", "PointInBox",
+    "PointInPolytope",
     "point_and_jacobian", "PostureBounds", "PostureChange",
 ]

@@ -48,9 +48,10 @@ class MinDistance(SingleKnotConstraint):
         return self.model.min_distance(q)
 
     def measured_violation(self, qs, aux=None) -> tuple[float, str]:
-        """(max(0, d_min - smallest pair distance), "m")."""
+        """(max(0, d_min - smallest pair distance), "m"): only the pairs whose bounding volumes
+        come within d_min can be closer than d_min, so only those are asked of DART."""
         q = self._check_qs(qs)[0]
-        return max(0.0, self.d_min - self.min_distance(q)), "m"
+        return max(0.0, self.d_min - self.model.min_distance(q, within=self.d_min)), "m"
 
     def shortfall_many(self, qs) -> float:
         """The largest :meth:`measured_violation` [m] over the configurations qs (K, nq),

@@ -99,3 +99,31 @@ class Gaze(SingleKnotConstraint):
         u = d / dist
         grad = u @ (-skew(a) @ jac[:3]) + a @ ((np.eye(3) - np.outer(u, u)) / dist) @ (jt - jac[3:])
         return np.array([a @ u]), grad[None, :]
+
+
+class GazeDirection(SingleKnotConstraint):
+    """The ``axis`` of ``frame`` (frame coordinates) within ``half_angle`` [rad] of a world
+    ``direction`` ("the head camera looks forward, within 15 degrees"): R a . d >= cos(half_angle)
+    [cosine], a and d unit vectors."""
+
+    units = "cosine"
+
+    def __init__(self, robot: Robot, frame: str, axis, direction, half_angle: float, name=None):
+        robot.frame(frame)
+        vectors = []
+        for what, v in (("gaze axis", axis), ("gaze direction", direction)):
+            v = finite_vector(v, 3, what)
+            if not np.all(np.isfinite(v)) or np.linalg.norm(v) < 1e-12:
+                raise ConstraintError(f"{what} must be a finite non-zero vector, got {v.tolist()}")
+            vectors.append(v / np.linalg.norm(v))
+        half_angle = float(half_angle)
+        if not 0.0 < half_angle <= np.pi:
+            raise ConstraintError(f"gaze cone half-angle must be in (0, pi] rad, got {half_angle}")
+        self.frame, (self.axis, self.direction), self.half_angle = frame, vectors, half_angle
+        super().__init__(robot, name or f"{frame} gaze direction", [np.cos(half_angle)], [np.inf])
+
+    def _single(self, q):
+        rot = K.frame_pose(self.robot, q, self.frame)[:3, :3]
+        jw = K.frame_jacobian(self.robot, q, self.frame)[:3]
+        a = rot @ self.axis
+        return np.array([a @ self.direction]), (self.direction @ -skew(a) @ jw)[None, :]

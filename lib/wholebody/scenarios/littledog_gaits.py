@@ -11,7 +11,16 @@ from .. import kinematics as K
 from ..collision import CollisionModel
 from ..constraints import MinDistance
 from ..robot import Robot, load_robot
-from ..trajopt.gait import Mirror, PhaseTable, cycles, force_pairs, other_side, periodic_ties, piece
+from ..trajopt.gait import (
+    Mirror,
+    PhaseTable,
+    cycles,
+    force_pairs,
+    other_side,
+    periodic_ties,
+    piece,
+    vertical_profile,
+)
 from ..trajopt.initial_guess import kinematic_guess
 from ..trajopt.transcription import ContactSchedule, Transcription, TranscriptionError
 from ..verify import verify_trajectory
@@ -101,8 +110,7 @@ def mirror(robot: Robot, forward: bool = False) -> list[tuple[int, int, float]]:
 
 
 def _pairs(robot: Robot, m: Mirror, forward: bool) -> list[tuple[int, int, float]]:
-    skip = -1 if forward else robot.dof_index("floating_base_pos_x")
-    return [(i, int(m.source[i]), float(m.sign[i])) for i in range(robot.nq) if i != skip]
+    return m.ties(() if forward else (robot.dof_index("floating_base_pos_x"),))
 
 
 def gait_mirror(robot: Robot) -> Mirror:
@@ -235,25 +243,6 @@ def foot_paths(tr: Transcription, gait: Gait, home, body_x: np.ndarray, h: float
             path[k, 2] = z0 + tr.clearance.max() + lift * np.sin(np.pi * s)
         out[foot] = path
     return out
-
-
-def vertical_profile(down: np.ndarray, h: float) -> np.ndarray:
-    """Heights z_k (relative) of a body that falls freely (z'' = -g) at the knots with no foot
-    down and is pushed at the others, integrated by backward Euler from z'_0 = 0, periodic
-    (z and z' equal at the first and last knot), with the least squared push."""
-    n = down.size
-    idx = np.arange(1, n)
-    free, push = idx[~down[1:]], idx[down[1:]]
-    if push.size == 0:
-        raise TranscriptionError("a periodic gait needs at least one knot with a foot down")
-    # rd_{N-1} - rd_0 = h sum_i a_i = 0 and z_{N-1} - z_0 = h^2 sum_i (N - i) a_i = 0
-    rows = np.array([np.ones(n - 1), n - idx], float)
-    a = np.zeros(n)
-    a[free] = -9.81
-    rhs = -rows[:, free - 1] @ a[free]
-    a[push] = np.linalg.lstsq(rows[:, push - 1], rhs, rcond=None)[0]
-    rd = np.concatenate([[0.0], np.cumsum(h * a[1:])])
-    return np.concatenate([[0.0], np.cumsum(h * rd[1:])])
 
 
 def initial_guess(tr: Transcription, gait: Gait, home) -> np.ndarray:

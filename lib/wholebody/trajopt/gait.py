@@ -201,6 +201,12 @@ class Mirror:
         """The mirror image of q or v (..., nq)."""
         return np.asarray(q)[..., self.source] * self.sign
 
+    def ties(self, skip=()) -> list[tuple[int, int, float]]:
+        """(i, j, sign) for :func:`periodic_ties`: x_0[i] = sign x_{N-1}[j], every coordinate
+        but those of ``skip`` (e.g. the base's forward position, which a stride moves)."""
+        return [(i, int(self.source[i]), float(self.sign[i])) for i in range(self.source.size)
+                if i not in skip]
+
 
 def other_side(name: str) -> str:
     """The name with its side swapped: "left" and "right" anywhere in it
@@ -334,3 +340,28 @@ def piece(plan: Trajectory, i: int, mirror: Mirror | None = None, shift=(0.0, 0.
 
 __all__ = ["GaitError", "Mirror", "PSEUDO", "VECTOR", "cycles", "join", "mirror_trajectory", "piece",
            "seam_jumps", "shifted"]
+
+
+def vertical_profile(down: np.ndarray, h) -> np.ndarray:
+    """Heights z_k (relative) of a body that falls freely (z'' = -g) at the knots with no foot
+    down and is pushed at the others, integrated by backward Euler from z'_0 = 0, periodic
+    (z and z' equal at the first and last knot), with the least squared push; h is one time
+    step or one per interval (N-1,)."""
+    n = down.size
+    idx = np.arange(1, n)
+    free, push = idx[~down[1:]], idx[down[1:]]
+    if push.size == 0:
+        raise GaitError("a periodic gait needs at least one knot with a foot down")
+    if np.ndim(h) == 0:     # rd_{N-1} - rd_0 = h sum_i a_i = 0, z_{N-1} - z_0 = h^2 sum_i (N - i) a_i = 0
+        rows = np.array([np.ones(n - 1), n - idx], float)
+    else:                   # the same with h_i: sum_i h_i a_i = 0, sum_i h_i (sum_{j >= i} h_j) a_i = 0
+        h = np.asarray(h, float)
+        if h.shape != (n - 1,):
+            raise GaitError(f"time steps h have shape {h.shape}, expected ({n - 1},)")
+        rows = np.array([h, h * np.cumsum(h[::-1])[::-1]])
+    a = np.zeros(n)
+    a[free] = -9.81
+    rhs = -rows[:, free - 1] @ a[free]
+    a[push] = np.linalg.lstsq(rows[:, push - 1], rhs, rcond=None)[0]
+    rd = np.concatenate([[0.0], np.cumsum(h * a[1:])])
+    return np.concatenate([[0.0], np.cumsum(h * rd[1:])])

@@ -15,17 +15,20 @@ from __future__ import annotations
 import numpy as np
 
 from .. import kinematics as K
-from ..constraints import PointInBox, PostureBounds
+from ..constraints import Orientation, PointInBox, PostureBounds
 from ..ik import InverseKinematics
 from .transcription import Transcription, TranscriptionError
 
 
 def kinematic_guess(tr: Transcription, base: np.ndarray, points: dict[str, np.ndarray], h: float,
-                    q_seed=None) -> np.ndarray:
+                    q_seed=None, frames: dict[str, np.ndarray] | None = None,
+                    restarts: int = 0) -> np.ndarray:
     """The decision vector of ``tr`` for planned floating-base coordinates ``base`` (N, 6) (or
-    None for a fixed-base robot) and planned positions ``points`` {contact point: (N, 3)},
-    with every time step equal to h. IK at the first knot starts from ``q_seed`` (default: the
-    nominal posture), at each later knot from the previous one."""
+    None for a fixed-base robot), planned positions ``points`` {contact point: (N, 3)} and
+    planned poses ``frames`` {frame: (N, 4, 4)} (a foot's sole: its position and orientation, or
+    its position only where the rotation is NaN),
+    with time steps h (one for all, or (N-1,)). IK at the first knot starts from ``q_seed``
+    (default: the nominal posture), at each later knot from the previous one."""
     robot, L, n = tr.robot, tr.layout, tr.N
     names = {p.name for p in robot.all_contact_points()}
     for name, path in points.items():
@@ -44,19 +47,24 @@ def kinematic_guess(tr: Transcription, base: np.ndarray, points: dict[str, np.nd
         for name, path in points.items():
             frame, offset = robot.point_on_body(name)
             cons.append(PointInBox(robot, frame, path[k], path[k], point=offset, name=f"{name} planned"))
+        for frame, poses in (frames or {}).items():
+            cons.append(PointInBox(robot, frame, poses[k][:3, 3], poses[k][:3, 3], name=f"{frame} planned"))
+            if not np.isnan(poses[k][:3, :3]).any():       # NaN: the position only
+                cons.append(Orientation(robot, frame, poses[k][:3, :3], name=f"{frame} planned orientation"))
         if base_dofs:
             cons.append(PostureBounds(robot, base_dofs, base[k], base[k], name="planned base"))
         seed = np.array(seed, float)
         if base_dofs:
             seed[:6] = base[k]
-        q[k] = InverseKinematics(robot, cons, q_nominal=tr.q_nominal).solve(seed).q
+        q[k] = InverseKinematics(robot, cons, q_nominal=tr.q_nominal).solve(seed, restarts=restarts).q
         seed = q[k]
     x = np.zeros(tr.n)
     x[L.idx["q"]] = q
-    x[L.idx["h"]] = h
+    x[L.idx["h"]] = np.reshape(h, (-1, 1)) if np.ndim(h) else h
+    steps = np.broadcast_to(np.asarray(h, float), (n - 1,))
     v = np.zeros((n, robot.nv))
     for k in range(1, n):
-        v[k] = K.difference(robot, q[k - 1], q[k]) / h
+        v[k] = K.difference(robot, q[k - 1], q[k]) / steps[k - 1]
     v[0] = v[1]
     x[L.idx["v"]] = v
     H = np.array([K.centroidal_momentum(robot, q[k], v[k]) for k in range(n)])
@@ -76,8 +84,8 @@ def kinematic_guess(tr: Transcription, base: np.ndarray, points: dict[str, np.nd
     return x
 
 
-def _backward_rate(values: np.ndarray, h: float) -> np.ndarray:
-    """Backward differences (values_k - values_{k-1}) / h per knot, the first knot taking the
-    second's."""
-    diff = np.diff(values, axis=0) / h
+def _backward_rate(values: np.ndarray, h) -> np.ndarray:
+    """Backward differences (values_k - values_{k-1}) / h per knot (h one step or (N-1,)), the
+    first knot taking the second's."""
+    diff = np.diff(values, axis=0) / (h if np.ndim(h) == 0 else np.asarray(h)[:, None])
     return np.vstack([diff[:1], diff])

@@ -172,7 +172,11 @@ class KnotConstraintSet(ConstraintSet):
         added): the metres by which a pair at its knots is closer than d_min."""
         if self.judged is None:
             return None
-        return self.judged.shortfall_many(q[[k for kt in self.knot_tuples for k in kt]])
+        return self.judged.shortfall_many(self.configurations(q))
+
+    def configurations(self, q) -> np.ndarray:
+        """(K, nq) the configurations the constraint acts on, from the knots' q (N, nq)."""
+        return q[[k for kt in self.knot_tuples for k in kt]]
 
     def knots(self, problem) -> np.ndarray:
         return np.unique([k for kt in self.knot_tuples for k in kt])
@@ -231,14 +235,14 @@ class InterpolatedCollision(ConstraintSet):
     def knots(self, problem) -> np.ndarray:
         return np.unique(np.r_[self.intervals, self.intervals + 1])
 
-    def _between(self, q) -> np.ndarray:
-        """(K, S, nq) the interpolated configurations of the K intervals."""
+    def configurations(self, q) -> np.ndarray:
+        """(K, S, nq) the interpolated configurations of the K intervals, from the knots' q."""
         s = self.fractions[None, :, None]
         return (1 - s) * q[self.intervals, None] + s * q[self.intervals + 1, None]
 
     def add_rows(self, problem, rows, s):
         q, ix = s["q"], problem.layout.idx
-        qs = self._between(q)
+        qs = self.configurations(q)
         k, m, nq = qs.shape
         g, jq = self.constraint.evaluate_many(qs.reshape(k * m, nq))
         g, jq = g.reshape(k, m), jq.reshape(k, m, nq)
@@ -248,7 +252,7 @@ class InterpolatedCollision(ConstraintSet):
                             (ix["q"][self.intervals + 1], -(w * jq).sum(axis=1)[:, None])], inequality=True)
 
     def measured(self, problem, q) -> float:
-        qs = self._between(q)
+        qs = self.configurations(q)
         return self.judged.shortfall_many(qs.reshape(-1, qs.shape[-1]))
 
 

@@ -18,13 +18,22 @@ block      shape      meaning [unit]
 ``h``      (N-1, 1)   time steps [s]
 =========  =========  ==================================================================
 
-Constraints. Linear ones (kept exact in the convex subproblem): Newton's law
-m rdd_k = sum_j F_jk + m g at every knot, forces and torques zero out of stance, contact
-torques within ``torque_limit`` [N m] per axis when given, bounds (joint limits,
-time steps, total time), and whatever a scenario adds (periodicity, symmetry, COM bounds).
-Convex: friction cones ||F_xy|| <= mu F_z of every stance force (second-order cones), or with
-``friction="pyramid"`` the inscribed pyramid of ``pyramid_edges`` facets as linear rows.
-Nonlinear, with analytic Jacobians, as ``c(x) = 0`` or ``c(x) >= 0`` rows:
+Contacts. Each stance point is paired, knot by knot, with a surface of the environment
+(:mod:`wholebody.surfaces`, given in the :class:`ContactSchedule`): a plane at any height and
+tilt with its own mu, or a bar that a hand grasps. Stance knots given no surface are on the
+ground, the level plane at ``terrain_height`` with friction ``mu``.
+
+Constraints. Linear ones (kept exact in the convex subproblem), in named linear sets
+(:meth:`Transcription.linear_set`): Newton's law m rdd_k = sum_j F_jk + m g at every knot,
+the total time, the grasp torques in their bars' bounds (bar frame), and whatever a scenario
+adds (periodicity, symmetry); bounds (joint limits, time steps, forces and torques zero out of
+stance, ``torque_limit`` [N m] per axis for ``torque_points``, :meth:`Transcription.add_bound`).
+Convex (:mod:`.cones`): the friction cone of every stance force on a plane, around its normal
+(second-order cones), or with ``friction="pyramid"`` the inscribed pyramid of
+``pyramid_edges`` facets as linear rows; the force bound of every grasp.
+Nonlinear, with analytic Jacobians, as ``c(x) = 0`` or ``c(x) >= 0`` rows, in the constraint
+sets of ``self.sets`` (:mod:`.sets`, each with its equation; :meth:`Transcription.add_set`
+adds one and returns a handle that reads, removes or relaxes it):
 
 * kinematic coupling: com(q_k) = r_k and A(q_k) v_k = [k_k; m rd_k] (linear rows over m);
 * Euler: kd_k = sum_j (p_j(q_k) - r_k) x F_jk + sum_i tau_ik (units m g x m);
@@ -38,9 +47,12 @@ Nonlinear, with analytic Jacobians, as ``c(x) = 0`` or ``c(x) >= 0`` rows:
   the momenta only makes the plan consistent with rigid-body dynamics up to the O(h)
   discretization. ``scheme="original"`` keeps the original rows (trapezoid r, angular
   coupling only) for comparison;
-* contact schedule: a stance point is on the terrain (z = terrain + radius) and does not slide
-  between consecutive stance knots; a swing point clears the terrain by ``clearance`` (one
-  height for every swing knot, or a (P, N) array per point and knot).
+* contact kinematics: a stance point on its surface (a plane: n . p = n . o + radius; a bar: on
+  its axis, within its length), not sliding between consecutive stance knots on the same
+  surface; a swing point clears the ground by ``clearance`` (one height for every swing knot,
+  or a (P, N) array per point and knot, -inf for none);
+* the :mod:`wholebody.constraints` constraints of :meth:`Transcription.add_constraint` at their
+  knots, and collision between knots (:meth:`Transcription.add_interpolated_collision`).
 
 Cost (convex quadratic): sum_k h0 [(q_k - q_nom)^T Q (q_k - q_nom) + v_k^T Qv v_k +
 rdd_k^T Qc rdd_k + F_k^T Q_F F_k] with forces in newtons and h0 the nominal time step, a fixed
@@ -67,6 +79,7 @@ set                                 unit of a row
 ``integration rd``                  m/s
 ``integration k``                   m g x 1 m x 1 s (angular momentum over m g)
 linear rows (Newton)                m/s^2 over g, i.e. m g per m
+friction cones, grasp force bounds  m g
 a collision set (``MinDistance``)   the larger of its penalty (solved with d_min raised by
                                     the hinge's blind band, ``MinDistance.blind_band``) and
                                     the metres by which a pair is closer than d_min
@@ -393,7 +406,8 @@ class Transcription:
     def add_bound(self, block: str, knots, index=None, lower=None, upper=None) -> None:
         """Bound variables: ``lower <= x[block][k, index] <= upper`` at every knot k of
         ``knots`` (an int, a sequence, a range or ``"all"``), for the columns ``index`` of the
-        block (an int, a sequence, or None for all; a DOF name of q or v works too). A bound
+        block (an int, a sequence, or None for all; a DOF name of q or v works too, and a
+        contact point's name stands for its three columns of F or tau). A bound
         left None keeps its present value; setting both equal fixes the variable. The new
         bound replaces the old one, so a bound may also be relaxed."""
         idx = self.layout.idx
@@ -425,15 +439,33 @@ class Transcription:
         return ks
 
     def _bound_columns(self, block, index, width) -> np.ndarray:
+        """Column numbers of ``index``: numbers, DOF names of q or v, or contact point names of
+        F and tau (their three columns)."""
         if index is None:
             return np.arange(width)
-        names = list(self.robot.dof_names) if block in ("q", "v") else []
+        names = self._column_names(block)
         given = np.atleast_1d(index).tolist()
-        cols = [names.index(i) if isinstance(i, str) and i in names else i for i in given]
-        if not all(isinstance(c, int) and not isinstance(c, bool) and 0 <= c < width for c in cols):
-            raise TranscriptionError(f"index {given} of block {block!r} must be column numbers in "
-                                     f"0..{width - 1}" + (" or DOF names" if names else ""))
+        cols = []
+        for i in given:
+            named = names.get(i, []) if isinstance(i, str) else [i]
+            cols += named
+            if not named or not all(isinstance(c, int) and not isinstance(c, bool) and 0 <= c < width
+                                    for c in named):
+                kinds = {"q": " or DOF names", "v": " or DOF names", "F": " or contact point names",
+                         "tau": " or torque point names"}
+                raise TranscriptionError(f"index {given} of block {block!r} must be column numbers in "
+                                         f"0..{width - 1}" + kinds.get(block, ""))
         return np.asarray(cols, int)
+
+    def _column_names(self, block) -> dict[str, list[int]]:
+        if block in ("q", "v"):
+            return {name: [i] for i, name in enumerate(self.robot.dof_names)}
+        if block == "F":
+            return {p.name: [3 * j, 3 * j + 1, 3 * j + 2] for j, p in enumerate(self.points)}
+        if block == "tau":
+            return {self.points[j].name: [3 * i, 3 * i + 1, 3 * i + 2]
+                    for i, j in enumerate(self.torque_points)}
+        return {}
 
     def add_linear(self, idx, coef, lower: float, upper: float, name: str = "linear constraints"):
         """Add the linear constraint lower <= sum coef_i x[idx_i] <= upper, to the linear set

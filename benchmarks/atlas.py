@@ -1,0 +1,88 @@
+"""Atlas scenes (Fig. 3): solve time, iterations, violation, cost, flight, residual and the
+closest collision pair, by IPOPT and by SCP from the same initial guess, side by side.
+
+    python benchmarks/atlas.py [--scene running] [--method scp|ipopt] [--knots N] [--between K]
+                               [--save DIR]
+
+The last line is one JSON object: {"scenes": {NAME: {"converged", "solve_s", "iterations",
+"max_violation", "cost", "flight_knots", "base_residual_mg", "min_distance_m",
+"certificate_passed", "method", "scp": {the same keys}}}}: the top-level figures are the
+scene's solver's (IPOPT, ``atlas_running.METHOD``), ``scp`` holds SCP's from the same guess.
+``min_distance_m`` is the closest pair of the scene's collision models over the knots (and the
+interpolated configurations when the scene has them); ``base_residual_mg`` the plan
+certificate's whole-body floating-base residual.
+There is no published time to compare with: the paper gives none, and no open peer plans
+these scenes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+import wholebody
+from wholebody import trajopt
+from wholebody.scenarios import atlas_running as AR
+from wholebody.verify import airborne_knots, longest_run
+
+
+def closest_pair(tr, x) -> float:
+    """The smallest pair distance [m] of the problem's collision sets, at the configurations
+    each set acts on."""
+    q = tr.layout.get(x, "q")
+    closest = np.inf
+    for cset in tr.sets:
+        model = getattr(getattr(cset, "judged", None), "model", None)
+        if model is None:
+            continue
+        qs = cset.configurations(q).reshape(-1, q.shape[1])
+        closest = min(closest, min(model.min_distance(qk) for qk in qs))
+    return float(closest)
+
+
+def run(scene: AR.Running, method: str, robot, save: Path | None) -> dict:
+    tr, x0 = AR.build(scene, robot)
+    limit = 2000 if method == "ipopt" else 300
+    result = trajopt.solve(tr, x0, method=method, progress=False, max_iterations=limit)
+    traj = tr.trajectory(result.x)
+    report = AR.certificate(tr, traj, scene)
+    if save is not None:
+        traj.save(save / f"running_N{scene.num_knots}_{method}.npz")
+    out = {"method": method, "converged": bool(result.success and result.converged),
+           "feasible": result.success,
+           "solve_s": result.time_s, "iterations": result.iterations, "max_violation": result.max_violation,
+           "cost": result.cost, "flight_knots": longest_run(airborne_knots(robot, traj)),
+           "base_residual_mg": report.value("inverse dynamics floating-base residual"),
+           "min_distance_m": closest_pair(tr, result.x), "certificate_passed": report.passed}
+    print(f"running N={scene.num_knots} {method:5s} {result.status():32s} {out['solve_s']:6.1f} s  "
+          f"{out['iterations']:4d} it  violation {out['max_violation']:.1e}  cost {out['cost']:.5g}  "
+          f"flight knots {out['flight_knots']}  residual {out['base_residual_mg']:.3f} m g  "
+          f"closest pair {out['min_distance_m']:.4f} m  certificate "
+          f"{'passed' if report.passed else 'FAILED: ' + ', '.join(report.failed())}", flush=True)
+    return out
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scene", choices=sorted(AR.SCENES), default="running")
+    parser.add_argument("--method", choices=["scp", "ipopt"], help="only this solver (default: both)")
+    parser.add_argument("--knots", type=int, default=AR.REFERENCE_KNOTS)
+    parser.add_argument("--between", type=int, default=AR.Running().between,
+                        help="collision configurations per interval (default: the scene's)")
+    parser.add_argument("--save", type=Path, metavar="DIR")
+    args = parser.parse_args()
+    if args.save:
+        args.save.mkdir(parents=True, exist_ok=True)
+    robot = wholebody.load_robot("atlas")
+    scene = AR.Running(num_knots=args.knots, between=args.between)
+    out = run(scene, args.method or AR.METHOD, robot, args.save)
+    if args.method is None:
+        out["scp"] = run(scene, "scp", robot, args.save)
+    print(json.dumps({"scenes": {args.scene: out}}))
+
+
+if __name__ == "__main__":
+    main()

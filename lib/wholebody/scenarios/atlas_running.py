@@ -1,0 +1,288 @@
+"""Atlas running at 2 m/s with heel-toe contact: the periodic half stride of the paper's
+Fig. 3 (testRunning.m of the 2014 MATLAB planner; every number and its source:
+``docs/scenes/atlas_running.md``).
+
+The half stride runs from one apex of flight to the next: flight, the left foot lands flat
+(toe and heel), rolls onto its toe, takes off, flight. Its last knot is the left/right mirror
+image of its first, shifted forward by half a stride, so the half stride joined to its mirror
+image is one full stride.
+
+Adaptations from the original's Atlas v3 (34 DOF) to this project's Atlas v5 (36 DOF):
+
+* toe and heel points: the v5 sole corners ``l_foot_toe_in``/``_out`` and
+  ``l_foot_heel_in``/``_out`` (the original's (0.178, +-0.0624, -0.0811) and (-0.082, ...) in
+  the v3 foot frame);
+* the mirror map comes from the v5 joint names and axes (:meth:`~wholebody.trajopt.gait.Mirror.
+  from_robot`: an arm has 7 joints, shz/shx/ely/elx/uwy/mwx/lwy, each sign from its axis),
+  where the original listed v3's pairs by hand;
+* the neck joint ``neck_ay`` frozen at 0;
+* the gaze on ``head_camera``'s viewing axis (its z axis, optical convention) within 15 degrees
+  of world +x, where the original used the head link's x axis;
+* the nominal posture is the v5 model's standing posture (arms down and out, knees bent 0.9
+  rad), not v3's qstar: the posture cost pulls toward it;
+* forces are scheduled on the toe from the first toe knot after touch-down and on the heel from
+  the first heel knot after touch-down, as in the original (active_knot = in_stance(2:end)):
+  with backward Euler the force of knot k acts over the interval before it, which at the
+  touch-down knot would push the foot before it lands;
+* the COM is r = com(q) and both momenta are integrated (this project's "momentum" scheme), so
+  the half-periodicity on q and v ties the COM velocity, H and (in flight, where it is 0) H'
+  too; the original tied those separately.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import kinematics as K
+from ..collision import CollisionModel, WorldBox
+from ..constraints import GazeDirection, MinDistance
+from ..robot import Robot, load_robot
+from ..trajopt.gait import Mirror, PhaseTable, cycles, other_side, periodic_ties, piece, vertical_profile
+from ..trajopt.initial_guess import kinematic_guess
+from ..trajopt.transcription import Transcription, TranscriptionError
+from ..verify import verify_trajectory
+
+TOES = ("l_foot_toe_in", "l_foot_toe_out")
+HEELS = ("l_foot_heel_in", "l_foot_heel_out")
+RIGHT_SOLE = ("r_foot_toe_in", "r_foot_toe_out", "r_foot_heel_in", "r_foot_heel_out")
+POINTS = TOES + HEELS + RIGHT_SOLE      # the right sole never lands: its corners only clear the ground
+REFERENCE_KNOTS = 20                    # the paper's N
+TOE_SPAN, HEEL_SPAN = (7, 15), (7, 12)  # 1-based stance knots at N = 20 (toe_first = false)
+MU = 1.0
+GAZE_HALF_ANGLE = np.radians(15.0)
+D_MIN = 0.03                            # [m]
+APEX_BASE_HEIGHT = 0.83                 # [m], the initial guess's base height at the apex
+FLIGHT_STEP = 0.016                     # [s], the initial guess's time step in flight
+CLEARANCE_RAMP = 0.06                   # [s], see _clearance: about two time steps
+STEP_WIDENING = 0.04                    # [m], each sole this much further out than standing
+SWING_BASE = 0.08                       # [m], the swing sole's height at lift-off and touch-down
+SWING_LIFT = 0.15                       # [m], the initial guess's swing-foot arc
+FORCE_WEIGHT = 1e-3                     # Q_force (see docs/scenes/atlas_running.md)
+# The solver this scene is planned with. SCP stalls on it with collision avoidance: measured
+# from this initial guess, its trust region shrank to 3e-4 with the angular-momentum
+# integration 3e-3 to 8e-3 m g m s off at the touch-down step, while pairs of leg shapes sat
+# at d_min (the hinge penalty's gradient vanishes there). Without collision it converges
+# (130 iterations, 166 s); IPOPT converges with it (468 iterations, 116 s).
+METHOD = "ipopt"
+
+
+class RunningError(TranscriptionError):
+    """An ill-posed running problem (names the bad setting)."""
+
+
+@dataclass(frozen=True)
+class Running:
+    """A running half stride: ``speed`` [m/s], ``stride`` [m] (a full stride: two steps),
+    ``num_knots``; collision at the knots and at ``between`` configurations interpolated in each
+    interval (0: at the knots only; None: no collision)."""
+
+    speed: float = 2.0
+    stride: float = 2.0
+    num_knots: int = REFERENCE_KNOTS
+    between: int | None = 0
+
+    def __post_init__(self):
+        for name in ("speed", "stride"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise RunningError(f"{name} must be > 0, got {value}")
+        n = self.num_knots
+        if isinstance(n, bool) or not isinstance(n, int | np.integer):
+            raise RunningError(f"num_knots must be an integer, got {n!r}")
+        if n < 10:
+            raise RunningError(f"num_knots = {n} is too small for the schedule (flight, heel-toe stance, "
+                               f"flight): at least 10 knots")
+        if self.between is not None and (int(self.between) != self.between or self.between < 0):
+            raise RunningError(f"between must be an integer >= 0 or None, got {self.between}")
+
+    @property
+    def period(self) -> float:
+        """T = stride / 2 / speed [s], the half stride's duration."""
+        return self.stride / 2 / self.speed
+
+    def table(self) -> PhaseTable:
+        """The toe and heel spans of the paper's 20 knots, scaled to ``num_knots``."""
+        scale = (self.num_knots - 1) / (REFERENCE_KNOTS - 1)
+
+        def span(first, last):
+            return 1 + round((first - 1) * scale), 1 + round((last - 1) * scale)
+
+        spans = {p: span(*TOE_SPAN) for p in TOES} | {p: span(*HEEL_SPAN) for p in HEELS}
+        return PhaseTable(POINTS, self.num_knots, spans | {p: None for p in RIGHT_SOLE}, "running")
+
+
+SCENES = {"running": "a periodic half stride at 2 m/s, heel-toe contact on the left foot (Fig. 3)"}
+
+
+def _running(run: Running | str | None) -> Running:
+    if run is None or isinstance(run, Running):
+        return run or Running()
+    if run not in SCENES:
+        raise RunningError(f"unknown scene {run!r} for atlas; scenes: {sorted(SCENES)}")
+    return Running()
+
+
+def build(run: Running | str | None = None, robot: Robot | None = None):
+    """The transcription of the running half stride (a :class:`Running`, or a scene name of
+    SCENES) and its initial guess."""
+    run = _running(run)
+    robot = robot or load_robot("atlas")
+    n, T = run.num_knots, run.period
+    table = run.table()
+    home = robot.nominal_posture()
+    tr = Transcription(robot, n, table.schedule(), (T / (2 * n), 2 * T / n), (T, T), mu=MU,
+                       clearance=_clearance(run, table),
+                       q_nominal=home, Q=_posture_weights(robot), Qv=_velocity_weights(robot), Q_comddot=1.0,
+                       Q_force=FORCE_WEIGHT)
+    touchdown = {p: table.spans[p][0] - 1 for p in TOES + HEELS}
+    for point, k in touchdown.items():              # forces from the knot after touch-down
+        tr.add_bound("F", k, point, 0.0, 0.0)
+    tr.add_bound("q", "all", "neck_ay", 0.0, 0.0)
+    tr.add_bound("r", 0, [0, 1], 0.0, 0.0)
+    tr.add_bound("rd", 0, 2, 0.0, 0.0)
+    tr.add_bound("r", n - 1, 0, run.stride / 2, run.stride / 2)
+    tr.add_constraint(GazeDirection(robot, "head_camera", [0, 0, 1], [1, 0, 0], GAZE_HALF_ANGLE,
+                                    name="head gaze"), range(n))
+    _half_periodicity(tr, robot)
+    if run.between is not None:
+        _collision(tr, robot, table, run.between)
+    return tr, initial_guess(tr, run, table, home)
+
+
+def _clearance(run: Running, table: PhaseTable) -> np.ndarray:
+    """(P, N) clearance of the sole corners from the ground: D_MIN (the original's collision
+    distance between the feet and the ground, see :func:`_collision`) at swing knots at least
+    CLEARANCE_RAMP from the foot's stance, in this half stride or the mirrored one, growing
+    linearly from 0 towards it (:meth:`~wholebody.trajopt.gait.PhaseTable.clearance`); 0 for
+    the left heel while the toe is down (the original's heel clearance z >= 0).
+
+    Departure from the original, which held every body D_MIN from the ground at every flight
+    knot: then the foot must cover D_MIN in the last time step before touch-down, and with
+    the time steps of flight at their minimum (T/2N) the plan needs an angular-momentum jump at
+    touch-down that no force can make. Measured: SCP stalled with the angular-momentum
+    integration 4.1e-3 m g m s off, at the touch-down step, the trust region at 3e-4."""
+    h = run.period / (run.num_knots - 1)
+    clear = table.clearance(h, D_MIN, CLEARANCE_RAMP, partner=dict(zip(POINTS, _partners(), strict=True)))
+    toe_down = table.stance()[POINTS.index(TOES[0])]
+    for heel in HEELS:
+        clear[POINTS.index(heel), toe_down] = 0.0
+    return clear
+
+
+def _partners() -> list[str]:
+    return [other_side(p) for p in POINTS]
+
+
+def _posture_weights(robot: Robot) -> np.ndarray:
+    """Q = 1, but 0 on the base's x, y and yaw (free to move and turn)."""
+    Q = np.ones(robot.nq)
+    for name in ("floating_base_pos_x", "floating_base_pos_y", "floating_base_rot_z"):
+        Q[robot.dof_index(name)] = 0.0
+    return Q
+
+
+def _velocity_weights(robot: Robot) -> np.ndarray:
+    """Qv = 1, 10 on the arm joints."""
+    return np.array([10.0 if "_arm_" in name else 1.0 for name in robot.dof_names])
+
+
+def _half_periodicity(tr: Transcription, robot: Robot) -> None:
+    """q_0 = M q_{N-1} but for the base's forward position, v_0 = M v_{N-1} (M the left/right
+    mirror): with H = A(q) v and r = com(q) at every knot this ties the COM velocity and H."""
+    m = Mirror.from_robot(robot)
+    periodic_ties(tr, {"q": m.ties((robot.dof_index("floating_base_pos_x"),)), "v": m.ties()})
+
+
+def _collision(tr: Transcription, robot: Robot, table: PhaseTable, between: int) -> None:
+    """Every body at least D_MIN from every other (but the model's ignored pairs) and from the
+    ground, at every knot and at ``between`` configurations in each interval. The feet's
+    distance from the ground is held by the clearance rows of their sole corners instead
+    (:func:`_clearance`): as a pair of the smooth hinge penalty, whose gradient vanishes at
+    d_min, it stalled SCP (measured: the trust region shrank to 1e-4 with the violation at
+    5e-4 after 45 iterations, the feet hovering at d_min in flight)."""
+    model = CollisionModel(robot, world=[WorldBox.ground()], touching={"ground": ["l_foot", "r_foot"]})
+    bodies = MinDistance(model, D_MIN, name="collision")
+    tr.add_constraint(bodies, range(tr.N))
+    if between:
+        tr.add_interpolated_collision(bodies, np.arange(tr.N - 1), per_interval=between)
+
+
+def initial_guess(tr: Transcription, run: Running, table: PhaseTable, home) -> np.ndarray:
+    """A kinematic plan turned into a full guess (:func:`~wholebody.trajopt.initial_guess.
+    kinematic_guess`): the base upright, moving forward at the running speed, its height
+    following :func:`~wholebody.trajopt.gait.vertical_profile` from the apex height; each sole
+    on the ground, flat, around the COM's position at mid-stance, rolling onto its toe after
+    heel-off, and in swing on an arc of SWING_LIFT to its next foothold a stride ahead. The
+    right foot does in this half stride what the left does in the next."""
+    robot, n = tr.robot, tr.N
+    toe_first, toe_last = (s - 1 for s in table.spans[TOES[0]])
+    heel_last = table.spans[HEELS[0]][1] - 1
+    stance_steps = np.zeros(n - 1, bool)
+    stance_steps[toe_first:toe_last] = True             # the intervals ending at a stance knot
+    h = np.where(stance_steps, (run.period - FLIGHT_STEP * (~stance_steps).sum()) / stance_steps.sum(),
+                 FLIGHT_STEP)
+    t = np.r_[0.0, np.cumsum(h)]
+    pushed = np.zeros(n, bool)
+    pushed[toe_first + 1:toe_last + 1] = True           # forces from the knot after touch-down
+    base = np.tile(home[:6], (n, 1))
+    com_home = K.com(robot, home)
+    base[:, 3] = run.speed * t - (com_home[0] - home[3])
+    base[:, 5] = APEX_BASE_HEIGHT + vertical_profile(pushed, h)
+    events = np.array([t[toe_first], t[toe_last], t[heel_last]])     # touch-down, toe-off, heel-off
+    soles = {f"{side}_foot_sole": _sole_path(robot, home, run, t, side, *(events - delay))
+             for side, delay in (("l", 0.0), ("r", run.period))}
+    return kinematic_guess(tr, base, {}, h, frames=soles, restarts=3)
+
+
+def _sole_path(robot, home, run, t, side, t_down, t_off, t_heel_off, z0=0.0) -> np.ndarray:
+    """(N, 4, 4) sole poses of the ``side`` foot: planted flat at the COM's x at mid-stance
+    (plus the sole's home offset), STEP_WIDENING further out than standing, from ``t_down``
+    to ``t_off``; pitched about the toe after ``t_heel_off``; in swing on an arc to the
+    foothold a stride ahead, its orientation free (NaN); periodic over 2T."""
+    sole = K.frame_pose(robot, home, f"{side}_foot_sole")
+    toe = K.frame_pose(robot, home, f"{side}_foot_toe")[:3, 3] - sole[:3, 3]
+    t_mid = 0.5 * (t_down + t_heel_off)
+    width = sole[1, 3] + np.sign(sole[1, 3]) * STEP_WIDENING      # room for the swing foot
+    period = 2 * run.period
+    out = np.tile(np.eye(4), (t.size, 1, 1))
+    for k, tk in enumerate(t):
+        phase = (tk - t_down) % period                   # time since the last touch-down
+        hold = run.speed * (t_mid + (tk - t_down - phase)) + sole[0, 3]
+        out[k, :3, 3] = [hold, width, z0]
+        if phase <= t_off - t_down:
+            if phase > t_heel_off - t_down:              # rolling onto the toe
+                pitch = 0.5 * (phase - (t_heel_off - t_down)) / max(t_off - t_heel_off, 1e-9)
+                co, si = np.cos(pitch), np.sin(pitch)
+                rot = np.array([[co, 0, si], [0, 1, 0], [-si, 0, co]])
+                out[k, :3, :3] = rot
+                out[k, :3, 3] = [hold, width, z0] + toe - rot @ toe
+            continue
+        s = (phase - (t_off - t_down)) / (period - (t_off - t_down))
+        out[k, :3, :3] = np.nan                         # in swing, the sole's position only
+        out[k, 0, 3] = hold + run.stride * (0.5 - 0.5 * np.cos(np.pi * s))
+        out[k, 2, 3] = z0 + SWING_BASE + SWING_LIFT * np.sin(np.pi * s)
+    return out
+
+
+def next_period(traj, run: Running | str | None = None):
+    """The half stride that follows a planned one: its mirror image, half a stride ahead."""
+    run = _running(run)
+    robot = load_robot(traj.robot)
+    return piece(traj, 1, Mirror.from_robot(robot), (run.stride / 2, 0.0, 0.0), robot)
+
+
+def stride_cycles(traj, run: Running | str | None = None, count: int = 1):
+    """``count`` full strides: the half stride, its mirror image, and again."""
+    run = _running(run)
+    robot = load_robot(traj.robot)
+    return cycles(traj, count, Mirror.from_robot(robot), (run.stride / 2, 0.0, 0.0), robot)
+
+
+def certificate(tr: Transcription, traj, run: Running | str | None = None):
+    """The plan certificate (:func:`wholebody.verify.verify_trajectory`): the trajectory's own
+    checks, the collision constraints in metres at the knots, and the seam with the next half
+    stride."""
+    return verify_trajectory(tr.robot, traj, distances=tr.distance_constraints(),
+                             next_period=next_period(traj, run))

@@ -1,0 +1,83 @@
+"""Atlas running (Fig. 3): the scene's schedule, its bad input, and the plan's physics."""
+
+import numpy as np
+import pytest
+
+from wholebody import kinematics as K
+from wholebody.scenarios import atlas_running as AR
+from wholebody.verify import airborne_knots, longest_run
+
+
+def test_schedule_of_the_paper_and_scaled():
+    """N = 20: toe 7..15, heel 7..12 (1-based), forces from the knot after touch-down; the
+    spans scale with N."""
+    table = AR.Running().table()
+    assert table.spans["l_foot_toe_in"] == (7, 15) and table.spans["l_foot_heel_out"] == (7, 12)
+    fine = AR.Running(num_knots=39).table()
+    assert fine.spans["l_foot_toe_in"] == (13, 29) and fine.spans["l_foot_heel_in"] == (13, 23)
+    assert AR.Running().period == pytest.approx(0.5)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"speed": 0.0}, "speed must be > 0, got 0.0"),
+    ({"speed": -2.0}, "speed must be > 0, got -2.0"),
+    ({"stride": 0.0}, "stride must be > 0, got 0.0"),
+    ({"stride": float("nan")}, "stride must be > 0, got nan"),
+    ({"num_knots": 6}, r"num_knots = 6 is too small for the schedule"),
+    ({"num_knots": 20.5}, "num_knots must be an integer, got 20.5"),
+    ({"between": -1}, "between must be an integer >= 0 or None, got -1"),
+])
+def test_bad_running_settings(kwargs, message):
+    with pytest.raises(AR.RunningError, match=message):
+        AR.Running(**kwargs)
+
+
+def test_unknown_scene_lists_the_scenes(atlas):
+    with pytest.raises(AR.RunningError, match=r"unknown scene 'door2' for atlas; scenes: \['running'\]"):
+        AR.build("door2", atlas)
+
+
+def test_problem_has_the_facts_of_the_scene(atlas):
+    """Built without collision (fast): neck frozen, gaze set, half-periodic ties on q (not the
+    forward position) and v, forces zero at the touch-down knot, the COM's start and end."""
+    tr, x0 = AR.build(AR.Running(between=None), atlas)
+    neck = tr.layout.idx["q"][:, atlas.dof_index("neck_ay")]
+    assert np.all(tr.lower[neck] == 0) and np.all(tr.upper[neck] == 0)
+    f = tr.layout.idx["F"]
+    assert np.all(tr.upper[f[6]] == 0) and np.all(tr.upper[f[5]] == 0) and np.any(tr.upper[f[7]] > 0)
+    assert tr.set_handle("head gaze").knots.tolist() == list(range(20))
+    ties = tr.linear_set("periodicity")
+    assert ties.rows(x0).size == 2 * atlas.nq - 1
+    assert tr.lower[tr.layout.idx["r"][19, 0]] == tr.upper[tr.layout.idx["r"][19, 0]] == 1.0
+
+
+@pytest.fixture(scope="module")
+def plan(request):
+    from wholebody import trajopt
+
+    atlas = request.getfixturevalue("atlas")
+    tr, x0 = AR.build(AR.Running(), atlas)
+    result = trajopt.solve(tr, x0, method=AR.METHOD, progress=False, max_iterations=2000)
+    return tr, result, tr.trajectory(result.x)
+
+
+def test_running_converges_with_flight(atlas, plan):
+    tr, result, traj = plan
+    assert result.success, result.message
+    assert max(result.violation.values()) <= 1e-6
+    flying = airborne_knots(atlas, traj)
+    assert longest_run(flying) >= 2 and flying[0] and flying[-1]
+    speed = (traj.r[-1, 0] - traj.r[0, 0]) / traj.t[-1]
+    assert speed == pytest.approx(2.0, rel=0.01)
+
+
+def test_running_plan_is_physical(atlas, plan):
+    """The certificate (DART's inverse dynamics, the seam with the mirrored half stride, the
+    collision pairs in metres at the knots), the head within 15 degrees of +x, the neck still."""
+    tr, result, traj = plan
+    report = AR.certificate(tr, traj)
+    assert report.passed, report.table()
+    for q in traj.q:
+        axis = K.frame_pose(atlas, q, "head_camera")[:3, 2]
+        assert axis[0] >= np.cos(np.radians(15)) - 1e-6
+    assert np.abs(traj.q[:, atlas.dof_index("neck_ay")]).max() <= 1e-9
