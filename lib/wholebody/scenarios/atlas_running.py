@@ -26,7 +26,12 @@ Adaptations from the original's Atlas v3 (34 DOF) to this project's Atlas v5 (36
   touch-down knot would push the foot before it lands;
 * the COM is r = com(q) and both momenta are integrated (this project's "momentum" scheme), so
   the half-periodicity on q and v ties the COM velocity, H and (in flight, where it is 0) H'
-  too; the original tied those separately.
+  too; the original tied those separately;
+* the half stride ends with the base half a stride ahead of where it started, where the
+  original asked the COM to end at x = stride / 2: the v5 model is not quite left/right
+  symmetric (mtorso's COM is 13 mm off the mid-plane, as published), so a posture and its
+  mirror image put the COM at slightly different places over the feet, and with the COM tied
+  the mirrored half stride would start 0.14 mm off where this one ends (measured).
 """
 
 from __future__ import annotations
@@ -54,17 +59,20 @@ MU = 1.0
 GAZE_HALF_ANGLE = np.radians(15.0)
 D_MIN = 0.03                            # [m]
 APEX_BASE_HEIGHT = 0.83                 # [m], the initial guess's base height at the apex
-FLIGHT_STEP = 0.016                     # [s], the initial guess's time step in flight
+FLIGHT_TIME = 0.16                      # [s], the initial guess's two flight phases together
 CLEARANCE_RAMP = 0.06                   # [s], see _clearance: about two time steps
 STEP_WIDENING = 0.04                    # [m], each sole this much further out than standing
 SWING_BASE = 0.08                       # [m], the swing sole's height at lift-off and touch-down
 SWING_LIFT = 0.15                       # [m], the initial guess's swing-foot arc
 FORCE_WEIGHT = 1e-3                     # Q_force (see docs/scenes/atlas_running.md)
-# The solver this scene is planned with. SCP stalls on it with collision avoidance: measured
-# from this initial guess, its trust region shrank to 3e-4 with the angular-momentum
-# integration 3e-3 to 8e-3 m g m s off at the touch-down step, while pairs of leg shapes sat
-# at d_min (the hinge penalty's gradient vanishes there). Without collision it converges
-# (130 iterations, 166 s); IPOPT converges with it (468 iterations, 116 s).
+BACK_WEIGHT = 100.0                     # Q on the back joints (see docs/scenes/atlas_running.md)
+# The solver this scene is planned with. Neither converges reliably on it yet (issue 13).
+# SCP stalls with collision avoidance: measured from this initial guess, its trust region
+# shrank to 3e-4 with the angular-momentum integration 3e-3 to 8e-3 m g m s off at the
+# touch-down step, while pairs of leg shapes sat at d_min (the hinge penalty's gradient
+# vanishes there). Without collision, SCP converges (130 iterations, 166 s). IPOPT converged
+# with collision in 468 and 442 iterations (98-116 s) in two earlier configurations, and did
+# not in the committed one (2,000 iterations, 670 s, 1.4e-5 off in A(q) v = H).
 METHOD = "ipopt"
 
 
@@ -142,7 +150,8 @@ def build(run: Running | str | None = None, robot: Robot | None = None):
     tr.add_bound("q", "all", "neck_ay", 0.0, 0.0)
     tr.add_bound("r", 0, [0, 1], 0.0, 0.0)
     tr.add_bound("rd", 0, 2, 0.0, 0.0)
-    tr.add_bound("r", n - 1, 0, run.stride / 2, run.stride / 2)
+    x = tr.layout.idx["q"][:, robot.dof_index("floating_base_pos_x")]
+    tr.add_linear([x[n - 1], x[0]], [1.0, -1.0], run.stride / 2, run.stride / 2, "half a stride ahead")
     tr.add_constraint(GazeDirection(robot, "head_camera", [0, 0, 1], [1, 0, 0], GAZE_HALF_ANGLE,
                                     name="head gaze"), range(n))
     _half_periodicity(tr, robot)
@@ -176,10 +185,13 @@ def _partners() -> list[str]:
 
 
 def _posture_weights(robot: Robot) -> np.ndarray:
-    """Q = 1, but 0 on the base's x, y and yaw (free to move and turn)."""
+    """Q = 1, but 0 on the base's x, y and yaw (free to move and turn), and BACK_WEIGHT on the
+    back's three joints."""
     Q = np.ones(robot.nq)
     for name in ("floating_base_pos_x", "floating_base_pos_y", "floating_base_rot_z"):
         Q[robot.dof_index(name)] = 0.0
+    for name in ("back_bkz", "back_bky", "back_bkx"):
+        Q[robot.dof_index(name)] = BACK_WEIGHT
     return Q
 
 
@@ -221,8 +233,8 @@ def initial_guess(tr: Transcription, run: Running, table: PhaseTable, home) -> n
     heel_last = table.spans[HEELS[0]][1] - 1
     stance_steps = np.zeros(n - 1, bool)
     stance_steps[toe_first:toe_last] = True             # the intervals ending at a stance knot
-    h = np.where(stance_steps, (run.period - FLIGHT_STEP * (~stance_steps).sum()) / stance_steps.sum(),
-                 FLIGHT_STEP)
+    flight_step = FLIGHT_TIME / (~stance_steps).sum()
+    h = np.where(stance_steps, (run.period - FLIGHT_TIME) / stance_steps.sum(), flight_step)
     t = np.r_[0.0, np.cumsum(h)]
     pushed = np.zeros(n, bool)
     pushed[toe_first + 1:toe_last + 1] = True           # forces from the knot after touch-down

@@ -30,15 +30,7 @@ def kinematic_guess(tr: Transcription, base: np.ndarray, points: dict[str, np.nd
     with time steps h (one for all, or (N-1,)). IK at the first knot starts from ``q_seed``
     (default: the nominal posture), at each later knot from the previous one."""
     robot, L, n = tr.robot, tr.layout, tr.N
-    names = {p.name for p in robot.all_contact_points()}
-    for name, path in points.items():
-        if name not in names:
-            raise TranscriptionError(f"unknown contact point {name!r}; contact points: {sorted(names)}")
-        if np.shape(path) != (n, 3):
-            raise TranscriptionError(f"planned path of {name!r} has shape {np.shape(path)}, "
-                                     f"expected ({n}, 3)")
-    if robot.has_floating_base and np.shape(base) != (n, 6):
-        raise TranscriptionError(f"planned base has shape {np.shape(base)}, expected ({n}, 6)")
+    _check_plan(tr, base, points, frames)
     base_dofs = robot.dof_names[:6] if robot.has_floating_base else []
     q = np.empty((n, robot.nq))
     seed = tr.q_nominal if q_seed is None else q_seed
@@ -82,6 +74,24 @@ def kinematic_guess(tr: Transcription, base: np.ndarray, points: dict[str, np.nd
             for j in down:
                 x[L.idx["F"][k, 3 * j:3 * j + 3]] = push / down.size
     return x
+
+
+def _check_plan(tr: Transcription, base, points: dict, frames: dict | None) -> None:
+    robot, n = tr.robot, tr.N
+    names = {p.name for p in robot.all_contact_points()}
+    for name, path in points.items():
+        if name not in names:
+            raise TranscriptionError(f"unknown contact point {name!r}; contact points: {sorted(names)}")
+        if np.shape(path) != (n, 3):
+            raise TranscriptionError(f"planned path of {name!r} has shape {np.shape(path)}, "
+                                     f"expected ({n}, 3)")
+    for frame, poses in (frames or {}).items():
+        robot.frame(frame)
+        if np.shape(poses) != (n, 4, 4):
+            raise TranscriptionError(f"planned poses of {frame!r} have shape {np.shape(poses)}, "
+                                     f"expected ({n}, 4, 4)")
+    if robot.has_floating_base and np.shape(base) != (n, 6):
+        raise TranscriptionError(f"planned base has shape {np.shape(base)}, expected ({n}, 6)")
 
 
 def _backward_rate(values: np.ndarray, h) -> np.ndarray:
