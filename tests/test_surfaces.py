@@ -225,8 +225,11 @@ def test_set_handles_read_remove_and_relax(littledog):
     assert tr.violation(x)["COM floor"] == pytest.approx(0.15)
     handle.relax(0.2)
     assert handle.violation(x) == 0.0 and tr.violation(x)["COM floor"] == 0.0
+    assert handle.inequalities(x).all()
     handle.remove()
     assert "COM floor" not in tr.violation(x) and handle.set not in tr.sets
+    with pytest.raises(TranscriptionError, match="constraint set 'COM floor' was removed from the problem"):
+        handle.violation(x)
     coupling = tr.set_handle("coupling")
     assert coupling.blocks == ("q", "v", "r", "rd", "k") and coupling.violation(x) > 0
     euler = tr.set_handle("Euler")

@@ -274,21 +274,31 @@ class SetHandle:
     def knots(self) -> np.ndarray:
         return self.set.knots(self.problem)
 
-    def _mask(self, x):
-        c, *_, ineq = out = self.problem.nonlinear(x, jacobian=False)
-        return out, self.problem.row_owner == self.problem.sets.index(self.set)
+    def _rows(self, x):
+        """(values, inequality mask) of the set's rows at x."""
+        from .transcription import TranscriptionError
+
+        if not any(self.set is other for other in self.problem.sets):
+            raise TranscriptionError(f"constraint set {self.name!r} was removed from the problem")
+        c, *_, ineq = self.problem.nonlinear(x, jacobian=False)
+        mask = self.problem.row_owner == self.problem.sets.index(self.set)
+        return c[mask], ineq[mask]
 
     def rows(self, x) -> np.ndarray:
-        """The values of the set's rows at x (c = 0 or c >= 0, see ``inequalities``)."""
-        (c, *_), mask = self._mask(x)
-        return c[mask]
+        """The values of the set's rows at x: each row is c = 0, or c >= 0 where
+        :meth:`inequalities` says so."""
+        return self._rows(x)[0]
+
+    def inequalities(self, x) -> np.ndarray:
+        """Which of the set's rows are inequalities c >= 0 (the pattern, the same at every x)."""
+        return self._rows(x)[1]
 
     def violation(self, x) -> float:
         """The set's largest row violation at x (0 when it holds)."""
         from .transcription import row_violation
 
-        (c, *_, ineq), mask = self._mask(x)
-        return float(row_violation(c[mask], ineq[mask]).max(initial=0.0))
+        c, ineq = self._rows(x)
+        return float(row_violation(c, ineq).max(initial=0.0))
 
     def measured(self, x) -> float | None:
         """The violation in the user's units where the rows are a surrogate (metres short of

@@ -643,6 +643,7 @@ class Transcription:
         if not any(cset is other for other in self.sets):
             raise TranscriptionError(f"constraint set {cset.name!r} is not in the problem")
         self.sets = [other for other in self.sets if other is not cset]
+        self._bands.pop(id(cset), None)
         self._changed()
 
     def relax_set(self, cset: ConstraintSet, tolerance: float) -> None:
