@@ -1,9 +1,10 @@
 """Atlas running (Fig. 3): the scene's schedule, its bad input, and the plan's physics.
 
-The solve tests are opt-in (``WHOLEBODY_SLOW=1 ./run test tests/test_atlas_running.py``): the
-scene does not converge reliably yet. Measured by IPOPT from the scene's guess: 442 iterations
-(98 s) in one configuration, and 2,000 iterations (670 s) ending 1.4e-5 off in the committed one,
-oscillating around feasibility. SCP stalls with collision. Issue 13's note has the numbers."""
+The solve tests are opt-in (``WHOLEBODY_SLOW=1 ./run test tests/test_atlas_running.py``, about
+9 minutes): the scene does not converge reliably yet. They use the staged solve
+(``atlas_running.plan``: SCP without collision, then IPOPT with it), which converged once in
+497 s; IPOPT alone from the guess ended at its 2,000-iteration limit, and SCP stalls with
+collision (``docs/scenes/atlas_running.md``)."""
 
 import os
 
@@ -65,11 +66,8 @@ SLOW = pytest.mark.skipif(not os.environ.get("WHOLEBODY_SLOW"),
 
 @pytest.fixture(scope="module")
 def plan(request):
-    from wholebody import trajopt
-
     atlas = request.getfixturevalue("atlas")
-    tr, x0 = AR.build(AR.Running(), atlas)
-    result = trajopt.solve(tr, x0, method=AR.METHOD, progress=False, max_iterations=2000)
+    tr, result, _ = AR.plan(AR.Running(), atlas)          # the staged solve
     return tr, result, tr.trajectory(result.x)
 
 

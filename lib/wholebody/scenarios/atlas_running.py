@@ -72,7 +72,8 @@ BACK_WEIGHT = 100.0                     # Q on the back joints (see docs/scenes/
 # touch-down step, while pairs of leg shapes sat at d_min (the hinge penalty's gradient
 # vanishes there). Without collision, SCP converges (130 iterations, 166 s). IPOPT converged
 # with collision in 468 and 442 iterations (98-116 s) in two earlier configurations, and did
-# not in the committed one (2,000 iterations, 670 s, 1.4e-5 off in A(q) v = H).
+# not in the committed one (2,000 iterations, 670 s, 1.4e-5 off in A(q) v = H). The staged
+# solve of plan() converged in the committed one (497 s).
 METHOD = "ipopt"
 
 
@@ -298,3 +299,22 @@ def certificate(tr: Transcription, traj, run: Running | str | None = None):
     stride."""
     return verify_trajectory(tr.robot, traj, distances=tr.distance_constraints(),
                              next_period=next_period(traj, run))
+
+
+def plan(run: Running | str | None = None, robot: Robot | None = None, max_iterations: int = 2000):
+    """The staged solve: SCP on the problem without collision from the kinematic guess, then
+    METHOD on the whole problem from there. Returns (transcription, result of the second
+    stage, result of the first). Measured once (2 cores, with the test suite running beside
+    it): the second stage converged in 912 IPOPT iterations where IPOPT from the guess did not
+    in 2,000."""
+    from .. import trajopt
+
+    run = _running(run)
+    robot = robot or load_robot("atlas")
+    free, x0 = build(Running(run.speed, run.stride, run.num_knots, None), robot)
+    first = trajopt.solve(free, x0, progress=False)
+    if run.between is None:
+        return free, first, first
+    tr, _ = build(run, robot)
+    second = trajopt.solve(tr, first.x, method=METHOD, progress=False, max_iterations=max_iterations)
+    return tr, second, first
