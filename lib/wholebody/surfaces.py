@@ -231,6 +231,21 @@ def from_description(row, name: str):
     return Bar(row[1:4], row[4:7], row[7], GraspWrench(*row[8:11]), name)
 
 
+def distinct(items) -> list:
+    """The surfaces among ``items`` (None skipped), each once, in order of first appearance.
+    Surfaces are told apart by identity: two equal planes given as two objects stay two."""
+    out = []
+    for item in items:
+        if item is not None and index_of(item, out) < 0:
+            out.append(item)
+    return out
+
+
+def index_of(surface, surfaces) -> int:
+    """The position of ``surface`` (by identity) in ``surfaces``, -1 when absent or None."""
+    return next((i for i, s in enumerate(surfaces) if s is surface), -1)
+
+
 def check_surface(surface, what: str):
     if not isinstance(surface, Plane | Bar):
         kinds = ", ".join(k.__name__ for k in SURFACE_KINDS.values())
@@ -238,5 +253,5 @@ def check_surface(surface, what: str):
     return surface
 
 
-__all__ = ["Bar", "GraspWrench", "Plane", "SurfaceError", "SURFACE_KINDS", "check_surface",
-           "from_description", "tangents"]
+__all__ = ["Bar", "GraspWrench", "Plane", "SurfaceError", "SURFACE_KINDS", "check_surface", "distinct",
+           "from_description", "index_of", "tangents"]

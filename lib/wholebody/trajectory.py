@@ -155,18 +155,15 @@ class Trajectory:
 
 
 def _surface_arrays(surfaces: dict) -> dict[str, np.ndarray]:
-    distinct = []
-    for row in surfaces.values():
-        for s in row:
-            if s is not None and not any(s is d for d in distinct):
-                distinct.append(s)
-    if not distinct:
+    from .surfaces import distinct, index_of
+
+    table = distinct(s for row in surfaces.values() for s in row)
+    if not table:
         return {}
-    out = {"surfaces": np.array([s.describe() for s in distinct]),
-           "surface_names": np.array([s.name for s in distinct])}
+    out = {"surfaces": np.array([s.describe() for s in table]),
+           "surface_names": np.array([s.name for s in table])}
     for point, row in surfaces.items():
-        out[f"surface/{point}"] = np.array([-1 if s is None else [d is s for d in distinct].index(True)
-                                            for s in row])
+        out[f"surface/{point}"] = np.array([index_of(s, table) for s in row])
     return out
 
 

@@ -409,7 +409,7 @@ def airborne_knots(robot: Robot, traj, terrain_height: float | None = None,
     ``terrain_height``, by default the trajectory's, where they name none). A flight phase
     lasting at least one knot interval is two consecutive True."""
     from . import kinematics as K
-    from .surfaces import Plane
+    from .surfaces import Plane, distinct
 
     traj.check_robot(robot)
     points = {p.name: p for p in robot.all_contact_points()}
@@ -418,10 +418,8 @@ def airborne_knots(robot: Robot, traj, terrain_height: float | None = None,
     if unknown:
         raise UnknownNameError("contact point", unknown[0], sorted(points))
     terrain = traj.terrain_height if terrain_height is None else float(terrain_height)
-    surfaces = []
-    for row in contact_surfaces(traj, traj.stance, traj.mu, terrain).values():
-        surfaces += [s for s in row if s is not None and not any(s is d for d in surfaces)]
-    surfaces = surfaces or [Plane.ground(terrain)]
+    table = contact_surfaces(traj, traj.stance, traj.mu, terrain)
+    surfaces = distinct(s for row in table.values() for s in row) or [Plane.ground(terrain)]
     radius = np.array([points[nm].radius for nm in names])
     pos = np.array([K.contact_positions(robot, q, [points[nm] for nm in names]) for q in traj.q])
     gaps = np.array([surface.gap(pos, radius) for surface in surfaces])      # (S, N, P)

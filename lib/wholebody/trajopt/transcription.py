@@ -102,7 +102,7 @@ from .. import knot_kinematics
 from ..contact import ContactModelError
 from ..errors import DimensionError, WholeBodyError
 from ..robot import GRAVITY, Robot
-from ..surfaces import Bar, Plane, check_surface
+from ..surfaces import Bar, Plane, check_surface, index_of
 from .cones import ConeGroup
 from .costs import Costs, FactorCost, QuadraticCost
 from .layout import Layout, knot_rows
@@ -179,9 +179,9 @@ class ContactSchedule:
                         raise TranscriptionError(f"{point!r} is scheduled on two surfaces at knot {k}: "
                                                  f"{named[k].name!r} and {surface.name!r}")
                     named[k] = surface
-                if not any(surface is s_ for s_ in surfaces):
+                if index_of(surface, surfaces) < 0:
                     surfaces.append(surface)
-                index[j, ks] = next(i for i, s_ in enumerate(surfaces) if s_ is surface)
+                index[j, ks] = index_of(surface, surfaces)
         return surfaces, index
 
 
