@@ -22,11 +22,11 @@ import json
 from pathlib import Path
 
 import numpy as np
+from plan_record import plan_record, print_record
 
 import wholebody
 from wholebody import trajopt
 from wholebody.scenarios import atlas_running as AR
-from wholebody.verify import airborne_knots, longest_run
 
 
 def closest_pair(tr, x) -> float:
@@ -51,17 +51,9 @@ def run(scene: AR.Running, method: str, robot, save: Path | None) -> dict:
     report = AR.certificate(tr, traj, scene)
     if save is not None:
         traj.save(save / f"running_N{scene.num_knots}_{method}.npz")
-    out = {"method": method, "converged": bool(result.success and result.converged),
-           "feasible": result.success,
-           "solve_s": result.time_s, "iterations": result.iterations, "max_violation": result.max_violation,
-           "cost": result.cost, "flight_knots": longest_run(airborne_knots(robot, traj)),
-           "base_residual_mg": report.value("inverse dynamics floating-base residual"),
-           "min_distance_m": closest_pair(tr, result.x), "certificate_passed": report.passed}
-    print(f"running N={scene.num_knots} {method:5s} {result.status():32s} {out['solve_s']:6.1f} s  "
-          f"{out['iterations']:4d} it  violation {out['max_violation']:.1e}  cost {out['cost']:.5g}  "
-          f"flight knots {out['flight_knots']}  residual {out['base_residual_mg']:.3f} m g  "
-          f"closest pair {out['min_distance_m']:.4f} m  certificate "
-          f"{'passed' if report.passed else 'FAILED: ' + ', '.join(report.failed())}", flush=True)
+    out = plan_record(robot, method, result, traj, report, min_distance_m=closest_pair(tr, result.x))
+    print_record(f"running N={scene.num_knots}", out, result, report,
+                 f"closest pair {out['min_distance_m']:.4f} m  ")
     return out
 
 

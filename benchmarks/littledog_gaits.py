@@ -26,11 +26,12 @@ import json
 import time
 from pathlib import Path
 
+from plan_record import plan_record, print_record
+
 import wholebody
 from wholebody import trajopt
 from wholebody.scenarios import littledog_gaits as G
 from wholebody.trajopt.scp import SCP, STATEMENTS, trust_scale
-from wholebody.verify import airborne_knots, longest_run
 
 ALL = ["walking_trot", "running_trot", "rotary_gallop", "bound"]
 
@@ -42,17 +43,8 @@ def run(name: str, method: str, scheme: str, save: Path | None, robot) -> dict:
     report = G.certificate(tr, traj, name)
     if save is not None:
         traj.save(save / f"{name}_{method}.npz")
-    out = {"method": method, "converged": bool(result.success and result.converged),
-           "feasible": result.success,
-           "solve_s": result.time_s, "iterations": result.iterations, "max_violation": result.max_violation,
-           "cost": result.cost, "flight_knots": longest_run(airborne_knots(robot, traj)),
-           "base_residual_mg": report.value("inverse dynamics floating-base residual"),
-           "certificate_passed": report.passed}
-    print(f"{name:14s} {method:5s} {result.status():32s} {out['solve_s']:6.1f} s  {out['iterations']:4d} it  "
-          f"violation {out['max_violation']:.1e}  cost {out['cost']:.4g}  "
-          f"flight knots {out['flight_knots']}  "
-          f"floating-base residual {out['base_residual_mg']:.3f} m g  certificate "
-          f"{'passed' if report.passed else 'FAILED: ' + ', '.join(report.failed())}", flush=True)
+    out = plan_record(robot, method, result, traj, report)
+    print_record(f"{name:14s}", out, result, report)
     return out
 
 
