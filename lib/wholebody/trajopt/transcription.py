@@ -489,6 +489,12 @@ class Transcription:
             raise TranscriptionError(f"no linear set {name!r}; linear sets: {names}")
         return LinearSetHandle(self, name)
 
+    def linear_excess(self, x) -> np.ndarray:
+        """How far each linear row is outside its bounds at x (0 where it holds)."""
+        a, lo, hi = self.linear_constraints()
+        ax = a @ x
+        return np.maximum(0, np.maximum(lo - ax, ax - hi))
+
     def linear_names(self) -> list[str]:
         return list(dict.fromkeys(r[4] for r in self._lin_rows))
 
@@ -736,9 +742,7 @@ class Transcription:
         c, _, _, _, ineq = self.nonlinear(x) if nonlinear is None else nonlinear
         violation = row_violation(c, ineq)
         out = {name: float(violation[self.row_sets == name].max()) for name in dict.fromkeys(self.row_sets)}
-        a, lo, hi = self.linear_constraints()
-        ax = a @ x
-        excess = np.maximum(0, np.maximum(lo - ax, ax - hi))
+        excess = self.linear_excess(x)
         names = np.array([r[4] for r in self._lin_rows])
         out.update({name: float(excess[names == name].max()) for name in self.linear_names()})
         out["variable bounds"] = float(np.maximum(0, np.maximum(self.lower - x, x - self.upper)).max())
@@ -768,7 +772,8 @@ class LinearSetHandle:
         return a[self._rows()] @ x
 
     def violation(self, x) -> float:
-        return self.problem.violation(x).get(self.name, 0.0)
+        """The largest excess of its rows over their bounds at x (0 when they hold)."""
+        return float(self.problem.linear_excess(x)[self._rows()].max(initial=0.0))
 
     def remove(self) -> None:
         self.problem._lin_rows = [r for r in self.problem._lin_rows if r[4] != self.name]
