@@ -174,15 +174,11 @@ def _clearance(run: Running, table: PhaseTable) -> np.ndarray:
     touch-down that no force can make. Measured: SCP stalled with the angular-momentum
     integration 4.1e-3 m g m s off, at the touch-down step, the trust region at 3e-4."""
     h = run.period / (run.num_knots - 1)
-    clear = table.clearance(h, D_MIN, CLEARANCE_RAMP, partner=dict(zip(POINTS, _partners(), strict=True)))
+    clear = table.clearance(h, D_MIN, CLEARANCE_RAMP, partner={p: other_side(p) for p in POINTS})
     toe_down = table.stance()[POINTS.index(TOES[0])]
     for heel in HEELS:
         clear[POINTS.index(heel), toe_down] = 0.0
     return clear
-
-
-def _partners() -> list[str]:
-    return [other_side(p) for p in POINTS]
 
 
 def _posture_weights(robot: Robot) -> np.ndarray:
