@@ -6,8 +6,8 @@ closest collision pair, by IPOPT and by SCP from the same initial guess, side by
 
 The last line is one JSON object: {"scenes": {NAME: {"converged", "solve_s", "iterations",
 "max_violation", "cost", "flight_knots", "base_residual_mg", "min_distance_m",
-"certificate_passed", "method", "scp": {the same keys}}}}: the top-level figures are the
-scene's solver's (IPOPT, ``atlas_running.METHOD``), ``scp`` holds SCP's from the same guess.
+"certificate_passed", "method", "ipopt": {the same keys}}}}: the top-level figures are the
+scene's solver's (SCP, ``atlas_running.METHOD``), ``ipopt`` holds IPOPT's from the same guess.
 ``min_distance_m`` is the closest pair of the scene's collision models over the knots (and the
 interpolated configurations when the scene has them); ``base_residual_mg`` the plan
 certificate's whole-body floating-base residual.
@@ -43,9 +43,9 @@ def closest_pair(tr, x) -> float:
     return float(closest)
 
 
-def run(scene: AR.Running, method: str, robot, save: Path | None) -> dict:
+def run(scene: AR.Running, method: str, robot, save: Path | None, ipopt_iterations: int) -> dict:
     tr, x0 = AR.build(scene, robot)
-    limit = 2000 if method == "ipopt" else 300
+    limit = ipopt_iterations if method == "ipopt" else 300
     result = trajopt.solve(tr, x0, method=method, progress=False, max_iterations=limit)
     traj = tr.trajectory(result.x)
     report = AR.certificate(tr, traj, scene)
@@ -61,6 +61,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scene", choices=sorted(AR.SCENES), default="running")
     parser.add_argument("--method", choices=["scp", "ipopt"], help="only this solver (default: both)")
+    parser.add_argument("--ipopt-iterations", type=int, default=2000, help="IPOPT's iteration limit")
     parser.add_argument("--knots", type=int, default=AR.REFERENCE_KNOTS)
     parser.add_argument("--between", type=int, default=AR.Running().between,
                         help="collision configurations per interval (default: the scene's)")
@@ -70,9 +71,10 @@ def main():
         args.save.mkdir(parents=True, exist_ok=True)
     robot = wholebody.load_robot("atlas")
     scene = AR.Running(num_knots=args.knots, between=args.between)
-    out = run(scene, args.method or AR.METHOD, robot, args.save)
+    out = run(scene, args.method or AR.METHOD, robot, args.save, args.ipopt_iterations)
     if args.method is None:
-        out["scp"] = run(scene, "scp", robot, args.save)
+        other = "ipopt" if AR.METHOD == "scp" else "scp"
+        out[other] = run(scene, other, robot, args.save, args.ipopt_iterations)
     print(json.dumps({"scenes": {args.scene: out}}))
 
 

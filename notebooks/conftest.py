@@ -1,5 +1,5 @@
-"""nbval collects every notebook here but the drafts below, whose solves do not converge
-reliably yet (they would make ``./run test`` fail or run for many minutes). Open a draft in
-Jupyter to run it."""
+"""nbval collects every notebook here but the drafts listed below (none at present): a draft
+is a notebook whose solve does not converge reliably yet, which would make ``./run test`` fail
+or run for many minutes. Open a draft in Jupyter to run it."""
 
-collect_ignore = ["05_atlas_running.ipynb"]
+collect_ignore: list[str] = []

@@ -1,12 +1,7 @@
 """Atlas running (Fig. 3): the scene's schedule, its bad input, and the plan's physics.
 
-The solve tests are opt-in (``WHOLEBODY_SLOW=1 ./run test tests/test_atlas_running.py``, about
-9 minutes): the scene does not converge reliably yet. They use the staged solve
-(``atlas_running.plan``: SCP without collision, then IPOPT with it), which converged once in
-497 s; IPOPT alone from the guess ended at its 2,000-iteration limit, and SCP stalls with
-collision (``docs/scenes/atlas_running.md``)."""
-
-import os
+The plan is solved once per test session by SCP from the kinematic guess, with collision
+avoidance at the knots (about 80 s on 2 cores, ``docs/scenes/atlas_running.md``)."""
 
 import numpy as np
 import pytest
@@ -59,19 +54,13 @@ def test_problem_has_the_facts_of_the_scene(atlas):
     assert tr.linear_set("half a stride ahead").rows(x0).size == 1
 
 
-SLOW = pytest.mark.skipif(not os.environ.get("WHOLEBODY_SLOW"),
-                          reason="Atlas running does not converge reliably yet (issue 13); "
-                                 "set WHOLEBODY_SLOW=1 to run its solve")
-
-
 @pytest.fixture(scope="module")
 def plan(request):
     atlas = request.getfixturevalue("atlas")
-    tr, result, _ = AR.plan(AR.Running(), atlas)          # the staged solve
+    tr, result = AR.plan(AR.Running(), atlas)
     return tr, result, tr.trajectory(result.x)
 
 
-@SLOW
 def test_running_converges_with_flight(atlas, plan):
     tr, result, traj = plan
     assert result.success, result.message
@@ -82,7 +71,6 @@ def test_running_converges_with_flight(atlas, plan):
     assert speed == pytest.approx(2.0, rel=0.01)
 
 
-@SLOW
 def test_running_plan_is_physical(atlas, plan):
     """The certificate (DART's inverse dynamics, the seam with the mirrored half stride, the
     collision pairs in metres at the knots), the head within 15 degrees of +x, the neck still.
@@ -93,6 +81,7 @@ def test_running_plan_is_physical(atlas, plan):
     assert set(report.failed()) <= {"joint torque / effort limit"}, report.table()
     assert report.value("inverse dynamics floating-base residual") < 0.25
     assert report.value("periodic seam: jump in q") <= 1e-6
+    assert report.value("collision: short of d_min = 0.03 m") <= 1e-6
     for q in traj.q:
         axis = K.frame_pose(atlas, q, "head_camera")[:3, 2]
         assert axis[0] >= np.cos(np.radians(15)) - 1e-6

@@ -210,3 +210,41 @@ def test_constraint_given_wrong_sizes(atlas):
     balance = C.QuasiStaticBalance(atlas, ["l_foot"])
     with pytest.raises(DimensionError, match="has 4 auxiliary variables"):
         balance.evaluate([atlas.nominal_posture()], np.zeros(3))
+
+
+def test_nearest_distances_rows_and_jacobian(atlas):
+    """NearestDistances: its rows are the smallest pair distances in increasing order, capped
+    at d_min + reach, the first the model's minimum distance; their Jacobian matches central
+    differences where no two pairs are within the finite-difference step of swapping rank."""
+    model = CollisionModel(atlas, world=[WorldBox.ground()], touching={"ground": ["l_foot", "r_foot"]})
+    c = C.NearestDistances(model, 0.03, slots=6, reach=0.03)
+    assert c.size == 6 and np.all(c.lower == 0.03) and c.units == "m" and c.blind_band() == 0.0
+    rng = np.random.default_rng(3)
+    checked = 0
+    for _ in range(30):
+        q = atlas.nominal_posture().copy()
+        q[6:] += rng.normal(scale=0.15, size=atlas.nq - 6)
+        g = c.values([q])
+        assert np.all(np.diff(g) >= 0) and np.all(g <= c.cap)
+        assert g[0] == pytest.approx(min(model.min_distance(q), c.cap), abs=1e-12)
+        found = np.sort([p.distance for p in model.distances(q, within=c.cap) if p.distance < c.cap])
+        if found.size == 0 or found.size > c.slots or np.min(np.diff(np.r_[found, c.cap])) < 1e-4 \
+                or found.min() < 0:
+            continue
+        fd_check(c, [q], eps=1e-7, atol=1e-5)
+        checked += 1
+    assert checked >= 3, checked
+    g, jac = c.evaluate_many(np.tile(atlas.nominal_posture(), (2, 1)))
+    np.testing.assert_array_equal(g[0], c.values([atlas.nominal_posture()]))
+
+
+def test_bad_nearest_distances_parameters(atlas):
+    model = CollisionModel(atlas)
+    for bad in (0, 2.5, True):
+        with pytest.raises(ConstraintError, match="slots must be an integer >= 1"):
+            C.NearestDistances(model, 0.03, slots=bad)
+    for bad in (0.0, -0.01, np.inf):
+        with pytest.raises(ConstraintError, match="reach must be a finite distance > 0 m"):
+            C.NearestDistances(model, 0.03, reach=bad)
+    with pytest.raises(ConstraintError, match=r"minimum distance d_min must be .* >= 0 m"):
+        C.NearestDistances(model, -0.03)

@@ -8,7 +8,7 @@ import scipy.sparse as sp
 
 from wholebody import kinematics as K
 from wholebody.collision import CollisionModel, WorldCapsule
-from wholebody.constraints import MinDistance
+from wholebody.constraints import MinDistance, NearestDistances
 from wholebody.errors import WholeBodyError
 from wholebody.surfaces import Bar, GraspWrench, Plane, SurfaceError
 from wholebody.testing import assert_jacobian_matches_finite_differences
@@ -147,16 +147,19 @@ def test_surface_sets_jacobian(atlas):
     assert_jacobian_matches_finite_differences(tr2, rotation_scale=0.3)
 
 
-def test_interpolated_collision_catches_what_the_knots_miss(littledog):
+@pytest.mark.parametrize("form", [MinDistance, NearestDistances])
+def test_interpolated_collision_catches_what_the_knots_miss(littledog, form):
     """LittleDog's body passes under a beam between two knots: at the knots every pair is
     far apart, between them the body comes within 3 cm. The set between knots sees it, in
-    metres at the interpolated configurations, and its Jacobian matches central differences."""
+    metres at the interpolated configurations, and its Jacobian matches central differences:
+    for the hinge penalty (one row per interval) and for the nearest pairs' distances (rows at
+    every interpolated configuration)."""
     feet = ["front_left_foot", "front_right_foot", "back_left_foot", "back_right_foot"]
     tr = Transcription(littledog, 3, ContactSchedule(feet, np.ones((4, 3), bool)), (0.02, 0.08), (0.04, 0.16))
     beam = WorldCapsule("beam", (0.0, -1.0, 0.225), (0.0, 1.0, 0.225), 0.02)
     model = CollisionModel(littledog, world=[beam], only_between=([], []))     # robot-world pairs only
-    at_knots = tr.add_constraint(MinDistance(model, 0.05, name="beam"), range(3))
-    handle = tr.add_interpolated_collision(MinDistance(model, 0.05, name="beam"), per_interval=3)
+    at_knots = tr.add_constraint(form(model, 0.05, name="beam"), range(3))
+    handle = tr.add_interpolated_collision(form(model, 0.05, name="beam"), per_interval=3)
     assert handle.name == "beam (between knots)" and list(handle.knots) == [0, 1, 2]
     rng = np.random.default_rng(1)
     x = np.zeros(tr.n)

@@ -213,7 +213,7 @@ def main(argv=None) -> int:
                       help=f"scene or gait name ({_gait_list()})")
     plan.add_argument("--out", default="plan.npz", help="trajectory file to write (default plan.npz)")
     plan.add_argument("--method", choices=list(SOLVERS),
-                      help="solver (default: the scene's: scp for LittleDog, ipopt for Atlas running): "
+                      help="solver (default: scp): "
                            + "; ".join(f"{s.name}: {s.about}" for s in SOLVERS.values()))
     plan.add_argument("--max-iterations", type=int,
                       help="solver iteration limit >= 0 (default: the solver's)")

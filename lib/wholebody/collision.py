@@ -408,28 +408,31 @@ class CollisionModel:
             return value
         grad = np.zeros(self.robot.nv)
         slopes = gamma_derivative(x) / scale if len(pairs) else []
-        sk = self.robot.skeleton
         for p, slope in zip(pairs, slopes, strict=True):
-            if slope == 0.0:
-                continue
-            b1 = sk.getBodyNode(p.body1)
-            b2 = None if p.body2 is None else sk.getBodyNode(p.body2)
-            if p.box_depth:
-                grad += slope * self._box_depth_gradient(p, b1, b2)
-                continue
-            p1, p2, dist = p.point1, p.point2, p.distance
-            if abs(dist) < 1e-9:
-                # Overlapping boxes come back as distance 0 with no witness points (and exactly
-                # touching shapes have no normal): push the shape centres apart instead.
-                p1, p2 = p.center1, p.center2
-                dist = max(float(np.linalg.norm(p1 - p2)), 1e-9)
-            n = (p1 - p2) / dist
-            jac = np.asarray(sk.getLinearJacobian(b1, b1.getWorldTransform().inverse().multiply(p1)))
-            if b2 is not None:
-                jac = jac - sk.getLinearJacobian(b2, b2.getWorldTransform().inverse().multiply(p2))
-            grad += slope * (n @ jac)
+            if slope != 0.0:
+                grad += slope * self.distance_gradient(p)
         return value, grad
 
+    def distance_gradient(self, p: PairDistance) -> np.ndarray:
+        """d(distance)/dq of the pair ``p`` (from :meth:`distances` at the skeleton's current
+        configuration) along tangent perturbations (nv,): n^T (J_1(p1) - J_2(p2)), with the
+        separating-axis depth for overlapping boxes."""
+        sk = self.robot.skeleton
+        b1 = sk.getBodyNode(p.body1)
+        b2 = None if p.body2 is None else sk.getBodyNode(p.body2)
+        if p.box_depth:
+            return self._box_depth_gradient(p, b1, b2)
+        p1, p2, dist = p.point1, p.point2, p.distance
+        if abs(dist) < 1e-9:
+            # Overlapping boxes come back as distance 0 with no witness points (and exactly
+            # touching shapes have no normal): push the shape centres apart instead.
+            p1, p2 = p.center1, p.center2
+            dist = max(float(np.linalg.norm(p1 - p2)), 1e-9)
+        n = (p1 - p2) / dist
+        jac = np.asarray(sk.getLinearJacobian(b1, b1.getWorldTransform().inverse().multiply(p1)))
+        if b2 is not None:
+            jac = jac - sk.getLinearJacobian(b2, b2.getWorldTransform().inverse().multiply(p2))
+        return n @ jac
 
     def _box_depth_gradient(self, p: PairDistance, b1, b2, eps: float = 1e-7) -> np.ndarray:
         """Tangent gradient (nv,) of minus the separating-axis depth of an overlapping box pair.

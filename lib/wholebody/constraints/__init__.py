@@ -3,14 +3,14 @@ depends on, values, bounds and analytic Jacobians. The same objects serve invers
 and, at one knot or across several, trajectory optimization."""
 
 from .base import Constraint, ConstraintError, SingleKnotConstraint
-from .collision import MinDistance
+from .collision import MinDistance, NearestDistances
 from .com import ComBounds, QuasiStaticBalance
 from .orientation import Gaze, GazeDirection, Orientation
 from .position import FixedPoint, PointInBox, PointInPolytope, point_and_jacobian
 from .posture import PostureBounds, PostureChange
 
 __all__ = [
-    "Constraint", "ConstraintError", "SingleKnotConstraint", "MinDistance", "ComBounds",
+    "Constraint", "ConstraintError", "SingleKnotConstraint", "MinDistance", "NearestDistances", "ComBounds",
     "QuasiStaticBalance", "Gaze", "GazeDirection", "Orientation", "FixedPoint", "PointInBox",
     "PointInPolytope",
     "point_and_jacobian", "PostureBounds", "PostureChange",

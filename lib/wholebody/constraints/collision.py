@@ -78,3 +78,65 @@ class MinDistance(SingleKnotConstraint):
         """The same constraint with d_min raised by ``margin`` [m] (same penalty scale): a
         penalty within tolerance then implies every pair at least d_min + margin - band."""
         return MinDistance(self.model, self.d_min + margin, self.penalty_scale, name=self.name)
+
+
+class NearestDistances(MinDistance):
+    """Every collision pair of ``model`` at least ``d_min`` [m] apart, as ``slots`` rows in
+    metres: the ``slots`` smallest pair distances, each capped at d_min + ``reach``,
+    d_(1) <= ... <= d_(slots), each >= d_min.
+
+    The same set as :class:`MinDistance` (when no more than ``slots`` pairs come within
+    d_min + reach), stated for a solver that linearizes its rows. The hinge penalty of
+    MinDistance is flat where the constraint becomes active, so its linearization says nothing
+    about which way a pair must move; here each active row is one pair's distance with its
+    gradient n^T (J_1(p1) - J_2(p2)), the linearization sequential convex programming uses
+    for collisions (TrajOpt, Schulman et al. 2014). The sorted, capped distances are continuous
+    in q; each row's slope changes where two pairs swap rank or a pair crosses the cap, and a
+    pair beyond the cap has no row until it comes within ``reach`` of d_min. Judged, like
+    MinDistance, by the smallest distance over all pairs."""
+
+    units = "m"
+
+    def __init__(self, model: CollisionModel, d_min: float, slots: int = 8, reach: float = 0.05,
+                 name="collision avoidance"):
+        if isinstance(slots, bool) or int(slots) != slots or slots < 1:
+            raise ConstraintError(f"slots must be an integer >= 1, got {slots!r}")
+        if not (np.isfinite(reach) and reach > 0):
+            raise ConstraintError(f"reach must be a finite distance > 0 m, got {reach}")
+        super().__init__(model, d_min, name=name)
+        self.slots, self.reach = int(slots), float(reach)
+        self.lower, self.upper = np.full(self.slots, self.d_min), np.full(self.slots, np.inf)
+        self.size = self.slots
+
+    @property
+    def cap(self) -> float:
+        return self.d_min + self.reach
+
+    def _single(self, q):
+        g = np.full(self.slots, self.cap)
+        jac = np.zeros((self.slots, self.robot.nv))
+        pairs = sorted((p for p in self.model.distances(q, within=self.cap) if p.distance < self.cap),
+                       key=lambda p: p.distance)
+        for s, p in enumerate(pairs[:self.slots]):
+            g[s], jac[s] = p.distance, self.model.distance_gradient(p)
+        return g, jac
+
+    def evaluate_many(self, qs):
+        """As :meth:`evaluate` at each configuration, asking DART only where a pair's bounding
+        volumes come within the cap (elsewhere every row is the cap, with a zero gradient)."""
+        qs = np.asarray(qs, float)
+        g = np.full((len(qs), self.slots), self.cap)
+        jac = np.zeros((len(qs), self.slots, self.robot.nq))
+        for k in np.flatnonzero(self.model.near(qs, self.cap)):
+            value, jacs, _ = self.evaluate(qs[k])
+            g[k], jac[k] = value, jacs[0]
+        return g, jac
+
+    def blind_band(self, tolerance: float = 1e-6) -> float:
+        """0: a row within ``tolerance`` of d_min is a pair within ``tolerance`` metres of it."""
+        return 0.0
+
+    def with_margin(self, margin: float) -> NearestDistances:
+        if margin == 0:
+            return self
+        return NearestDistances(self.model, self.d_min + margin, self.slots, self.reach, name=self.name)

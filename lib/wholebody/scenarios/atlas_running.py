@@ -42,7 +42,7 @@ import numpy as np
 
 from .. import kinematics as K
 from ..collision import CollisionModel, WorldBox
-from ..constraints import GazeDirection, MinDistance
+from ..constraints import GazeDirection, NearestDistances
 from ..robot import Robot, load_robot
 from ..trajopt.gait import Mirror, PhaseTable, cycles, other_side, periodic_ties, piece, vertical_profile
 from ..trajopt.initial_guess import kinematic_guess
@@ -58,6 +58,7 @@ TOE_SPAN, HEEL_SPAN = (7, 15), (7, 12)  # 1-based stance knots at N = 20 (toe_fi
 MU = 1.0
 GAZE_HALF_ANGLE = np.radians(15.0)
 D_MIN = 0.03                            # [m]
+COLLISION_SLOTS, COLLISION_REACH = 16, 0.02     # see add_collision
 APEX_BASE_HEIGHT = 0.83                 # [m], the initial guess's base height at the apex
 FLIGHT_TIME = 0.16                      # [s], the initial guess's two flight phases together
 CLEARANCE_RAMP = 0.06                   # [s], see _clearance: about two time steps
@@ -66,15 +67,9 @@ SWING_BASE = 0.08                       # [m], the swing sole's height at lift-o
 SWING_LIFT = 0.15                       # [m], the initial guess's swing-foot arc
 FORCE_WEIGHT = 1e-3                     # Q_force (see docs/scenes/atlas_running.md)
 BACK_WEIGHT = 100.0                     # Q on the back joints (see docs/scenes/atlas_running.md)
-# The solver this scene is planned with. Neither converges reliably on it yet (issue 13).
-# SCP stalls with collision avoidance: measured from this initial guess, its trust region
-# shrank to 3e-4 with the angular-momentum integration 3e-3 to 8e-3 m g m s off at the
-# touch-down step, while pairs of leg shapes sat at d_min (the hinge penalty's gradient
-# vanishes there). Without collision, SCP converges (130 iterations, 166 s). IPOPT converged
-# with collision in 468 and 442 iterations (98-116 s) in two earlier configurations, and did
-# not in the committed one (2,000 iterations, 670 s, 1.4e-5 off in A(q) v = H). The staged
-# solve of plan() converged in the committed one (497 s).
-METHOD = "ipopt"
+# The solver this scene is planned with: SCP converges from the kinematic guess with the
+# collision rows of add_collision (measured in docs/scenes/atlas_running.md).
+METHOD = "scp"
 
 
 class RunningError(TranscriptionError):
@@ -139,31 +134,39 @@ def build(run: Running | str | None = None, robot: Robot | None = None):
     run = _running(run)
     robot = robot or load_robot("atlas")
     n, T = run.num_knots, run.period
-    table = run.table()
-    home = robot.nominal_posture()
-    tr = Transcription(robot, n, table.schedule(), (T / (2 * n), 2 * T / n), (T, T), mu=MU,
-                       clearance=_clearance(run, table),
-                       q_nominal=home, Q=_posture_weights(robot), Qv=_velocity_weights(robot), Q_comddot=1.0,
-                       Q_force=FORCE_WEIGHT)
-    touchdown = {p: table.spans[p][0] - 1 for p in TOES + HEELS}
-    for point, k in touchdown.items():              # forces from the knot after touch-down
-        tr.add_bound("F", k, point, 0.0, 0.0)
-    tr.add_bound("q", "all", "neck_ay", 0.0, 0.0)
+    tr, table = running_problem(run, robot, (T, T))
     tr.add_bound("r", 0, [0, 1], 0.0, 0.0)
     tr.add_bound("rd", 0, 2, 0.0, 0.0)
     x = tr.layout.idx["q"][:, robot.dof_index("floating_base_pos_x")]
     tr.add_linear([x[n - 1], x[0]], [1.0, -1.0], run.stride / 2, run.stride / 2, "half a stride ahead")
-    tr.add_constraint(GazeDirection(robot, "head_camera", [0, 0, 1], [1, 0, 0], GAZE_HALF_ANGLE,
-                                    name="head gaze"), range(n))
     _half_periodicity(tr, robot)
     if run.between is not None:
-        _collision(tr, robot, table, run.between)
-    return tr, initial_guess(tr, run, table, home)
+        add_collision(tr, collision_model(robot), run.between)
+    return tr, initial_guess(tr, run, table, robot.nominal_posture())
+
+
+def running_problem(run: Running, robot: Robot, total_time) -> tuple[Transcription, PhaseTable]:
+    """The parts every running scene shares: the heel-toe schedule with its clearance, the time
+    steps of the original (T/2N to 2T/N) within ``total_time`` [s], the costs, forces from the
+    knot after touch-down, the neck frozen and the head's gaze."""
+    n, T = run.num_knots, run.period
+    table = run.table()
+    tr = Transcription(robot, n, table.schedule(), (T / (2 * n), 2 * T / n), total_time, mu=MU,
+                       clearance=_clearance(run, table),
+                       q_nominal=robot.nominal_posture(), Q=_posture_weights(robot), Qv=_velocity_weights(robot),
+                       Q_comddot=1.0, Q_force=FORCE_WEIGHT)
+    touchdown = {p: table.spans[p][0] - 1 for p in TOES + HEELS}
+    for point, k in touchdown.items():              # forces from the knot after touch-down
+        tr.add_bound("F", k, point, 0.0, 0.0)
+    tr.add_bound("q", "all", "neck_ay", 0.0, 0.0)
+    tr.add_constraint(GazeDirection(robot, "head_camera", [0, 0, 1], [1, 0, 0], GAZE_HALF_ANGLE,
+                                    name="head gaze"), range(n))
+    return tr, table
 
 
 def _clearance(run: Running, table: PhaseTable) -> np.ndarray:
     """(P, N) clearance of the sole corners from the ground: D_MIN (the original's collision
-    distance between the feet and the ground, see :func:`_collision`) at swing knots at least
+    distance between the feet and the ground, see :func:`add_collision`) at swing knots at least
     CLEARANCE_RAMP from the foot's stance, in this half stride or the mirrored one, growing
     linearly from 0 towards it (:meth:`~wholebody.trajopt.gait.PhaseTable.clearance`); 0 for
     the left heel while the toe is down (the original's heel clearance z >= 0).
@@ -204,24 +207,36 @@ def _half_periodicity(tr: Transcription, robot: Robot) -> None:
     periodic_ties(tr, {"q": m.ties((robot.dof_index("floating_base_pos_x"),)), "v": m.ties()})
 
 
-def _collision(tr: Transcription, robot: Robot, table: PhaseTable, between: int) -> None:
-    """Every body at least D_MIN from every other (but the model's ignored pairs) and from the
-    ground, at every knot and at ``between`` configurations in each interval. The feet's
-    distance from the ground is held by the clearance rows of their sole corners instead
-    (:func:`_clearance`): as a pair of the smooth hinge penalty, whose gradient vanishes at
-    d_min, it stalled SCP (measured: the trust region shrank to 1e-4 with the violation at
-    5e-4 after 45 iterations, the feet hovering at d_min in flight)."""
-    model = CollisionModel(robot, world=[WorldBox.ground()], touching={"ground": ["l_foot", "r_foot"]})
-    bodies = MinDistance(model, D_MIN, name="collision")
+def collision_model(robot: Robot, obstacles=()) -> CollisionModel:
+    """Atlas's bodies against each other (but the model's ignored pairs), the ground and the
+    ``obstacles`` (world shapes); the feet may touch the ground (their clearance is held by
+    the sole corners' rows instead, :func:`_clearance`)."""
+    return CollisionModel(robot, world=[WorldBox.ground(), *obstacles], touching={"ground": ["l_foot", "r_foot"]})
+
+
+def add_collision(tr: Transcription, model: CollisionModel, between: int) -> None:
+    """Every pair of ``model`` at least D_MIN apart at every knot and at ``between``
+    configurations in each interval, as the COLLISION_SLOTS nearest pairs' distances
+    (:class:`~wholebody.constraints.NearestDistances`, pairs within COLLISION_REACH of D_MIN).
+
+    Measured with the paper's single hinge-penalty row instead (MinDistance): SCP stalled, its
+    trust region at 1e-4 to 3e-4 with pairs of leg shapes at d_min, where the penalty's gradient
+    vanishes. The feet's distance from the ground is held by the clearance rows of their sole
+    corners (:func:`_clearance`): as a pair of the hinge penalty it stalled SCP too (the trust
+    region at 1e-4, the violation at 5e-4 after 45 iterations, the feet hovering at d_min)."""
+    bodies = NearestDistances(model, D_MIN, slots=COLLISION_SLOTS, reach=COLLISION_REACH, name="collision")
     tr.add_constraint(bodies, range(tr.N))
     if between:
         tr.add_interpolated_collision(bodies, np.arange(tr.N - 1), per_interval=between)
 
 
-def initial_guess(tr: Transcription, run: Running, table: PhaseTable, home) -> np.ndarray:
+def initial_guess(tr: Transcription, run: Running, table: PhaseTable, home,
+                  flight_time: float = FLIGHT_TIME, heights=None) -> np.ndarray:
     """A kinematic plan turned into a full guess (:func:`~wholebody.trajopt.initial_guess.
     kinematic_guess`): the base upright, moving forward at the running speed, its height
-    following :func:`~wholebody.trajopt.gait.vertical_profile` from the apex height; each sole
+    following :func:`~wholebody.trajopt.gait.vertical_profile` from the apex height (``flight_time``
+    [s] of flight in all, the stance steps taking the rest of the period), or given by
+    ``heights(t)`` (the knots' times, (N,) -> (N,) [m]); each sole
     on the ground, flat, around the COM's position at mid-stance, rolling onto its toe after
     heel-off, and in swing on an arc of SWING_LIFT to its next foothold a stride ahead. The
     right foot does in this half stride what the left does in the next."""
@@ -230,15 +245,15 @@ def initial_guess(tr: Transcription, run: Running, table: PhaseTable, home) -> n
     heel_last = table.spans[HEELS[0]][1] - 1
     stance_steps = np.zeros(n - 1, bool)
     stance_steps[toe_first:toe_last] = True             # the intervals ending at a stance knot
-    flight_step = FLIGHT_TIME / (~stance_steps).sum()
-    h = np.where(stance_steps, (run.period - FLIGHT_TIME) / stance_steps.sum(), flight_step)
+    flight_step = flight_time / (~stance_steps).sum()
+    h = np.where(stance_steps, (run.period - flight_time) / stance_steps.sum(), flight_step)
     t = np.r_[0.0, np.cumsum(h)]
     pushed = np.zeros(n, bool)
     pushed[toe_first + 1:toe_last + 1] = True           # forces from the knot after touch-down
     base = np.tile(home[:6], (n, 1))
     com_home = K.com(robot, home)
     base[:, 3] = run.speed * t - (com_home[0] - home[3])
-    base[:, 5] = APEX_BASE_HEIGHT + vertical_profile(pushed, h)
+    base[:, 5] = APEX_BASE_HEIGHT + vertical_profile(pushed, h) if heights is None else heights(t)
     events = np.array([t[toe_first], t[toe_last], t[heel_last]])     # touch-down, toe-off, heel-off
     soles = {f"{side}_foot_sole": _sole_path(robot, home, run, t, side, *(events - delay))
              for side, delay in (("l", 0.0), ("r", run.period))}
@@ -297,20 +312,10 @@ def certificate(tr: Transcription, traj, run: Running | str | None = None):
                              next_period=next_period(traj, run))
 
 
-def plan(run: Running | str | None = None, robot: Robot | None = None, max_iterations: int = 2000):
-    """The staged solve: SCP on the problem without collision from the kinematic guess, then
-    METHOD on the whole problem from there. Returns (transcription, result of the second
-    stage, result of the first). Measured once (2 cores, with the test suite running beside
-    it): the second stage converged in 912 IPOPT iterations where IPOPT from the guess did not
-    in 2,000."""
+def plan(run: Running | str | None = None, robot: Robot | None = None, method: str = METHOD, **options):
+    """The running half stride solved by ``method`` from its kinematic guess (``options`` go to
+    the solver). Returns (transcription, result)."""
     from .. import trajopt
 
-    run = _running(run)
-    robot = robot or load_robot("atlas")
-    free, x0 = build(Running(run.speed, run.stride, run.num_knots, None), robot)
-    first = trajopt.solve(free, x0, progress=False)
-    if run.between is None:
-        return free, first, first
-    tr, _ = build(run, robot)
-    second = trajopt.solve(tr, first.x, method=METHOD, progress=False, max_iterations=max_iterations)
-    return tr, second, first
+    tr, x0 = build(run, robot)
+    return tr, trajopt.solve(tr, x0, method=method, progress=False, **options)

@@ -211,7 +211,8 @@ class InterpolatedCollision(ConstraintSet):
     """A :class:`~wholebody.constraints.MinDistance` between knots: at ``per_interval``
     configurations q_s = (1 - s) q_k + s q_k+1, s = i / (per_interval + 1), of every interval k
     of ``intervals``, one row per interval, -Σ_s P(q_s) >= 0 (P the smooth hinge penalty, zero
-    exactly when every pair is d_min apart). The coordinates are interpolated linearly, the
+    exactly when every pair is d_min apart); for :class:`~wholebody.constraints.
+    NearestDistances`, its distance rows at every q_s. The coordinates are interpolated linearly, the
     base's rotation vector too: for a step of a few degrees it is within a fraction of a
     degree of the geodesic. It is solved with the blind band added (as
     :meth:`~.transcription.Transcription.add_constraint` does at the knots) and judged in
@@ -245,11 +246,21 @@ class InterpolatedCollision(ConstraintSet):
         qs = self.configurations(q)
         k, m, nq = qs.shape
         g, jq = self.constraint.evaluate_many(qs.reshape(k * m, nq))
-        g, jq = g.reshape(k, m), jq.reshape(k, m, nq)
-        w = self.fractions[None, :, None]
-        rows.block(self.name, -g.sum(axis=1)[:, None],
-                   lambda: [(ix["q"][self.intervals], -((1 - w) * jq).sum(axis=1)[:, None]),
-                            (ix["q"][self.intervals + 1], -(w * jq).sum(axis=1)[:, None])], inequality=True)
+        size = self.constraint.size
+        g, jq = g.reshape(k, m, size), jq.reshape(k, m, size, nq)
+        w = self.fractions[None, :, None, None]
+        if self.constraint.units == "penalty":      # one row per interval: -sum_s P(q_s) >= 0
+            rows.block(self.name, -g.sum(axis=(1, 2))[:, None],
+                       lambda: [(ix["q"][self.intervals], -((1 - w) * jq).sum(axis=(1, 2))[:, None]),
+                                (ix["q"][self.intervals + 1], -(w * jq).sum(axis=(1, 2))[:, None])],
+                       inequality=True)
+            return
+        # distance rows (NearestDistances): d_(i)(q_s) - d_min >= 0 for every s and slot
+        lower = self.constraint.lower
+        rows.block(self.name, (g - lower).reshape(k, m * size),
+                   lambda: [(ix["q"][self.intervals], ((1 - w) * jq).reshape(k, m * size, nq)),
+                            (ix["q"][self.intervals + 1], (w * jq).reshape(k, m * size, nq))],
+                   inequality=True)
 
     def measured(self, problem, q) -> float:
         qs = self.configurations(q)

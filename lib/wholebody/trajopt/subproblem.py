@@ -117,6 +117,10 @@ class ClarabelSubproblem:
         # differences: 45 / 52 iterations, cost 1026.8 / 1023.7, as with another choice of
         # BLAS kernels (environment.md).
         self.settings.iterative_refinement_enable = False
+        # QDLDL for the KKT solves: Clarabel 0.11's "auto" picks faer, which took 0.55 s a
+        # subproblem on the Atlas running half stride (2,239 variables, 17 interior-point
+        # iterations; 0.37 s on one thread) where QDLDL takes 0.18 s, for the same step to 4e-6.
+        self.settings.direct_solve_method = "qdldl"
         self._solver = None
 
     def _assemble(self, z: _Rows):

@@ -1,0 +1,197 @@
+"""Atlas running through a doorway under a tilted beam: the paper's Fig. 4 (the add_obstacle
+option of testRunning.m in the 2014 MATLAB planner; every number and its source:
+``docs/scenes/atlas_door.md``).
+
+The runner of :mod:`.atlas_running` takes one step through a door in a 0.2 m wall whose
+opening is 0.83 m wide and 2 m high, past a beam of radius 0.1 m that crosses the opening just
+behind the wall, tilted 30 degrees: 1.39 m above the ground (its axis) at the opening's -y
+jamb, 1.87 m at its +y jamb. It starts at the apex of a flight with its base at x = -1 and
+ends at the apex of the next flight past the wall (base x >= 0), in the posture, momentum
+and COM velocity of the periodic half stride's first and last knots; the total time is free
+in [0, 5] s. Every body keeps 0.03 m from the walls, the lintel, the beam, the ground and the
+other bodies, so the torso has to duck or lean under the beam.
+
+Adaptations (besides those of :mod:`.atlas_running`, which this scene inherits):
+
+* the boundary knots take every coordinate but the base's x and y from the periodic plan's
+  first and last knots, with H, H' and the COM velocity, as the original did (joint_tol = 0,
+  com_tol = 0); the COM height follows from q (r = com(q) in this project);
+* the base ends at x >= 0.6 (END_X), where the original asked x >= 0: the v5 model's backpack
+  reaches 0.42 m behind the base, and the end posture is clear of the beam from x = 0.541 on;
+* the seed is kinematic, as the periodic run's: one step from -1 to END_X at 2 m/s with the
+  periodic plan's stance time and the rest in flight (the base falls from the apex, dips in
+  the stance, rises again), where the original seeded q linear from the start to an end
+  posture at x = 0.5;
+* the obstacles are checked against the start posture (base at start_x) and the end posture
+  (base at end_x) before any solve: an obstacle within d_min of either is an error.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..collision import CollisionModel, WorldBox, WorldCapsule
+from ..robot import Robot, load_robot
+from ..trajopt.transcription import Transcription
+from ..verify import verify_trajectory
+from . import atlas_running as AR
+
+
+class DoorError(AR.RunningError):
+    """An ill-posed doorway scene (names the bad setting)."""
+
+
+def paper_obstacles(x0: float = 0.0) -> tuple:
+    """The walls, the lintel and the beam of testRunning.m's addObstacle, the beam at x = x0:
+    boxes by centre and edge lengths; the beam a capsule of radius 0.1 m around a 5 m segment
+    centred at (x0, -1, 1), along the local z axis rolled by 120 degrees, (0, -sin 120, cos 120)."""
+    roll = np.radians(120.0)
+    centre, half = np.array([x0, -1.0, 1.0]), 2.5 * np.array([0.0, -np.sin(roll), np.cos(roll)])
+    return (WorldBox("wall1", (x0 - 0.2, -1.565, 1.0), (0.2, 2.47, 2.0)),
+            WorldBox("wall2", (x0 - 0.2, 0.65, 1.0), (0.2, 0.30, 2.0)),
+            WorldBox("lintel", (x0 - 0.2, -1.0, 2.25), (0.2, 3.6, 0.5)),
+            WorldCapsule("beam", tuple(centre + half), tuple(centre - half), 0.1))
+
+
+# [m], the least base x of the last knot. The original asked x >= 0 of Atlas v3; the v5 model's
+# backpack reaches 0.42 m behind its base, so that the periodic end posture at x = 0 (or at
+# the original's seed end, 0.5) is inside the beam, and clears it by d_min from x = 0.541 on
+# (measured on the periodic plan of atlas_running).
+END_X = 0.6
+STANCE_TIME = 0.36      # [s], the seed's stance: the periodic plan's (0.3625 s, measured)
+
+
+@dataclass(frozen=True)
+class Doorway:
+    """The doorway scene: the base starts at ``start_x`` and ends at ``end_x`` or beyond [m];
+    ``obstacles`` are world shapes (default: :func:`paper_obstacles`); collision at the knots
+    and at ``between`` configurations in each interval; the runner is ``run``."""
+
+    start_x: float = -1.0
+    end_x: float = END_X
+    obstacles: tuple = field(default_factory=paper_obstacles)
+    between: int = 0
+    run: AR.Running = field(default_factory=AR.Running)
+    max_time: float = 5.0                   # [s], the original's tf_range = [0, 10 T]
+
+    def __post_init__(self):
+        for name in ("start_x", "end_x"):
+            if not np.isfinite(getattr(self, name)):
+                raise DoorError(f"{name} must be finite, got {getattr(self, name)}")
+        if self.end_x <= self.start_x:
+            raise DoorError(f"end_x = {self.end_x} must be past start_x = {self.start_x}")
+        if isinstance(self.between, bool) or int(self.between) != self.between or self.between < 0:
+            raise DoorError(f"between must be an integer >= 0, got {self.between}")
+        if not (np.isfinite(self.max_time) and self.max_time > 0):
+            raise DoorError(f"max_time must be > 0 s, got {self.max_time}")
+
+    def beam(self) -> WorldCapsule | None:
+        return next((o for o in self.obstacles if o.name == "beam"), None)
+
+
+SCENES = {"door": "one running step through a doorway under a tilted beam (Fig. 4)"}
+
+
+def build(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = None, robot: Robot | None = None):
+    """The transcription of the doorway step and its seed, from a periodic half stride solved
+    on ``stride`` (a transcription of :func:`.atlas_running.build`, solution ``stride_x``)."""
+    door = door or Doorway()
+    robot = robot or stride.robot
+    run = door.run
+    if stride.N != run.num_knots:
+        raise DoorError(f"the periodic half stride has {stride.N} knots, the door scene's runner "
+                        f"{run.num_knots}")
+    tr, _ = AR.running_problem(run, robot, (0.0, door.max_time))
+    L = stride.layout
+    q, last = L.get(stride_x, "q"), tr.N - 1
+    x_dof = robot.dof_index("floating_base_pos_x")
+    _check_clear(robot, door, q[0], q[last])
+    planar = [robot.dof_index("floating_base_pos_x"), robot.dof_index("floating_base_pos_y")]
+    rest = [i for i in range(robot.nq) if i not in planar]
+    for k in (0, last):
+        tr.add_bound("q", k, rest, q[k, rest], q[k, rest])
+        for block in ("rd", "k", "kd"):
+            value = L.get(stride_x, block)[k]
+            tr.add_bound(block, k, None, value, value)
+    tr.add_bound("q", 0, x_dof, None, door.start_x)
+    tr.add_bound("q", last, x_dof, door.end_x, None)
+    AR.add_collision(tr, door_model(robot, door), door.between)
+    return tr, _seed(tr, door, x_dof, apex=q[0, robot.dof_index("floating_base_pos_z")])
+
+
+def _seed(tr: Transcription, door: Doorway, x_dof: int, apex: float) -> np.ndarray:
+    """A kinematic guess of the step (:func:`.atlas_running.initial_guess`) from start_x to
+    end_x at the runner's speed: the stance as long as the periodic plan's (STANCE_TIME), the
+    rest of the time in flight. The base falls freely from its ``apex`` height [m] to the
+    touch-down, moves linearly in height during the stance, and rises freely to the apex."""
+    step = door.end_x - door.start_x
+    guide = AR.Running(door.run.speed, 2 * step, door.run.num_knots, None)
+    table = door.run.table()
+    down, up = (s - 1 for s in table.spans[AR.TOES[0]])
+
+    def heights(t):
+        fall = apex - 4.905 * np.minimum(t, t[down]) ** 2
+        rise = apex - 4.905 * np.minimum(t[-1] - t, t[-1] - t[up]) ** 2
+        s = np.clip((t - t[down]) / (t[up] - t[down]), 0.0, 1.0)
+        return np.where(t <= t[down], fall, np.where(t >= t[up], rise, (1 - s) * fall + s * rise))
+
+    seed = AR.initial_guess(tr, guide, table, tr.q_nominal, flight_time=guide.period - STANCE_TIME,
+                            heights=heights)
+    ix = tr.layout.idx
+    shift = door.start_x - seed[ix["q"][0, x_dof]]
+    seed[ix["q"][:, x_dof]] += shift
+    seed[ix["r"][:, 0]] += shift
+    return seed
+
+
+def door_model(robot: Robot, door: Doorway) -> CollisionModel:
+    """Atlas against itself, the ground and the door's obstacles (:func:`.atlas_running.
+    collision_model`)."""
+    return AR.collision_model(robot, door.obstacles)
+
+
+def _check_clear(robot: Robot, door: Doorway, q_start, q_end) -> None:
+    """An obstacle within d_min of the start posture (base at start_x) or of the end posture
+    (base at end_x) makes the scene ill-posed."""
+    x_dof = robot.dof_index("floating_base_pos_x")
+    start, end = np.array(q_start, float), np.array(q_end, float)
+    start[x_dof], end[x_dof] = door.start_x, door.end_x
+    for what, posture in (("start", start), ("end", end)):
+        model = CollisionModel(robot, world=list(door.obstacles), only_between=([], []))
+        near = [p for p in model.distances(posture, within=AR.D_MIN) if p.distance < AR.D_MIN]
+        if near:
+            worst = min(near, key=lambda p: p.distance)
+            raise DoorError(f"obstacle {worst.shape2.removeprefix('world_')!r} is {worst.distance:.3f} m from "
+                            f"the {what} posture's {worst.body1} (base x = {posture[x_dof]:.2f} m), less "
+                            f"than d_min = {AR.D_MIN} m: move the obstacle or the {what}")
+
+
+def certificate(tr: Transcription, traj, door: Doorway | None = None):
+    """The plan certificate (:func:`wholebody.verify.verify_trajectory`) with the collision
+    constraints in metres at the knots."""
+    return verify_trajectory(tr.robot, traj, distances=tr.distance_constraints())
+
+
+def beam_clearance(robot: Robot, traj, door: Doorway | None = None) -> np.ndarray:
+    """(N,) the smallest distance [m] of any body to the beam at each knot."""
+    door = door or Doorway()
+    beam = door.beam()
+    if beam is None:
+        raise DoorError("the scene has no obstacle named 'beam'")
+    model = CollisionModel(robot, world=[beam], only_between=([], []))
+    return np.array([model.min_distance(q) for q in traj.q])
+
+
+def plan(door: Doorway | None = None, robot: Robot | None = None, method: str = "scp"):
+    """The periodic half stride (:func:`.atlas_running.plan`), then the doorway step seeded
+    from it. Returns (door transcription, its result, stride transcription, its result)."""
+    from .. import trajopt
+
+    door = door or Doorway()
+    robot = robot or load_robot("atlas")
+    stride, stride_result = AR.plan(door.run, robot, method)
+    tr, seed = build(stride, stride_result.x, door, robot)
+    result = trajopt.solve(tr, seed, method=method, progress=False)
+    return tr, result, stride, stride_result

@@ -1,0 +1,86 @@
+"""Atlas through the obstructed doorway (Fig. 4): the scene's geometry, its problem and its bad
+input. The scene does not converge yet (issue 13, ``docs/scenes/atlas_door.md``), so nothing
+here solves it."""
+
+import numpy as np
+import pytest
+
+from wholebody.collision import CollisionModel, WorldBox
+from wholebody.scenarios import atlas_door as AD
+from wholebody.scenarios import atlas_running as AR
+
+
+@pytest.fixture(scope="module")
+def stride(request):
+    """The running problem and its kinematic guess, standing in for a periodic plan where
+    only the boundary postures matter (no test here needs a solved stride)."""
+    atlas = request.getfixturevalue("atlas")
+    return AR.build(AR.Running(between=None), atlas)
+
+
+def test_paper_geometry():
+    """The opening is y in [-0.33, 0.50], z in [0, 2]; the beam's axis is 1.63 m above the
+    ground at the door's centre, tilted 30 degrees."""
+    wall1, wall2, lintel, beam = AD.paper_obstacles()
+    lo1, hi1 = wall1.aabb()
+    lo2, hi2 = wall2.aabb()
+    assert hi1[1] == pytest.approx(-0.33) and lo2[1] == pytest.approx(0.50)
+    assert lintel.aabb()[0][2] == pytest.approx(2.0) and hi1[0] == pytest.approx(-0.1)
+    a, b = np.array(beam.start), np.array(beam.end)
+    s = (0.085 - a[1]) / (b[1] - a[1])
+    assert (a + s * (b - a))[2] == pytest.approx(1.63, abs=0.005)
+    assert np.degrees(np.arctan2(b[2] - a[2], b[1] - a[1])) == pytest.approx(30.0)
+
+
+def test_problem_takes_the_stride_ends(atlas, stride):
+    """Every coordinate but the base's x and y fixed at both ends to the stride's, with H, H'
+    and the COM velocity; the base starts at x <= -1 and ends at x >= END_X; the seed runs from
+    -1 to END_X; collision against the door's obstacles."""
+    str_tr, str_x = stride
+    tr, seed = AD.build(str_tr, str_x, AD.Doorway(), atlas)
+    q, x_dof = str_tr.layout.get(str_x, "q"), atlas.dof_index("floating_base_pos_x")
+    iq = tr.layout.idx["q"]
+    for k in (0, tr.N - 1):
+        fixed = [i for i in range(atlas.nq) if i not in (x_dof, x_dof + 1)]
+        np.testing.assert_array_equal(tr.lower[iq[k, fixed]], q[k, fixed])
+        np.testing.assert_array_equal(tr.upper[iq[k, fixed]], q[k, fixed])
+        for block in ("rd", "k", "kd"):
+            np.testing.assert_array_equal(tr.lower[tr.layout.idx[block][k]], str_tr.layout.get(str_x, block)[k])
+    assert tr.upper[iq[0, x_dof]] == -1.0 and tr.lower[iq[-1, x_dof]] == AD.END_X
+    xs = tr.layout.get(seed, "q")[:, x_dof]
+    assert xs[0] == pytest.approx(-1.0) and xs[-1] == pytest.approx(AD.END_X)
+    assert tr.linear_names().count("periodicity") == 0
+    names = {w.name for w in tr.set_handle("collision").set.constraint.model.world}
+    assert {"ground", "wall1", "wall2", "lintel", "beam"} <= names
+
+
+@pytest.mark.parametrize("where, box_x", [("start", -1.0), ("end", AD.END_X)])
+def test_obstacle_in_the_start_or_end_posture(atlas, stride, where, box_x):
+    wall = WorldBox("crate", (box_x, 0.0, 1.0), (0.2, 1.0, 2.0))
+    with pytest.raises(AD.DoorError, match=rf"obstacle 'crate' is -?[0-9.]+ m from the {where} posture's "
+                                           rf".* less than d_min = 0.03 m"):
+        AD.build(*stride, AD.Doorway(obstacles=(wall,)), atlas)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"end_x": -1.5}, r"end_x = -1.5 must be past start_x = -1.0"),
+    ({"start_x": float("nan")}, "start_x must be finite, got nan"),
+    ({"between": -2}, "between must be an integer >= 0, got -2"),
+    ({"max_time": 0.0}, r"max_time must be > 0 s, got 0.0"),
+])
+def test_bad_doorway_settings(kwargs, message):
+    with pytest.raises(AD.DoorError, match=message):
+        AD.Doorway(**kwargs)
+
+
+def test_beam_clearance_per_knot(atlas, stride):
+    """beam_clearance is the smallest distance of any body to the beam, knot by knot: on the
+    seed (the stride stretched through the door) the torso is inside the beam under it."""
+    str_tr, str_x = stride
+    tr, seed = AD.build(str_tr, str_x, AD.Doorway(), atlas)
+    traj = tr.trajectory(seed)
+    clearance = AD.beam_clearance(atlas, traj)
+    beam = CollisionModel(atlas, world=[AD.Doorway().beam()], only_between=([], []))
+    assert clearance.shape == (tr.N,)
+    assert clearance[3] == pytest.approx(beam.min_distance(traj.q[3]))
+    assert clearance.min() < 0 < clearance[0]
