@@ -34,10 +34,10 @@ def test_paper_geometry():
 
 def test_problem_takes_the_stride_ends(atlas, stride):
     """Every coordinate but the base's x and y fixed at both ends to the stride's, with H, H'
-    and the COM velocity; the base starts at x <= -1 and ends at x >= END_X; the seed runs from
-    -1 to END_X; collision against the door's obstacles."""
+    and the COM velocity; the base starts at x <= -1 and ends at x >= END_X; no periodicity;
+    collision against the door's obstacles."""
     str_tr, str_x = stride
-    tr, seed = AD.build(str_tr, str_x, AD.Doorway(), atlas)
+    tr = AD.build(str_tr, str_x, AD.Doorway(), atlas)
     q, x_dof = str_tr.layout.get(str_x, "q"), atlas.dof_index("floating_base_pos_x")
     iq = tr.layout.idx["q"]
     for k in (0, tr.N - 1):
@@ -47,11 +47,27 @@ def test_problem_takes_the_stride_ends(atlas, stride):
         for block in ("rd", "k", "kd"):
             np.testing.assert_array_equal(tr.lower[tr.layout.idx[block][k]], str_tr.layout.get(str_x, block)[k])
     assert tr.upper[iq[0, x_dof]] == -1.0 and tr.lower[iq[-1, x_dof]] == AD.END_X
-    xs = tr.layout.get(seed, "q")[:, x_dof]
-    assert xs[0] == pytest.approx(-1.0) and xs[-1] == pytest.approx(AD.END_X)
-    assert tr.linear_names().count("periodicity") == 0
+    assert tr.upper[iq[-1, x_dof]] == np.inf
+    assert "periodicity" not in tr.linear_names()
     names = {w.name for w in tr.set_handle("collision").set.constraint.model.world}
-    assert {"ground", "wall1", "wall2", "lintel", "beam"} <= names
+    assert names == {"ground", "wall1", "wall2", "lintel", "beam"}
+
+
+def test_continuation_stages(atlas, stride):
+    """The step lengthened from the stride's own 1 m to END_X with no obstacle, then the door;
+    the first seed is the stride moved to start at start_x, otherwise unchanged."""
+    door = AD.Doorway()
+    ends = [s.end_x for s in AD.stages(door)]
+    assert ends[0] > door.start_x + 1.0 and ends[-2] == ends[-1] == pytest.approx(AD.END_X)
+    assert np.all(np.diff(ends[:-1]) > 0) and len(ends) == AD.LENGTHEN_STAGES + 1
+    assert all(s.obstacles == () for s in AD.stages(door)[:-1]) and AD.stages(door)[-1] is door
+    str_tr, str_x = stride
+    seed = AD.shifted_stride(str_tr, str_x, -1.0)
+    q0, q = str_tr.layout.get(str_x, "q"), str_tr.layout.get(seed, "q")
+    x_dof = atlas.dof_index("floating_base_pos_x")
+    assert q[0, x_dof] == -1.0
+    np.testing.assert_allclose(q[:, x_dof] - q0[:, x_dof], q[0, x_dof] - q0[0, x_dof])
+    np.testing.assert_array_equal(np.delete(q, x_dof, axis=1), np.delete(q0, x_dof, axis=1))
 
 
 @pytest.mark.parametrize("where, box_x", [("start", -1.0), ("end", AD.END_X)])
@@ -74,13 +90,12 @@ def test_bad_doorway_settings(kwargs, message):
 
 
 def test_beam_clearance_per_knot(atlas, stride):
-    """beam_clearance is the smallest distance of any body to the beam, knot by knot: on the
-    seed (the stride stretched through the door) the torso is inside the beam under it."""
+    """beam_clearance is the smallest distance of any body to the beam, knot by knot: with the
+    stride moved to start at -0.6 its torso passes inside the beam."""
     str_tr, str_x = stride
-    tr, seed = AD.build(str_tr, str_x, AD.Doorway(), atlas)
-    traj = tr.trajectory(seed)
+    traj = str_tr.trajectory(AD.shifted_stride(str_tr, str_x, -0.6))
     clearance = AD.beam_clearance(atlas, traj)
     beam = CollisionModel(atlas, world=[AD.Doorway().beam()], only_between=([], []))
-    assert clearance.shape == (tr.N,)
+    assert clearance.shape == (str_tr.N,)
     assert clearance[3] == pytest.approx(beam.min_distance(traj.q[3]))
     assert clearance.min() < 0 < clearance[0]

@@ -166,3 +166,25 @@ def test_animation_is_real_time_by_default_slowed_on_request_and_deterministic(t
     assert a == b
     with pytest.raises(DimensionError, match="slow-motion factor must be > 0"):
         animation_viewer(littledog, traj, slow=0)
+
+
+def test_world_shapes_drawn_in_snapshots_and_animations(tmp_path, atlas):
+    """A wall (box) and a tilted beam (capsule) of a collision model appear in a snapshot,
+    where they do not move the framing, and as one meshcat object each; the ground is left
+    to add_ground."""
+    from wholebody.collision import WorldBox, WorldCapsule
+
+    wall = WorldBox("wall", (0.6, 0.0, 1.0), (0.1, 0.8, 2.0))
+    beam = WorldCapsule("beam", (0.4, -2.0, 0.5), (0.4, 2.0, 2.5), 0.1)
+    q = atlas.nominal_posture()
+    plain, walled = Snapshot(size=(300, 300)), Snapshot(size=(300, 300))
+    for snap in (plain, walled):
+        snap.add_robot(atlas, q)
+    walled.add_world([WorldBox.ground(), wall, beam], color="tab:red")
+    assert len(walled._tris) == len(plain._tris) + 2 and len(walled._fit) == len(plain._fit)
+    img = mpimg.imread(walled.render(tmp_path / "world.png"))
+    red = (img[..., 0] > 0.6) & (img[..., 1] < 0.4) & (img[..., 2] < 0.4)
+    assert red.mean() > 0.01
+    with Viewer() as view:
+        view.add_world([WorldBox.ground(), wall, beam])
+        assert view.window.counts["set_object"] == 2

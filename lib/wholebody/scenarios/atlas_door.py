@@ -18,17 +18,17 @@ Adaptations (besides those of :mod:`.atlas_running`, which this scene inherits):
   com_tol = 0); the COM height follows from q (r = com(q) in this project);
 * the base ends at x >= 0.6 (END_X), where the original asked x >= 0: the v5 model's backpack
   reaches 0.42 m behind the base, and the end posture is clear of the beam from x = 0.541 on;
-* the seed is kinematic, as the periodic run's: one step from -1 to END_X at 2 m/s with the
-  periodic plan's stance time and the rest in flight (the base falls from the apex, dips in
-  the stance, rises again), where the original seeded q linear from the start to an end
-  posture at x = 0.5;
+* it is solved by continuation (:func:`stages`), where the original seeded q linear from the
+  start to an end posture at x = 0.5: the periodic half stride shifted to start at -1 (so it
+  ends at 0), the step lengthened to END_X in LENGTHEN_STAGES stages with no obstacle, then
+  the obstacles put in;
 * the obstacles are checked against the start posture (base at start_x) and the end posture
   (base at end_x) before any solve: an obstacle within d_min of either is an error.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -60,7 +60,7 @@ def paper_obstacles(x0: float = 0.0) -> tuple:
 # the original's seed end, 0.5) is inside the beam, and clears it by d_min from x = 0.541 on
 # (measured on the periodic plan of atlas_running).
 END_X = 0.6
-STANCE_TIME = 0.36      # [s], the seed's stance: the periodic plan's (0.3625 s, measured)
+LENGTHEN_STAGES = 4     # see stages()
 
 
 @dataclass(frozen=True)
@@ -94,9 +94,11 @@ class Doorway:
 SCENES = {"door": "one running step through a doorway under a tilted beam (Fig. 4)"}
 
 
-def build(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = None, robot: Robot | None = None):
-    """The transcription of the doorway step and its seed, from a periodic half stride solved
-    on ``stride`` (a transcription of :func:`.atlas_running.build`, solution ``stride_x``)."""
+def build(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = None,
+          robot: Robot | None = None) -> Transcription:
+    """The transcription of the doorway step, its boundary knots from a periodic half stride
+    solved on ``stride`` (a transcription of :func:`.atlas_running.build`, solution
+    ``stride_x``)."""
     door = door or Doorway()
     robot = robot or stride.robot
     run = door.run
@@ -118,32 +120,64 @@ def build(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = No
     tr.add_bound("q", 0, x_dof, None, door.start_x)
     tr.add_bound("q", last, x_dof, door.end_x, None)
     AR.add_collision(tr, door_model(robot, door), door.between)
-    return tr, _seed(tr, door, x_dof, apex=q[0, robot.dof_index("floating_base_pos_z")])
+    return tr
 
 
-def _seed(tr: Transcription, door: Doorway, x_dof: int, apex: float) -> np.ndarray:
-    """A kinematic guess of the step (:func:`.atlas_running.initial_guess`) from start_x to
-    end_x at the runner's speed: the stance as long as the periodic plan's (STANCE_TIME), the
-    rest of the time in flight. The base falls freely from its ``apex`` height [m] to the
-    touch-down, moves linearly in height during the stance, and rises freely to the apex."""
-    step = door.end_x - door.start_x
-    guide = AR.Running(door.run.speed, 2 * step, door.run.num_knots, None)
-    table = door.run.table()
-    down, up = (s - 1 for s in table.spans[AR.TOES[0]])
-
-    def heights(t):
-        fall = apex - 4.905 * np.minimum(t, t[down]) ** 2
-        rise = apex - 4.905 * np.minimum(t[-1] - t, t[-1] - t[up]) ** 2
-        s = np.clip((t - t[down]) / (t[up] - t[down]), 0.0, 1.0)
-        return np.where(t <= t[down], fall, np.where(t >= t[up], rise, (1 - s) * fall + s * rise))
-
-    seed = AR.initial_guess(tr, guide, table, tr.q_nominal, flight_time=guide.period - STANCE_TIME,
-                            heights=heights)
-    ix = tr.layout.idx
-    shift = door.start_x - seed[ix["q"][0, x_dof]]
+def shifted_stride(stride: Transcription, stride_x: np.ndarray, start_x: float) -> np.ndarray:
+    """The periodic half stride moved forward or back so that its base starts at ``start_x``
+    (the base's and the COM's x shifted alike): the first stage's seed (:func:`stages`)."""
+    ix, x_dof = stride.layout.idx, stride.robot.dof_index("floating_base_pos_x")
+    seed = np.array(stride_x, float)
+    shift = start_x - seed[ix["q"][0, x_dof]]
     seed[ix["q"][:, x_dof]] += shift
     seed[ix["r"][:, 0]] += shift
     return seed
+
+
+def lengthened(tr: Transcription, x: np.ndarray, end_x: float) -> np.ndarray:
+    """x with its last flight stretched forward so that the base ends at ``end_x`` (if it ends
+    short of it): the base's and the COM's x moved by a share of the gap that grows linearly
+    from 0 at the last stance knot to all of it at the last knot; the stance is untouched."""
+    ix, x_dof = tr.layout.idx, tr.robot.dof_index("floating_base_pos_x")
+    out = np.array(x, float)
+    gap = end_x - out[ix["q"][-1, x_dof]]
+    if gap <= 0:
+        return out
+    last_stance = int(np.flatnonzero(tr.stance.any(axis=0))[-1])
+    share = np.clip((np.arange(tr.N) - last_stance) / (tr.N - 1 - last_stance), 0.0, 1.0)
+    out[ix["q"][:, x_dof]] += gap * share
+    out[ix["r"][:, 0]] += gap * share
+    return out
+
+
+def stages(door: Doorway) -> list[Doorway]:
+    """The scenes solved in turn, each from the solution of the one before (a continuation):
+    the step lengthened in LENGTHEN_STAGES equal stages from the periodic half stride's own
+    length to end_x with no obstacle, then the doorway itself."""
+    first = door.start_x + door.run.stride / 2
+    ends = np.linspace(first, door.end_x, LENGTHEN_STAGES + 1)[1:]
+    return [replace(door, end_x=float(e), obstacles=()) for e in ends] + [door]
+
+
+def solve(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = None, robot: Robot | None = None,
+          method: str = AR.METHOD, callback=None, **options):
+    """The doorway step by the continuation of :func:`stages`, from the periodic half stride
+    shifted to start_x. ``callback(stage, result)`` is called after each stage. Returns
+    (transcription of the doorway, its result, [(stage, result), ...])."""
+    from .. import trajopt
+
+    door = door or Doorway()
+    x = shifted_stride(stride, stride_x, door.start_x)
+    done = []
+    for stage in stages(door):
+        tr = build(stride, stride_x, stage, robot)
+        x = lengthened(tr, x, stage.end_x)
+        result = trajopt.solve(tr, x, method=method, progress=False, **options)
+        done.append((stage, result))
+        if callback is not None:
+            callback(stage, result)
+        x = result.x
+    return tr, result, done
 
 
 def door_model(robot: Robot, door: Doorway) -> CollisionModel:
@@ -184,14 +218,12 @@ def beam_clearance(robot: Robot, traj, door: Doorway | None = None) -> np.ndarra
     return np.array([model.min_distance(q) for q in traj.q])
 
 
-def plan(door: Doorway | None = None, robot: Robot | None = None, method: str = "scp"):
-    """The periodic half stride (:func:`.atlas_running.plan`), then the doorway step seeded
-    from it. Returns (door transcription, its result, stride transcription, its result)."""
-    from .. import trajopt
-
+def plan(door: Doorway | None = None, robot: Robot | None = None, method: str = AR.METHOD):
+    """The periodic half stride (:func:`.atlas_running.plan`), then the doorway step from it
+    (:func:`solve`). Returns (door transcription, its result, stride transcription, its
+    result)."""
     door = door or Doorway()
     robot = robot or load_robot("atlas")
     stride, stride_result = AR.plan(door.run, robot, method)
-    tr, seed = build(stride, stride_result.x, door, robot)
-    result = trajopt.solve(tr, seed, method=method, progress=False)
+    tr, result, _ = solve(stride, stride_result.x, door, robot, method)
     return tr, result, stride, stride_result

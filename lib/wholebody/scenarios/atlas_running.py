@@ -230,13 +230,10 @@ def add_collision(tr: Transcription, model: CollisionModel, between: int) -> Non
         tr.add_interpolated_collision(bodies, np.arange(tr.N - 1), per_interval=between)
 
 
-def initial_guess(tr: Transcription, run: Running, table: PhaseTable, home,
-                  flight_time: float = FLIGHT_TIME, heights=None) -> np.ndarray:
+def initial_guess(tr: Transcription, run: Running, table: PhaseTable, home) -> np.ndarray:
     """A kinematic plan turned into a full guess (:func:`~wholebody.trajopt.initial_guess.
     kinematic_guess`): the base upright, moving forward at the running speed, its height
-    following :func:`~wholebody.trajopt.gait.vertical_profile` from the apex height (``flight_time``
-    [s] of flight in all, the stance steps taking the rest of the period), or given by
-    ``heights(t)`` (the knots' times, (N,) -> (N,) [m]); each sole
+    following :func:`~wholebody.trajopt.gait.vertical_profile` from the apex height; each sole
     on the ground, flat, around the COM's position at mid-stance, rolling onto its toe after
     heel-off, and in swing on an arc of SWING_LIFT to its next foothold a stride ahead. The
     right foot does in this half stride what the left does in the next."""
@@ -245,15 +242,15 @@ def initial_guess(tr: Transcription, run: Running, table: PhaseTable, home,
     heel_last = table.spans[HEELS[0]][1] - 1
     stance_steps = np.zeros(n - 1, bool)
     stance_steps[toe_first:toe_last] = True             # the intervals ending at a stance knot
-    flight_step = flight_time / (~stance_steps).sum()
-    h = np.where(stance_steps, (run.period - flight_time) / stance_steps.sum(), flight_step)
+    flight_step = FLIGHT_TIME / (~stance_steps).sum()
+    h = np.where(stance_steps, (run.period - FLIGHT_TIME) / stance_steps.sum(), flight_step)
     t = np.r_[0.0, np.cumsum(h)]
     pushed = np.zeros(n, bool)
     pushed[toe_first + 1:toe_last + 1] = True           # forces from the knot after touch-down
     base = np.tile(home[:6], (n, 1))
     com_home = K.com(robot, home)
     base[:, 3] = run.speed * t - (com_home[0] - home[3])
-    base[:, 5] = APEX_BASE_HEIGHT + vertical_profile(pushed, h) if heights is None else heights(t)
+    base[:, 5] = APEX_BASE_HEIGHT + vertical_profile(pushed, h)
     events = np.array([t[toe_first], t[toe_last], t[heel_last]])     # touch-down, toe-off, heel-off
     soles = {f"{side}_foot_sole": _sole_path(robot, home, run, t, side, *(events - delay))
              for side, delay in (("l", 0.0), ("r", run.period))}

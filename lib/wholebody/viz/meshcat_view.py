@@ -187,6 +187,19 @@ class Viewer:
             color=_rgb(color), opacity=opacity, transparent=opacity < 1))
         node.set_transform(t)
 
+    def add_world(self, shapes, color="tan", opacity: float = 0.6):
+        """World shapes of a collision model (walls, a lintel, a beam), the ground left out
+        (:meth:`add_ground` draws it)."""
+        for shape in shapes:
+            if shape.name == "ground":
+                continue
+            tris = G.box(shape.size) if hasattr(shape, "size") else \
+                G.capsule(shape.radius, float(np.linalg.norm(np.subtract(shape.end, shape.start))))
+            node = self.vis["environment"][shape.name]
+            node.set_object(_mesh(tris), mg.MeshLambertMaterial(
+                color=_rgb(color), opacity=opacity, transparent=opacity < 1))
+            node.set_transform(shape.transform())
+
     def _robot(self, name: str | None):
         if name is None and len(self._robots) == 1:
             name = next(iter(self._robots))
@@ -294,14 +307,16 @@ def _interpolated(robot, qs, times, t):
     return qs[k]
 
 
-def animation_viewer(robot, traj, slow: float = 1.0, ghost=None) -> Viewer:
+def animation_viewer(robot, traj, slow: float = 1.0, ghost=None, world=()) -> Viewer:
     """A recording viewer with the ground under a trajectory's whole path and the motion
     animated (``slow``: slow-motion factor, 1 is real time). ``ghost``: a second trajectory
-    of the same robot, drawn translucent in the same clip (a plan beside its replay)."""
+    of the same robot, drawn translucent in the same clip (a plan beside its replay);
+    ``world``: world shapes to draw (:meth:`Viewer.add_world`)."""
     view = Viewer()
     span = np.ptp(traj.q[:, 3]) if robot.has_floating_base else 0.0
     center = float(np.mean(traj.q[[0, -1], 3])) if robot.has_floating_base else 0.0
     view.add_ground(center=(center, 0.0), size=(span + 1.5, 1.5), height=traj.terrain_height)
+    view.add_world(world)
     view.add_robot(robot)
     others = ()
     if ghost is not None:
@@ -311,7 +326,7 @@ def animation_viewer(robot, traj, slow: float = 1.0, ghost=None) -> Viewer:
     return view
 
 
-def write_animation(robot, traj, path, slow: float = 1.0, ghost=None) -> Path:
+def write_animation(robot, traj, path, slow: float = 1.0, ghost=None, world=()) -> Path:
     """Write a trajectory as a static meshcat HTML page (:func:`animation_viewer`)."""
-    with animation_viewer(robot, traj, slow, ghost) as view:
+    with animation_viewer(robot, traj, slow, ghost, world) as view:
         return view.save_html(path)

@@ -95,12 +95,13 @@ def _gait_diagram(ax, t, stance, airborne):
 
 def snapshot_strip(robot, traj, knots, labels, path: str | Path, camera: Camera | None = None,
                    force_scale: float | None = None, azim: float = -80.0, elev: float = 8.0,
-                   stance: dict | None = None, margin: float = 0.03) -> Path:
+                   stance: dict | None = None, margin: float = 0.03, world=()) -> Path:
     """One offscreen snapshot per knot side by side, all at one scale, each centred on the
     robot at that knot (seen from ``azim``, ``elev`` [deg]) unless one ``camera`` is given,
     cropped to what is drawn. Contact forces are drawn as arrows (1 m g drawn as
     ``force_scale`` metres, by default the robot's standing COM height), and the contact
-    points in stance at each knot (``stance``, default the trajectory's) as green balls."""
+    points in stance at each knot (``stance``, default the trajectory's) as green balls;
+    ``world`` shapes (walls, a beam: :meth:`~.snapshot.Snapshot.add_world`) in every tile."""
     mg = robot.mass * 9.81
     points = {p.name: p for p in robot.all_contact_points()}
     stance = traj.stance if stance is None else stance
@@ -117,6 +118,7 @@ def snapshot_strip(robot, traj, knots, labels, path: str | Path, camera: Camera 
                         size=(hi[0] - lo[0] + 2 * margin, hi[1] - lo[1] + 2 * margin),
                         height=traj.terrain_height)
         snap.add_robot(robot, traj.q[k])
+        snap.add_world(world, alpha=0.5)
         for name, f in traj.forces.items():
             p = K.contact_positions(robot, traj.q[k], [points[name]])[0]
             if name in stance and stance[name][k]:

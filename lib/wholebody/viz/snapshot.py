@@ -113,6 +113,20 @@ class Snapshot:
         rot = np.eye(3) if rotation is None else np.asarray(rotation)
         self._add(G.place(G.box(size), rot, center), color, alpha)
 
+    def add_world(self, shapes, color="tab:brown", alpha: float = 1.0):
+        """World shapes of a collision model (:class:`~wholebody.collision.WorldBox`,
+        :class:`~wholebody.collision.WorldCapsule`: walls, a lintel, a beam), the ground left
+        out (:meth:`add_ground` draws it). They do not count for the automatic framing."""
+        for shape in shapes:
+            if shape.name == "ground":
+                continue
+            t = shape.transform()
+            if hasattr(shape, "size"):
+                tris = G.box(shape.size)
+            else:
+                tris = G.capsule(shape.radius, float(np.linalg.norm(np.subtract(shape.end, shape.start))))
+            self._add(G.place(tris, t[:3, :3], t[:3, 3]), color, alpha, fit=False)
+
     def add_arrow(self, origin, vector, color="tab:blue", radius: float | None = None):
         """An arrow from ``origin`` along ``vector`` [m] (scale forces before passing them)."""
         self._add(G.arrow(_vec3(origin, "origin"), _vec3(vector, "vector"), radius), color)
