@@ -250,8 +250,9 @@ def test_walking_trot_converges(littledog):
 
 def test_a_stride_ten_times_too_long_fails_early_and_names_the_sets(littledog):
     """The walking trot asked to cover ten strides in one stride's time: SCP stops once the
-    violation has stopped falling (measured: 41 iterations; it ran 147 and 850 s on a loaded
-    machine before the stall rule), not converged, naming the violated sets."""
+    violation has stopped falling over 15 accepted steps (measured: 44 iterations; it ran 147
+    and 850 s on a loaded machine before the stall rule), not converged, naming the violated
+    sets."""
     import dataclasses
 
     from wholebody.scenarios import littledog_gaits as gaits

@@ -302,7 +302,7 @@ def _stop_reason(history: list[dict], radius: float) -> str:
         return "trust region collapsed"
     if _stalled_infeasible(history):
         return (f"stopped: likely infeasible, the l1 violation fell by less than {100 * STALL_DECREASE:g} % "
-                f"in {STALL_WINDOW} iterations (now {history[-1]['l1_violation']:.2e})")
+                f"in {STALL_WINDOW} accepted steps (now {history[-1]['l1_violation']:.2e})")
     return ""
 
 
@@ -338,7 +338,7 @@ def _trial_step(scp: SCP, x, nl, jac, radius, mu, merit0, second_order: bool):
 
 # An infeasible problem: the l1 violation stops falling far from feasibility. Measured on the
 # walking trot with a stride 10x too long for its time: the l1 violation stays at 1.00 +- 0.03
-# from iteration 20 on (the largest set 0.6-0.9), and this rule stops it at iteration 41 (it
+# from iteration 20 on (the largest set 0.6-0.9), and this rule stops it at iteration 44 (it
 # ran to 147 iterations and a collapsed trust region before). On the four feasible gaits,
 # while their largest violation was above 1e-3, the l1 violation fell over every window of 15
 # iterations by at least 36 % (running trot; 99 % on the others).
@@ -348,12 +348,16 @@ STALL_FLOOR = 1e-3      # ... while the largest violation stays above this
 
 
 def _stalled_infeasible(history) -> bool:
-    """True when, over the last STALL_WINDOW iterations, the l1 violation fell by less than
-    STALL_DECREASE while the largest violation stayed above STALL_FLOOR: the l1 merit is then
-    stationary at a point far from feasibility."""
-    if len(history) < STALL_WINDOW:
+    """True when, over the last STALL_WINDOW accepted steps, the l1 violation fell by less
+    than STALL_DECREASE while the largest violation stayed above STALL_FLOOR: the l1 merit is
+    then stationary at a point far from feasibility. Rejected steps do not count: while the
+    trust region shrinks to the size at which the model holds, nothing moves (measured on the
+    Atlas doorway's continuation: 15 rejections in a row from a radius of 0.2 to 1e-3, after
+    which the stage converged; counted, they stopped it as infeasible)."""
+    accepted = [e for e in history if e["accepted"]]
+    if len(accepted) < STALL_WINDOW:
         return False
-    window = history[-STALL_WINDOW:]
+    window = accepted[-STALL_WINDOW:]
     if any(e["violation"] <= STALL_FLOOR for e in window):
         return False
     return window[-1]["l1_violation"] > (1 - STALL_DECREASE) * window[0]["l1_violation"]
