@@ -1,8 +1,10 @@
-"""Atlas scenes (Fig. 3): solve time, iterations, violation, cost, flight, residual and the
-closest collision pair, by IPOPT and by SCP from the same initial guess, side by side.
+"""Atlas scenes (Fig. 3, Fig. 4): solve time, iterations, violation, cost, flight, residual and
+the closest collision pair; the running half stride by SCP and by IPOPT from the same initial
+guess, side by side; the doorway by SCP's continuation (``atlas_door.solve``, every stage's
+time and iterations added up; the periodic stride it starts from is not counted).
 
-    python benchmarks/atlas.py [--scene running] [--method scp|ipopt] [--knots N] [--between K]
-                               [--save DIR]
+    python benchmarks/atlas.py [--scene running|door] [--method scp|ipopt] [--knots N]
+                               [--between K] [--save DIR]
 
 The last line is one JSON object: {"scenes": {NAME: {"converged", "solve_s", "iterations",
 "max_violation", "cost", "flight_knots", "base_residual_mg", "min_distance_m",
@@ -26,6 +28,7 @@ from plan_record import plan_record, print_record
 
 import wholebody
 from wholebody import trajopt
+from wholebody.scenarios import atlas_door as AD
 from wholebody.scenarios import atlas_running as AR
 
 
@@ -57,9 +60,30 @@ def run(scene: AR.Running, method: str, robot, save: Path | None, ipopt_iteratio
     return out
 
 
+def run_door(door: AD.Doorway, robot, save: Path | None) -> dict:
+    """The doorway by SCP's continuation, from the periodic stride (solved first, not timed)."""
+    stride, stride_result = AR.plan(door.run, robot)
+    tr, result, done = AD.solve(stride, stride_result.x, door, robot)
+    traj = tr.trajectory(result.x)
+    report = AD.certificate(tr, traj, door)
+    if save is not None:
+        traj.save(save / "door_scp.npz")
+    lowest, _ = AD.head_under_beam(robot, traj, door)
+    out = plan_record(robot, "scp", result, traj, report, min_distance_m=closest_pair(tr, result.x),
+                      head_lowest_under_beam_m=lowest,
+                      stages=[{"end_x": s.end_x, "obstacles": [o.name for o in s.obstacles],
+                               "converged": r.converged,
+                               "solve_s": r.time_s, "iterations": r.iterations} for s, r in done])
+    out["solve_s"] = sum(r.time_s for _, r in done)
+    out["iterations"] = sum(r.iterations for _, r in done)
+    print_record("door", out, result, report, f"closest pair {out['min_distance_m']:.4f} m  "
+                 f"head under the beam {lowest:.3f} m  ")
+    return out
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--scene", choices=sorted(AR.SCENES), default="running")
+    parser.add_argument("--scene", choices=sorted(AR.SCENES | AD.SCENES), default="running")
     parser.add_argument("--method", choices=["scp", "ipopt"], help="only this solver (default: both)")
     parser.add_argument("--ipopt-iterations", type=int, default=2000, help="IPOPT's iteration limit")
     parser.add_argument("--knots", type=int, default=AR.REFERENCE_KNOTS)
@@ -70,6 +94,10 @@ def main():
     if args.save:
         args.save.mkdir(parents=True, exist_ok=True)
     robot = wholebody.load_robot("atlas")
+    if args.scene == "door":
+        door = AD.Doorway(between=args.between or 0)
+        print(json.dumps({"scenes": {"door": run_door(door, robot, args.save)}}))
+        return
     scene = AR.Running(num_knots=args.knots, between=args.between)
     out = run(scene, args.method or AR.METHOD, robot, args.save, args.ipopt_iterations)
     if args.method is None:

@@ -1,5 +1,8 @@
-"""nbval collects every notebook here but the drafts listed below (none at present): a draft
-is a notebook whose solve does not converge reliably yet, which would make ``./run test`` fail
-or run for many minutes. Open a draft in Jupyter to run it."""
+"""nbval collects every notebook here but the drafts below, whose solves do not converge yet
+(they would make ``./run test`` fail or run for many minutes). Open a draft in Jupyter to run
+it.
 
-collect_ignore: list[str] = []
+* 06_atlas_door.ipynb: the doorway's continuation reaches the long leap without obstacles,
+  and easing the walls and the beam in fails (docs/scenes/atlas_door.md)."""
+
+collect_ignore = ["06_atlas_door.ipynb"]

@@ -45,7 +45,8 @@ def test_problem_takes_the_stride_ends(atlas, stride):
         np.testing.assert_array_equal(tr.lower[iq[k, fixed]], q[k, fixed])
         np.testing.assert_array_equal(tr.upper[iq[k, fixed]], q[k, fixed])
         for block in ("rd", "k", "kd"):
-            np.testing.assert_array_equal(tr.lower[tr.layout.idx[block][k]], str_tr.layout.get(str_x, block)[k])
+            value = str_tr.layout.get(str_x, block)[k]
+            np.testing.assert_array_equal(tr.lower[tr.layout.idx[block][k]], value)
     assert tr.upper[iq[0, x_dof]] == -1.0 and tr.lower[iq[-1, x_dof]] == AD.END_X
     assert tr.upper[iq[-1, x_dof]] == np.inf
     assert "periodicity" not in tr.linear_names()
@@ -54,13 +55,20 @@ def test_problem_takes_the_stride_ends(atlas, stride):
 
 
 def test_continuation_stages(atlas, stride):
-    """The step lengthened from the stride's own 1 m to END_X with no obstacle, then the door;
-    the first seed is the stride moved to start at start_x, otherwise unchanged."""
+    """The step lengthened from the stride's own 1 m to END_X with no obstacle, then the
+    obstacles eased in from EASE_DISTANCE away, the last stage the door itself; the first seed
+    is the stride moved to start at start_x, otherwise unchanged."""
     door = AD.Doorway()
-    ends = [s.end_x for s in AD.stages(door)]
-    assert ends[0] > door.start_x + 1.0 and ends[-2] == ends[-1] == pytest.approx(AD.END_X)
-    assert np.all(np.diff(ends[:-1]) > 0) and len(ends) == AD.LENGTHEN_STAGES + 1
-    assert all(s.obstacles == () for s in AD.stages(door)[:-1]) and AD.stages(door)[-1] is door
+    stages = AD.stages(door)
+    assert len(stages) == AD.LENGTHEN_STAGES + AD.EASE_STAGES + 1 and stages[-1] is door
+    ends = [s.end_x for s in stages[:AD.LENGTHEN_STAGES]]
+    assert ends[0] > door.start_x + 1.0 and ends[-1] == pytest.approx(AD.END_X) and np.all(np.diff(ends) > 0)
+    assert all(s.obstacles == () for s in stages[:AD.LENGTHEN_STAGES])
+    beams = [s.beam() for s in stages[AD.LENGTHEN_STAGES:]]
+    lift = [b.start[2] - door.beam().start[2] for b in beams]
+    assert lift[0] == pytest.approx(AD.EASE_DISTANCE) and lift[-1] == 0 and np.all(np.diff(lift) < 0)
+    walls = [dict((o.name, o) for o in s.obstacles)["wall1"].center[1] for s in stages[AD.LENGTHEN_STAGES:]]
+    assert np.all(np.diff(walls) > 0), "wall1 moves in from -y"
     str_tr, str_x = stride
     seed = AD.shifted_stride(str_tr, str_x, -1.0)
     q0, q = str_tr.layout.get(str_x, "q"), str_tr.layout.get(seed, "q")

@@ -40,7 +40,7 @@ NOTEBOOKS = (
     FigureNotebook("fig3", "05_atlas_running.ipynb",
                    ("fig3_atlas_running.png", "05_atlas_running_plan.png", "05_atlas_running.html",
                     "05_atlas_running.npz"),
-                   "Fig. 3: Atlas running at 2 m/s with heel-toe contact, flight, gaze and collision avoidance"),
+                   "Fig. 3: Atlas running at 2 m/s with heel-toe contact, flight, gaze, collision avoidance"),
     FigureNotebook("replay", "10_replay.ipynb",
                    ("10_replay_errors.png", "10_walking_trot_torques.png", "10_walking_trot_replay.html"),
                    "the gaits replayed in DART under the whole-body QP controller and a joint-PD baseline"),

@@ -32,6 +32,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .. import kinematics as K
 from ..collision import CollisionModel, WorldBox, WorldCapsule
 from ..robot import Robot, load_robot
 from ..trajopt.transcription import Transcription
@@ -150,17 +151,41 @@ def lengthened(tr: Transcription, x: np.ndarray, end_x: float) -> np.ndarray:
     return out
 
 
+# The directions in which each obstacle of the paper's doorway is moved out of the way while
+# the continuation eases it in (see stages); any other obstacle is lifted.
+EASE_AWAY = {"wall1": (0.0, -1.0, 0.0), "wall2": (0.0, 1.0, 0.0), "lintel": (0.0, 0.0, 1.0),
+             "beam": (0.0, 0.0, 1.0)}
+EASE_DISTANCE = 0.25    # [m], how far they start out of the way
+EASE_STAGES = 3
+
+
+def eased(obstacles, share: float) -> tuple:
+    """The obstacles moved ``share`` * EASE_DISTANCE out of the way (EASE_AWAY; 0: where they
+    are)."""
+    out = []
+    for o in obstacles:
+        move = share * EASE_DISTANCE * np.asarray(EASE_AWAY.get(o.name, (0.0, 0.0, 1.0)))
+        if isinstance(o, WorldCapsule):
+            out.append(replace(o, start=tuple(np.add(o.start, move)), end=tuple(np.add(o.end, move))))
+        else:
+            out.append(replace(o, center=tuple(np.add(o.center, move))))
+    return tuple(out)
+
+
 def stages(door: Doorway) -> list[Doorway]:
     """The scenes solved in turn, each from the solution of the one before (a continuation):
     the step lengthened in LENGTHEN_STAGES equal stages from the periodic half stride's own
-    length to end_x with no obstacle, then the doorway itself."""
+    length to end_x with no obstacle, then the obstacles eased in from EASE_DISTANCE out of
+    the way in EASE_STAGES stages (:func:`eased`), then the doorway itself."""
     first = door.start_x + door.run.stride / 2
     ends = np.linspace(first, door.end_x, LENGTHEN_STAGES + 1)[1:]
-    return [replace(door, end_x=float(e), obstacles=()) for e in ends] + [door]
+    shares = np.linspace(1.0, 0.0, EASE_STAGES + 1)[:-1]
+    return ([replace(door, end_x=float(e), obstacles=()) for e in ends]
+            + [replace(door, obstacles=eased(door.obstacles, s)) for s in shares] + [door])
 
 
-def solve(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = None, robot: Robot | None = None,
-          method: str = AR.METHOD, callback=None, **options):
+def solve(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = None,
+          robot: Robot | None = None, method: str = AR.METHOD, callback=None, **options):
     """The doorway step by the continuation of :func:`stages`, from the periodic half stride
     shifted to start_x. ``callback(stage, result)`` is called after each stage. Returns
     (transcription of the doorway, its result, [(stage, result), ...])."""
@@ -197,7 +222,8 @@ def _check_clear(robot: Robot, door: Doorway, q_start, q_end) -> None:
         near = [p for p in model.distances(posture, within=AR.D_MIN) if p.distance < AR.D_MIN]
         if near:
             worst = min(near, key=lambda p: p.distance)
-            raise DoorError(f"obstacle {worst.shape2.removeprefix('world_')!r} is {worst.distance:.3f} m from "
+            name = worst.shape2.removeprefix("world_")
+            raise DoorError(f"obstacle {name!r} is {worst.distance:.3f} m from "
                             f"the {what} posture's {worst.body1} (base x = {posture[x_dof]:.2f} m), less "
                             f"than d_min = {AR.D_MIN} m: move the obstacle or the {what}")
 
@@ -216,6 +242,19 @@ def beam_clearance(robot: Robot, traj, door: Doorway | None = None) -> np.ndarra
         raise DoorError("the scene has no obstacle named 'beam'")
     model = CollisionModel(robot, world=[beam], only_between=([], []))
     return np.array([model.min_distance(q) for q in traj.q])
+
+
+def head_under_beam(robot: Robot, traj, door: Doorway | None = None, reach: float = 0.25):
+    """(lowest height [m], knots): the head's origin at the knots where it is within ``reach``
+    [m] of the beam's plane (x = the beam's x), and the lowest of its heights there (nan when
+    the head never comes that near)."""
+    door = door or Doorway()
+    beam = door.beam()
+    if beam is None:
+        raise DoorError("the scene has no obstacle named 'beam'")
+    head = np.array([K.frame_pose(robot, q, "head")[:3, 3] for q in traj.q])
+    knots = np.flatnonzero(np.abs(head[:, 0] - beam.start[0]) <= reach)
+    return (float(head[knots, 2].min()) if knots.size else float("nan")), knots
 
 
 def plan(door: Doorway | None = None, robot: Robot | None = None, method: str = AR.METHOD):

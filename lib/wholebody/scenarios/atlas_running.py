@@ -153,8 +153,8 @@ def running_problem(run: Running, robot: Robot, total_time) -> tuple[Transcripti
     table = run.table()
     tr = Transcription(robot, n, table.schedule(), (T / (2 * n), 2 * T / n), total_time, mu=MU,
                        clearance=_clearance(run, table),
-                       q_nominal=robot.nominal_posture(), Q=_posture_weights(robot), Qv=_velocity_weights(robot),
-                       Q_comddot=1.0, Q_force=FORCE_WEIGHT)
+                       q_nominal=robot.nominal_posture(), Q=_posture_weights(robot),
+                       Qv=_velocity_weights(robot), Q_comddot=1.0, Q_force=FORCE_WEIGHT)
     touchdown = {p: table.spans[p][0] - 1 for p in TOES + HEELS}
     for point, k in touchdown.items():              # forces from the knot after touch-down
         tr.add_bound("F", k, point, 0.0, 0.0)
@@ -211,7 +211,8 @@ def collision_model(robot: Robot, obstacles=()) -> CollisionModel:
     """Atlas's bodies against each other (but the model's ignored pairs), the ground and the
     ``obstacles`` (world shapes); the feet may touch the ground (their clearance is held by
     the sole corners' rows instead, :func:`_clearance`)."""
-    return CollisionModel(robot, world=[WorldBox.ground(), *obstacles], touching={"ground": ["l_foot", "r_foot"]})
+    return CollisionModel(robot, world=[WorldBox.ground(), *obstacles],
+                          touching={"ground": ["l_foot", "r_foot"]})
 
 
 def add_collision(tr: Transcription, model: CollisionModel, between: int) -> None:
