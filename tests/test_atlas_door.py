@@ -107,3 +107,12 @@ def test_beam_clearance_per_knot(atlas, stride):
     assert clearance.shape == (str_tr.N,)
     assert clearance[3] == pytest.approx(beam.min_distance(traj.q[3]))
     assert clearance.min() < 0 < clearance[0]
+
+
+def test_beam_reports_need_a_beam(atlas, stride):
+    walls_only = AD.Doorway(obstacles=AD.paper_obstacles()[:3])
+    traj = stride[0].trajectory(stride[1])
+    with pytest.raises(AD.DoorError, match="the scene has no obstacle named 'beam'"):
+        AD.beam_clearance(atlas, traj, walls_only)
+    with pytest.raises(AD.DoorError, match="the scene has no obstacle named 'beam'"):
+        AD.head_under_beam(atlas, traj, walls_only)

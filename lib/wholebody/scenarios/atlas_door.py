@@ -6,7 +6,7 @@ The runner of :mod:`.atlas_running` takes one step through a door in a 0.2 m wal
 opening is 0.83 m wide and 2 m high, past a beam of radius 0.1 m that crosses the opening just
 behind the wall, tilted 30 degrees: 1.39 m above the ground (its axis) at the opening's -y
 jamb, 1.87 m at its +y jamb. It starts at the apex of a flight with its base at x = -1 and
-ends at the apex of the next flight past the wall (base x >= 0), in the posture, momentum
+ends at the apex of the next flight past the wall and the beam, in the posture, momentum
 and COM velocity of the periodic half stride's first and last knots; the total time is free
 in [0, 5] s. Every body keeps 0.03 m from the walls, the lintel, the beam, the ground and the
 other bodies, so the torso has to duck or lean under the beam.
@@ -21,7 +21,7 @@ Adaptations (besides those of :mod:`.atlas_running`, which this scene inherits):
 * it is solved by continuation (:func:`stages`), where the original seeded q linear from the
   start to an end posture at x = 0.5: the periodic half stride shifted to start at -1 (so it
   ends at 0), the step lengthened to END_X in LENGTHEN_STAGES stages with no obstacle, then
-  the obstacles put in;
+  the obstacles eased in from out of the way (:func:`eased`);
 * the obstacles are checked against the start posture (base at start_x) and the end posture
   (base at end_x) before any solve: an obstacle within d_min of either is an error.
 """
@@ -217,8 +217,8 @@ def _check_clear(robot: Robot, door: Doorway, q_start, q_end) -> None:
     x_dof = robot.dof_index("floating_base_pos_x")
     start, end = np.array(q_start, float), np.array(q_end, float)
     start[x_dof], end[x_dof] = door.start_x, door.end_x
+    model = CollisionModel(robot, world=list(door.obstacles), only_between=([], []))
     for what, posture in (("start", start), ("end", end)):
-        model = CollisionModel(robot, world=list(door.obstacles), only_between=([], []))
         near = [p for p in model.distances(posture, within=AR.D_MIN) if p.distance < AR.D_MIN]
         if near:
             worst = min(near, key=lambda p: p.distance)
@@ -230,17 +230,21 @@ def _check_clear(robot: Robot, door: Doorway, q_start, q_end) -> None:
 
 def certificate(tr: Transcription, traj, door: Doorway | None = None):
     """The plan certificate (:func:`wholebody.verify.verify_trajectory`) with the collision
-    constraints in metres at the knots."""
+    constraints in metres at the knots (``door`` is taken for the same call as the other
+    scenes' certificates; the step has no seam to check)."""
     return verify_trajectory(tr.robot, traj, distances=tr.distance_constraints())
+
+
+def _beam(door: Doorway | None) -> WorldCapsule:
+    beam = (door or Doorway()).beam()
+    if beam is None:
+        raise DoorError("the scene has no obstacle named 'beam'")
+    return beam
 
 
 def beam_clearance(robot: Robot, traj, door: Doorway | None = None) -> np.ndarray:
     """(N,) the smallest distance [m] of any body to the beam at each knot."""
-    door = door or Doorway()
-    beam = door.beam()
-    if beam is None:
-        raise DoorError("the scene has no obstacle named 'beam'")
-    model = CollisionModel(robot, world=[beam], only_between=([], []))
+    model = CollisionModel(robot, world=[_beam(door)], only_between=([], []))
     return np.array([model.min_distance(q) for q in traj.q])
 
 
@@ -248,10 +252,7 @@ def head_under_beam(robot: Robot, traj, door: Doorway | None = None, reach: floa
     """(lowest height [m], knots): the head's origin at the knots where it is within ``reach``
     [m] of the beam's plane (x = the beam's x), and the lowest of its heights there (nan when
     the head never comes that near)."""
-    door = door or Doorway()
-    beam = door.beam()
-    if beam is None:
-        raise DoorError("the scene has no obstacle named 'beam'")
+    beam = _beam(door)
     head = np.array([K.frame_pose(robot, q, "head")[:3, 3] for q in traj.q])
     knots = np.flatnonzero(np.abs(head[:, 0] - beam.start[0]) <= reach)
     return (float(head[knots, 2].min()) if knots.size else float("nan")), knots

@@ -27,6 +27,10 @@ Adaptations from the original's Atlas v3 (34 DOF) to this project's Atlas v5 (36
 * the COM is r = com(q) and both momenta are integrated (this project's "momentum" scheme), so
   the half-periodicity on q and v ties the COM velocity, H and (in flight, where it is 0) H'
   too; the original tied those separately;
+* collision avoidance is stated as the nearest pairs' distances, each >= d_min
+  (:class:`~wholebody.constraints.NearestDistances`, see :func:`add_collision`), where the
+  original folded every pair into one hinge-penalty row: the same set, which SCP can
+  linearize;
 * the half stride ends with the base half a stride ahead of where it started, where the
   original asked the COM to end at x = stride / 2: the v5 model is not quite left/right
   symmetric (mtorso's COM is 13 mm off the mid-plane, as published), so a posture and its
