@@ -1,7 +1,8 @@
 """Atlas running (Fig. 3): the scene's schedule, its bad input, and the plan's physics.
 
 The plan is solved once per test session by SCP from the kinematic guess, with collision
-avoidance at the knots (about 80 s on 2 cores, ``docs/scenes/atlas_running.md``)."""
+avoidance at the knots and at 3 configurations between them (about 2 minutes on 2 cores,
+``docs/scenes/atlas_running.md``)."""
 
 import numpy as np
 import pytest
@@ -82,6 +83,7 @@ def test_running_plan_is_physical(atlas, plan):
     assert report.value("inverse dynamics floating-base residual") < 0.25
     assert report.value("periodic seam: jump in q") <= 1e-6
     assert report.value("collision: short of d_min = 0.03 m") <= 1e-6
+    assert tr.set_handle("collision (between knots)").measured(result.x) <= 1e-6
     for q in traj.q:
         axis = K.frame_pose(atlas, q, "head_camera")[:3, 2]
         assert axis[0] >= np.cos(np.radians(15)) - 1e-6

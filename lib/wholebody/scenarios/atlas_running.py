@@ -84,12 +84,16 @@ class RunningError(TranscriptionError):
 class Running:
     """A running half stride: ``speed`` [m/s], ``stride`` [m] (a full stride: two steps),
     ``num_knots``; collision at the knots and at ``between`` configurations interpolated in each
-    interval (0: at the knots only; None: no collision)."""
+    interval (0: at the knots only; None: no collision). The paper has 7; the default is 3,
+    measured on this scene by SCP from the kinematic guess (the distance over 7 configurations
+    per interval of each plan in brackets): 0 took 77 iterations (67-80 s) and let the swing
+    foot touch the stance foot between knots 10 and 11 (1-based; -0.6 mm); 1 took 117 (145 s, 26.6 mm);
+    3 took 87 (122 to 204 s, 26.8 mm); 7 took 110 (356 s, 30.0 mm)."""
 
     speed: float = 2.0
     stride: float = 2.0
     num_knots: int = REFERENCE_KNOTS
-    between: int | None = 0
+    between: int | None = 3
 
     def __post_init__(self):
         for name in ("speed", "stride"):
