@@ -35,14 +35,24 @@ class MinDistance(SingleKnotConstraint):
 
     def evaluate_many(self, qs):
         """As :meth:`evaluate` at each configuration, asking DART only where a pair's bounding
-        volumes come within d_min (elsewhere the penalty and its gradient are 0)."""
+        volumes come within :attr:`query_distance` (elsewhere the rows are :meth:`_far_rows`,
+        with a zero gradient: for the penalty, 0)."""
         qs = np.asarray(qs, float)
-        g = np.zeros((len(qs), 1))
-        jac = np.zeros((len(qs), 1, self.robot.nq))
-        for k in np.flatnonzero(self.model.near(qs, self.d_min)):
+        g = np.tile(self._far_rows(), (len(qs), 1))
+        jac = np.zeros((len(qs), self.size, self.robot.nq))
+        for k in np.flatnonzero(self.model.near(qs, self.query_distance)):
             value, jacs, _ = self.evaluate(qs[k])
             g[k], jac[k] = value, jacs[0]
         return g, jac
+
+    @property
+    def query_distance(self) -> float:
+        """[m] pairs farther apart than this do not change the rows: d_min for the penalty."""
+        return self.d_min
+
+    def _far_rows(self) -> np.ndarray:
+        """The rows where no pair comes within :attr:`query_distance`."""
+        return np.zeros(self.size)
 
     def min_distance(self, q) -> float:
         return self.model.min_distance(q)
@@ -112,24 +122,20 @@ class NearestDistances(MinDistance):
     def cap(self) -> float:
         return self.d_min + self.reach
 
+    @property
+    def query_distance(self) -> float:
+        return self.cap
+
+    def _far_rows(self) -> np.ndarray:
+        return np.full(self.slots, self.cap)
+
     def _single(self, q):
-        g = np.full(self.slots, self.cap)
+        g = self._far_rows()
         jac = np.zeros((self.slots, self.robot.nv))
         pairs = sorted((p for p in self.model.distances(q, within=self.cap) if p.distance < self.cap),
                        key=lambda p: p.distance)
         for s, p in enumerate(pairs[:self.slots]):
             g[s], jac[s] = p.distance, self.model.distance_gradient(p)
-        return g, jac
-
-    def evaluate_many(self, qs):
-        """As :meth:`evaluate` at each configuration, asking DART only where a pair's bounding
-        volumes come within the cap (elsewhere every row is the cap, with a zero gradient)."""
-        qs = np.asarray(qs, float)
-        g = np.full((len(qs), self.slots), self.cap)
-        jac = np.zeros((len(qs), self.slots, self.robot.nq))
-        for k in np.flatnonzero(self.model.near(qs, self.cap)):
-            value, jacs, _ = self.evaluate(qs[k])
-            g[k], jac[k] = value, jacs[0]
         return g, jac
 
     def blind_band(self, tolerance: float = 1e-6) -> float:

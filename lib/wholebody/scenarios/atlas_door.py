@@ -111,7 +111,7 @@ def build(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = No
     q, last = L.get(stride_x, "q"), tr.N - 1
     x_dof = robot.dof_index("floating_base_pos_x")
     _check_clear(robot, door, q[0], q[last])
-    planar = [robot.dof_index("floating_base_pos_x"), robot.dof_index("floating_base_pos_y")]
+    planar = (x_dof, robot.dof_index("floating_base_pos_y"))
     rest = [i for i in range(robot.nq) if i not in planar]
     for k in (0, last):
         tr.add_bound("q", k, rest, q[k, rest], q[k, rest])

@@ -338,10 +338,6 @@ def piece(plan: Trajectory, i: int, mirror: Mirror | None = None, shift=(0.0, 0.
     return shifted(plan, shift, delay)
 
 
-__all__ = ["GaitError", "Mirror", "PSEUDO", "VECTOR", "cycles", "join", "mirror_trajectory", "piece",
-           "seam_jumps", "shifted"]
-
-
 def vertical_profile(down: np.ndarray, h) -> np.ndarray:
     """Heights z_k (relative) of a body that falls freely (z'' = -g) at the knots with no foot
     down and is pushed at the others, integrated by backward Euler from z'_0 = 0, periodic
@@ -365,3 +361,7 @@ def vertical_profile(down: np.ndarray, h) -> np.ndarray:
     a[push] = np.linalg.lstsq(rows[:, push - 1], rhs, rcond=None)[0]
     rd = np.concatenate([[0.0], np.cumsum(h * a[1:])])
     return np.concatenate([[0.0], np.cumsum(h * rd[1:])])
+
+
+__all__ = ["GaitError", "Mirror", "PSEUDO", "VECTOR", "cycles", "join", "mirror_trajectory", "piece",
+           "seam_jumps", "shifted", "vertical_profile"]

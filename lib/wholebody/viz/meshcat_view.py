@@ -193,10 +193,8 @@ class Viewer:
         for shape in shapes:
             if shape.name == "ground":
                 continue
-            tris = G.box(shape.size) if hasattr(shape, "size") else \
-                G.capsule(shape.radius, float(np.linalg.norm(np.subtract(shape.end, shape.start))))
             node = self.vis["environment"][shape.name]
-            node.set_object(_mesh(tris), mg.MeshLambertMaterial(
+            node.set_object(_mesh(G.shape_triangles(shape.dart_shape())), mg.MeshLambertMaterial(
                 color=_rgb(color), opacity=opacity, transparent=opacity < 1))
             node.set_transform(shape.transform())
 

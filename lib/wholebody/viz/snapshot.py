@@ -121,11 +121,8 @@ class Snapshot:
             if shape.name == "ground":
                 continue
             t = shape.transform()
-            if hasattr(shape, "size"):
-                tris = G.box(shape.size)
-            else:
-                tris = G.capsule(shape.radius, float(np.linalg.norm(np.subtract(shape.end, shape.start))))
-            self._add(G.place(tris, t[:3, :3], t[:3, 3]), color, alpha, fit=False)
+            self._add(G.place(G.shape_triangles(shape.dart_shape()), t[:3, :3], t[:3, 3]), color, alpha,
+                      fit=False)
 
     def add_arrow(self, origin, vector, color="tab:blue", radius: float | None = None):
         """An arrow from ``origin`` along ``vector`` [m] (scale forces before passing them)."""
