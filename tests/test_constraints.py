@@ -238,6 +238,83 @@ def test_nearest_distances_rows_and_jacobian(atlas):
     np.testing.assert_array_equal(g[0], c.values([atlas.nominal_posture()]))
 
 
+def _slab_under_the_hand(atlas, q, gap: float):
+    """A world slab whose top face is parallel to a face of the left hand's collision box,
+    ``gap`` [m] from it: a collision model of the hand with it alone, and the hand's shape name."""
+    probe = CollisionModel(atlas)
+    node = next(n for n in probe.nodes if n.getName().startswith("l_hand"))
+    probe.distances(q)
+    pose = node.getWorldTransform().matrix()
+    half = 0.5 * np.asarray(node.getShape().getSize())
+    axis = pose[:3, 2]                                   # the slab below the hand's local -z face
+    thickness = 0.2
+    center = pose[:3, 3] - (half[2] + gap + thickness / 2) * axis
+    slab = WorldBox("slab", tuple(center), (0.3, 0.3, thickness), pose[:3, :3].copy())
+    others = [(body, "slab") for body in atlas.body_names if body != "l_hand"]
+    return CollisionModel(atlas, world=[slab], ignore_pairs=others, only_between=([], [])), node.getName()
+
+
+def test_corner_rows_smooth_where_a_face_is_parallel_to_the_ground(atlas):
+    """A box face parallel to a world face: four corners tie for the distance, and the pair's
+    distance has a kink there (its one-sided slopes differ along a wrist joint), where each
+    corner's distance is smooth (its gradient matches central differences) and the lowest of
+    them is the pair's distance on both sides."""
+    q = atlas.nominal_posture()
+    model, hand = _slab_under_the_hand(atlas, q, 0.02)
+
+    def pair(qq):
+        return next(p for p in model.distances(qq) if p.shape1 == hand)
+
+    p0 = pair(q)
+    corners = model.corner_distances(p0)
+    lows = sorted(c.distance for c in corners)
+    assert len(corners) == 8 and p0.distance == pytest.approx(0.02, abs=1e-9)
+    assert lows[0] == pytest.approx(0.02, abs=1e-9) and lows[3] - lows[0] < 1e-9 and lows[4] - lows[0] > 0.01
+    eps = 1e-5
+    kinked = 0
+    for joint in ("l_arm_uwy", "l_arm_mwx", "l_arm_lwy"):
+        step = np.zeros(atlas.nv)
+        step[atlas.dof_index(joint)] = 1.0
+        up = (pair(K.integrate(atlas, q, step, eps)).distance - p0.distance) / eps
+        down = (p0.distance - pair(K.integrate(atlas, q, step, -eps)).distance) / eps
+        kinked += abs(up - down) > 1e-3
+        for sign in (1, -1):
+            p = pair(K.integrate(atlas, q, step, sign * eps))
+            assert p.distance == pytest.approx(min(c.distance for c in model.corner_distances(p)), abs=1e-9)
+    assert kinked >= 1
+    # each corner's gradient against central differences along every coordinate
+    model.distances(q)
+    grads = [model.distance_gradient(c) for c in model.corner_distances(pair(q))]
+    for j in range(atlas.nv):
+        step = np.zeros(atlas.nv)
+        step[j] = 1e-7
+        plus = model.corner_distances(pair(K.integrate(atlas, q, step)))
+        minus = model.corner_distances(pair(K.integrate(atlas, q, -step)))
+        for i, grad in enumerate(grads):
+            assert grad[j] == pytest.approx((plus[i].distance - minus[i].distance) / 2e-7, abs=1e-6), (i, j)
+    rows = C.NearestDistances(model, 0.03, slots=12, reach=0.03, corners=True).values([q])
+    plain = C.NearestDistances(model, 0.03, slots=12, reach=0.03).values([q])
+    assert rows[0] == pytest.approx(plain[0], abs=1e-12)
+    assert np.sum(rows < 0.06 - 1e-9) == 5 and np.sum(plain < 0.06 - 1e-9) == 1    # + its 4 corners
+
+
+def test_distance_from_world_shapes():
+    from wholebody.collision import WorldCapsule, _from_world_shape
+
+    box = WorldBox("b", (0.0, 0.0, 0.0), (2.0, 2.0, 2.0))
+    d, surface, normal = _from_world_shape(box, [0.0, 0.0, 1.5])
+    assert d == pytest.approx(0.5) and np.allclose(surface, [0, 0, 1]) and np.allclose(normal, [0, 0, 1])
+    d, surface, normal = _from_world_shape(box, [2.0, 2.0, 0.0])
+    assert d == pytest.approx(np.sqrt(2)) and np.allclose(surface, [1, 1, 0])
+    d, surface, normal = _from_world_shape(box, [0.0, 0.9, 0.2])       # inside: the nearest face
+    assert d == pytest.approx(-0.1) and np.allclose(surface, [0, 1, 0.2]) and np.allclose(normal, [0, 1, 0])
+    beam = WorldCapsule("c", (0.0, 0.0, 0.0), (1.0, 0.0, 0.0), 0.1)
+    d, surface, normal = _from_world_shape(beam, [0.5, 0.0, 0.5])
+    assert d == pytest.approx(0.4) and np.allclose(surface, [0.5, 0, 0.1]) and np.allclose(normal, [0, 0, 1])
+    d, _, normal = _from_world_shape(beam, [1.5, 0.0, 0.0])             # beyond an end: its cap
+    assert d == pytest.approx(0.4) and np.allclose(normal, [1, 0, 0])
+
+
 def test_bad_nearest_distances_parameters(atlas):
     model = CollisionModel(atlas)
     for bad in (0, 2.5, True):

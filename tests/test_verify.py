@@ -6,7 +6,7 @@ import pytest
 from wholebody import kinematics as K
 from wholebody.contact import static_vertical_forces
 from wholebody.robot import GRAVITY
-from wholebody.testing import random_states
+from wholebody.testing import random_states, reference_inverse_dynamics
 from wholebody.verify import inverse_dynamics
 
 LITTLEDOG_FEET = ["front_left", "front_right", "back_left", "back_right"]
@@ -57,21 +57,6 @@ def _wrenches_at_contact_points(robot, rng):
     return out
 
 
-def _reference_inverse_dynamics(robot, q, v, vdot, wrenches):
-    """M(q) vdot + C(q, v) + g(q) - sum_j J_j^T w_j straight from DART's mass matrix, Coriolis
-    and gravity terms and world Jacobians (none of inverse_dynamics' code)."""
-    sk = robot.skeleton
-    sk.setPositions(q)
-    sk.setVelocities(v)
-    tau = np.asarray(sk.getMassMatrix()) @ vdot + np.asarray(sk.getCoriolisAndGravityForces())
-    for name, w in wrenches.items():
-        body_name, offset = robot.point_on_body(name)
-        jac = np.asarray(sk.getWorldJacobian(sk.getBodyNode(body_name), offset))   # [angular; linear]
-        tau -= jac.T @ (w if w.shape == (6,) else np.r_[np.zeros(3), w])
-    sk.setVelocities(np.zeros(robot.nv))
-    return tau
-
-
 def test_inverse_dynamics_equals_mass_matrix_form_whatever_pose_came_before(robot):
     """The generalized forces equal M vdot + C + g - sum J^T w (DART's terms, assembled
     independently) to 1e-9, and do not depend on the pose the skeleton was left in: a
@@ -82,7 +67,7 @@ def test_inverse_dynamics_equals_mass_matrix_form_whatever_pose_came_before(robo
     for q, v in states:
         vdot = rng.normal(size=robot.nv)
         wrenches = _wrenches_at_contact_points(robot, rng)
-        expected = _reference_inverse_dynamics(robot, q, v, vdot, wrenches)
+        expected = reference_inverse_dynamics(robot, q, v, vdot, wrenches)
         scale = max(1.0, np.abs(expected).max())
         for before in previous:
             robot.skeleton.setPositions(before)

@@ -5,6 +5,8 @@
                                      (--gait NAME is the same as --scene NAME)
     wholebody show TRAJECTORY.npz [--html FILE] [--gait NAME --cycles K] [--slow S]
     wholebody replay TRAJECTORY.npz [--gait NAME --cycles K] [--controller qp|pd] [--html FILE] [--slow S]
+    wholebody sweep SPEC.toml --out DIR [--scheduler ADDRESS | --workers K]
+    wholebody sweep --scenes
 """
 
 from __future__ import annotations
@@ -190,6 +192,38 @@ def _show(args) -> int:
     return 0
 
 
+def _sweep_scenes() -> str:
+    from . import sweep
+
+    lines = []
+    for scene in sweep.SCENES.values():
+        lines.append(f"{scene.name}: {scene.about}")
+        for p in scene.parameters:
+            choices = f" (one of {', '.join(p.choices)})" if p.choices else ""
+            lines.append(f"    {p.name:15s} {p.kind.__name__:5s} default {p.default!s:13s} "
+                         f"{p.about}{choices}")
+    return "\n".join(lines)
+
+
+def _sweep(args) -> int:
+    from . import sweep
+
+    if args.scenes:
+        print(_sweep_scenes())
+        return 0
+    if args.spec is None or args.out is None:
+        raise WholeBodyError("wholebody sweep needs a SPEC file and --out DIR (or --scenes to list "
+                             "the scenes)")
+    spec = sweep.Sweep.load(args.spec)
+    result = sweep.run(spec, args.out, scheduler=args.scheduler, workers=args.workers)
+    frame = result.table
+    print(f"{len(frame)} plans: {len(result.ran)} planned now, {len(result.skipped)} already in "
+          f"{result.folder}; "
+          f"{int(frame['converged'].sum())} converged, {int((frame['status'] == 'failed').sum())} failed")
+    print(f"wrote {result.table_path}")
+    return 0 if bool(frame["converged"].all()) else 1
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="wholebody", description="Whole-body motion planning "
                                      "with centroidal dynamics and full kinematics.")
@@ -238,6 +272,19 @@ def main(argv=None) -> int:
     rep.add_argument("--html", metavar="FILE", help="output page (default: next to the .npz)")
     rep.add_argument("--slow", type=float, default=1.0, help="slow-motion factor (default 1: real time)")
     rep.set_defaults(run=_replay)
+    swp = sub.add_parser("sweep", help="plan a grid of parameters on Dask, one task per plan, resumable",
+                         description="Plan every parameter set of a sweep spec (TOML or JSON: scene, grid, "
+                                     "points, fixed) on a Dask cluster: a local one sized to the machine, "
+                                     "or the scheduler at --scheduler. Records and plans go to --out; "
+                                     "running again with the same --out skips the plans already there. "
+                                     "Exit status 1 when a plan did not converge. Schema: docs/sweeps.md.")
+    swp.add_argument("spec", nargs="?", help="the sweep spec file (.toml or .json)")
+    swp.add_argument("--out", metavar="DIR", help="the sweep's output folder")
+    swp.add_argument("--scheduler", metavar="ADDRESS",
+                     help="a running Dask scheduler (default: a local cluster)")
+    swp.add_argument("--workers", type=int, help="the local cluster's worker processes (default: the cores)")
+    swp.add_argument("--scenes", action="store_true", help="list the sweep scenes and their parameters")
+    swp.set_defaults(run=_sweep)
     args = parser.parse_args(argv)
     try:
         return args.run(args)

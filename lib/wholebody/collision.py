@@ -38,7 +38,7 @@ without calling DART.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from itertools import combinations
 
 import numpy as np
@@ -251,6 +251,7 @@ class CollisionModel:
         self.node_body = np.array(self.node_body, dtype=int)
         self.node_rel = np.array(self.node_rel)
         self.node_radius = np.array(self.node_radius)
+        self._nodes_by_name = {node.getName(): node for node in self.nodes}
         # World shapes as DART SimpleFrames, with their world AABB.
         self.world_frames, self.world_aabb = [], []
         for w in self.world:
@@ -389,6 +390,40 @@ class CollisionModel:
                             f1.getWorldTransform().translation(), f2.getWorldTransform().translation(),
                             box_depth)
 
+    def corner_distances(self, p: PairDistance) -> list[PairDistance]:
+        """For a pair of a robot box or capsule with a world shape (from :meth:`distances`, at
+        the skeleton's configuration): the distances of the robot shape's corners from the
+        world shape (a box's 8 vertices; a capsule's 2 end spheres), each with its witness
+        points. Their smallest equals the pair's distance wherever a face or an edge of the
+        robot's shape lies parallel to the world shape's face (a hand flat above the ground, a
+        forearm along a wall), where the pair's distance has a kink: which corner is closest
+        switches, and the slope of the pair's distance jumps with it, where each corner's
+        distance is smooth. Other pairs: []."""
+        if p.body2 is not None:
+            return []
+        node = self._node_named(p.shape1)
+        world = self.world[[f.getName() for f in self.world_frames].index(p.shape2)]
+        shape, pose = node.getShape(), node.getWorldTransform().matrix()
+        if p.kinds[0] == "BoxShape":
+            half = 0.5 * np.asarray(shape.getSize())
+            corners = [(pose[:3, :3] @ (half * s) + pose[:3, 3], 0.0)
+                       for s in np.array(np.meshgrid(*[[-1.0, 1.0]] * 3)).reshape(3, -1).T]
+        elif p.kinds[0] == "CapsuleShape":
+            ends = (0.5 * shape.getHeight(), -0.5 * shape.getHeight())
+            corners = [(pose[:3, :3] @ np.array([0.0, 0.0, z]) + pose[:3, 3], shape.getRadius())
+                       for z in ends]
+        else:
+            return []
+        out = []
+        for i, (corner, radius) in enumerate(corners):
+            d, surface, normal = _from_world_shape(world, corner)
+            out.append(replace(p, shape1=f"{p.shape1}#corner{i}", distance=d - radius,
+                               point1=corner - radius * normal, point2=surface, box_depth=False))
+        return out
+
+    def _node_named(self, name: str):
+        return self._nodes_by_name[name]
+
     def min_distance(self, q, within: float = np.inf) -> float:
         """The smallest signed distance over all pairs [m] (over the pairs whose bounding
         volumes are closer than ``within``: inf when none is)."""
@@ -472,6 +507,35 @@ class CollisionModel:
                     found.append(frame)
                     break
         return found
+
+
+def _from_world_shape(world, point) -> tuple[float, np.ndarray, np.ndarray]:
+    """(signed distance of ``point`` from the surface of a world shape, the nearest surface
+    point, the outward normal there): a WorldBox by clamping in its frame (inside: the
+    nearest face), a WorldCapsule by its segment."""
+    point = np.asarray(point, float)
+    if isinstance(world, WorldCapsule):
+        a, b = np.asarray(world.start, float), np.asarray(world.end, float)
+        t = np.clip(np.dot(point - a, b - a) / np.dot(b - a, b - a), 0.0, 1.0)
+        axis_point = a + t * (b - a)
+        offset = point - axis_point
+        length = max(float(np.linalg.norm(offset)), 1e-12)
+        normal = offset / length
+        return length - world.radius, axis_point + world.radius * normal, normal
+    rotation, center = np.asarray(world.rotation, float), np.asarray(world.center, float)
+    half = 0.5 * np.asarray(world.size, float)
+    local = rotation.T @ (point - center)
+    clamped = np.clip(local, -half, half)
+    if np.any(clamped != local):
+        offset = local - clamped
+        d = float(np.linalg.norm(offset))
+        return d, rotation @ clamped + center, rotation @ (offset / d)
+    depth = half - np.abs(local)
+    axis = int(np.argmin(depth))
+    side = 1.0 if local[axis] >= 0 else -1.0
+    surface = local.copy()
+    surface[axis] = side * half[axis]
+    return -float(depth[axis]), rotation @ surface + center, rotation[:, axis] * side
 
 
 def colliding_pairs(model: CollisionModel, q, d_min: float = 0.0) -> list[PairDistance]:

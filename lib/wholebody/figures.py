@@ -19,6 +19,7 @@ class FigureNotebook:
     notebook: str      # file in notebooks/
     outputs: tuple[str, ...]  # files it writes into figures/
     about: str
+    timed: tuple[str, ...] = ()     # outputs that show wall-clock times: --check does not compare them
 
 
 NOTEBOOKS = (
@@ -41,6 +42,9 @@ NOTEBOOKS = (
                    ("fig3_atlas_running.png", "05_atlas_running_plan.png", "05_atlas_running.html",
                     "05_atlas_running.npz"),
                    "Fig. 3: Atlas running at 2 m/s with heel-toe contact, flight, gaze, collision avoidance"),
+    FigureNotebook("sweeps", "09_sweeps.ipynb", ("09_sweep_running_trot.png",),
+                   "a sweep on Dask: the running trot at six speeds, cost of transport and solve time",
+                   timed=("09_sweep_running_trot.png",)),
     FigureNotebook("replay", "10_replay.ipynb",
                    ("10_replay_errors.png", "10_walking_trot_torques.png", "10_walking_trot_replay.html"),
                    "the gaits replayed in DART under the whole-body QP controller and a joint-PD baseline"),
@@ -155,4 +159,8 @@ def compare_output(new: Path, old: Path) -> Difference:
 
 
 def compare_outputs(notebooks, new_dir: Path, old_dir: Path) -> list[Difference]:
-    return [compare_output(new_dir / name, old_dir / name) for nb in notebooks for name in nb.outputs]
+    """Every output against the committed one; a timed output (it shows solve times) only
+    for being there."""
+    return [Difference(name, (new_dir / name).is_file(), "shows wall-clock times: not compared")
+            if name in nb.timed else compare_output(new_dir / name, old_dir / name)
+            for nb in notebooks for name in nb.outputs]

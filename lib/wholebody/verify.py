@@ -375,15 +375,21 @@ def _seam_rows(traj, following, tol) -> list[CheckRow]:
             CheckRow("periodic seam: jump in H", jumps["H"], "kg m^2/s or kg m/s", tol)]
 
 
-def _whole_body(robot, traj) -> tuple[float, np.ndarray]:
-    """(largest floating-base residual [m g] at knots 1..N-1, largest |torque| per joint [N m])."""
-    nb = 6 if robot.has_floating_base else 0
-    residual, torques = 0.0, np.zeros(robot.nv - nb)
+def knot_inverse_dynamics(robot: Robot, traj):
+    """(k, :class:`InverseDynamicsResult`) at knots k = 1..N-1 of a plan, with its contact
+    wrenches and the accelerations by backward differences (the transcription's integration)."""
     for k in range(1, traj.num_knots):
         vdot = (traj.v[k] - traj.v[k - 1]) / traj.h[k - 1]
         wrenches = {nm: np.r_[traj.torques[nm][k] if nm in traj.torques else np.zeros(3), traj.forces[nm][k]]
                     for nm in traj.forces}
-        result = inverse_dynamics(robot, traj.q[k], traj.v[k], vdot, wrenches)
+        yield k, inverse_dynamics(robot, traj.q[k], traj.v[k], vdot, wrenches)
+
+
+def _whole_body(robot, traj) -> tuple[float, np.ndarray]:
+    """(largest floating-base residual [m g] at knots 1..N-1, largest |torque| per joint [N m])."""
+    nb = 6 if robot.has_floating_base else 0
+    residual, torques = 0.0, np.zeros(robot.nv - nb)
+    for _, result in knot_inverse_dynamics(robot, traj):
         residual = max(residual, float(np.abs(result.base_residual).max()))
         torques = np.maximum(torques, np.abs(result.joint_torques))
     return residual / (robot.mass * 9.81), torques

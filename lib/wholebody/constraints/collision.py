@@ -103,18 +103,24 @@ class NearestDistances(MinDistance):
     for collisions (TrajOpt, Schulman et al. 2014). The sorted, capped distances are continuous
     in q; each row's slope changes where two pairs swap rank or a pair crosses the cap, and a
     pair beyond the cap has no row until it comes within ``reach`` of d_min. Judged, like
-    MinDistance, by the smallest distance over all pairs."""
+    MinDistance, by the smallest distance over all pairs.
+
+    With ``corners``, a pair of a robot box or capsule with a world shape also has a row for
+    each of the robot shape's corners within reach (:meth:`~wholebody.collision.
+    CollisionModel.corner_distances`): where a face of the shape lies parallel to the world
+    shape's (a hand flat above the ground), the pair's distance has a kink that a linearization
+    cannot follow, and the corners' distances, smooth, state the same constraint there."""
 
     units = "m"
 
     def __init__(self, model: CollisionModel, d_min: float, slots: int = 8, reach: float = 0.05,
-                 name="collision avoidance"):
+                 name="collision avoidance", corners: bool = False):
         if isinstance(slots, bool) or int(slots) != slots or slots < 1:
             raise ConstraintError(f"slots must be an integer >= 1, got {slots!r}")
         if not (np.isfinite(reach) and reach > 0):
             raise ConstraintError(f"reach must be a finite distance > 0 m, got {reach}")
         super().__init__(model, d_min, name=name)
-        self.slots, self.reach = int(slots), float(reach)
+        self.slots, self.reach, self.corners = int(slots), float(reach), bool(corners)
         self.lower, self.upper = np.full(self.slots, self.d_min), np.full(self.slots, np.inf)
         self.size = self.slots
 
@@ -132,8 +138,10 @@ class NearestDistances(MinDistance):
     def _single(self, q):
         g = self._far_rows()
         jac = np.zeros((self.slots, self.robot.nv))
-        pairs = sorted((p for p in self.model.distances(q, within=self.cap) if p.distance < self.cap),
-                       key=lambda p: p.distance)
+        pairs = [p for p in self.model.distances(q, within=self.cap) if p.distance < self.cap]
+        if self.corners:
+            pairs += [c for p in pairs for c in self.model.corner_distances(p) if c.distance < self.cap]
+        pairs.sort(key=lambda p: p.distance)
         for s, p in enumerate(pairs[:self.slots]):
             g[s], jac[s] = p.distance, self.model.distance_gradient(p)
         return g, jac
@@ -145,4 +153,5 @@ class NearestDistances(MinDistance):
     def with_margin(self, margin: float) -> NearestDistances:
         if margin == 0:
             return self
-        return NearestDistances(self.model, self.d_min + margin, self.slots, self.reach, name=self.name)
+        return NearestDistances(self.model, self.d_min + margin, self.slots, self.reach, name=self.name,
+                                corners=self.corners)

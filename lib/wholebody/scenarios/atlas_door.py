@@ -62,6 +62,8 @@ def paper_obstacles(x0: float = 0.0) -> tuple:
 # (measured on the periodic plan of atlas_running).
 END_X = 0.6
 LENGTHEN_STAGES = 4     # see stages()
+CORNERS = True          # corner rows for robot shapes near world shapes (see NearestDistances)
+SLOTS = 32              # collision rows per knot
 
 
 @dataclass(frozen=True)
@@ -120,7 +122,7 @@ def build(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = No
             tr.add_bound(block, k, None, value, value)
     tr.add_bound("q", 0, x_dof, None, door.start_x)
     tr.add_bound("q", last, x_dof, door.end_x, None)
-    AR.add_collision(tr, door_model(robot, door), door.between)
+    AR.add_collision(tr, door_model(robot, door), door.between, slots=SLOTS, corners=CORNERS)
     return tr
 
 

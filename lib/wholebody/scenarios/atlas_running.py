@@ -223,7 +223,8 @@ def collision_model(robot: Robot, obstacles=()) -> CollisionModel:
                           touching={"ground": ["l_foot", "r_foot"]})
 
 
-def add_collision(tr: Transcription, model: CollisionModel, between: int) -> None:
+def add_collision(tr: Transcription, model: CollisionModel, between: int, slots: int = COLLISION_SLOTS,
+                  corners: bool = False) -> None:
     """Every pair of ``model`` at least D_MIN apart at every knot and at ``between``
     configurations in each interval, as the COLLISION_SLOTS nearest pairs' distances
     (:class:`~wholebody.constraints.NearestDistances`, pairs within COLLISION_REACH of D_MIN).
@@ -232,8 +233,11 @@ def add_collision(tr: Transcription, model: CollisionModel, between: int) -> Non
     trust region at 1e-4 to 3e-4 with pairs of leg shapes at d_min, where the penalty's gradient
     vanishes. The feet's distance from the ground is held by the clearance rows of their sole
     corners (:func:`_clearance`): as a pair of the hinge penalty it stalled SCP too (the trust
-    region at 1e-4, the violation at 5e-4 after 45 iterations, the feet hovering at d_min)."""
-    bodies = NearestDistances(model, D_MIN, slots=COLLISION_SLOTS, reach=COLLISION_REACH, name="collision")
+    region at 1e-4, the violation at 5e-4 after 45 iterations, the feet hovering at d_min).
+    ``slots`` rows per configuration; ``corners``: rows for the corners of robot shapes near
+    world shapes too (NearestDistances)."""
+    bodies = NearestDistances(model, D_MIN, slots=slots, reach=COLLISION_REACH, name="collision",
+                              corners=corners)
     tr.add_constraint(bodies, range(tr.N))
     if between:
         tr.add_interpolated_collision(bodies, np.arange(tr.N - 1), per_interval=between)

@@ -155,11 +155,11 @@ def certificate(tr: Transcription, traj, gait: str | Gait):
                              next_period=next_period(traj, gait))
 
 
-def build(gait: str | Gait, robot: Robot | None = None, scheme: str = "momentum",
+def build(gait: str | Gait, robot: Robot | None = None, scheme: str = "momentum", mu: float = 1.0,
           joint_acceleration: float = 0.0):
     """The transcription of a gait (a name from GAITS, or a Gait) and its initial guess;
-    ``joint_acceleration``: the weight of the optional joint-acceleration cost (e.g.
-    JOINT_ACCELERATION_WEIGHT)."""
+    ``mu``: the friction coefficient (the original's 1); ``joint_acceleration``: the weight of
+    the optional joint-acceleration cost (e.g. JOINT_ACCELERATION_WEIGHT)."""
     gait = _gait(gait)
     robot = robot or load_robot("littledog")
     n, T = gait.num_knots, gait.period
@@ -171,7 +171,7 @@ def build(gait: str | Gait, robot: Robot | None = None, scheme: str = "momentum"
     for i, name in enumerate(robot.dof_names):
         if "hip_roll" in name:
             Q[i] = 5
-    tr = Transcription(robot, n, schedule(gait), (T / (2 * n), 2 * T / n), (0.9 * T, 1.1 * T), mu=1.0,
+    tr = Transcription(robot, n, schedule(gait), (T / (2 * n), 2 * T / n), (0.9 * T, 1.1 * T), mu=mu,
                        clearance=clearance_profile(gait), q_nominal=home, Q=Q, Qv=1.0, Q_comddot=1.0,
                        Q_force=5.0, scheme=scheme, Q_joint_acc=joint_acceleration)
     # the base orientation fixed (the original's q(4:6) = 0), the COM at least MIN_COM_HEIGHT up

@@ -6,17 +6,8 @@ from __future__ import annotations
 import sys
 import time
 
+from ..display import UpdatingLine, in_notebook
 from .solvers import SolverError
-
-
-def in_notebook() -> bool:
-    """True inside a Jupyter kernel (where an output line can be updated in place)."""
-    try:
-        from IPython import get_ipython
-    except ImportError:        # pragma: no cover - IPython comes with jupyter
-        return False
-    shell = get_ipython()
-    return shell is not None and type(shell).__name__ == "ZMQInteractiveShell"
 
 
 class LiveLine:
@@ -29,25 +20,10 @@ class LiveLine:
         self.method, self.interval, self.live = method, interval, live
         self.start = time.perf_counter()
         self._shown = -float("inf")
-        self._handle = None
-        if notebook:
-            from IPython.display import Pretty, display
-
-            self._pretty = Pretty
-            self._handle = display(Pretty(f"{method}: starting{about}"), display_id=True)
-        elif not live:
-            sys.stderr.write(f"{method}: starting{about}\n")
-            sys.stderr.flush()
+        self._line = UpdatingLine(f"{method}: starting{about}", notebook, live)
 
     def _show(self, text: str, end: bool = False):
-        if self._handle is not None:
-            self._handle.update(self._pretty(text))
-        elif self.live:
-            sys.stderr.write("\r" + text + ("\n" if end else ""))
-            sys.stderr.flush()
-        elif end:
-            sys.stderr.write(text + "\n")
-            sys.stderr.flush()
+        self._line.show(text, end)
 
     def __call__(self, entry: dict):
         now = time.perf_counter()

@@ -1,0 +1,107 @@
+"""One plan of a sweep, run as one task: :func:`run_task` plans a parameter set and returns its
+record (the schema: :data:`RECORD_FIELDS`) and its plan file's bytes. It never raises for a
+plan that fails: the record then says why."""
+
+from __future__ import annotations
+
+import os
+import socket
+import tempfile
+import time
+import traceback
+from pathlib import Path
+
+from .scenes import get_scene
+
+EVENT_TOPIC = "wholebody-sweep-attempt"
+
+# The record of one task, field by field (the table's columns, besides one column per
+# parameter, named as the parameter, and one per cost term, named cost.TERM).
+RECORD_FIELDS = {
+    "index": "the task's place in the sweep (grid combinations, then points)",
+    "task_id": "a hash of the scene and every parameter: the same plan has the same id",
+    "scene": "the sweep scene",
+    "converged": "the solver converged (feasible within its tolerance, and optimal)",
+    "feasible": "every constraint set within the solver's tolerance",
+    "status": "converged / feasible, not converged / did not converge / failed (an error)",
+    "message": "the solver's own account of how it stopped (why, when it did not converge)",
+    "error": "the exception, when planning raised one (empty otherwise)",
+    "iterations": "solver iterations",
+    "solve_s": "the solver's time [s]",
+    "wall_s": "the whole task's time [s]: building, solving, certifying, saving",
+    "cost": "the objective at the solution",
+    "max_violation": "the largest constraint-set violation (transcription units)",
+    "base_residual_mg": "the certificate's whole-body floating-base residual [m g]",
+    "certificate_passed": "wholebody.verify.verify_trajectory passed",
+    "flight_knots": "the longest run of knots with every contact point off its surfaces",
+    "cost_of_transport": "sum h |tau . qdot| / (m g distance) (wholebody.energetics)",
+    "plan_path": "the saved plan (.npz, wholebody.trajectory), relative to the sweep folder",
+    "params": "(in the table: one column per parameter) the values planned with, defaults resolved",
+    "cost_terms": "(in the table: one column cost.TERM per term) the cost's terms",
+    "attempts": "how many times the task was started: more than 1 when a worker died under it",
+    "worker": "the host and process that planned it",
+}
+
+
+def _worker_event(task_id: str, token: str) -> None:
+    """Tell the scheduler that this attempt of the task started (counted into ``attempts``)."""
+    try:
+        from distributed import get_worker
+
+        worker = get_worker()
+    except (ImportError, ValueError):       # not on a Dask worker: a serial run
+        return
+    worker.log_event(EVENT_TOPIC, {"task": task_id, "token": token})
+
+
+def _empty(index: int, task_id: str, scene: str, params: dict) -> dict:
+    record = dict.fromkeys(RECORD_FIELDS)
+    record.update(index=index, task_id=task_id, scene=scene, converged=False, feasible=False,
+                  error="", message="", attempts=1, worker=f"{socket.gethostname()}:{os.getpid()}",
+                  params=dict(params), cost_terms={})
+    return record
+
+
+def failed_record(index: int, task_id: str, scene: str, params: dict, error: str) -> dict:
+    """The record of a task that yielded nothing but an error."""
+    record = _empty(index, task_id, scene, params)
+    record.update(status="failed", error=error, worker="")
+    return record
+
+
+def run_task(index: int, task_id: str, scene: str, params: dict,
+             token: str = "") -> tuple[dict, bytes | None]:
+    """Plan one parameter set of ``scene``: (record, the plan's .npz bytes or None)."""
+    from ..energetics import cost_of_transport
+    from ..verify import airborne_knots, longest_run
+
+    _worker_event(task_id, token)
+    started = time.perf_counter()
+    record = _empty(index, task_id, scene, params)
+    try:
+        outcome = get_scene(scene).plan(params)
+    except Exception as e:      # noqa: BLE001 - a failed plan is a record, not a lost task
+        record.update(status="failed", error=f"{type(e).__name__}: {e}",
+                      message=traceback.format_exc(limit=3).strip().splitlines()[-1])
+        record["wall_s"] = time.perf_counter() - started
+        return record, None
+    result, traj, report, robot = outcome.result, outcome.trajectory, outcome.report, outcome.robot
+    record.update(params=dict(outcome.params), converged=bool(result.success and result.converged),
+                  feasible=bool(result.success), status=result.status(), message=result.message,
+                  iterations=int(result.iterations), solve_s=float(result.time_s), cost=float(result.cost),
+                  max_violation=float(result.max_violation),
+                  base_residual_mg=float(report.value("inverse dynamics floating-base residual")),
+                  certificate_passed=bool(report.passed),
+                  flight_knots=int(longest_run(airborne_knots(robot, traj))),
+                  cost_terms={k: float(v) for k, v in result.cost_terms.items()})
+    try:
+        record["cost_of_transport"] = cost_of_transport(robot, traj)
+    except Exception as e:      # noqa: BLE001
+        record["error"] = f"cost of transport: {type(e).__name__}: {e}"
+    traj.status = result.status()
+    with tempfile.TemporaryDirectory() as scratch:
+        path = traj.save(Path(scratch) / "plan.npz")
+        data = path.read_bytes()
+    record["wall_s"] = time.perf_counter() - started
+    return record, data
+
