@@ -116,3 +116,8 @@ def test_beam_reports_need_a_beam(atlas, stride):
         AD.beam_clearance(atlas, traj, walls_only)
     with pytest.raises(AD.DoorError, match="the scene has no obstacle named 'beam'"):
         AD.head_under_beam(atlas, traj, walls_only)
+
+
+def test_plan_scene_refuses_an_unknown_scene():
+    with pytest.raises(AD.DoorError, match=r"unknown scene 'window'; door scenes: \['door'\]"):
+        AD.plan_scene("window")

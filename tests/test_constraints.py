@@ -218,7 +218,7 @@ def test_nearest_distances_rows_and_jacobian(atlas):
     differences where no two pairs are within the finite-difference step of swapping rank."""
     model = CollisionModel(atlas, world=[WorldBox.ground()], touching={"ground": ["l_foot", "r_foot"]})
     c = C.NearestDistances(model, 0.03, slots=6, reach=0.03)
-    assert c.size == 6 and np.all(c.lower == 0.03) and c.units == "m" and c.blind_band() == 0.0
+    assert c.size == c.slots and np.all(c.lower == 0.03) and c.units == "m" and c.blind_band() == 0.0
     rng = np.random.default_rng(3)
     checked = 0
     for _ in range(30):
@@ -298,20 +298,58 @@ def test_corner_rows_smooth_where_a_face_is_parallel_to_the_ground(atlas):
     assert np.sum(rows < 0.06 - 1e-9) == 5 and np.sum(plain < 0.06 - 1e-9) == 1    # + its 4 corners
 
 
-def test_distance_from_world_shapes():
-    from wholebody.collision import WorldCapsule, _from_world_shape
+def test_corner_distance_gradients_against_finite_differences(atlas):
+    """Each corner's distance (robot pairs, where both bodies move, and pairs with the ground)
+    has the gradient n^T (J_1(p1) - J_2(p2)) that central differences give, along every
+    coordinate; the smallest corner distance of a pair is never below the pair's distance."""
+    model = CollisionModel(atlas, world=[WorldBox.ground()], touching={"ground": ["l_foot", "r_foot"]})
+    rng = np.random.default_rng(5)
+    kinds, checked = set(), 0
+    for _ in range(3):
+        q = atlas.nominal_posture().copy()
+        q[6:] += rng.normal(scale=0.15, size=atlas.nq - 6)
+
+        def pieces(qq):
+            return {(c.shape1, c.shape2): c for p in model.distances(qq, within=0.05)
+                    for c in model.corner_distances(p)}
+
+        for p in model.distances(q, within=0.05):
+            found = model.corner_distances(p)
+            if found:
+                assert min(c.distance for c in found) >= p.distance - 1e-9
+        model.distances(q, within=0.05)
+        chosen = [c for c in pieces(q).values() if 0.005 < c.distance < 0.05][:6]
+        grads = {(c.shape1, c.shape2): model.distance_gradient(c) for c in chosen}
+        for j in range(atlas.nv):
+            step = np.zeros(atlas.nv)
+            step[j] = 1e-7
+            plus, minus = pieces(K.integrate(atlas, q, step)), pieces(K.integrate(atlas, q, -step))
+            for key, grad in grads.items():
+                fd = (plus[key].distance - minus[key].distance) / 2e-7
+                assert grad[j] == pytest.approx(fd, abs=1e-5), (key, j)
+        checked += len(chosen)
+        kinds |= {"world" if c.body2 is None else "robot" for c in chosen}
+    assert checked >= 6 and kinds == {"world", "robot"}, (checked, kinds)
+
+
+def test_distance_from_shapes():
+    from wholebody.collision import WorldCapsule, _nearest_on_shape
 
     box = WorldBox("b", (0.0, 0.0, 0.0), (2.0, 2.0, 2.0))
-    d, surface, normal = _from_world_shape(box, [0.0, 0.0, 1.5])
+
+    def from_box(point):
+        return _nearest_on_shape(box.dart_shape(), box.transform(), point)
+
+    d, surface, normal = from_box([0.0, 0.0, 1.5])
     assert d == pytest.approx(0.5) and np.allclose(surface, [0, 0, 1]) and np.allclose(normal, [0, 0, 1])
-    d, surface, normal = _from_world_shape(box, [2.0, 2.0, 0.0])
+    d, surface, normal = from_box([2.0, 2.0, 0.0])
     assert d == pytest.approx(np.sqrt(2)) and np.allclose(surface, [1, 1, 0])
-    d, surface, normal = _from_world_shape(box, [0.0, 0.9, 0.2])       # inside: the nearest face
+    d, surface, normal = from_box([0.0, 0.9, 0.2])                       # inside: the nearest face
     assert d == pytest.approx(-0.1) and np.allclose(surface, [0, 1, 0.2]) and np.allclose(normal, [0, 1, 0])
     beam = WorldCapsule("c", (0.0, 0.0, 0.0), (1.0, 0.0, 0.0), 0.1)
-    d, surface, normal = _from_world_shape(beam, [0.5, 0.0, 0.5])
+    d, surface, normal = _nearest_on_shape(beam.dart_shape(), beam.transform(), [0.5, 0.0, 0.5])
     assert d == pytest.approx(0.4) and np.allclose(surface, [0.5, 0, 0.1]) and np.allclose(normal, [0, 0, 1])
-    d, _, normal = _from_world_shape(beam, [1.5, 0.0, 0.0])             # beyond an end: its cap
+    d, _, normal = _nearest_on_shape(beam.dart_shape(), beam.transform(), [1.5, 0.0, 0.0])   # its cap
     assert d == pytest.approx(0.4) and np.allclose(normal, [1, 0, 0])
 
 

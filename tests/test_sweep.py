@@ -152,6 +152,16 @@ def test_interrupted_sweep_resumes_without_rerunning(tmp_path):
     assert all(sweep.SweepFolder(out).done(t.id) for t in sweep.Sweep.load(spec_file).tasks())
 
 
+def test_a_task_that_raises_still_yields_its_record():
+    """A plan that raises (here: knots that do not refine the gait's table) is a record with
+    status "failed" and the error, and no plan."""
+    task = sweep.Sweep("littledog", points=(WALK | {"knots": 30},)).tasks()[0]
+    record, plan = sweep.run_task(task.index, task.id, task.scene, task.params)
+    assert plan is None and record["status"] == "failed" and not record["converged"]
+    assert "SweepError: knots = 30" in record["error"] and "[21, 41, 61, 81]" in record["error"]
+    assert record["task_id"] == task.id and record["params"]["knots"] == 30
+
+
 # ---- bad input
 
 

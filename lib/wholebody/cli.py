@@ -73,21 +73,36 @@ def _run_figures(selected, out: Path, save: bool) -> int:
     return 0
 
 
-PLANNERS = {"littledog": "wholebody.scenarios.littledog_gaits", "atlas": "wholebody.scenarios.atlas_running"}
+PLANNERS = {"littledog": ("wholebody.scenarios.littledog_gaits",),
+            "atlas": ("wholebody.scenarios.atlas_running", "wholebody.scenarios.atlas_door")}
 
 
-def _planner(robot: str):
+def _modules(robot: str) -> list:
     import importlib
 
     if robot not in PLANNERS:
         raise WholeBodyError(f"no planner for robot {robot!r}; robots: {sorted(PLANNERS)}")
-    return importlib.import_module(PLANNERS[robot])
+    return [importlib.import_module(name) for name in PLANNERS[robot]]
+
+
+def _planner(robot: str, scene: str | None = None):
+    """The scenario module of a robot (its first), or the one that has ``scene``."""
+    modules = _modules(robot)
+    if scene is None:
+        return modules[0]
+    for module in modules:
+        if scene in _module_scenes(module):
+            return module
+    raise WholeBodyError(f"unknown scene {scene!r} for {robot}; scenes: {_scenes(robot)}")
+
+
+def _module_scenes(module) -> list[str]:
+    return list(getattr(module, "SCENES", None) or module.GAITS)
 
 
 def _scenes(robot: str) -> list[str]:
     """A robot's scenes (LittleDog's gaits, Atlas's scenes)."""
-    module = _planner(robot)
-    return list(getattr(module, "SCENES", None) or module.GAITS)
+    return [scene for module in _modules(robot) for scene in _module_scenes(module)]
 
 
 def _gait_list() -> str:
@@ -100,15 +115,17 @@ def _plan(args) -> int:
 
     if args.max_iterations is not None and args.max_iterations < 0:
         raise WholeBodyError(f"--max-iterations must be >= 0, got {args.max_iterations}")
-    scenario = _planner(args.robot)
-    if args.scene not in _scenes(args.robot):
-        raise WholeBodyError(f"unknown scene {args.scene!r} for {args.robot}; scenes: {_scenes(args.robot)}")
-    tr, x0 = scenario.build(args.scene)
+    scenario = _planner(args.robot, args.scene)
     method = args.method or getattr(scenario, "METHOD", "scp")
-    print(f"planning {args.robot} {args.scene}: {tr.N} knots, {tr.n} variables, method {method}",
-          flush=True)
     options = {} if args.max_iterations is None else {"max_iterations": args.max_iterations}
-    result = trajopt.solve(tr, x0, method=method, verbose=True, progress=False, **options)
+    if hasattr(scenario, "plan_scene"):         # a scene solved in stages (the doorway)
+        print(f"planning {args.robot} {args.scene} in stages, method {method}", flush=True)
+        tr, result = scenario.plan_scene(args.scene, method, report=print, **options)
+    else:
+        tr, x0 = scenario.build(args.scene)
+        print(f"planning {args.robot} {args.scene}: {tr.N} knots, {tr.n} variables, method {method}",
+              flush=True)
+        result = trajopt.solve(tr, x0, method=method, verbose=True, progress=False, **options)
     traj = tr.trajectory(result.x)
     traj.status = result.status()
     out = Path(args.out)
@@ -215,7 +232,13 @@ def _sweep(args) -> int:
         raise WholeBodyError("wholebody sweep needs a SPEC file and --out DIR (or --scenes to list "
                              "the scenes)")
     spec = sweep.Sweep.load(args.spec)
-    result = sweep.run(spec, args.out, scheduler=args.scheduler, workers=args.workers)
+    try:
+        result = sweep.run(spec, args.out, scheduler=args.scheduler, workers=args.workers)
+    except KeyboardInterrupt:
+        kept = len(list((Path(args.out) / "records").glob("*.json")))
+        print(f"\ninterrupted: {kept} records kept in {args.out}; the same command resumes the sweep",
+              file=sys.stderr)
+        return 130
     frame = result.table
     print(f"{len(frame)} plans: {len(result.ran)} planned now, {len(result.skipped)} already in "
           f"{result.folder}; "

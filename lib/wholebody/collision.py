@@ -38,7 +38,7 @@ without calling DART.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from itertools import combinations
 
 import numpy as np
@@ -391,34 +391,25 @@ class CollisionModel:
                             box_depth)
 
     def corner_distances(self, p: PairDistance) -> list[PairDistance]:
-        """For a pair of a robot box or capsule with a world shape (from :meth:`distances`, at
-        the skeleton's configuration): the distances of the robot shape's corners from the
-        world shape (a box's 8 vertices; a capsule's 2 end spheres), each with its witness
-        points. Their smallest equals the pair's distance wherever a face or an edge of the
-        robot's shape lies parallel to the world shape's face (a hand flat above the ground, a
-        forearm along a wall), where the pair's distance has a kink: which corner is closest
-        switches, and the slope of the pair's distance jumps with it, where each corner's
-        distance is smooth. Other pairs: []."""
+        """The distances of the corners of one shape of the pair ``p`` (from :meth:`distances`,
+        at the skeleton's configuration) from the other shape, each with its witness points:
+        a robot box's 8 vertices and a robot capsule's 2 end spheres, for both shapes of a
+        robot pair and the robot's shape of a world pair. Where a face or an edge of a shape
+        lies parallel to the face it is nearest to (a hand flat above the ground, a forearm
+        along a wall), the pair's distance has a kink: which corner is nearest switches, and
+        the slope of the distance jumps with it. Each corner's distance is smooth there, and
+        the smallest of them is the pair's distance."""
+        frames = self._frames_of(p)
+        pieces = [(frames[0], frames[1], p.shape1, p.shape2, p.body1, p.body2, p.kinds)]
         if p.body2 is not None:
-            return []
-        node = self._node_named(p.shape1)
-        world = self.world[[f.getName() for f in self.world_frames].index(p.shape2)]
-        shape, pose = node.getShape(), node.getWorldTransform().matrix()
-        if p.kinds[0] == "BoxShape":
-            half = 0.5 * np.asarray(shape.getSize())
-            corners = [(pose[:3, :3] @ (half * s) + pose[:3, 3], 0.0)
-                       for s in np.array(np.meshgrid(*[[-1.0, 1.0]] * 3)).reshape(3, -1).T]
-        elif p.kinds[0] == "CapsuleShape":
-            ends = (0.5 * shape.getHeight(), -0.5 * shape.getHeight())
-            corners = [(pose[:3, :3] @ np.array([0.0, 0.0, z]) + pose[:3, 3], shape.getRadius())
-                       for z in ends]
-        else:
-            return []
+            pieces.append((frames[1], frames[0], p.shape2, p.shape1, p.body2, p.body1, p.kinds[::-1]))
         out = []
-        for i, (corner, radius) in enumerate(corners):
-            d, surface, normal = _from_world_shape(world, corner)
-            out.append(replace(p, shape1=f"{p.shape1}#corner{i}", distance=d - radius,
-                               point1=corner - radius * normal, point2=surface, box_depth=False))
+        for mine, other, name, other_name, body, other_body, kinds in pieces:
+            pose = other.getWorldTransform().matrix()
+            for i, (corner, radius) in enumerate(_corners(mine)):
+                d, surface, normal = _nearest_on_shape(other.getShape(), pose, corner)
+                out.append(PairDistance(f"{name}#corner{i}", other_name, body, other_body, d - radius,
+                                        corner - radius * normal, surface, kinds))
         return out
 
     def _node_named(self, name: str):
@@ -509,21 +500,40 @@ class CollisionModel:
         return found
 
 
-def _from_world_shape(world, point) -> tuple[float, np.ndarray, np.ndarray]:
-    """(signed distance of ``point`` from the surface of a world shape, the nearest surface
-    point, the outward normal there): a WorldBox by clamping in its frame (inside: the
-    nearest face), a WorldCapsule by its segment."""
+def _corners(frame) -> list[tuple[np.ndarray, float]]:
+    """(world point, radius) of a shape frame's corners: a box's 8 vertices (radius 0), a
+    capsule's 2 end spheres; none for other shapes (a sphere is smooth already)."""
+    shape, pose = frame.getShape(), frame.getWorldTransform().matrix()
+    if shape.getType() == "BoxShape":
+        half = 0.5 * np.asarray(shape.getSize())
+        signs = np.array(np.meshgrid(*[[-1.0, 1.0]] * 3)).reshape(3, -1).T
+        return [(pose[:3, :3] @ (half * s) + pose[:3, 3], 0.0) for s in signs]
+    if shape.getType() == "CapsuleShape":
+        return [(pose[:3, :3] @ np.array([0.0, 0.0, z]) + pose[:3, 3], shape.getRadius())
+                for z in (0.5 * shape.getHeight(), -0.5 * shape.getHeight())]
+    return []
+
+
+def _nearest_on_shape(shape, pose: np.ndarray, point) -> tuple[float, np.ndarray, np.ndarray]:
+    """(signed distance of ``point`` from the surface of a DART box, capsule or sphere at
+    ``pose`` (4, 4), the nearest surface point, the outward normal there): a box by clamping
+    in its frame (inside: its nearest face), a capsule by its axis segment."""
     point = np.asarray(point, float)
-    if isinstance(world, WorldCapsule):
-        a, b = np.asarray(world.start, float), np.asarray(world.end, float)
-        t = np.clip(np.dot(point - a, b - a) / np.dot(b - a, b - a), 0.0, 1.0)
-        axis_point = a + t * (b - a)
+    rotation, center = pose[:3, :3], pose[:3, 3]
+    kind = shape.getType()
+    if kind in ("CapsuleShape", "SphereShape"):
+        half = 0.5 * shape.getHeight() if kind == "CapsuleShape" else 0.0
+        a, b = center - half * rotation[:, 2], center + half * rotation[:, 2]
+        span = b - a
+        t = np.clip(np.dot(point - a, span) / np.dot(span, span), 0.0, 1.0) if half > 0 else 0.0
+        axis_point = a + t * span
         offset = point - axis_point
         length = max(float(np.linalg.norm(offset)), 1e-12)
         normal = offset / length
-        return length - world.radius, axis_point + world.radius * normal, normal
-    rotation, center = np.asarray(world.rotation, float), np.asarray(world.center, float)
-    half = 0.5 * np.asarray(world.size, float)
+        return length - shape.getRadius(), axis_point + shape.getRadius() * normal, normal
+    if kind != "BoxShape":
+        raise WholeBodyError(f"no corner distance to a {kind}: boxes, capsules and spheres only")
+    half = 0.5 * np.asarray(shape.getSize(), float)
     local = rotation.T @ (point - center)
     clamped = np.clip(local, -half, half)
     if np.any(clamped != local):

@@ -109,7 +109,8 @@ class NearestDistances(MinDistance):
     each of the robot shape's corners within reach (:meth:`~wholebody.collision.
     CollisionModel.corner_distances`): where a face of the shape lies parallel to the world
     shape's (a hand flat above the ground), the pair's distance has a kink that a linearization
-    cannot follow, and the corners' distances, smooth, state the same constraint there."""
+    cannot follow, and the corners' distances, smooth, state the same constraint there. Robot
+    pairs keep one row each (none was found at a kink; docs/problems.md)."""
 
     units = "m"
 
@@ -139,8 +140,13 @@ class NearestDistances(MinDistance):
         g = self._far_rows()
         jac = np.zeros((self.slots, self.robot.nv))
         pairs = [p for p in self.model.distances(q, within=self.cap) if p.distance < self.cap]
+        # A world pair keeps its own row beside its corners': where its nearest feature is no
+        # corner of the robot's shape (a wall's edge along a hand) only that row states it, and
+        # leaving it out where a corner is as near makes the l1 violation jump where it comes
+        # back (measured on the doorway: the model off by 1.3e-4 after a step of 1e-4; 4.8e-5).
         if self.corners:
-            pairs += [c for p in pairs for c in self.model.corner_distances(p) if c.distance < self.cap]
+            pairs += [c for p in pairs if p.body2 is None
+                      for c in self.model.corner_distances(p) if c.distance < self.cap]
         pairs.sort(key=lambda p: p.distance)
         for s, p in enumerate(pairs[:self.slots]):
             g[s], jac[s] = p.distance, self.model.distance_gradient(p)

@@ -269,3 +269,25 @@ def plan(door: Doorway | None = None, robot: Robot | None = None, method: str = 
     stride, stride_result = AR.plan(door.run, robot, method)
     tr, result, _ = solve(stride, stride_result.x, door, robot, method)
     return tr, result, stride, stride_result
+
+
+def plan_scene(name: str, method: str = AR.METHOD, report=None, **options):
+    """``wholebody plan atlas --scene door``: the scene of SCENES planned by :func:`plan`, each
+    stage of the continuation reported as one line through ``report`` (e.g. print); ``options``
+    go to every solve. Returns (door transcription, its result)."""
+    if name not in SCENES:
+        raise DoorError(f"unknown scene {name!r}; door scenes: {sorted(SCENES)}")
+    door, robot = Doorway(), load_robot("atlas")
+    say = report or (lambda line: None)
+    say(f"the periodic half stride first ({door.run.num_knots} knots)")
+    stride, stride_result = AR.plan(door.run, robot, method, **options)
+    say(f"  stride: {stride_result.status()}, {stride_result.iterations} iterations, "
+        f"{stride_result.time_s:.0f} s")
+
+    def stage_line(stage, result):
+        moved = "no obstacle" if not stage.obstacles else ", ".join(o.name for o in stage.obstacles)
+        say(f"  stage end x >= {stage.end_x:.3f} ({moved}): {result.status()}, {result.iterations} "
+            f"iterations, {result.time_s:.0f} s, largest violation {result.max_violation:.1e}")
+
+    tr, result, _ = solve(stride, stride_result.x, door, robot, method, callback=stage_line, **options)
+    return tr, result
