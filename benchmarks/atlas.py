@@ -87,18 +87,19 @@ def main():
     parser.add_argument("--method", choices=["scp", "ipopt"], help="only this solver (default: both)")
     parser.add_argument("--ipopt-iterations", type=int, default=2000, help="IPOPT's iteration limit")
     parser.add_argument("--knots", type=int, default=AR.REFERENCE_KNOTS)
-    parser.add_argument("--between", type=int, default=AR.Running().between,
-                        help="collision configurations per interval (default: the scene's)")
+    parser.add_argument("--between", type=int,
+                        help="collision configurations per interval (default: the scene's, "
+                             f"running {AR.Running().between}, door {AD.Doorway().between})")
     parser.add_argument("--save", type=Path, metavar="DIR")
     args = parser.parse_args()
     if args.save:
         args.save.mkdir(parents=True, exist_ok=True)
     robot = wholebody.load_robot("atlas")
     if args.scene == "door":
-        door = AD.Doorway(between=args.between or 0)
+        door = AD.Doorway() if args.between is None else AD.Doorway(between=args.between)
         print(json.dumps({"scenes": {"door": run_door(door, robot, args.save)}}))
         return
-    scene = AR.Running(num_knots=args.knots, between=args.between)
+    scene = AR.Running(num_knots=args.knots, **({} if args.between is None else {"between": args.between}))
     out = run(scene, args.method or AR.METHOD, robot, args.save, args.ipopt_iterations)
     if args.method is None:
         other = "ipopt" if AR.METHOD == "scp" else "scp"

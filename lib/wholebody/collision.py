@@ -251,7 +251,6 @@ class CollisionModel:
         self.node_body = np.array(self.node_body, dtype=int)
         self.node_rel = np.array(self.node_rel)
         self.node_radius = np.array(self.node_radius)
-        self._nodes_by_name = {node.getName(): node for node in self.nodes}
         # World shapes as DART SimpleFrames, with their world AABB.
         self.world_frames, self.world_aabb = [], []
         for w in self.world:
@@ -398,7 +397,8 @@ class CollisionModel:
         lies parallel to the face it is nearest to (a hand flat above the ground, a forearm
         along a wall), the pair's distance has a kink: which corner is nearest switches, and
         the slope of the distance jumps with it. Each corner's distance is smooth there, and
-        the smallest of them is the pair's distance."""
+        the smallest of them is the pair's distance; elsewhere it is no smaller (an edge
+        nearest an edge is nearer than either edge's corners)."""
         frames = self._frames_of(p)
         pieces = [(frames[0], frames[1], p.shape1, p.shape2, p.body1, p.body2, p.kinds)]
         if p.body2 is not None:
@@ -411,9 +411,6 @@ class CollisionModel:
                 out.append(PairDistance(f"{name}#corner{i}", other_name, body, other_body, d - radius,
                                         corner - radius * normal, surface, kinds))
         return out
-
-    def _node_named(self, name: str):
-        return self._nodes_by_name[name]
 
     def min_distance(self, q, within: float = np.inf) -> float:
         """The smallest signed distance over all pairs [m] (over the pairs whose bounding

@@ -23,7 +23,12 @@ Adaptations (besides those of :mod:`.atlas_running`, which this scene inherits):
   ends at 0), the step lengthened to END_X in LENGTHEN_STAGES stages with no obstacle, then
   the obstacles eased in from out of the way (:func:`eased`);
 * the obstacles are checked against the start posture (base at start_x) and the end posture
-  (base at end_x) before any solve: an obstacle within d_min of either is an error.
+  (base at end_x) before any solve: an obstacle within d_min of either is an error;
+* the periodic half stride it starts from is planned with collision at the knots only (the
+  runner ``Running(between=0)``, as the doorway itself): from it the continuation converges
+  further (docs/scenes/atlas_door.md), and it is planned in about half the time;
+* the collision rows have corner rows (CORNERS: a robot box flat above the ground or along a
+  wall makes a pair's distance kink, which collapsed SCP's trust region).
 """
 
 from __future__ import annotations
@@ -70,13 +75,14 @@ SLOTS = 32              # collision rows per knot
 class Doorway:
     """The doorway scene: the base starts at ``start_x`` and ends at ``end_x`` or beyond [m];
     ``obstacles`` are world shapes (default: :func:`paper_obstacles`); collision at the knots
-    and at ``between`` configurations in each interval; the runner is ``run``."""
+    and at ``between`` configurations in each interval; the runner is ``run`` (by default the
+    periodic half stride with collision at its knots only)."""
 
     start_x: float = -1.0
     end_x: float = END_X
     obstacles: tuple = field(default_factory=paper_obstacles)
     between: int = 0
-    run: AR.Running = field(default_factory=AR.Running)
+    run: AR.Running = field(default_factory=lambda: AR.Running(between=0))
     max_time: float = 5.0                   # [s], the original's tf_range = [0, 10 T]
 
     def __post_init__(self):
@@ -260,34 +266,42 @@ def head_under_beam(robot: Robot, traj, door: Doorway | None = None, reach: floa
     return (float(head[knots, 2].min()) if knots.size else float("nan")), knots
 
 
-def plan(door: Doorway | None = None, robot: Robot | None = None, method: str = AR.METHOD):
+def plan(door: Doorway | None = None, robot: Robot | None = None, method: str = AR.METHOD, callback=None,
+         **options):
     """The periodic half stride (:func:`.atlas_running.plan`), then the doorway step from it
-    (:func:`solve`). Returns (door transcription, its result, stride transcription, its
-    result)."""
+    (:func:`solve`); ``callback(stage, result)`` is called after the stride (stage None) and
+    after each stage; ``options`` go to every solve. Returns (door transcription, its result,
+    stride transcription, its result)."""
     door = door or Doorway()
     robot = robot or load_robot("atlas")
-    stride, stride_result = AR.plan(door.run, robot, method)
-    tr, result, _ = solve(stride, stride_result.x, door, robot, method)
+    stride, stride_result = AR.plan(door.run, robot, method, **options)
+    if callback is not None:
+        callback(None, stride_result)
+    tr, result, _ = solve(stride, stride_result.x, door, robot, method, callback, **options)
     return tr, result, stride, stride_result
 
 
 def plan_scene(name: str, method: str = AR.METHOD, report=None, **options):
-    """``wholebody plan atlas --scene door``: the scene of SCENES planned by :func:`plan`, each
-    stage of the continuation reported as one line through ``report`` (e.g. print); ``options``
-    go to every solve. Returns (door transcription, its result)."""
+    """``wholebody plan atlas --scene door``: the scene of SCENES planned by :func:`plan`, the
+    stride and each stage of the continuation reported as one line through ``report`` (e.g.
+    print) as it ends. Returns (door transcription, its result)."""
     if name not in SCENES:
         raise DoorError(f"unknown scene {name!r}; door scenes: {sorted(SCENES)}")
-    door, robot = Doorway(), load_robot("atlas")
     say = report or (lambda line: None)
-    say(f"the periodic half stride first ({door.run.num_knots} knots)")
-    stride, stride_result = AR.plan(door.run, robot, method, **options)
-    say(f"  stride: {stride_result.status()}, {stride_result.iterations} iterations, "
-        f"{stride_result.time_s:.0f} s")
 
-    def stage_line(stage, result):
-        moved = "no obstacle" if not stage.obstacles else ", ".join(o.name for o in stage.obstacles)
-        say(f"  stage end x >= {stage.end_x:.3f} ({moved}): {result.status()}, {result.iterations} "
-            f"iterations, {result.time_s:.0f} s, largest violation {result.max_violation:.1e}")
+    target = Doorway().beam()
 
-    tr, result, _ = solve(stride, stride_result.x, door, robot, method, callback=stage_line, **options)
+    def line(stage, result):
+        if stage is None:
+            what = "the periodic half stride"
+        elif not stage.obstacles:
+            what = f"stage end x >= {stage.end_x:.3f}, no obstacle"
+        else:
+            away = stage.beam().start[2] - target.start[2]
+            what = f"stage end x >= {stage.end_x:.3f}, " + (f"the obstacles {away:.3f} m out of the way"
+                                                          if away > 1e-9 else "the doorway")
+        say(f"  {what}: {result.status()}, {result.iterations} iterations, {result.time_s:.0f} s, "
+            f"largest violation {result.max_violation:.1e}")
+
+    tr, result, _, _ = plan(method=method, callback=line, **options)
     return tr, result
