@@ -167,6 +167,12 @@ def test_compare_outputs_reports_what_differs(tmp_path):
     assert not p.same and "1.00e-03" in p.detail
     assert not compare_output(new / "c.html", old / "c.html").same
     assert "no committed file" in compare_output(new / "a.png", old / "none.png").detail
+    # an output that shows wall-clock times is only checked for being there
+    from wholebody.figures import FigureNotebook, compare_outputs
+
+    timed = FigureNotebook("t", "t.ipynb", ("b.png", "missing.png"), "", timed=("b.png", "missing.png"))
+    rows = {row.name: row for row in compare_outputs([timed], new, old)}
+    assert rows["b.png"].same and "not compared" in rows["b.png"].detail and not rows["missing.png"].same
 
 
 def test_no_tracked_file_refers_outside_the_repository():
