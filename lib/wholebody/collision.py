@@ -263,6 +263,9 @@ class CollisionModel:
             frame.setRelativeTransform(iso)
             self.world_frames.append(frame)
             self.world_aabb.append(w.aabb())
+        self._frames_by_name = {}       # the first frame of each name, robot shapes first
+        for frame in list(self.nodes) + self.world_frames:
+            self._frames_by_name.setdefault(frame.getName(), frame)
 
         near = self._nearby_bodies(adjacent_depth)
         pairs = []
@@ -488,13 +491,9 @@ class CollisionModel:
         return grad
 
     def _frames_of(self, p: PairDistance):
-        found = []
-        for name in (p.shape1, p.shape2):
-            for frame in list(self.nodes) + self.world_frames:
-                if frame.getName() == name:
-                    found.append(frame)
-                    break
-        return found
+        """The shape frames of a pair (looked up by name: this runs for every near pair of
+        every configuration with corner rows)."""
+        return [self._frames_by_name[name] for name in (p.shape1, p.shape2)]
 
 
 def _corners(frame) -> list[tuple[np.ndarray, float]]:

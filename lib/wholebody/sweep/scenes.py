@@ -85,11 +85,15 @@ SOLVER_PARAMETERS = (
 )
 
 
-def _solve(tr, x0, params: dict):
+def _solved(params: dict, used: dict, robot, tr, x0, certify) -> Outcome:
+    """The Outcome of solving ``tr`` from x0 with the sweep's solver parameters;
+    ``certify(tr, traj)`` is the scene's certificate."""
     from .. import trajopt
 
     options = {} if params["max_iterations"] is None else {"max_iterations": params["max_iterations"]}
-    return trajopt.solve(tr, x0, method=params["method"], progress=False, **options)
+    result = trajopt.solve(tr, x0, method=params["method"], progress=False, **options)
+    traj = tr.trajectory(result.x)
+    return Outcome(used, robot, tr, result, traj, certify(tr, traj))
 
 
 def plan_littledog(params: dict) -> Outcome:
@@ -110,10 +114,8 @@ def plan_littledog(params: dict) -> Outcome:
         gait = LG.refine(gait, int(factor))
     robot = load_robot("littledog")
     tr, x0 = LG.build(gait, robot, mu=params["mu"])
-    result = _solve(tr, x0, params)
-    traj = tr.trajectory(result.x)
     used = params | {"speed": gait.speed, "stride": gait.stride, "knots": gait.num_knots}
-    return Outcome(used, robot, tr, result, traj, LG.certificate(tr, traj, gait))
+    return _solved(params, used, robot, tr, x0, lambda tr, traj: LG.certificate(tr, traj, gait))
 
 
 def plan_atlas_running(params: dict) -> Outcome:
@@ -125,10 +127,8 @@ def plan_atlas_running(params: dict) -> Outcome:
                      | ({} if params["knots"] is None else {"num_knots": params["knots"]}))
     robot = load_robot("atlas")
     tr, x0 = AR.build(run, robot)
-    result = _solve(tr, x0, params)
-    traj = tr.trajectory(result.x)
     used = params | {"speed": run.speed, "stride": run.stride, "knots": run.num_knots, "between": run.between}
-    return Outcome(used, robot, tr, result, traj, AR.certificate(tr, traj, run))
+    return _solved(params, used, robot, tr, x0, lambda tr, traj: AR.certificate(tr, traj, run))
 
 
 def _gait_names() -> tuple:
