@@ -160,6 +160,10 @@ def test_a_task_that_raises_still_yields_its_record():
     assert plan is None and record["status"] == "failed" and not record["converged"]
     assert "SweepError: knots = 30" in record["error"] and "[21, 41, 61, 81]" in record["error"]
     assert record["task_id"] == task.id and record["params"]["knots"] == 30
+    # a speed of 0 is planned as asked, and refused: not replaced by the gait's own
+    task = sweep.Sweep("littledog", points=(WALK | {"speed": 0.0},)).tasks()[0]
+    record, plan = sweep.run_task(task.index, task.id, task.scene, task.params)
+    assert plan is None and record["status"] == "failed" and "speed must be > 0, got 0.0" in record["error"]
 
 
 # ---- bad input

@@ -103,7 +103,7 @@ def plan_littledog(params: dict) -> Outcome:
     from ..scenarios import littledog_gaits as LG
 
     gait = LG.GAITS[params["gait"]]
-    gait = replace(gait, speed=params["speed"] or gait.speed, stride=params["stride"] or gait.stride)
+    gait = replace(gait, **{k: params[k] for k in ("speed", "stride") if params[k] is not None})
     knots = params["knots"]
     if knots is not None and knots != gait.num_knots:
         factor = (knots - 1) / (gait.num_knots - 1)
