@@ -7,6 +7,8 @@
     wholebody replay TRAJECTORY.npz [--gait NAME --cycles K] [--controller qp|pd] [--html FILE] [--slow S]
     wholebody sweep SPEC.toml --out DIR [--scheduler ADDRESS | --workers K]
     wholebody sweep --scenes
+    wholebody homework list | release [NAMES] [--out DIR] | check-lab [NAME]
+    wholebody homework grade DIR [--assignment NAME] [--out CSV]
 """
 
 from __future__ import annotations
@@ -247,6 +249,70 @@ def _sweep(args) -> int:
     return 0 if bool(frame["converged"].all()) else 1
 
 
+def _homework_parser(sub) -> None:
+    hw = sub.add_parser("homework", help="classroom assignments: list, release, grade (nbgrader), check-lab",
+                        description="Assignments with autograders (homework/README.md). 'release' writes the "
+                                    "student versions; 'grade DIR' autogrades the notebooks in DIR "
+                                    "(DIR/STUDENT.ipynb or DIR/STUDENT/NOTEBOOK.ipynb) into a CSV grade "
+                                    "table; "
+                                    "'check-lab' runs a released assignment's visible checks in a headless "
+                                    "JupyterLab server.")
+    actions = hw.add_subparsers(dest="action", required=True)
+    listing = actions.add_parser("list", help="the assignments, their questions and points")
+    listing.set_defaults(run=_homework_list)
+    rel = actions.add_parser("release", help="generate the student versions")
+    rel.add_argument("names", nargs="*", help="assignments (default: all)")
+    rel.add_argument("--out", metavar="DIR", help="where to write them (default homework/release)")
+    rel.set_defaults(run=_homework_release)
+    grd = actions.add_parser("grade", help="autograde a folder of submitted notebooks")
+    grd.add_argument("folder", help="the submissions: DIR/STUDENT.ipynb or DIR/STUDENT/NOTEBOOK.ipynb")
+    grd.add_argument("--assignment", help="the assignment (default: the one the notebooks' cells belong to)")
+    grd.add_argument("--out", metavar="CSV", help="the grade table (default FOLDER/grades.csv)")
+    grd.add_argument("--timeout", type=float, default=600.0, help="seconds per cell (default 600)")
+    grd.set_defaults(run=_homework_grade)
+    lab = actions.add_parser("check-lab", help="run a released assignment's visible checks in JupyterLab")
+    lab.add_argument("name", nargs="?", default="01_centroidal_momentum", help="the assignment")
+    lab.set_defaults(run=_homework_check_lab)
+
+
+def _homework_list(args) -> int:
+    from . import homework
+
+    for item in homework.assignments().values():
+        questions = ", ".join(f"{q} ({p:g})" for q, p in item.points.items())
+        print(f"{item.name}: {item.max_total:g} points: {questions}")
+    return 0
+
+
+def _homework_release(args) -> int:
+    from . import homework
+
+    for path in homework.release(args.out, args.names):
+        print(f"wrote {path}")
+    return 0
+
+
+def _homework_grade(args) -> int:
+    from . import homework
+
+    out = Path(args.out) if args.out else Path(args.folder) / "grades.csv"
+    table = homework.grade(args.folder, args.assignment, out, timeout=args.timeout,
+                           progress=lambda student: print(f"grading {student}", file=sys.stderr, flush=True))
+    for row in table.rows:
+        print(f"{row.student:20s} {row.total:5g} / {sum(table.max_points.values()):g}"
+              + (f"  error: {row.error}" if row.error else ""))
+    print(f"{table.assignment}: {len(table.rows)} submissions; wrote {out}")
+    return 0
+
+
+def _homework_check_lab(args) -> int:
+    from .homework import lab
+
+    report = lab.check_in_lab(args.name)
+    print(report.summary())
+    return 0 if report.passed else 1
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="wholebody", description="Whole-body motion planning "
                                      "with centroidal dynamics and full kinematics.")
@@ -308,6 +374,7 @@ def main(argv=None) -> int:
     swp.add_argument("--workers", type=int, help="the local cluster's worker processes (default: the cores)")
     swp.add_argument("--scenes", action="store_true", help="list the sweep scenes and their parameters")
     swp.set_defaults(run=_sweep)
+    _homework_parser(sub)
     args = parser.parse_args(argv)
     try:
         return args.run(args)

@@ -1,0 +1,152 @@
+"""The assignments' sources and the nbgrader course they are released and graded in.
+
+Each assignment is one source notebook, ``homework/source/NAME/NAME.ipynb``, with nbgrader's
+cell metadata: answer cells (``### BEGIN SOLUTION`` ... ``### END SOLUTION`` regions), locked
+test cells worth points (``### BEGIN HIDDEN TESTS`` regions for the hidden checks) and locked
+code the student runs. nbgrader works in a *course directory* with a gradebook database; this
+module builds a throwaway one for each command, so that nothing but the sources is kept
+between commands and no server, exchange or container is needed.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+import sys
+import tempfile
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import nbformat
+
+from .. import paths
+from ..errors import WholeBodyError
+
+
+class HomeworkError(WholeBodyError, ValueError):
+    """An unknown assignment, a bad submission folder, or a failed nbgrader step."""
+
+
+def homework_dir() -> Path:
+    return paths.REPO_ROOT / "homework"
+
+
+def source_dir() -> Path:
+    return homework_dir() / "source"
+
+
+@dataclass(frozen=True)
+class Assignment:
+    """One assignment: its name and source notebook, with the ids of its graded test cells (in
+    notebook order, with their points) and of its answer cells."""
+
+    name: str
+    notebook: Path
+    points: dict[str, float]        # graded cell id -> points
+    answers: tuple[str, ...]        # answer (solution) cell ids
+
+    @property
+    def questions(self) -> list[str]:
+        return list(self.points)
+
+    @property
+    def max_total(self) -> float:
+        return float(sum(self.points.values()))
+
+    @property
+    def cell_ids(self) -> set[str]:
+        return set(self.points) | set(self.answers)
+
+
+def nbgrader_cells(nb) -> list[tuple[str, dict]]:
+    """(grade id, nbgrader metadata) of each cell that has nbgrader metadata."""
+    out = []
+    for cell in nb.cells:
+        meta = cell.get("metadata", {}).get("nbgrader")
+        if meta and meta.get("grade_id"):
+            out.append((meta["grade_id"], meta))
+    return out
+
+
+def _read_assignment(folder: Path) -> Assignment:
+    notebook = folder / f"{folder.name}.ipynb"
+    if not notebook.is_file():
+        raise HomeworkError(f"assignment folder {folder} has no notebook {notebook.name}")
+    cells = nbgrader_cells(nbformat.read(notebook, as_version=4))
+    points = {gid: float(meta.get("points", 0)) for gid, meta in cells if meta.get("grade")}
+    answers = tuple(gid for gid, meta in cells if meta.get("solution"))
+    return Assignment(folder.name, notebook, points, answers)
+
+
+def assignments() -> dict[str, Assignment]:
+    """Every assignment under homework/source, by name (sorted)."""
+    folders = sorted(p for p in source_dir().iterdir() if p.is_dir() and not p.name.startswith("."))
+    return {f.name: _read_assignment(f) for f in folders}
+
+
+def assignment(name: str) -> Assignment:
+    table = assignments()
+    if name not in table:
+        raise HomeworkError(f"unknown assignment {name!r}; assignments: {', '.join(table)}")
+    return table[name]
+
+
+class Course:
+    """A throwaway nbgrader course directory holding one assignment's source, its gradebook and
+    nbgrader's API (``self.api``). Use as a context manager; ``generate()`` releases the student
+    version into ``self.root / "release"`` and records the assignment in the gradebook (the
+    hidden tests included, which autograding puts back)."""
+
+    def __init__(self, item: Assignment, timeout: float = 600.0):
+        self.assignment, self.timeout = item, timeout
+        self._tmp = tempfile.TemporaryDirectory(prefix="wholebody-course-")
+        self.root = Path(self._tmp.name)
+        shutil.copytree(item.notebook.parent, self.root / "source" / item.name)
+
+    def __enter__(self) -> Course:
+        from nbgrader.apps import NbGraderAPI
+        from traitlets.config import Config
+
+        _alembic_on_path()
+        config = Config()
+        config.CourseDirectory.root = str(self.root)
+        config.CourseDirectory.db_url = f"sqlite:///{self.root / 'gradebook.db'}"
+        config.Execute.timeout = int(self.timeout)       # per cell [s]
+        config.OverwriteCells.add_missing_cells = True   # a deleted test cell is put back and graded
+        self.api = NbGraderAPI(config=config)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._tmp.cleanup()
+
+    def run(self, step: str, *args) -> str:
+        """Run an nbgrader API step ("generate_assignment", "autograde"); its log, or a
+        HomeworkError with nbgrader's error."""
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")      # SQLAlchemy's autoflush warnings inside nbgrader
+            with contextlib.redirect_stderr(open(os.devnull, "w")):
+                out = getattr(self.api, step)(*args)
+        if not out["success"]:
+            raise HomeworkError(f"nbgrader {step} failed for {self.assignment.name}: "
+                                f"{_last_error_line(out.get('error') or out.get('log') or '')}")
+        return out.get("log", "")
+
+    def generate(self) -> Path:
+        self.run("generate_assignment", self.assignment.name)
+        return self.root / "release" / self.assignment.name
+
+
+def _last_error_line(text: str) -> str:
+    lines = [line.strip() for line in text.strip().splitlines() if line.strip()]
+    return lines[-1] if lines else "no message"
+
+
+def _alembic_on_path() -> None:
+    """nbgrader creates its gradebook by running the ``alembic`` command, which lives beside the
+    interpreter in the virtual environment; put that folder on PATH when it is not (the
+    ``wholebody`` script run without activating the environment)."""
+    folder = str(Path(sys.executable).parent)
+    if folder not in os.environ.get("PATH", "").split(os.pathsep):
+        os.environ["PATH"] = folder + os.pathsep + os.environ.get("PATH", "")
