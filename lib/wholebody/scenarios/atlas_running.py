@@ -94,6 +94,7 @@ class Running:
     stride: float = 2.0
     num_knots: int = REFERENCE_KNOTS
     between: int | None = 3
+    joint_acceleration: float = 0.0
 
     def __post_init__(self):
         for name in ("speed", "stride"):
@@ -162,7 +163,8 @@ def running_problem(run: Running, robot: Robot, total_time) -> tuple[Transcripti
     tr = Transcription(robot, n, table.schedule(), (T / (2 * n), 2 * T / n), total_time, mu=MU,
                        clearance=_clearance(run, table),
                        q_nominal=robot.nominal_posture(), Q=_posture_weights(robot),
-                       Qv=_velocity_weights(robot), Q_comddot=1.0, Q_force=FORCE_WEIGHT)
+                       Qv=_velocity_weights(robot), Q_comddot=1.0, Q_force=FORCE_WEIGHT,
+                       Q_joint_acc=run.joint_acceleration)
     touchdown = {p: table.spans[p][0] - 1 for p in TOES + HEELS}
     for point, k in touchdown.items():              # forces from the knot after touch-down
         tr.add_bound("F", k, point, 0.0, 0.0)
