@@ -145,6 +145,17 @@ def test_bad_submissions_get_their_row_and_reason(released, tmp_path):
     assert rows["deleted_test"]["q2_momentum_matrix (4)"] == "4"
 
 
+def test_a_cell_past_the_time_limit_is_stopped_and_scores_zero(released, tmp_path):
+    item = hw.assignment("01_centroidal_momentum")
+    start = "total, weighted = 0.0, np.zeros(3)"
+    asleep = "import time; time.sleep(60); " + start
+    slow = answered(released[item.name], item, {"system_com": (start, asleep)})
+    nbformat.write(slow, tmp_path / "slow.ipynb")
+    row = hw.grade(tmp_path, timeout=3).row("slow")
+    assert row.points == {q: 0.0 for q in item.questions} and not row.error
+    assert "q1_com: stopped after the time limit of 3 s per cell" in row.feedback
+
+
 def test_folder_without_notebooks_and_unknown_assignment(tmp_path):
     with pytest.raises(hw.HomeworkError, match="no notebooks in"):
         hw.grade(tmp_path)

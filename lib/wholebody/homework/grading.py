@@ -112,20 +112,25 @@ def _grade_one(course: Course, sub: Submission, student_id: str) -> GradeRow:
                 if g.name in points:
                     points[g.name] = float(g.score or 0.0)
     graded = course.root / "autograded" / student_id / name / f"{name}.ipynb"
-    failures = _failures(nbformat.read(graded, as_version=4))
+    failures = _failures(nbformat.read(graded, as_version=4), course.timeout)
     return GradeRow(sub.student, points, feedback=list(sub.notes) + failures)
 
 
-def _failures(nb) -> list[str]:
-    """'cell id: Error: message' of every cell of the executed notebook that raised."""
+def _failures(nb, timeout: float) -> list[str]:
+    """'cell id: Error: message' of every cell of the executed notebook that raised. A cell
+    that ran past the time limit was interrupted by the autograder (its KeyboardInterrupt and
+    nbclient's CellTimeoutError become one message)."""
     out = []
     for cell in nb.cells:
         if cell.cell_type != "code":
             continue
         gid = cell.get("metadata", {}).get("nbgrader", {}).get("grade_id", "a cell")
-        for o in cell.get("outputs", []):
-            if o.get("output_type") == "error":
-                message = (o.get("evalue") or "").strip().splitlines()
-                text = f"{gid}: {o.get('ename')}" + (f": {message[0]}" if message else "")
-                out.append(text[:FEEDBACK_CHARS])
+        errors = [o for o in cell.get("outputs", []) if o.get("output_type") == "error"]
+        if any(o.get("ename") == "CellTimeoutError" for o in errors):
+            out.append(f"{gid}: stopped after the time limit of {timeout:g} s per cell")
+            continue
+        for o in errors:
+            message = (o.get("evalue") or "").strip().splitlines()
+            text = f"{gid}: {o.get('ename')}" + (f": {message[0]}" if message else "")
+            out.append(text[:FEEDBACK_CHARS])
     return out
