@@ -30,6 +30,8 @@ def test_schedule_of_the_paper_and_scaled():
     ({"num_knots": 6}, r"num_knots = 6 is too small for the schedule"),
     ({"num_knots": 20.5}, "num_knots must be an integer, got 20.5"),
     ({"between": -1}, "between must be an integer >= 0 or None, got -1"),
+    ({"joint_acceleration": -1e-4}, "joint_acceleration must be a finite weight >= 0, got -0.0001"),
+    ({"joint_acceleration": float("inf")}, "joint_acceleration must be a finite weight >= 0, got inf"),
 ])
 def test_bad_running_settings(kwargs, message):
     with pytest.raises(AR.RunningError, match=message):
@@ -53,6 +55,20 @@ def test_problem_has_the_facts_of_the_scene(atlas):
     ties = tr.linear_set("periodicity")
     assert ties.rows(x0).size == 2 * atlas.nq - 1
     assert tr.linear_set("half a stride ahead").rows(x0).size == 1
+    assert tr.acc_factor.shape[0] == 0            # the paper's costs: no joint-acceleration term
+
+
+def test_joint_acceleration_cost_is_passed_on(atlas):
+    """Running(joint_acceleration=w) adds sum_k h0 w |(v_{k+1} - v_k) / h0|^2 over the joints."""
+    w = 1e-4
+    tr, x0 = AR.build(AR.Running(between=None, joint_acceleration=w), atlas)
+    joints = atlas.nv - 6
+    assert tr.acc_factor.shape[0] == (tr.N - 1) * joints
+    v = tr.layout.idx["v"]
+    x = np.zeros(tr.n)
+    x[v[3, 6 + 2]] = 1.0                  # one joint's velocity at one knot: two differences of 1
+    h0 = AR.Running().period / (tr.N - 1)
+    assert 0.5 * np.sum((tr.acc_factor @ x) ** 2) == pytest.approx(2 * h0 * w / h0**2)
 
 
 @pytest.fixture(scope="module")

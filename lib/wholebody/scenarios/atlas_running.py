@@ -88,7 +88,9 @@ class Running:
     measured on this scene by SCP from the kinematic guess (the distance over 7 configurations
     per interval of each plan in brackets): 0 took 77 iterations (67-80 s) and let the swing
     foot touch the stance foot between knots 10 and 11 (1-based; -0.6 mm); 1 took 117 (145 s, 26.6 mm);
-    3 took 87 (122 to 204 s, 26.8 mm); 7 took 110 (356 s, 30.0 mm)."""
+    3 took 87 (122 to 204 s, 26.8 mm); 7 took 110 (356 s, 30.0 mm). ``joint_acceleration``: the
+    weight of the optional joint-acceleration cost (Transcription's Q_joint_acc; 0, the paper's
+    costs, by default; measured in docs/scenes/atlas_running.md)."""
 
     speed: float = 2.0
     stride: float = 2.0
@@ -109,6 +111,9 @@ class Running:
                                f"flight): at least 10 knots")
         if self.between is not None and (int(self.between) != self.between or self.between < 0):
             raise RunningError(f"between must be an integer >= 0 or None, got {self.between}")
+        if not (np.isfinite(self.joint_acceleration) and self.joint_acceleration >= 0):
+            raise RunningError(f"joint_acceleration must be a finite weight >= 0, "
+                               f"got {self.joint_acceleration}")
 
     @property
     def period(self) -> float:
