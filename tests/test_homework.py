@@ -13,6 +13,7 @@ import pytest
 from wholebody import cli
 from wholebody import homework as hw
 from wholebody.homework.answers import answered
+from wholebody.homework.course import cell_meta
 from wholebody.homework.lab import check_in_lab
 
 # One plausible mistake per assignment: (answer cell, text, replacement, the questions it touches)
@@ -82,7 +83,7 @@ def test_release_has_no_solution_and_no_hidden_tests(released):
         assert not leaked, f"{name}: the release holds solution or hidden-test lines: {leaked[:3]}"
         # and the answers are stubs the student replaces
         for cell in released_nb.cells:
-            if cell.get("metadata", {}).get("nbgrader", {}).get("solution"):
+            if cell_meta(cell).get("solution"):
                 assert "raise NotImplementedError()" in cell.source
 
 
@@ -122,7 +123,7 @@ def test_bad_submissions_get_their_row_and_reason(released, tmp_path):
     nbformat.write(good, folder / "good.ipynb")
     deleted = nbformat.from_dict(good)
     deleted.cells = [c for c in deleted.cells
-                     if c.get("metadata", {}).get("nbgrader", {}).get("grade_id") != "q2_momentum_matrix"]
+                     if cell_meta(c).get("grade_id") != "q2_momentum_matrix"]
     nbformat.write(deleted, folder / "deleted_test.ipynb")
     out = tmp_path / "grades.csv"
     assert cli.main(["homework", "grade", str(folder), "--out", str(out)]) == 0   # assignment inferred

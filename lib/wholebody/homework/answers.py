@@ -9,7 +9,7 @@ import re
 
 import nbformat
 
-from .course import Assignment, HomeworkError
+from .course import Assignment, HomeworkError, cell_meta
 
 _MARKERS = re.compile(r"^\s*### (BEGIN|END) SOLUTION\s*\n", re.MULTILINE)
 
@@ -19,7 +19,7 @@ def answer_sources(item: Assignment) -> dict[str, str]:
     nb = nbformat.read(item.notebook, as_version=4)
     out = {}
     for cell in nb.cells:
-        meta = cell.get("metadata", {}).get("nbgrader", {})
+        meta = cell_meta(cell)
         if meta.get("solution"):
             out[meta["grade_id"]] = _MARKERS.sub("", cell.source)
     return out
@@ -39,7 +39,7 @@ def answered(released_path, item: Assignment, mistakes: dict[str, tuple[str, str
             raise HomeworkError(f"the mistake's text {text!r} must occur once in answer {cell_id!r}")
         answers[cell_id] = answers[cell_id].replace(text, replacement)
     for cell in nb.cells:
-        meta = cell.get("metadata", {}).get("nbgrader", {})
+        meta = cell_meta(cell)
         if meta.get("solution"):
             cell.source = answers[meta["grade_id"]]
     return nb

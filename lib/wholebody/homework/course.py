@@ -60,14 +60,14 @@ class Assignment:
         return set(self.points) | set(self.answers)
 
 
+def cell_meta(cell) -> dict:
+    """A cell's nbgrader metadata ({} for a cell nbgrader does not know)."""
+    return cell.get("metadata", {}).get("nbgrader") or {}
+
+
 def nbgrader_cells(nb) -> list[tuple[str, dict]]:
     """(grade id, nbgrader metadata) of each cell that has nbgrader metadata."""
-    out = []
-    for cell in nb.cells:
-        meta = cell.get("metadata", {}).get("nbgrader")
-        if meta and meta.get("grade_id"):
-            out.append((meta["grade_id"], meta))
-    return out
+    return [(meta["grade_id"], meta) for meta in map(cell_meta, nb.cells) if meta.get("grade_id")]
 
 
 def _read_assignment(folder: Path) -> Assignment:
@@ -126,7 +126,7 @@ class Course:
         HomeworkError with nbgrader's error."""
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")      # SQLAlchemy's autoflush warnings inside nbgrader
-            with contextlib.redirect_stderr(open(os.devnull, "w")):
+            with open(os.devnull, "w") as null, contextlib.redirect_stderr(null):
                 out = getattr(self.api, step)(*args)
         if not out["success"]:
             raise HomeworkError(f"nbgrader {step} failed for {self.assignment.name}: "

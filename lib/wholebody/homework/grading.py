@@ -16,7 +16,7 @@ from pathlib import Path
 
 import nbformat
 
-from .course import Course, assignment, assignments
+from .course import Course, assignment, assignments, cell_meta
 from .submissions import Submission, check, collect, infer_assignment
 
 FEEDBACK_CHARS = 240      # of each failed check's message
@@ -124,7 +124,7 @@ def _failures(nb, timeout: float) -> list[str]:
     for cell in nb.cells:
         if cell.cell_type != "code":
             continue
-        gid = cell.get("metadata", {}).get("nbgrader", {}).get("grade_id", "a cell")
+        gid = cell_meta(cell).get("grade_id", "a cell")
         errors = [o for o in cell.get("outputs", []) if o.get("output_type") == "error"]
         if any(o.get("ename") == "CellTimeoutError" for o in errors):
             out.append(f"{gid}: stopped after the time limit of {timeout:g} s per cell")

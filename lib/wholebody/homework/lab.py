@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .answers import answered
-from .course import HomeworkError, assignment
+from .course import HomeworkError, assignment, cell_meta
 from .release import release
 
 START_TIMEOUT = 60.0      # [s] for the server to answer
@@ -147,7 +147,7 @@ async def _run_cells(url: str, cells: list[tuple[str, str, str]]) -> list[CellRu
 
 
 def _kind(cell) -> str:
-    meta = cell.get("metadata", {}).get("nbgrader", {})
+    meta = cell_meta(cell)
     return "test" if meta.get("grade") else "answer" if meta.get("solution") else "given"
 
 
@@ -174,8 +174,8 @@ def check_in_lab(name: str = "01_centroidal_momentum") -> LabReport:
             kernel = json.loads(body)["kernel"]["id"]
             _, body = server.get(f"/api/contents/{rel}?content=1")
             saved = json.loads(body)["content"]["cells"]
-            cells = [(c.get("metadata", {}).get("nbgrader", {}).get("grade_id", "?"), _kind(c),
-                      "".join(c["source"])) for c in saved if c["cell_type"] == "code"]
+            cells = [(cell_meta(c).get("grade_id", "?"), _kind(c), "".join(c["source"]))
+                     for c in saved if c["cell_type"] == "code"]
             url = f"ws://127.0.0.1:{server.port}/api/kernels/{kernel}/channels?token={server.token}"
             runs = asyncio.run(_run_cells(url, cells))
             server.request("DELETE", f"/api/kernels/{kernel}")
