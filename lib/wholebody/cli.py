@@ -299,7 +299,7 @@ def _homework_grade(args) -> int:
     table = homework.grade(args.folder, args.assignment, out, timeout=args.timeout,
                            progress=lambda student: print(f"grading {student}", file=sys.stderr, flush=True))
     for row in table.rows:
-        print(f"{row.student:20s} {row.total:5g} / {sum(table.max_points.values()):g}"
+        print(f"{row.student:20s} {row.total:5g} / {table.max_total:g}"
               + (f"  error: {row.error}" if row.error else ""))
     print(f"{table.assignment}: {len(table.rows)} submissions; wrote {out}")
     return 0

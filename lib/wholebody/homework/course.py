@@ -86,8 +86,9 @@ def assignments() -> dict[str, Assignment]:
     return {f.name: _read_assignment(f) for f in folders}
 
 
-def assignment(name: str) -> Assignment:
-    table = assignments()
+def assignment(name: str, table: dict[str, Assignment] | None = None) -> Assignment:
+    """The assignment ``name``, from ``table`` (default: :func:`assignments`)."""
+    table = assignments() if table is None else table
     if name not in table:
         raise HomeworkError(f"unknown assignment {name!r}; assignments: {', '.join(table)}")
     return table[name]

@@ -44,6 +44,10 @@ class GradeTable:
     def questions(self) -> list[str]:
         return list(self.max_points)
 
+    @property
+    def max_total(self) -> float:
+        return float(sum(self.max_points.values()))
+
     def row(self, student: str) -> GradeRow:
         for r in self.rows:
             if r.student == student:
@@ -57,7 +61,7 @@ class GradeTable:
         with open(path, "w", newline="") as f:
             w = csv.writer(f)
             w.writerow(["student"] + [f"{q} ({self.max_points[q]:g})" for q in self.questions]
-                       + [f"total ({sum(self.max_points.values()):g})", "error", "feedback"])
+                       + [f"total ({self.max_total:g})", "error", "feedback"])
             for r in self.rows:
                 w.writerow([r.student] + [f"{r.points[q]:g}" for q in self.questions]
                            + [f"{r.total:g}", r.error, " | ".join(r.feedback)])
@@ -72,7 +76,7 @@ def grade(folder: Path | str, name: str | None = None, out: Path | str | None = 
     called before each submission is graded."""
     found = collect(folder)
     table = assignments()
-    item = assignment(name) if name is not None else infer_assignment(found, table)
+    item = assignment(name, table) if name is not None else infer_assignment(found, table)
     for sub in found:
         check(sub, item, table)
     rows = []

@@ -14,7 +14,8 @@ def release(out: Path | str | None = None, names=None) -> list[Path]:
     ``raise NotImplementedError()``, hidden tests removed, outputs cleared, test and given cells
     locked. Returns the released notebooks."""
     out = Path(out) if out is not None else homework_dir() / "release"
-    items = [assignment(n) for n in names] if names else list(assignments().values())
+    table = assignments()
+    items = [assignment(n, table) for n in names] if names else list(table.values())
     written = []
     for item in items:
         with Course(item) as course:
