@@ -57,6 +57,11 @@ class IKResult:
     violations: list[ViolationRow] = field(default_factory=list)
     attempts: int = 1
     aux: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    auxes: dict = field(default_factory=dict)       # {constraint: its auxiliary variables}
+
+    def aux_of(self, constraint) -> np.ndarray:
+        """The auxiliary variables of ``constraint`` at the solution."""
+        return self.auxes[constraint]
 
     @property
     def max_violation(self) -> float:
@@ -91,10 +96,13 @@ class InverseKinematics:
             base orientation (rotation vector), none on the base position.
         joint_limits: keep q within the robot's joint limits (as variable bounds).
         tolerance: a constraint holds when its violation is at most this, in its own units.
+        extra_cost: a cost added to the posture cost, ``fun(q, auxes) -> (value, gradient in
+            q (nq,), {constraint: gradient in its auxiliary variables})`` with ``auxes``
+            {constraint: its auxiliary variables} (:mod:`wholebody.statics`: the joint torques).
     """
 
     def __init__(self, robot: Robot, constraints: list[Constraint], q_nominal=None, posture_weight=1.0,
-                 joint_limits: bool = True, tolerance: float = 1e-6):
+                 joint_limits: bool = True, tolerance: float = 1e-6, extra_cost=None):
         self.robot = robot
         self.constraints = list(constraints)
         for c in self.constraints:
@@ -117,6 +125,7 @@ class InverseKinematics:
         self.joint_limits = joint_limits
         self.tolerance = float(tolerance)
         self.band = 0.1 * self.tolerance
+        self.extra_cost = extra_cost
         offsets = np.cumsum([robot.nq] + [c.num_aux for c in self.constraints])
         self._aux_slices = [slice(a, b) for a, b in zip(offsets[:-1], offsets[1:], strict=True)]
         self.num_variables = int(offsets[-1])
@@ -168,7 +177,20 @@ class InverseKinematics:
         q = x[:self.robot.nq]
         grad = np.zeros_like(x)
         grad[:self.robot.nq] = self.weight * (q - self.q_nominal)
-        return self.cost(q), grad
+        value = self.cost(q)
+        if self.extra_cost is not None:
+            auxes = self._auxes(x)
+            extra, grad_q, grad_aux = self.extra_cost(q, auxes)
+            value += extra
+            grad[:self.robot.nq] += grad_q
+            for c, sl in zip(self.constraints, self._aux_slices, strict=True):
+                if c in grad_aux:
+                    grad[sl] += grad_aux[c]
+        return value, grad
+
+    def _auxes(self, x) -> dict:
+        """{constraint: its auxiliary variables} of the constraints that have some."""
+        return {c: x[sl] for c, sl in zip(self.constraints, self._aux_slices, strict=True) if c.num_aux}
 
     def violations(self, q, auxes=None) -> list[ViolationRow]:
         """One row per constraint, plus the joint limits, at configuration q."""
@@ -189,10 +211,11 @@ class InverseKinematics:
 
     # --------------------------------------------------------------------------- solve
     def solve(self, q_seed=None, max_iterations: int = 300, restarts: int = 0, seed: int = 0,
-              seed_spread: float = 0.5, staged: bool = True) -> IKResult:
-        """Solve from ``q_seed`` (default: the nominal posture). With ``restarts`` > 0, a failed
-        attempt is retried from random seeds (:func:`random_seed`, reproducible from ``seed``)
-        until one succeeds; the best attempt is returned.
+              seed_spread: float = 0.5, staged: bool = True, aux_seeds=None) -> IKResult:
+        """Solve from ``q_seed`` (default: the nominal posture) and ``aux_seeds`` ({constraint:
+        its auxiliary variables}, default each constraint's ``aux_initial``). With ``restarts``
+        > 0, a failed attempt is retried from random seeds (:func:`random_seed`, reproducible
+        from ``seed``) until one succeeds; the best attempt is returned.
 
         ``staged``: when there is collision avoidance, each attempt first solves without it and
         then with every constraint from that posture (the collision penalty is flat far from
@@ -204,18 +227,21 @@ class InverseKinematics:
         for attempt in range(restarts + 1):
             if attempt > 0:
                 q0 = random_seed(self.robot, rng, self.q_nominal, seed_spread)
+            aux0 = dict(aux_seeds or {})
             deferred = [c for c in self.constraints if isinstance(c, MinDistance)] if staged else []
             if deferred:
                 first = InverseKinematics(self.robot, [c for c in self.constraints if c not in deferred],
-                                          self.q_nominal, self.weight, self.joint_limits, self.tolerance)
-                warm = first._solve_once(q0, max_iterations)
+                                          self.q_nominal, self.weight, self.joint_limits, self.tolerance,
+                                          self.extra_cost)
+                warm = first._solve_once(q0, max_iterations, aux0)
                 total_iterations += warm.iterations
-                q0 = warm.q
-            result = self._solve_once(q0, max_iterations)
+                q0, aux0 = warm.q, warm.auxes
+            result = self._solve_once(q0, max_iterations, aux0)
             total_iterations += result.iterations
             if self._only_distances_short(result):
-                result = self._with_distance_margins()._solve_once(result.q, max_iterations)
-                result.violations = self.violations(result.q)   # judged against the asked d_min
+                result = self._with_distance_margins()._solve_once(result.q, max_iterations, result.auxes)
+                result.violations = self.violations(result.q, [result.auxes.get(c, c.aux_initial())
+                                                               for c in self.constraints])   # the asked d_min
                 result.success = all(r.satisfied for r in result.violations)
                 result.message = (result.message.split("; violated")[0] + "; re-solved with d_min raised "
                                   "by the collision penalty's blind band, to meet d_min in metres")
@@ -243,11 +269,12 @@ class InverseKinematics:
         constraints = [c.with_margin(c.blind_band(self.tolerance)) if isinstance(c, MinDistance) else c
                        for c in self.constraints]
         return InverseKinematics(self.robot, constraints, self.q_nominal, self.weight, self.joint_limits,
-                                 self.tolerance)
+                                 self.tolerance, self.extra_cost)
 
-    def _solve_once(self, q0, max_iterations: int) -> IKResult:
+    def _solve_once(self, q0, max_iterations: int, aux0=None) -> IKResult:
+        aux0 = aux0 or {}
         x0 = np.r_[np.clip(q0, self.lower[:self.robot.nq], self.upper[:self.robot.nq]),
-                   *[c.aux_initial() for c in self.constraints]]
+                   *[np.asarray(aux0.get(c, c.aux_initial()), float) for c in self.constraints]]
         cons = [
             {"type": "eq", "fun": lambda x: self._evaluate(x)[0], "jac": lambda x: self._evaluate(x)[1]},
             {"type": "ineq", "fun": lambda x: self._evaluate(x)[2], "jac": lambda x: self._evaluate(x)[3]},
@@ -269,8 +296,8 @@ class InverseKinematics:
             if res.status in (4, 6):  # incompatible / singular subproblem
                 message += (" (dependent equality constraints? e.g. several points of one rigid body "
                             "pinned in 3-D: pin its frame position and orientation instead)")
-        return IKResult(ok, q.copy(), self.cost(q), bool(res.success), int(res.nit), elapsed, message, rows,
-                        aux=np.concatenate(auxes) if auxes else np.zeros(0))
+        return IKResult(ok, q.copy(), float(res.fun), bool(res.success), int(res.nit), elapsed, message, rows,
+                        aux=np.concatenate(auxes) if auxes else np.zeros(0), auxes=self._auxes(res.x))
 
 
 def random_seed(robot: Robot, rng: np.random.Generator, q_nominal, spread: float = 0.5) -> np.ndarray:

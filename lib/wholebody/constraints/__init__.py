@@ -7,11 +7,11 @@ from .collision import MinDistance, NearestDistances
 from .com import ComBounds, QuasiStaticBalance
 from .orientation import Gaze, GazeDirection, Orientation
 from .position import FixedPoint, PointInBox, PointInPolytope, point_and_jacobian
-from .posture import PostureBounds, PostureChange
+from .posture import LinearPosture, PostureBounds, PostureChange
 
 __all__ = [
     "Constraint", "ConstraintError", "SingleKnotConstraint", "MinDistance", "NearestDistances", "ComBounds",
     "QuasiStaticBalance", "Gaze", "GazeDirection", "Orientation", "FixedPoint", "PointInBox",
     "PointInPolytope",
-    "point_and_jacobian", "PostureBounds", "PostureChange",
+    "point_and_jacobian", "LinearPosture", "PostureBounds", "PostureChange",
 ]

@@ -1,0 +1,309 @@
+"""Static equilibrium of the whole robot: the posture, the contact forces and the joint
+torques with which it stands still, or hangs (the fixed point that seeds the monkey-bar
+swings of the 2014 planner).
+
+The robot is at rest (v = 0, v' = 0) with point forces f_i at its supports, each on a
+:mod:`wholebody.surfaces` surface. Rigid-body dynamics at rest reads
+
+    g(q) = S^T tau + sum_i J_i(q)^T f_i
+
+(g the generalized gravity force, S the selection of the actuated joints, J_i the point
+Jacobians). Its six floating-base rows are the statics of the whole body: the forces carry
+the weight and have no moment about the COM,
+
+    sum_i f_i = m g e_z,     sum_i (p_i(q) - com(q)) x f_i = 0,
+
+and its joint rows give the torques, tau = [g(q) - sum_i J_i^T f_i]_joints. The problem is
+
+    minimize    1/2 sum_j R_j (tau_j / limit... see TorqueCost) ^2 + the posture cost
+    subject to  the six statics rows; each support on its surface (a plane: on it; a bar: on
+                its axis, within its length) with its force in the surface's cone (a plane's
+                friction cone, a bar's force bound); the kinematic constraints given
+                (:mod:`wholebody.constraints`: gaze, COM bounds, posture, symmetry); joint
+                limits,
+
+over q and the forces, solved by :class:`~wholebody.ik.InverseKinematics` (SLSQP): the forces
+are the auxiliary variables of :class:`StaticEquilibrium`, the torque cost is
+:class:`TorqueCost`. The statics rows have analytic Jacobians. The torques come from DART's
+inverse dynamics (:func:`wholebody.verify.inverse_dynamics` at v = v' = 0), and their
+derivative in q from central differences of it (2 nq calls, a few milliseconds for Atlas):
+the second derivatives of the kinematics that an analytic one needs are not in the package.
+
+After SLSQP, :func:`solve` solves the statics rows for the forces once more at the final
+posture (they are linear in the forces), so that the floating-base residual that DART's
+inverse dynamics reports, an independent computation, is at rounding level (the check of
+:class:`FixedPoint`: at most 1e-9 m g).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import kinematics as K
+from .constraints.base import Constraint, ConstraintError
+from .ik import InverseKinematics
+from .robot import ContactPoint, Robot
+from .spatial import skew
+from .surfaces import Bar, check_surface
+from .verify import inverse_dynamics
+
+RESIDUAL_TOLERANCE = 1e-9       # [m g] the floating-base residual a fixed point may show
+
+
+class StaticsError(ConstraintError):
+    """An ill-posed static-equilibrium problem (names the offending setting)."""
+
+
+def support_point(robot: Robot, name: str) -> ContactPoint:
+    """The contact point, or the origin of the frame, called ``name``."""
+    for p in robot.all_contact_points():
+        if p.name == name:
+            return p
+    body, offset = robot.point_on_body(name)     # raises UnknownNameError with the valid names
+    return ContactPoint(name, body, np.asarray(offset, float))
+
+
+class StaticEquilibrium(Constraint):
+    """The statics of the whole body at rest, with the support forces as auxiliary variables
+    (3 per support, in units of m g, world axes).
+
+    Rows, in this order:
+
+    * ``sum_i f_i - e_z = 0`` [m g] and ``sum_i (p_i - com) x f_i = 0`` [m g x 1 m];
+    * per support, its placement on its surface [m] (:meth:`~wholebody.surfaces.Plane.
+      placement`: equalities, and a bar's two length inequalities);
+    * per support, its force cone [(m g)^2]: a plane's n . f >= 0 and
+      (mu n . f)^2 - |T f|^2 >= 0 (T its tangents), a bar's (force_max / m g)^2 - |f|^2 >= 0.
+    """
+
+    units = "m g, m"
+
+    def __init__(self, robot: Robot, supports: dict, name: str = "static equilibrium"):
+        if not robot.has_floating_base:
+            raise StaticsError(f"robot {robot.name!r} has no floating base: its statics need no support")
+        if not supports:
+            raise StaticsError("a static equilibrium needs at least one support (a contact point or "
+                               "frame on a surface), got none: with no contact nothing carries the weight")
+        self.points, self.surfaces = [], []
+        for point, surface in supports.items():
+            self.points.append(support_point(robot, point))
+            self.surfaces.append(check_surface(surface, f"the surface of support {point!r}"))
+        self.mg = robot.mass * 9.81
+        self.num_aux = 3 * len(self.points)
+        lower, upper = [np.zeros(6)], [np.zeros(6)]
+        self._placement = []
+        for p, surface in zip(self.points, self.surfaces, strict=True):
+            d_eq_m, d_eq, d_in_m, d_in = surface.placement([p.radius])
+            self._placement.append((np.vstack([d_eq_m, d_in_m]), np.r_[d_eq[0], d_in[0]], len(d_eq_m)))
+            lower.append(np.r_[np.zeros(len(d_eq_m)), np.zeros(len(d_in_m))])
+            upper.append(np.r_[np.zeros(len(d_eq_m)), np.full(len(d_in_m), np.inf)])
+        for surface in self.surfaces:
+            rows = 1 if isinstance(surface, Bar) else 2
+            lower.append(np.zeros(rows))
+            upper.append(np.full(rows, np.inf))
+        super().__init__(robot, name, np.concatenate(lower), np.concatenate(upper))
+
+    @property
+    def names(self) -> list[str]:
+        return [p.name for p in self.points]
+
+    def aux_bounds(self):
+        return np.full(self.num_aux, -np.inf), np.full(self.num_aux, np.inf)
+
+    def aux_initial(self):
+        """Each support carrying an equal share of the weight, straight up."""
+        f = np.zeros((len(self.points), 3))
+        f[:, 2] = 1.0 / len(self.points)
+        return f.ravel()
+
+    def statics(self, q, forces):
+        """(rows (6,), Jacobian in q (6, nv) along q ⊕ δ, Jacobian in the forces (6, 3P)):
+        the net force minus the weight [m g] and the net moment about the COM [m g x 1 m]."""
+        f = np.asarray(forces, float).reshape(-1, 3)
+        pos = K.contact_positions(self.robot, q, self.points)
+        jp = K.contact_jacobians(self.robot, q, self.points).reshape(len(self.points), 3, -1)
+        c, jc = K.com(self.robot, q), K.com_jacobian(self.robot, q)
+        lever = pos - c
+        g = np.r_[f.sum(axis=0) - np.array([0.0, 0.0, 1.0]), np.cross(lever, f).sum(axis=0)]
+        jac_q = np.zeros((6, self.robot.nv))
+        jac_f = np.zeros((6, self.num_aux))
+        for i in range(len(self.points)):
+            jac_q[3:] += skew(f[i]).T @ (jp[i] - jc)       # d(l x f) = -f x dl = skew(f)^T dl
+            jac_f[:3, 3 * i:3 * i + 3] = np.eye(3)
+            jac_f[3:, 3 * i:3 * i + 3] = skew(lever[i])
+        return g, jac_q, jac_f
+
+    def _tangent(self, qs, aux):
+        q = qs[0]
+        f = aux.reshape(-1, 3)
+        g, jac_q, jac_f = self.statics(q, aux)
+        values, jq, jf = [g], [jac_q], [jac_f]
+        pos = K.contact_positions(self.robot, q, self.points)
+        jp = K.contact_jacobians(self.robot, q, self.points).reshape(len(self.points), 3, -1)
+        for i, (m, d, _) in enumerate(self._placement):
+            values.append(m @ pos[i] - d)
+            jq.append(m @ jp[i])
+            jf.append(np.zeros((len(d), self.num_aux)))
+        for i, surface in enumerate(self.surfaces):
+            rows_f = np.zeros((1 if isinstance(surface, Bar) else 2, self.num_aux))
+            fi = f[i]
+            if isinstance(surface, Bar):
+                bound = surface.wrench.force_max / self.mg
+                values.append(np.array([bound ** 2 - fi @ fi]))
+                rows_f[0, 3 * i:3 * i + 3] = -2 * fi
+            else:
+                n, t = surface.normal, surface.sliding()
+                fn, ft = n @ fi, t @ fi
+                values.append(np.array([fn, (surface.mu * fn) ** 2 - ft @ ft]))
+                rows_f[0, 3 * i:3 * i + 3] = n
+                rows_f[1, 3 * i:3 * i + 3] = 2 * surface.mu ** 2 * fn * n - 2 * ft @ t
+            jq.append(np.zeros((len(rows_f), self.robot.nv)))
+            jf.append(rows_f)
+        return np.concatenate(values), [np.vstack(jq)], np.vstack(jf)
+
+    def wrenches(self, forces) -> dict[str, np.ndarray]:
+        """{support: force [N]} from the auxiliary variables (units of m g)."""
+        f = np.asarray(forces, float).reshape(-1, 3) * self.mg
+        return {p.name: f[i] for i, p in enumerate(self.points)}
+
+    def joint_torques(self, q, forces) -> np.ndarray:
+        """tau [N m] of the actuated joints that hold q at rest under these forces (DART's
+        inverse dynamics at v = v' = 0)."""
+        return inverse_dynamics(self.robot, q, np.zeros(self.robot.nv), np.zeros(self.robot.nv),
+                                self.wrenches(forces)).joint_torques
+
+    def polish(self, q, forces, steps: int = 5) -> tuple[np.ndarray, np.ndarray]:
+        """(q, forces) moved by the least change that zeroes the six statics rows (Gauss-Newton,
+        minimum-norm steps over q and the forces together): the solver leaves them within its
+        band of 1e-7; after this they hold to rounding. The forces alone do not suffice: two
+        point forces (two hands) cannot make a moment about the line through them."""
+        q, f = np.array(q, float), np.array(forces, float)
+        nq = self.robot.nq
+        for _ in range(steps):
+            g, jac_q, jac_f = self.statics(q, f)
+            if np.abs(g).max() <= 1e-14:
+                break
+            jac = np.hstack([jac_q @ np.linalg.inv(K.tangent_map(self.robot, q)), jac_f])
+            step = np.linalg.lstsq(jac, -g, rcond=None)[0]
+            q, f = q + step[:nq], f + step[nq:]
+        return q, f
+
+
+class TorqueCost:
+    """1/2 sum_j w_j (tau_j / scale)^2 over the actuated joints, tau the joint torques of a
+    :class:`StaticEquilibrium` (the 2014 planner's u^T R u, divided by scale^2: the same
+    minimizer, and SLSQP's steps stay well scaled; with scale = 1 N m the cost is in the
+    thousands and SLSQP stopped on Atlas's hanging at its first steps). ``weights``: one number
+    for every joint, or {joint name: weight} over a default of 1. ``scale`` [N m]."""
+
+    def __init__(self, equilibrium: StaticEquilibrium, weights=1.0, scale: float = 100.0, step: float = 1e-6):
+        robot = equilibrium.robot
+        names = robot.dof_names[6:]
+        if isinstance(weights, dict):
+            unknown = sorted(set(weights) - set(names))
+            if unknown:
+                raise StaticsError(f"torque weights for unknown joints {unknown}; joints: {names}")
+            w = np.array([float(weights.get(n, 1.0)) for n in names])
+        else:
+            w = np.full(len(names), float(weights))
+        if not np.all(np.isfinite(w) & (w >= 0)):
+            raise StaticsError(f"torque weights must be finite and >= 0, got {w.tolist()}")
+        if not (np.isfinite(scale) and scale > 0):
+            raise StaticsError(f"the torque scale must be a finite number > 0 [N m], got {scale}")
+        self.equilibrium, self.weights, self.step = equilibrium, w / float(scale) ** 2, float(step)
+
+    def value(self, q, forces) -> float:
+        tau = self.equilibrium.joint_torques(q, forces)
+        return 0.5 * float(tau @ (self.weights * tau))
+
+    def gradient(self, q, forces) -> tuple[float, np.ndarray, np.ndarray]:
+        """(value, gradient in the raw coordinates q (nq,), gradient in the forces (3P,))."""
+        eq, robot = self.equilibrium, self.equilibrium.robot
+        tau = eq.joint_torques(q, forces)
+        wt = self.weights * tau
+        jp = K.contact_jacobians(robot, q, eq.points).reshape(len(eq.points), 3, -1)[:, :, 6:]
+        grad_f = -eq.mg * np.einsum("j,pij->pi", wt, jp).ravel()      # tau = g - sum J^T f mg
+        grad_q = np.zeros(robot.nq)
+        for k in range(robot.nq):
+            e = np.zeros(robot.nq)
+            e[k] = self.step
+            diff = eq.joint_torques(q + e, forces) - eq.joint_torques(q - e, forces)
+            grad_q[k] = wt @ diff / (2 * self.step)
+        return 0.5 * float(tau @ wt), grad_q, grad_f
+
+
+@dataclass
+class FixedPoint:
+    """A static equilibrium found by :func:`solve`."""
+
+    q: np.ndarray
+    forces: dict[str, np.ndarray]            # [N], world axes
+    joint_torques: np.ndarray                # [N m], actuated joints in DOF order
+    joint_names: list[str]
+    base_residual_mg: float                  # DART's floating-base residual, in m g
+    torque_ratio: float                      # the largest |tau| / effort limit
+    worst_joint: str
+    success: bool
+    ik: object = field(repr=False, default=None)      # the IKResult
+
+    def table(self) -> str:
+        lines = [self.ik.table() if self.ik is not None else "",
+                 f"floating-base residual (DART)  {self.base_residual_mg:.2e} m g  (at most "
+                 f"{RESIDUAL_TOLERANCE:.0e})",
+                 f"largest torque / effort limit  {self.torque_ratio:.3f}  ({self.worst_joint})"]
+        lines += [f"force at {name}: {np.round(f, 1).tolist()} N" for name, f in self.forces.items()]
+        return "\n".join(line for line in lines if line)
+
+
+def solve(robot: Robot, supports: dict, constraints=(), torque_weights=1.0, q_seed=None, forces_seed=None,
+          posture_weight: float = 0.0, q_nominal=None, max_iterations: int = 500) -> FixedPoint:
+    """The static equilibrium of ``robot`` on ``supports`` ({point or frame name: surface})
+    that minimizes the joint torques (:class:`TorqueCost`) under the kinematic ``constraints``;
+    see the module docstring. ``forces_seed``: {support: force [N]} (default: the weight shared
+    equally, straight up)."""
+    equilibrium = StaticEquilibrium(robot, supports)
+    cost = TorqueCost(equilibrium, torque_weights)
+    ik = InverseKinematics(robot, [*constraints, equilibrium], q_nominal=q_nominal,
+                           posture_weight=posture_weight, extra_cost=_ik_cost(equilibrium, cost))
+    aux0 = equilibrium.aux_initial()
+    if forces_seed is not None:
+        unknown = sorted(set(forces_seed) - set(equilibrium.names))
+        if unknown:
+            raise StaticsError(f"force seeds for {unknown}, which are not supports; supports: "
+                               f"{equilibrium.names}")
+        f0 = aux0.reshape(-1, 3)
+        for i, name in enumerate(equilibrium.names):
+            if name in forces_seed:
+                f0[i] = np.asarray(forces_seed[name], float) / equilibrium.mg
+        aux0 = f0.ravel()
+    result = ik.solve(q_seed, max_iterations=max_iterations, aux_seeds={equilibrium: aux0})
+    q, forces = equilibrium.polish(result.q, result.aux_of(equilibrium))
+    result.q, result.auxes[equilibrium] = q, forces
+    result.violations = ik.violations(q, [result.auxes.get(c, c.aux_initial()) for c in ik.constraints])
+    result.success = all(r.satisfied for r in result.violations)
+    wrenches = equilibrium.wrenches(forces)
+    dynamics = inverse_dynamics(robot, q, np.zeros(robot.nv), np.zeros(robot.nv), wrenches)
+    residual = float(np.abs(dynamics.base_residual).max()) / equilibrium.mg
+    limits = robot.effort_limits[6:]
+    ratio = np.abs(dynamics.joint_torques) / limits
+    worst = int(np.argmax(ratio))
+    return FixedPoint(q, wrenches, dynamics.joint_torques, dynamics.joint_names, residual,
+                      float(ratio[worst]),
+                      dynamics.joint_names[worst], bool(result.success and residual <= RESIDUAL_TOLERANCE),
+                      result)
+
+
+def _ik_cost(equilibrium: StaticEquilibrium, cost: TorqueCost):
+    """The torque cost as a function of the IK's variables [q, aux...] (set by the IK)."""
+
+    def fun(q, aux):
+        value, grad_q, grad_f = cost.gradient(q, aux[equilibrium])
+        return value, grad_q, {equilibrium: grad_f}
+
+    return fun
+
+
+__all__ = ["FixedPoint", "RESIDUAL_TOLERANCE", "StaticEquilibrium", "StaticsError", "TorqueCost", "solve",
+           "support_point"]
