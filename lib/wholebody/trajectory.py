@@ -24,7 +24,9 @@ array               shape       meaning
 ``surfaces``        (S, 11)     optional: the contact surfaces other than flat ground
                                 (:mod:`wholebody.surfaces`, a row of ``describe()`` each), with
 ``surface_names``   (S,)        their names, and
-``surface/NAME``    (N,)        the surface of point NAME at each knot (-1: none, or the ground)
+``surface/NAME``    (N,)        the surface of point NAME at each knot (-1: none, or the ground);
+                                at a knot where NAME is not in stance, the plane it may touch
+                                there (an unscheduled contact, decided by complementarity)
 ==================  ==========  ===============================================================
 """
 

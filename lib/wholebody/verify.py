@@ -273,7 +273,10 @@ def _contact_rows(robot, traj, pos, mu, stance, terrain, tol) -> list[CheckRow]:
         if np.asarray(flags).shape != (n,):
             raise DimensionError(f"stance of {nm!r} has shape {np.asarray(flags).shape}, expected ({n},)")
     table = contact_surfaces(traj, stance, mu, terrain)
-    rows = [] if mu is None and not traj.surfaces else [_wrench_row(traj, table, mu, terrain, mg, tol)]
+    free = unscheduled_surfaces(traj, stance)
+    cones = {nm: [s if s is not None else free.get(nm, [None] * n)[k] for k, s in enumerate(row)]
+             for nm, row in table.items()}
+    rows = [] if mu is None and not traj.surfaces else [_wrench_row(traj, cones, mu, terrain, mg, tol)]
     if table and any(isinstance(s, Bar) for row in table.values() for s in row):
         rows.append(_grasp_torque_row(traj, table, mg, tol))
     if not stance:
@@ -282,8 +285,9 @@ def _contact_rows(robot, traj, pos, mu, stance, terrain, tol) -> list[CheckRow]:
     off = on = slide = drift = 0.0
     for nm, row in table.items():
         flags = np.array([s is not None for s in row])
+        may = flags | np.array([s is not None for s in free.get(nm, [None] * n)])
         if nm in traj.forces:
-            off = max(off, float(np.abs(traj.forces[nm][~flags]).max(initial=0.0)))
+            off = max(off, float(np.abs(traj.forces[nm][~may]).max(initial=0.0)))
         for k in np.flatnonzero(flags):
             d_eq, e_eq, d_in, e_in = row[k].placement(np.array([radius.get(nm, 0.0)]))
             on = max(on, float(np.abs(d_eq @ pos[nm][k] - e_eq[0]).max(initial=0.0)),
@@ -298,6 +302,8 @@ def _contact_rows(robot, traj, pos, mu, stance, terrain, tol) -> list[CheckRow]:
              CheckRow("stance point on its surface", on, "m", tol, "surfaces: " + ", ".join(names)),
              CheckRow("stance point sliding per step", slide, "m", tol),
              CheckRow("stance point motion over a phase", drift, "m", None, "the steps' sliding added up")]
+    if free:
+        rows += _unscheduled_rows(traj, pos, free, table, radius, mg, tol)
     ground_points = [nm for nm, row in table.items() if all(s is None or isinstance(s, Plane) for s in row)]
     if any(radius.get(nm, 0.0) > 0 for nm in ground_points):
         slip = _sphere_slip(robot, traj, {nm: stance[nm] for nm in ground_points}, radius)
@@ -305,6 +311,48 @@ def _contact_rows(robot, traj, pos, mu, stance, terrain, tol) -> list[CheckRow]:
                              "m/s", None, "the planner holds a sphere's centre, not its lowest point: a "
                                           "rolling foot cannot turn in place"))
     return rows
+
+
+def unscheduled_surfaces(traj, stance) -> dict[str, list]:
+    """{point: (N,) the plane it may touch at each knot where it is not in stance, None
+    elsewhere}: the unscheduled contacts (complementarity) of a plan, from its surfaces."""
+    out = {}
+    for nm, row in traj.surfaces.items():
+        flags = np.asarray(stance.get(nm, np.zeros(len(row), bool)), bool)
+        free = [s if s is not None and not on else None for s, on in zip(row, flags, strict=True)]
+        if any(s is not None for s in free):
+            out[nm] = free
+    return out
+
+
+CONTACT_GAP = 1e-3      # [m] an unscheduled point nearer than this to its plane is in contact
+
+
+def _unscheduled_rows(traj, pos, free, table, radius, mg, tol) -> list[CheckRow]:
+    """Complementarity at the unscheduled contacts, from the plan's positions and forces: no
+    penetration, gap x normal force, normal force x sliding to the next knot (unscheduled, or
+    in stance on the same plane), and no force where the gap is over CONTACT_GAP."""
+    n = traj.num_knots
+    depth = product = sliding = off = 0.0
+    for nm, row in free.items():
+        for k, plane in enumerate(row):
+            if plane is None:
+                continue
+            gap = float(plane.gap(pos[nm][k], radius.get(nm, 0.0)))
+            lam = float(plane.normal @ traj.forces[nm][k]) / mg
+            depth, product = max(depth, -gap), max(product, gap * lam)
+            if gap > CONTACT_GAP:
+                off = max(off, lam)
+            nxt = row[k + 1] if k + 1 < n and row[k + 1] is not None else (
+                table.get(nm, [None] * n)[k + 1] if k + 1 < n else None)
+            if nxt is plane:
+                lam1 = float(plane.normal @ traj.forces[nm][k + 1]) / mg
+                step = plane.sliding() @ (pos[nm][k + 1] - pos[nm][k])
+                sliding = max(sliding, float(np.abs(lam1 * step).max()))
+    return [CheckRow("unscheduled contact: penetration", depth, "m", tol),
+            CheckRow("unscheduled contact: gap x normal force", product, "m x m g", tol),
+            CheckRow("unscheduled contact: sliding x normal force", sliding, "m x m g", tol),
+            CheckRow(f"unscheduled contact: force where the gap > {CONTACT_GAP * 1e3:g} mm", off, "m g", tol)]
 
 
 def _wrench_row(traj, table, mu, terrain, mg, tol) -> CheckRow:
@@ -412,7 +460,8 @@ def airborne_knots(robot: Robot, traj, terrain_height: float | None = None,
     """(N,) bool: the knots at which every contact point of the trajectory (its force names)
     is more than ``margin`` away from every contact surface of the plan (a sphere point by its
     surface): the surfaces its stance knots name (:func:`contact_surfaces`; flat ground at
-    ``terrain_height``, by default the trajectory's, where they name none). A flight phase
+    ``terrain_height``, by default the trajectory's, where they name none), and the planes of
+    its unscheduled contacts (:func:`unscheduled_surfaces`). A flight phase
     lasting at least one knot interval is two consecutive True."""
     from . import kinematics as K
     from .surfaces import Plane, distinct
@@ -425,7 +474,9 @@ def airborne_knots(robot: Robot, traj, terrain_height: float | None = None,
         raise UnknownNameError("contact point", unknown[0], sorted(points))
     terrain = traj.terrain_height if terrain_height is None else float(terrain_height)
     table = contact_surfaces(traj, traj.stance, traj.mu, terrain)
-    surfaces = distinct(s for row in table.values() for s in row) or [Plane.ground(terrain)]
+    free = unscheduled_surfaces(traj, traj.stance)
+    surfaces = distinct(s for rows in (table, free) for row in rows.values() for s in row) \
+        or [Plane.ground(terrain)]
     radius = np.array([points[nm].radius for nm in names])
     pos = np.array([K.contact_positions(robot, q, [points[nm] for nm in names]) for q in traj.q])
     gaps = np.array([surface.gap(pos, radius) for surface in surfaces])      # (S, N, P)

@@ -162,5 +162,112 @@ def hanging(index: int = 0, robot: Robot | None = None, hands=HANDS) -> statics.
                          forces_seed={h: (0.0, 0.0, mg / len(hands)) for h in hands})
 
 
+# ------------------------------------------------------------------------------ the landing
+
+LANDING_KNOTS = 14
+HANDS_ON = range(0, 6)          # knots 1..6 (1-based): the hands on bar 5
+FEET_FREE = range(8, 13)        # knots 9..13: the feet may land (complementarity)
+FEET = ("l_foot_toe_in", "l_foot_toe_out", "l_foot_heel_in", "l_foot_heel_out",
+        "r_foot_toe_in", "r_foot_toe_out", "r_foot_heel_in", "r_foot_heel_out")
+LANDING_CENTER = np.array([3.35, 0.0])      # [m] the landing stage's centre (bar 5 + 1.45 in x)
+FOOT_BOX_HALF = 0.95            # [m] the feet land within this of the centre in x and y
+SWING_H, FREE_H = (0.05, 0.2), (1e-4, 0.2)  # [s] time steps before and after knot 9
+LANDING_TIME = (1.0, 3.0)       # [s]
+TERMINAL_WEIGHT = 10.0          # the terminal posture cost (base x, y and yaw free)
+TORSO_TILT = 0.25               # [rad] utorso's z axis from vertical at the last knot
+COMDDOT_LIMIT = (9.81, 9.81, 1.5 * 9.81)    # [m/s^2]
+GUESS_STEP = 0.1                # [s]
+
+
+def landing(fixed_point: statics.FixedPoint | None = None, scheduled: bool = False,
+            robot: Robot | None = None):
+    """The landing from bar 5 onto the landing stage (the original's mode 6, or with
+    ``scheduled`` its mode 3 with the same costs and constraints), as (transcription,
+    initial guess).
+
+    Mode 6: N = 14; the hands on bar 5 at knots 1..6 (1-based); the four sole corners of each
+    foot unscheduled on the stage at knots 9..13 (complementarity: the solver decides when
+    each lands) and in stance at knot 14; time steps in [0.05, 0.2] s before knot 9 and in
+    [1e-4, 0.2] s after, 1 to 3 s in all; Qv = 0.1, Q_comddot = 1, no posture or force cost,
+    and a terminal posture cost of 10 toward the standing posture on the stage (base x, y and
+    yaw free); q at knot 1 the hanging fixed point on bar 5, v = 0 at both ends; the grasp axes
+    within 15 degrees of the bar at knots 2..6; every foot corner above the stage top before
+    knot 9 and within 0.95 m of its centre in x and y from knot 9; COM accelerations within
+    g, g, 1.5 g; the torso within 0.25 rad of upright at knot 14. With ``scheduled`` (mode 3):
+    the toes land at knot 9 and the heels at knot 11, then stay.
+
+    Adaptations: the standing posture on the stage is the v5 model's nominal posture moved
+    down onto the stage top (the original: v3's qstar); the stage is a plane (its top), so
+    a foot corner cannot go below it anywhere (the original's corners held z >= top too);
+    mode 3's symmetry, torso and foot-separation extras are not added, so that the two
+    modes differ only in the schedule."""
+    from ..constraints import PointInBox as Box
+    from ..trajopt.costs import QuadraticCost
+    from ..trajopt.transcription import ContactSchedule, Transcription
+
+    robot = robot or load_robot("atlas")
+    fp = fixed_point or hanging(4, robot)
+    n = LANDING_KNOTS
+    stage = stages()["landing stage"]
+    points = list(HANDS) + list(FEET)
+    stance = np.zeros((len(points), n), bool)
+    stance[:2, list(HANDS_ON)] = True
+    stance[2:, n - 1] = True
+    free = {}
+    if scheduled:
+        for j, point in enumerate(FEET, 2):
+            stance[j, (FEET_FREE[0] if "toe" in point else FEET_FREE[0] + 2):] = True
+    else:
+        free = {point: (stage, FEET_FREE) for point in FEET}
+    b = bar(4, robot)
+    schedule = ContactSchedule(points, stance, {h: b for h in HANDS} | {f: stage for f in FEET}, free)
+    tr = Transcription(robot, n, schedule, FREE_H, LANDING_TIME, mu=stage.mu, clearance=0.0,
+                       terrain_height=stage.point[2], Qv=0.1, Q_comddot=1.0)
+    tr.add_bound("h", range(FEET_FREE[0]), 0, lower=SWING_H[0], upper=SWING_H[1])
+    tr.add_bound("q", [0], None, fp.q, fp.q)
+    tr.add_bound("v", [0, n - 1], None, 0.0, 0.0)
+    for axis, limit in enumerate(COMDDOT_LIMIT):
+        tr.add_bound("rdd", "all", axis, -limit, limit)
+    for hand in HANDS:
+        tr.add_constraint(GazeDirection(robot, hand, GRASP_AXES[hand], BAR_AXIS, GRASP_TOLERANCE,
+                                        name=f"{hand} along the bar"), list(HANDS_ON[1:]))
+    lo, hi = LANDING_CENTER - FOOT_BOX_HALF, LANDING_CENTER + FOOT_BOX_HALF
+    for foot in FEET:
+        body, offset = robot.point_on_body(foot)
+        tr.add_constraint(Box(robot, body, [lo[0], lo[1], -np.inf], [hi[0], hi[1], np.inf], point=offset,
+                              name=f"{foot} over the stage"), list(range(FEET_FREE[0], n)))
+    tr.add_constraint(GazeDirection(robot, "utorso", (0, 0, 1), (0, 0, 1), TORSO_TILT, name="torso upright"),
+                      [n - 1])
+    stand = standing_on(robot, stage)
+    weights = np.full(robot.nq, TERMINAL_WEIGHT)
+    for name in ("floating_base_pos_x", "floating_base_pos_y", "floating_base_rot_z"):
+        weights[robot.dof_index(name)] = 0.0
+    tr.add_cost(QuadraticCost.tracking("terminal posture", tr.layout, "q", [n - 1], weights, stand))
+    return tr, landing_guess(tr, fp.q, stand)
+
+
+def standing_on(robot: Robot, plane: Plane) -> np.ndarray:
+    """The nominal standing posture with its soles on ``plane`` (level), at the stage's centre."""
+    q = robot.nominal_posture()
+    q[3:5] = LANDING_CENTER - [0.45, 0.0]
+    q[5] += plane.point[2]
+    return q
+
+
+def landing_guess(tr, q_start, q_stand) -> np.ndarray:
+    """The hanging posture held while the hands are on the bar, then the configuration moved
+    smoothly to standing on the stage, h = GUESS_STEP (:func:`~wholebody.trajopt.initial_guess.
+    from_configurations`)."""
+    from ..trajopt.initial_guess import from_configurations
+
+    n, release = tr.N, HANDS_ON[-1]
+    q = np.empty((n, tr.robot.nq))
+    for k in range(n):
+        s = 0.0 if k <= release else (k - release) / (n - 1 - release)
+        s = 3 * s ** 2 - 2 * s ** 3
+        q[k] = (1 - s) * q_start + s * q_stand
+    return np.clip(from_configurations(tr, q, GUESS_STEP), tr.lower, tr.upper)
+
+
 __all__ = ["BAR_CENTERS", "HANDS", "MonkeyBarsError", "bar", "check_hands", "hanging", "hanging_constraints",
-           "hanging_seed", "stages", "torque_weights"]
+           "hanging_seed", "landing", "landing_guess", "stages", "standing_on", "torque_weights"]

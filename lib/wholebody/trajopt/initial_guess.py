@@ -50,6 +50,15 @@ def kinematic_guess(tr: Transcription, base: np.ndarray, points: dict[str, np.nd
             seed[:6] = base[k]
         q[k] = InverseKinematics(robot, cons, q_nominal=tr.q_nominal).solve(seed, restarts=restarts).q
         seed = q[k]
+    return from_configurations(tr, q, h)
+
+
+def from_configurations(tr: Transcription, q: np.ndarray, h) -> np.ndarray:
+    """The decision vector of ``tr`` that follows from the configurations q (N, nq) and the
+    time steps h (one for all, or (N-1,)): v by backward differences, r = com(q),
+    [k; m rd] = A(q) v, rdd and k' by backward differences, and the stance forces sharing
+    m (rdd + g) evenly (no upward pull)."""
+    robot, L, n = tr.robot, tr.layout, tr.N
     x = np.zeros(tr.n)
     x[L.idx["q"]] = q
     x[L.idx["h"]] = np.reshape(h, (-1, 1)) if np.ndim(h) else h

@@ -131,11 +131,16 @@ class ContactSchedule:
     """Which contact points are in stance at which knot: ``stance[j, k]`` for point
     ``points[j]`` at knot k, and on which surface (:mod:`wholebody.surfaces`): ``surfaces``
     maps a point to one surface for all its stance knots, or to a list of (surface, knots)
-    pairs, knots 0-based. Stance knots left out are on the transcription's ground."""
+    pairs, knots 0-based. Stance knots left out are on the transcription's ground.
+
+    ``unscheduled`` maps a point to (plane, knots): at those knots (swing knots of ``stance``)
+    the solver decides whether the point touches the plane, through complementarity between
+    its gap and its normal force (:class:`~.complementarity.Complementarity`)."""
 
     points: list[str]
     stance: np.ndarray
     surfaces: dict | None = None
+    unscheduled: dict | None = None
 
     def check(self, robot: Robot, num_knots: int):
         stance = np.asarray(self.stance, dtype=bool)
@@ -149,6 +154,36 @@ class ContactSchedule:
                                          f"{robot.name}: {sorted(names)}")
         self.stance = stance
         return [names[p] for p in self.points]
+
+    def unscheduled_table(self) -> list[tuple[int, Plane, np.ndarray]]:
+        """(point number, plane, knots) of each unscheduled contact, checked: a scheduled
+        point, a plane, swing knots in range."""
+        out = []
+        for point, entry in dict(self.unscheduled or {}).items():
+            if point not in self.points:
+                raise TranscriptionError(f"unscheduled contact of {point!r}, which is not in the schedule; "
+                                         f"scheduled points: {list(self.points)}")
+            surface, knots = entry if isinstance(entry, tuple | list) and len(entry) == 2 else (entry, None)
+            if surface is None:
+                raise TranscriptionError(f"unscheduled contact of {point!r} has no surface: give the plane it "
+                                         f"may touch, as {{{point!r}: (plane, knots)}}")
+            check_surface(surface, f"the surface of the unscheduled contact of {point!r}")
+            if not isinstance(surface, Plane):
+                raise TranscriptionError(f"an unscheduled contact is with a plane; {point!r} was given "
+                                         f"{type(surface).__name__} {surface.name!r}")
+            n = self.stance.shape[1]
+            ks = None if knots is None else knot_rows(list(knots), n)
+            if ks is None or ks.size == 0:
+                raise TranscriptionError(f"the knots of the unscheduled contact of {point!r} must be a "
+                                         f"non-empty list of integers in 0..{n - 1}, got {knots!r}")
+            j = self.points.index(point)
+            scheduled = ks[self.stance[j, ks]]
+            if scheduled.size:
+                raise TranscriptionError(f"{point!r} is scheduled in stance at knots {scheduled.tolist()}, "
+                                         f"where its contact was to be unscheduled: the solver decides "
+                                         f"contact only at swing knots")
+            out.append((j, surface, np.unique(ks)))
+        return out
 
     def surface_table(self, ground) -> tuple[list, np.ndarray]:
         """(surfaces, index (P, N)): the distinct surfaces, the ground first, and the surface
@@ -221,6 +256,11 @@ class Transcription:
         h_min, h_max, t_min, t_max = _time_bounds(n, h_bounds, total_time)
         self._contact_settings(mu, friction, pyramid_edges, terrain_height, clearance)
         self.surfaces, self.surface_index = schedule.surface_table(self.ground)
+        self.unscheduled = schedule.unscheduled_table()
+        self.may_touch = np.zeros_like(self.stance)       # (P, N): unscheduled contact knots
+        for j, _, ks in self.unscheduled:
+            self.may_touch[j, ks] = True
+            self.clearance[j, ks] = -np.inf               # a point that may land need not clear
         self.m = robot.mass
         self.mg = robot.mass * 9.81
         self.P = len(self.points)
@@ -235,6 +275,10 @@ class Transcription:
                           else robot.check_configuration(q_nominal))
         self._default_costs(h0, Q, Qv, Q_comddot, Q_force, Q_joint_acc)
         self.sets: list[ConstraintSet] = [make() for make in DEFAULT_SETS]
+        if self.unscheduled:
+            from .complementarity import Complementarity
+
+            self.sets.append(Complementarity())
         self._bands: dict[int, float] = {}       # id(set): its relaxation band
         self.row_sets = None          # the row group name of each nonlinear row (after nonlinear())
         self.row_owner = None         # the index in self.sets of each row's set
@@ -299,7 +343,7 @@ class Transcription:
         self.lower[L.idx["h"]] = h_min
         self.upper[L.idx["h"]] = h_max
         for j in range(self.P):
-            off = ~self.stance[j]
+            off = ~(self.stance[j] | self.may_touch[j])
             cols = L.idx["F"][:, 3 * j:3 * j + 3][off]
             self.lower[cols] = 0.0
             self.upper[cols] = 0.0
@@ -348,13 +392,18 @@ class Transcription:
                     self.add_linear(cols, axis, -b, b, "grasp torque bounds")
 
     def _stance_contacts(self, kind=None):
-        """(force columns (3,), surface) of every stance point and knot, knot after knot (only
-        those on surfaces of type ``kind`` when given)."""
+        """(force columns (3,), surface) of every point and knot where a force may act, knot
+        after knot: the stance knots, then the unscheduled contacts' knots (only those on
+        surfaces of type ``kind`` when given)."""
         for k in range(self.N):
             for j in range(self.P):
                 i = self.surface_index[j, k]
                 if i >= 0 and (kind is None or isinstance(self.surfaces[i], kind)):
                     yield self.layout.idx["F"][k, 3 * j:3 * j + 3], self.surfaces[i]
+        for j, surface, ks in self.unscheduled:
+            if kind is None or isinstance(surface, kind):
+                for k in ks:
+                    yield self.layout.idx["F"][k, 3 * j:3 * j + 3], surface
 
     def stance_groups(self, held: bool = False):
         """(surface, knots (R,), points (R,)) of the stance pairs on each surface, knot after
@@ -729,11 +778,16 @@ class Transcription:
 
     def surface_table(self) -> dict:
         """{point: (N,) its surface at each knot, None in swing}, or {} when every contact is on
-        the ground (which ``mu`` and ``terrain_height`` describe)."""
-        if len(self.surfaces) == 1:
+        the ground (which ``mu`` and ``terrain_height`` describe). At an unscheduled contact's
+        knots (swing knots of the schedule) the plane it may touch."""
+        if len(self.surfaces) == 1 and not self.unscheduled:
             return {}
-        return {p.name: [None if i < 0 else self.surfaces[i] for i in self.surface_index[j]]
-                for j, p in enumerate(self.points)}
+        table = {p.name: [None if i < 0 else self.surfaces[i] for i in self.surface_index[j]]
+                 for j, p in enumerate(self.points)}
+        for j, plane, ks in self.unscheduled:
+            for k in ks:
+                table[self.points[j].name][k] = plane
+        return table
 
     def violation(self, x, nonlinear=None) -> dict[str, float]:
         """Largest violation of each constraint set at x, in the scaled units above
