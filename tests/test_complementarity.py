@@ -116,7 +116,8 @@ def test_bad_unscheduled_contacts(littledog, unscheduled, message):
 
 def test_bad_epsilon_and_homotopy(littledog):
     tr, x0 = drop.build(num_knots=4, robot=littledog)
-    with pytest.raises(C.ComplementarityError, match=r"eps must be a finite number >= 0 \[m x m g\], got -0.1"):
+    with pytest.raises(C.ComplementarityError,
+                       match=r"eps must be a finite number >= 0 \[m x m g\], got -0.1"):
         C.Complementarity(-0.1)
     with pytest.raises(C.ComplementarityError, match="non-increasing list of eps"):
         C.solve_homotopy(tr, x0, epsilons=[1e-3, 1e-2])

@@ -38,7 +38,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..verify import CONTACT_GAP      # [m] a point nearer than this to its plane is in contact
+from ..verify import CONTACT_GAP  # [m] a point nearer than this to its plane is in contact
 from .sets import ConstraintSet
 from .transcription import TranscriptionError
 
@@ -152,7 +152,8 @@ def solve_homotopy(problem, x0, epsilons=DEFAULT_EPSILONS, method: str = "scp", 
     cset = complementarity_set(problem)
     epsilons = [check_epsilon(e) for e in epsilons]
     if not epsilons or any(b > a for a, b in zip(epsilons, epsilons[1:], strict=False)):
-        raise ComplementarityError(f"the homotopy needs a non-empty, non-increasing list of eps, got {epsilons}")
+        raise ComplementarityError(f"the homotopy needs a non-empty, non-increasing list of eps, "
+                                   f"got {epsilons}")
     x, out = np.asarray(x0, float), HomotopyResult(None)
     for eps in epsilons:
         cset.epsilon = eps

@@ -29,7 +29,7 @@ def kinematic_guess(tr: Transcription, base: np.ndarray, points: dict[str, np.nd
     its position only where the rotation is NaN),
     with time steps h (one for all, or (N-1,)). IK at the first knot starts from ``q_seed``
     (default: the nominal posture), at each later knot from the previous one."""
-    robot, L, n = tr.robot, tr.layout, tr.N
+    robot, n = tr.robot, tr.N
     _check_plan(tr, base, points, frames)
     base_dofs = robot.dof_names[:6] if robot.has_floating_base else []
     q = np.empty((n, robot.nq))

@@ -165,8 +165,8 @@ class ContactSchedule:
                                          f"scheduled points: {list(self.points)}")
             surface, knots = entry if isinstance(entry, tuple | list) and len(entry) == 2 else (entry, None)
             if surface is None:
-                raise TranscriptionError(f"unscheduled contact of {point!r} has no surface: give the plane it "
-                                         f"may touch, as {{{point!r}: (plane, knots)}}")
+                raise TranscriptionError(f"unscheduled contact of {point!r} has no surface: give the plane "
+                                         f"it may touch, as {{{point!r}: (plane, knots)}}")
             check_surface(surface, f"the surface of the unscheduled contact of {point!r}")
             if not isinstance(surface, Plane):
                 raise TranscriptionError(f"an unscheduled contact is with a plane; {point!r} was given "
