@@ -162,6 +162,163 @@ def hanging(index: int = 0, robot: Robot | None = None, hands=HANDS) -> statics.
                          forces_seed={h: (0.0, 0.0, mg / len(hands)) for h in hands})
 
 
+def hanging_on(index: int, fixed_point: statics.FixedPoint) -> np.ndarray:
+    """The fixed point's posture moved to bar ``index`` (a fixed point on bar 1 moved by the
+    bars' offset: still static, and every stage starts where the last one ended)."""
+    bar(index)
+    q = np.array(fixed_point.q, float)
+    q[3:6] += BAR_CENTERS[index] - BAR_CENTERS[0]
+    return q
+
+
+def _grasp_gaze(tr, robot, hand: str, knots) -> None:
+    knots = list(knots)
+    if knots:
+        tr.add_constraint(GazeDirection(robot, hand, GRASP_AXES[hand], BAR_AXIS, GRASP_TOLERANCE,
+                                        name=f"{hand} along the bar"), knots)
+
+
+def _comddot_bounds(tr, limits) -> None:
+    for axis, limit in enumerate(limits):
+        tr.add_bound("rdd", "all", axis, -limit, limit)
+
+
+# ------------------------------------------------------------------------------ the take-off
+
+TAKEOFF_KNOTS = 12
+TAKEOFF_FEET_DOWN, TAKEOFF_TOES_DOWN = range(0, 4), range(4, 6)   # 1-based 1..4 and 5..6
+TAKEOFF_GRASP = range(8, 12)    # 1-based 9..12; flight at 7..8
+TAKEOFF_H, TAKEOFF_FLIGHT_H, TAKEOFF_TIME = (0.08, 0.2), (0.1, 0.2), (1.0, 3.0)     # [s]
+TAKEOFF_BASE_X = -0.4           # [m] bar 1's x - 0.4: where the robot stands on the stage
+TAKEOFF_LIFT = 0.01             # [m] heels (from knot 5) and toes (from knot 7) above the stage
+KNEE_BEND = 0.4                 # [rad] more than standing at knot 3
+TORSO_UPRIGHT = 0.15            # [rad] at knots 1..9
+
+
+def takeoff(fixed_point: statics.FixedPoint | None = None, robot: Robot | None = None):
+    """The jump from the take-off stage to bar 1 (the original's mode 1), as (transcription,
+    initial guess).
+
+    N = 12; both feet flat on the stage (their four sole corners) at knots 1..4 (1-based),
+    the toes only at 5..6, flight at 7..8, both hands on bar 1 at 9..12 (their force from
+    knot 10: the first grasp knot only places them, as the original's active_knot); 1 to 3 s
+    in steps of 0.08 to 0.2 s, 0.1 to 0.2 s over the flight; Qv = 1, Q_comddot = 1; q at knot 1
+    standing on the stage with the base at x = -0.4, at knot 12 the hanging fixed point, v = 0
+    at both; the grasp axes within 15 degrees of the bar at knots 9..11; heels 1 cm above the
+    stage from knot 5 to 9 and toes from knot 7 to 9; the hands behind the bar at knot 8; the
+    knees bent 0.4 rad more than standing at knot 3; the torso within 0.15 rad of upright at
+    knots 1..9; the back's yaw within +-0.05 rad and its rate +-0.1 rad/s, the base's yaw
+    +-0.1 rad, roll +-0.05 rad and roll rate +-0.1 rad/s; hip roll in [-0.07, 0.1] rad
+    (mirrored for the right leg: v5's two hpx joints turn opposite ways); COM accelerations
+    within g, g, 1.5 g."""
+    from ..constraints import PointInBox as Box
+    from ..constraints import PostureBounds as Posture
+    from ..trajopt.initial_guess import from_configurations
+    from ..trajopt.transcription import ContactSchedule, Transcription
+
+    robot = robot or load_robot("atlas")
+    fp = fixed_point or hanging(0, robot)
+    stage = stages()["takeoff stage"]
+    n = TAKEOFF_KNOTS
+    points = list(FEET) + list(HANDS)
+    stance = np.zeros((len(points), n), bool)
+    for j, point in enumerate(FEET):
+        stance[j, list(TAKEOFF_FEET_DOWN) + (list(TAKEOFF_TOES_DOWN) if "toe" in point else [])] = True
+    stance[len(FEET):, list(TAKEOFF_GRASP)] = True
+    clearance = np.zeros((len(points), n))
+    for j, point in enumerate(FEET):
+        lifted = range(4, 9) if "heel" in point else range(6, 9)
+        clearance[j, list(lifted)] = TAKEOFF_LIFT
+    b = bar(0, robot)
+    schedule = ContactSchedule(points, stance, {f: stage for f in FEET} | {h: b for h in HANDS})
+    tr = Transcription(robot, n, schedule, TAKEOFF_H, TAKEOFF_TIME, mu=stage.mu, clearance=clearance,
+                       terrain_height=stage.point[2], Qv=1.0, Q_comddot=1.0)
+    tr.add_bound("h", range(5, 8), 0, lower=TAKEOFF_FLIGHT_H[0], upper=TAKEOFF_FLIGHT_H[1])
+    q_stand = standing_on(robot, stage, TAKEOFF_BASE_X)
+    tr.add_bound("q", [0], None, q_stand, q_stand)
+    tr.add_bound("q", [n - 1], None, fp.q, fp.q)
+    tr.add_bound("v", [0, n - 1], None, 0.0, 0.0)
+    for hand in HANDS:
+        tr.add_bound("F", TAKEOFF_GRASP[0], hand, 0.0, 0.0)
+        _grasp_gaze(tr, robot, hand, TAKEOFF_GRASP[:-1])
+        tr.add_constraint(Box(robot, hand, [-np.inf] * 3, [b.start[0], np.inf, np.inf],
+                              name=f"{hand} behind the bar"), [7])
+    _comddot_bounds(tr, COMDDOT_LIMIT)
+    knees = ["l_leg_kny", "r_leg_kny"]
+    tr.add_constraint(Posture(robot, knees, q_stand[[robot.dof_index(k) for k in knees]] + KNEE_BEND, np.inf,
+                              name="knees bent"), [2])
+    tr.add_constraint(GazeDirection(robot, "utorso", (0, 0, 1), (0, 0, 1), TORSO_UPRIGHT,
+                                    name="torso upright"), range(9))
+    for dof, bound in (("back_bkz", 0.05), ("floating_base_rot_z", 0.1), ("floating_base_rot_x", 0.05)):
+        tr.add_bound("q", "all", dof, -bound, bound)
+    for dof, bound in (("back_bkz", 0.1), ("floating_base_rot_x", 0.1)):
+        tr.add_bound("v", "all", dof, -bound, bound)
+    tr.add_bound("q", "all", "l_leg_hpx", -0.07, 0.1)
+    tr.add_bound("q", "all", "r_leg_hpx", -0.1, 0.07)
+    s = np.clip((np.arange(n) - TAKEOFF_TOES_DOWN[-1]) / (n - 1 - TAKEOFF_TOES_DOWN[-1]), 0.0, 1.0)[:, None]
+    s = 3 * s ** 2 - 2 * s ** 3
+    q = (1 - s) * q_stand + s * fp.q
+    return tr, np.clip(from_configurations(tr, q, 0.15), tr.lower, tr.upper)
+
+
+# ------------------------------------------------------------------------------- the swings
+
+SWING_KNOTS = 15
+# 1-based in the original: the left hand on the old bar 1..3 and on the new one 6..15, the right
+# hand on the old bar 1..9 and on the new one 12..15 (the left hand leads)
+SWING_GRASPS = {"l_hand_grasp": (range(0, 3), range(5, 15)), "r_hand_grasp": (range(0, 9), range(11, 15))}
+SWING_H, SWING_TIME = (0.02, 0.2), (0.5, 2.0)        # [s]
+SWING_COMDDOT = (9.81 / 2, 9.81 / 2, 1.5 * 9.81)     # [m/s^2]
+COM_BELOW_BARS = 0.3            # [m] below the higher of the two bars
+
+
+def swing(index: int, fixed_point: statics.FixedPoint | None = None, robot: Robot | None = None):
+    """The swing from bar ``index`` to bar ``index + 1`` (index 0..3; the original's planBarSwing,
+    modes 2, 4, 5, 7), as (transcription, initial guess).
+
+    N = 15; the left hand leads (SWING_GRASPS: each hand on the old bar, then on the new one,
+    with single-hand phases between); 0.5 to 2 s in steps of 0.02 to 0.2 s; Q = 1 toward the
+    start posture (base x and y free), Qv = 0.1, Q_comddot = 1; q at the first knot the hanging
+    fixed point on the old bar, at the last the same on the new bar, v = 0 at both; the grasp
+    axes within 15 degrees of the bar at every grasp knot but the first (a grasp keeps its point
+    fixed: on the bar's axis, not sliding along it); the COM at least 0.3 m below the higher
+    bar; COM accelerations within g/2, g/2, 1.5 g. The initial guess: the start posture moved
+    to the end one."""
+    from ..constraints import ComBounds as Com
+    from ..trajopt.transcription import ContactSchedule, Transcription
+
+    if isinstance(index, bool) or not isinstance(index, int | np.integer) or not 0 <= index < len(BAR_CENTERS) - 1:
+        raise MonkeyBarsError(f"a swing starts at bar index 0..{len(BAR_CENTERS) - 2} (to the next bar), "
+                              f"got {index!r}")
+    robot = robot or load_robot("atlas")
+    fp = fixed_point or hanging(0, robot)
+    old, new = bar(index, robot), bar(index + 1, robot)
+    n = SWING_KNOTS
+    stance = np.zeros((2, n), bool)
+    surfaces = {}
+    for j, (hand, (on_old, on_new)) in enumerate(SWING_GRASPS.items()):
+        stance[j, list(on_old) + list(on_new)] = True
+        surfaces[hand] = [(old, on_old), (new, on_new)]
+    q0, q1 = hanging_on(index, fp), hanging_on(index + 1, fp)
+    Q = np.ones(robot.nq)
+    Q[[robot.dof_index("floating_base_pos_x"), robot.dof_index("floating_base_pos_y")]] = 0.0
+    tr = Transcription(robot, n, ContactSchedule(list(HANDS), stance, surfaces), SWING_H, SWING_TIME,
+                       clearance=-np.inf, q_nominal=q0, Q=Q, Qv=0.1, Q_comddot=1.0)
+    tr.add_bound("q", [0], None, q0, q0)
+    tr.add_bound("q", [n - 1], None, q1, q1)
+    tr.add_bound("v", [0, n - 1], None, 0.0, 0.0)
+    _comddot_bounds(tr, SWING_COMDDOT)
+    for hand, (on_old, on_new) in SWING_GRASPS.items():
+        _grasp_gaze(tr, robot, hand, [k for k in list(on_old) + list(on_new) if 0 < k < n - 1])
+    top = max(old.start[2], new.start[2]) - COM_BELOW_BARS
+    tr.add_constraint(Com(robot, [-np.inf] * 3, [np.inf, np.inf, top], name="COM below the bars"), range(n))
+    s = np.linspace(0.0, 1.0, n)[:, None]
+    q = (1 - s) * q0 + s * q1
+    from ..trajopt.initial_guess import from_configurations
+
+    return tr, np.clip(from_configurations(tr, q, SWING_TIME[1] / (n - 1) / 2), tr.lower, tr.upper)
+
+
 # ------------------------------------------------------------------------------ the landing
 
 LANDING_KNOTS = 14
@@ -190,7 +347,8 @@ def landing(fixed_point: statics.FixedPoint | None = None, scheduled: bool = Fal
     each lands) and in stance at knot 14; time steps in [0.05, 0.2] s before knot 9 and in
     [1e-4, 0.2] s after, 1 to 3 s in all; Qv = 0.1, Q_comddot = 1, no posture or force cost,
     and a terminal posture cost of 10 toward the standing posture on the stage (base x, y and
-    yaw free); q at knot 1 the hanging fixed point on bar 5, v = 0 at both ends; the grasp axes
+    yaw free); q at knot 1 the hanging fixed point (of bar 1) moved to bar 5, v = 0 at both
+    ends; the grasp axes
     within 15 degrees of the bar at knots 2..6; every foot corner above the stage top before
     knot 9 and within 0.95 m of its centre in x and y from knot 9; COM accelerations within
     g, g, 1.5 g; the torso within 0.25 rad of upright at knot 14. With ``scheduled`` (mode 3):
@@ -206,7 +364,8 @@ def landing(fixed_point: statics.FixedPoint | None = None, scheduled: bool = Fal
     from ..trajopt.transcription import ContactSchedule, Transcription
 
     robot = robot or load_robot("atlas")
-    fp = fixed_point or hanging(4, robot)
+    fp = fixed_point or hanging(0, robot)
+    q_start = hanging_on(4, fp)
     n = LANDING_KNOTS
     stage = stages()["landing stage"]
     points = list(HANDS) + list(FEET)
@@ -224,13 +383,11 @@ def landing(fixed_point: statics.FixedPoint | None = None, scheduled: bool = Fal
     tr = Transcription(robot, n, schedule, FREE_H, LANDING_TIME, mu=stage.mu, clearance=0.0,
                        terrain_height=stage.point[2], Qv=0.1, Q_comddot=1.0)
     tr.add_bound("h", range(FEET_FREE[0]), 0, lower=SWING_H[0], upper=SWING_H[1])
-    tr.add_bound("q", [0], None, fp.q, fp.q)
+    tr.add_bound("q", [0], None, q_start, q_start)
     tr.add_bound("v", [0, n - 1], None, 0.0, 0.0)
-    for axis, limit in enumerate(COMDDOT_LIMIT):
-        tr.add_bound("rdd", "all", axis, -limit, limit)
+    _comddot_bounds(tr, COMDDOT_LIMIT)
     for hand in HANDS:
-        tr.add_constraint(GazeDirection(robot, hand, GRASP_AXES[hand], BAR_AXIS, GRASP_TOLERANCE,
-                                        name=f"{hand} along the bar"), list(HANDS_ON[1:]))
+        _grasp_gaze(tr, robot, hand, HANDS_ON[1:])
     lo, hi = LANDING_CENTER - FOOT_BOX_HALF, LANDING_CENTER + FOOT_BOX_HALF
     for foot in FEET:
         body, offset = robot.point_on_body(foot)
@@ -243,13 +400,14 @@ def landing(fixed_point: statics.FixedPoint | None = None, scheduled: bool = Fal
     for name in ("floating_base_pos_x", "floating_base_pos_y", "floating_base_rot_z"):
         weights[robot.dof_index(name)] = 0.0
     tr.add_cost(QuadraticCost.tracking("terminal posture", tr.layout, "q", [n - 1], weights, stand))
-    return tr, landing_guess(tr, fp.q, stand)
+    return tr, landing_guess(tr, q_start, stand)
 
 
-def standing_on(robot: Robot, plane: Plane) -> np.ndarray:
-    """The nominal standing posture with its soles on ``plane`` (level), at the stage's centre."""
+def standing_on(robot: Robot, plane: Plane, x: float | None = None) -> np.ndarray:
+    """The nominal standing posture with its soles on ``plane`` (level), the base at ``x``
+    (default: 0.45 m before the landing stage's centre)."""
     q = robot.nominal_posture()
-    q[3:5] = LANDING_CENTER - [0.45, 0.0]
+    q[3:5] = [LANDING_CENTER[0] - 0.45 if x is None else x, 0.0]
     q[5] += plane.point[2]
     return q
 
@@ -270,4 +428,4 @@ def landing_guess(tr, q_start, q_stand) -> np.ndarray:
 
 
 __all__ = ["BAR_CENTERS", "HANDS", "MonkeyBarsError", "bar", "check_hands", "hanging", "hanging_constraints",
-           "hanging_seed", "landing", "landing_guess", "stages", "standing_on", "torque_weights"]
+           "hanging_on", "hanging_seed", "landing", "landing_guess", "stages", "standing_on", "swing", "takeoff", "torque_weights"]
