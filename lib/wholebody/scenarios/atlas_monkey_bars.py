@@ -245,8 +245,8 @@ def takeoff(fixed_point: statics.FixedPoint | None = None, robot: Robot | None =
                               name=f"{hand} behind the bar"), [7])
     _comddot_bounds(tr, COMDDOT_LIMIT)
     knees = ["l_leg_kny", "r_leg_kny"]
-    tr.add_constraint(Posture(robot, knees, q_stand[[robot.dof_index(k) for k in knees]] + KNEE_BEND, np.inf,
-                              name="knees bent"), [2])
+    bent = q_stand[[robot.dof_index(k) for k in knees]] + KNEE_BEND
+    tr.add_constraint(Posture(robot, knees, bent, np.inf, name="knees bent"), [2])
     tr.add_constraint(GazeDirection(robot, "utorso", (0, 0, 1), (0, 0, 1), TORSO_UPRIGHT,
                                     name="torso upright"), range(9))
     for dof, bound in (("back_bkz", 0.05), ("floating_base_rot_z", 0.1), ("floating_base_rot_x", 0.05)):
@@ -287,7 +287,8 @@ def swing(index: int, fixed_point: statics.FixedPoint | None = None, robot: Robo
     from ..constraints import ComBounds as Com
     from ..trajopt.transcription import ContactSchedule, Transcription
 
-    if isinstance(index, bool) or not isinstance(index, int | np.integer) or not 0 <= index < len(BAR_CENTERS) - 1:
+    integer = isinstance(index, int | np.integer) and not isinstance(index, bool)
+    if not integer or not 0 <= index < len(BAR_CENTERS) - 1:
         raise MonkeyBarsError(f"a swing starts at bar index 0..{len(BAR_CENTERS) - 2} (to the next bar), "
                               f"got {index!r}")
     robot = robot or load_robot("atlas")
