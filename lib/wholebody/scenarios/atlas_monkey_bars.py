@@ -429,5 +429,6 @@ def landing_guess(tr, q_start, q_stand) -> np.ndarray:
 
 
 __all__ = ["BAR_CENTERS", "HANDS", "MonkeyBarsError", "bar", "check_hands", "hanging", "hanging_constraints",
-           "hanging_on", "hanging_seed", "landing", "landing_guess", "stages", "standing_on", "swing", "takeoff",
+           "hanging_on", "hanging_seed", "landing", "landing_guess", "stages", "standing_on", "swing",
+           "takeoff",
            "torque_weights"]
