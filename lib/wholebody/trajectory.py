@@ -156,6 +156,61 @@ class Trajectory:
                                  f"got robot {robot.name!r} with {robot.nq}")
 
 
+def stitch(pieces: list[Trajectory]) -> tuple[Trajectory, list[dict[str, float]]]:
+    """The motions one after another, as one trajectory, and the jumps at each join.
+
+    Each piece starts where the one before ends: its times are shifted to begin at the
+    previous end, and its first knot (the same instant as the previous last) is dropped, the
+    joined knot keeping the earlier piece's values (whose forces are the rates of the step
+    that ends there, backward Euler). The contact points are the union of the pieces'; a point
+    a piece does not have carries no force there and is not in stance. The jumps: the largest
+    difference in q, v and H between a piece's last knot and the next one's first (a
+    continuous sequence has them at the planner's tolerance)."""
+    if not pieces:
+        raise WholeBodyError("stitching needs at least one trajectory")
+    first = pieces[0]
+    for p in pieces[1:]:
+        if p.robot != first.robot or list(p.dof_names) != list(first.dof_names):
+            raise WholeBodyError(f"can stitch only trajectories of one robot, got {first.robot!r} and "
+                                 f"{p.robot!r}")
+    names = list(dict.fromkeys(k for p in pieces for k in p.forces))
+    torque_names = list(dict.fromkeys(k for p in pieces for k in p.torques))
+    jumps, t0 = [], 0.0
+    parts = {key: [] for key in ("t", "q", "v", "r", "rdot", "H")}
+    forces = {k: [] for k in names}
+    torques = {k: [] for k in torque_names}
+    stance = {k: [] for k in names}
+    surfaces = {k: [] for k in names}
+    for i, p in enumerate(pieces):
+        keep = slice(0 if i == 0 else 1, None)
+        if i:
+            prev = pieces[i - 1]
+            jumps.append({"q": float(np.abs(p.q[0] - prev.q[-1]).max()),
+                          "v": float(np.abs(p.v[0] - prev.v[-1]).max()),
+                          "H": float(np.abs(p.H[0] - prev.H[-1]).max())})
+        n = p.num_knots
+        parts["t"].append((p.t - p.t[0] + t0)[keep])
+        for key in ("q", "v", "r", "rdot", "H"):
+            parts[key].append(getattr(p, key)[keep])
+        for k in names:
+            forces[k].append(p.forces.get(k, np.zeros((n, 3)))[keep])
+            stance[k].append(np.asarray(p.stance.get(k, np.zeros(n, bool)))[keep])
+            surfaces[k] += list(p.surfaces.get(k, [None] * n))[keep]
+        for k in torque_names:
+            torques[k].append(p.torques.get(k, np.zeros((n, 3)))[keep])
+        t0 = parts["t"][-1][-1] if parts["t"][-1].size else t0
+    cat = {key: np.concatenate(v) for key, v in parts.items()}
+    any_surface = any(s is not None for row in surfaces.values() for s in row)
+    out = Trajectory(first.robot, first.dof_names, cat["t"], cat["q"], cat["v"], cat["r"], cat["rdot"],
+                     cat["H"],
+                     {k: np.concatenate(v) for k, v in forces.items()},
+                     {k: np.concatenate(v) for k, v in torques.items()},
+                     {k: np.concatenate(v) for k, v in stance.items()}, first.mu, first.terrain_height,
+                     " / ".join(dict.fromkeys(p.status for p in pieces if p.status)),
+                     surfaces if any_surface else {})
+    return out, jumps
+
+
 def _surface_arrays(surfaces: dict) -> dict[str, np.ndarray]:
     from .surfaces import distinct, index_of
 

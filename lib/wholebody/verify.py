@@ -206,7 +206,7 @@ def verify_trajectory(robot: Robot, traj, mu: float | None = None, stance=None, 
                          "vdot by backward difference"))
     nb = 6 if robot.has_floating_base else 0
     names, limits = robot.dof_names[nb:], robot.effort_limits[nb:]
-    rows.append(_torque_row(robot.name, names, limits, torques))
+    rows.append(_torque_row(robot.name, names, limits, torques, tolerance))
     joint = {nm: (float(t), float(lim)) for nm, t, lim in zip(names, torques, limits, strict=True)}
     return TrajectoryReport(rows, joint)
 
@@ -443,7 +443,9 @@ def _whole_body(robot, traj) -> tuple[float, np.ndarray]:
     return residual / (robot.mass * 9.81), torques
 
 
-def _torque_row(robot_name: str, names, limits, torques) -> CheckRow:
+def _torque_row(robot_name: str, names, limits, torques, tol: float) -> CheckRow:
+    """The largest |torque| / effort limit, within 1 + tol (a planner may impose it: the
+    transcription's JointTorqueLimits set)."""
     known = np.isfinite(limits)
     if not known.any():
         worst = int(np.argmax(torques))
@@ -451,7 +453,7 @@ def _torque_row(robot_name: str, names, limits, torques) -> CheckRow:
                         f"{names[worst]}; no effort limits are known for {robot_name}")
     ratio = np.where(known, torques / np.where(known, limits, 1.0), 0.0)
     worst = int(np.argmax(ratio))
-    return CheckRow("joint torque / effort limit", float(ratio[worst]), "ratio", 1.0,
+    return CheckRow("joint torque / effort limit", float(ratio[worst]), "ratio", 1.0 + tol,
                     f"worst {names[worst]}: {torques[worst]:.1f} of {limits[worst]:.0f} N m")
 
 

@@ -44,6 +44,8 @@ Adaptations from the original's Atlas v3 (34 DOF) to this project's Atlas v5 (36
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import numpy as np
 
 from .. import statics
@@ -52,6 +54,7 @@ from ..errors import WholeBodyError
 from ..robot import Robot, load_robot
 from ..surfaces import Bar, GraspWrench, Plane
 from ..trajopt.gait import Mirror
+from ..verify import verify_trajectory
 
 BAR_CENTERS = np.array([(0.0, 0.0, 2.5), (0.5, 0.0, 2.5), (0.9, 0.0, 2.5), (1.3, 0.0, 2.4), (1.9, 0.0, 2.4)])
 BAR_WIDTH = 0.05                  # [m], the bars' square section
@@ -428,7 +431,121 @@ def landing_guess(tr, q_start, q_stand) -> np.ndarray:
     return np.clip(from_configurations(tr, q, GUESS_STEP), tr.lower, tr.upper)
 
 
+# ------------------------------------------------------------------------ planning the stages
+
+STAGES = ("takeoff", "swing 1", "swing 2", "swing 3", "swing 4", "landing")
+SCENES = {"monkey_bars": "take-off, four swings and the landing by complementarity, stitched (Fig. 5)",
+          "monkey_bars_landing": "the landing from bar 5, its contacts decided by complementarity"}
+METHOD = "scp"
+
+
+def stage(name: str, fixed_point: statics.FixedPoint | None = None, robot: Robot | None = None,
+          scheduled: bool = False):
+    """(transcription, initial guess) of the stage ``name`` of STAGES (``scheduled``: the
+    landing's mode 3 instead of its complementarity)."""
+    if name not in STAGES:
+        raise MonkeyBarsError(f"unknown monkey-bar stage {name!r}; stages: {list(STAGES)}")
+    robot = robot or load_robot("atlas")
+    fp = fixed_point or hanging(0, robot)
+    if name == "takeoff":
+        return takeoff(fp, robot)
+    if name == "landing":
+        return landing(fp, scheduled, robot)
+    return swing(int(name.split()[1]) - 1, fp, robot)
+
+
+@dataclass
+class StagePlan:
+    """A planned stage: its transcription, its last solve, and every solve in order, each as
+    (what, result): the paper's problem (for the landing, each eps of the homotopy), then the
+    rounds with the joint-torque rows (:func:`~wholebody.trajopt.torques.solve_within_limits`)."""
+
+    name: str
+    problem: object
+    result: object
+    solves: list = field(default_factory=list)
+
+    @property
+    def time_s(self) -> float:
+        return float(sum(r.time_s for _, r in self.solves))
+
+    @property
+    def iterations(self) -> int:
+        return int(sum(r.iterations for _, r in self.solves))
+
+    def trajectory(self):
+        traj = self.problem.trajectory(self.result.x)
+        traj.status = self.result.status()
+        return traj
+
+    def certificate(self):
+        return verify_trajectory(self.problem.robot, self.trajectory())
+
+
+def plan_stage(name: str, fixed_point: statics.FixedPoint | None = None, robot: Robot | None = None,
+               torque_limits: bool = True, scheduled: bool = False, method: str = METHOD,
+               **options) -> StagePlan:
+    """Plan a stage: the paper's problem from the stage's initial guess (the landing by the
+    homotopy of :func:`~wholebody.trajopt.complementarity.solve_homotopy`, eps to 0), then, with
+    ``torque_limits``, the same problem with the joint torques held within the effort limits,
+    from there (the paper's plans need up to 5.8 times the v5 wrists' 25 N m;
+    docs/scenes/monkey_bars.md)."""
+    from ..trajopt import solve
+    from ..trajopt.complementarity import solve_homotopy
+    from ..trajopt.torques import solve_within_limits
+
+    tr, x0 = stage(name, fixed_point, robot, scheduled)
+    options.setdefault("progress", False)
+    plan = StagePlan(name, tr, None)
+    if tr.unscheduled:
+        homotopy = solve_homotopy(tr, x0, method=method, **options)
+        plan.solves += [(f"eps = {st['epsilon']:g}", r) for st, r in zip(homotopy.stages, homotopy.results,
+                                                                           strict=True)]
+        plan.result = homotopy.result
+    else:
+        plan.result = solve(tr, x0, method=method, **options)
+        plan.solves.append(("the paper's problem", plan.result))
+    if torque_limits and plan.result.success:
+        result, _, results = solve_within_limits(tr, plan.result.x, method=method, **options)
+        plan.solves += [("within the torque limits", r) for r in results]
+        plan.result = result
+    return plan
+
+
+def plan_sequence(names=STAGES, robot: Robot | None = None, torque_limits: bool = True, report=None,
+                  **options):
+    """The stages of ``names`` planned one after the other, each from its own guess (every
+    stage starts where the one before ends: the fixed point moved to its bar), reported
+    through ``report`` as each ends. Returns (plans, the stitched trajectory, the jumps in q, v
+    and H at each join; :func:`wholebody.trajectory.stitch`)."""
+    from ..trajectory import stitch
+
+    robot = robot or load_robot("atlas")
+    fp = hanging(0, robot)
+    plans = []
+    for name in names:
+        plan = plan_stage(name, fp, robot, torque_limits, **options)
+        plans.append(plan)
+        if report is not None:
+            report(f"  {name}: {plan.result.status()}, {plan.iterations} iterations, {plan.time_s:.0f} s, "
+                   f"largest violation {plan.result.max_violation:.1e}")
+    traj, jumps = stitch([p.trajectory() for p in plans])
+    return plans, traj, jumps
+
+
+def plan_trajectory(scene: str, method: str = METHOD, report=None, **options):
+    """``wholebody plan atlas --scene monkey_bars`` (or ``monkey_bars_landing``): (the planned
+    trajectory, success, its certificate)."""
+    if scene not in SCENES:
+        raise MonkeyBarsError(f"unknown scene {scene!r}; monkey-bar scenes: {sorted(SCENES)}")
+    names = STAGES if scene == "monkey_bars" else ("landing",)
+    plans, traj, _ = plan_sequence(names, report=report, method=method, **options)
+    success = all(p.result.success for p in plans)
+    return traj, success, verify_trajectory(plans[0].problem.robot, traj)
+
+
 __all__ = ["BAR_CENTERS", "HANDS", "MonkeyBarsError", "bar", "check_hands", "hanging", "hanging_constraints",
            "hanging_on", "hanging_seed", "landing", "landing_guess", "stages", "standing_on", "swing",
-           "takeoff",
+           "takeoff", "STAGES", "SCENES", "StagePlan", "plan_sequence", "plan_stage", "plan_trajectory",
+           "stage",
            "torque_weights"]

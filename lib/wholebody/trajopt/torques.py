@@ -1,0 +1,198 @@
+"""Joint torques within the effort limits, as a constraint set of the transcription.
+
+The planner's dynamics are centroidal; the joint torques come afterwards from inverse
+dynamics, and the plan certificate checks them against the model's effort limits
+(:func:`wholebody.verify.verify_trajectory`). :class:`JointTorqueLimits` puts that check into
+the program: at every knot k = 1..N-1 the torques the certificate computes,
+
+    tau_k = [M(q_k) vdot_k + C(q_k, v_k) + g(q_k) - sum_j J_j(q_k)^T w_jk]_joints,
+    vdot_k = (v_k - v_k-1) / h_k-1                                  (backward differences)
+
+(DART's inverse dynamics under the plan's contact wrenches w, as
+:func:`wholebody.verify.knot_inverse_dynamics`), are held within ``fraction`` of each joint's
+effort limit L: rows 1 - tau / (fraction L) >= 0 and 1 + tau / (fraction L) >= 0 [ratio], for
+the joints with a finite limit.
+
+Jacobian: in vdot, M(q) (DART's mass matrix), which gives the v_k, v_k-1 and h_k-1 blocks; in
+the forces and torques, -J^T (the points' world Jacobians); in v_k also dC/dv, and in q_k the
+derivative of the whole, both by central differences of DART's inverse dynamics (2 nv + 2 nq
+calls a knot; C is quadratic in v, so the difference in v is exact up to rounding). About
+0.3 s a Jacobian for Atlas at 15 knots: the set makes each SCP iteration several times slower,
+so scenes add it to polish a converged plan rather than from the start (measured in
+``docs/scenes/monkey_bars.md``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .sets import ConstraintSet
+
+STEP = 1e-6     # central-difference step in q [rad or m] and v [rad/s or m/s]
+
+
+class JointTorqueLimits(ConstraintSet):
+    """|tau_j| <= fraction x effort limit_j at knots 1..N-1 (module docstring), for the
+    (knot, joint) pairs of ``pairs`` ((N-1, J) bool over knots 1..N-1 and the joints with a
+    finite limit, ``self.joints``; None: all)."""
+
+    name = "joint torque limits"
+    blocks = ("q", "v", "h", "F", "tau")
+
+    def __init__(self, robot, fraction: float = 1.0, pairs=None):
+        from .transcription import TranscriptionError
+
+        if not (np.isfinite(fraction) and 0 < fraction):
+            raise TranscriptionError(f"the torque limit fraction must be a finite number > 0, got {fraction}")
+        nb = 6 if robot.has_floating_base else 0
+        limits = robot.effort_limits[nb:]
+        self.joints = np.flatnonzero(np.isfinite(limits) & (limits > 0)) + nb
+        if not self.joints.size:
+            raise TranscriptionError(f"robot {robot.name!r} has no finite effort limits: no joint torque "
+                                     f"to bound")
+        self.scale = 1.0 / (fraction * robot.effort_limits[self.joints])
+        self.fraction = float(fraction)
+        self.pairs = None if pairs is None else np.asarray(pairs, bool)
+
+    def knots(self, problem) -> np.ndarray:
+        return np.arange(1, problem.N)
+
+    def ratios(self, problem, x) -> np.ndarray:
+        """(N-1, J) tau / (fraction x limit) at knots 1..N-1 and the bounded joints."""
+        s = problem._state(x, False)
+        return np.array([self._knot(problem, s, k)[0][self.joints] for k in range(1, problem.N)]) * self.scale
+
+    def _knot(self, problem, s, k):
+        """(full generalized forces at knot k, its wrenches, vdot)."""
+        robot = problem.robot
+        h = float(s["h"][k - 1, 0])
+        vdot = (s["v"][k] - s["v"][k - 1]) / h
+        points = [robot.point_on_body(p.name) for p in problem.points]
+        grasp = {j: i for i, j in enumerate(problem.torque_points)}
+        wrench = _Wrenches(robot, points, s["F"][k] * problem.mg, s["tau"][k] * problem.mg, grasp)
+        return wrench.inverse_dynamics(s["q"][k], s["v"][k], vdot), wrench, vdot, h
+
+    def add_rows(self, problem, rows, s):
+        ix = problem.layout.idx
+        shape = (problem.N - 1, self.joints.size)
+        pairs = np.ones(shape, bool) if self.pairs is None else self.pairs
+        if pairs.shape != shape:
+            from .transcription import TranscriptionError
+
+            raise TranscriptionError(f"the torque limits' pairs has shape {pairs.shape}, expected {shape} "
+                                     f"(knots 1..N-1 x the joints with a finite limit)")
+        for k in range(1, problem.N):
+            sel = np.flatnonzero(pairs[k - 1])
+            if not sel.size:
+                continue
+            full, wrench, vdot, h = self._knot(problem, s, k)
+            joints, scale = self.joints[sel], self.scale[sel]
+            ratio = full[joints] * scale
+            values = np.r_[1.0 - ratio, 1.0 + ratio][None]
+
+            def jacobian(k=k, wrench=wrench, vdot=vdot, h=h, joints=joints, scale=scale):
+                blocks = self._jacobian(problem, wrench, s["q"][k], s["v"][k], vdot, h)
+                sign = np.r_[-scale, scale][:, None]
+                out = []
+                for name, cols in (("q", ix["q"][k]), ("v", ix["v"][k]), ("v_prev", ix["v"][k - 1]),
+                                   ("h", ix["h"][k - 1]), ("F", ix["F"][k]), ("tau", ix["tau"][k])):
+                    if cols.size:
+                        block = blocks[name][joints]
+                        out.append((cols[None], (sign * np.vstack([block, block]))[None]))
+                return out
+
+            rows.block(self.name, values, jacobian, inequality=True)
+
+    def _jacobian(self, problem, wrench, q, v, vdot, h) -> dict[str, np.ndarray]:
+        """d(full generalized forces)/d(each block) at one knot: (nv, width) each."""
+        robot = problem.robot
+        mass = wrench.mass_matrix(q)
+        dq = np.empty((robot.nv, robot.nq))
+        for i in range(robot.nq):
+            e = np.zeros(robot.nq)
+            e[i] = STEP
+            dq[:, i] = (wrench.inverse_dynamics(q + e, v, vdot)
+                        - wrench.inverse_dynamics(q - e, v, vdot)) / (2 * STEP)
+        dv = np.empty((robot.nv, robot.nv))
+        for i in range(robot.nv):
+            e = np.zeros(robot.nv)
+            e[i] = STEP
+            dv[:, i] = (wrench.inverse_dynamics(q, v + e, vdot)
+                        - wrench.inverse_dynamics(q, v - e, vdot)) / (2 * STEP)
+        jf, jt = wrench.jacobians(q)
+        return {"q": dq, "v": dv + mass / h, "v_prev": -mass / h, "h": -(mass @ vdot)[:, None] / h,
+                "F": -jf * problem.mg, "tau": -jt * problem.mg}
+
+
+class _Wrenches:
+    """The contact wrenches of one knot applied in DART (world forces at their points, world
+    torques on their bodies), re-applied after each pose."""
+
+    def __init__(self, robot, points, forces, torques, grasp):
+        self.robot, self.sk = robot, robot.skeleton
+        self.order = sorted(grasp, key=grasp.get)       # the points with a torque, in block order
+        self.items = []
+        for j, (body, offset) in enumerate(points):
+            torque = torques[grasp[j]] if j in grasp else None
+            self.items.append((self.sk.getBodyNode(body), np.asarray(offset, float), forces[j], torque))
+
+    def inverse_dynamics(self, q, v, vdot) -> np.ndarray:
+        sk = self.sk
+        sk.clearExternalForces()
+        sk.setPositions(q)          # the pose first: DART places world forces through it
+        sk.setVelocities(v)
+        sk.setAccelerations(vdot)
+        for body, offset, force, torque in self.items:
+            body.addExtForce(force, offset, False, True)
+            if torque is not None:
+                body.addExtTorque(torque, False)
+        sk.computeInverseDynamics(True, False, False)
+        out = np.asarray(sk.getForces(), float).copy()
+        sk.clearExternalForces()
+        return out
+
+    def mass_matrix(self, q) -> np.ndarray:
+        self.sk.setPositions(q)
+        return np.asarray(self.sk.getMassMatrix(), float)
+
+    def jacobians(self, q) -> tuple[np.ndarray, np.ndarray]:
+        """(nv, 3P) J^T of each point's world force, and (nv, 3T) J_angular^T of each torque, in
+        the order of the transcription's torque points."""
+        self.sk.setPositions(q)
+        jacs = [np.asarray(self.sk.getWorldJacobian(body, offset), float)
+                for body, offset, _, _ in self.items]
+        nv = self.robot.nv
+        jf = np.hstack([j[3:].T for j in jacs]) if jacs else np.zeros((nv, 0))
+        jt = np.hstack([jacs[j][:3].T for j in self.order]) if self.order else np.zeros((nv, 0))
+        return jf, jt
+
+
+def solve_within_limits(problem, x0, threshold: float = 0.8, rounds: int = 5, method: str = "scp",
+                        fraction: float = 1.0, **options):
+    """Solve ``problem`` with its joint torques within their limits, adding the rows where they
+    are needed: the (knot, joint) pairs whose torque is at least ``threshold`` of its limit at
+    x0 get rows; after each solve, the pairs over ``threshold`` at the solution join them, and
+    the problem is solved again from there, until no torque exceeds its limit (at most
+    ``rounds`` solves). Every row of the full set costs the convex subproblem: with all of them
+    Clarabel took 0.6 s a subproblem on an Atlas swing, against 0.1 s without. Returns
+    (result, the set, the solves' results)."""
+    from .solvers import solve
+
+    cset = JointTorqueLimits(problem.robot, fraction)
+    cset.pairs = np.abs(cset.ratios(problem, x0)) >= threshold
+    problem.add_set(cset)
+    x, results = np.asarray(x0, float), []
+    for _ in range(int(rounds)):
+        result = solve(problem, x, method=method, **options)
+        results.append(result)
+        ratio = np.abs(cset.ratios(problem, result.x))
+        over = ratio > 1.0 + options.get("tolerance", 1e-6)
+        if not result.success or not (over & ~cset.pairs).any():
+            break
+        cset.pairs = cset.pairs | (ratio >= threshold)
+        problem._changed()
+        x = result.x
+    return result, cset, results
+
+
+__all__ = ["JointTorqueLimits", "solve_within_limits"]

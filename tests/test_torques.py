@@ -1,0 +1,87 @@
+"""Joint torques within the effort limits as a constraint set (wholebody.trajopt.torques):
+its values against the certificate's inverse dynamics, its Jacobian against finite
+differences, the row selection, and the bad input."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from wholebody.scenarios import atlas_monkey_bars as MB
+from wholebody.trajopt.torques import JointTorqueLimits
+from wholebody.trajopt.transcription import TranscriptionError
+from wholebody.verify import knot_inverse_dynamics
+
+
+@pytest.fixture(scope="module")
+def swing(atlas):
+    """A swing's transcription at a moving point: its initial guess with a random velocity
+    and random grasp forces and torques (so every block of the Jacobian matters)."""
+    tr, x = MB.swing(1, robot=atlas)
+    rng = np.random.default_rng(4)
+    L = tr.layout
+    x = x.copy()
+    x[L.idx["v"]] += rng.normal(scale=0.3, size=L.idx["v"].shape)
+    for block in ("F", "tau"):
+        free = tr.upper[L.idx[block]] > tr.lower[L.idx[block]]
+        x[L.idx[block][free]] = rng.normal(scale=0.2, size=free.sum())
+    return tr, x
+
+
+def test_values_are_the_certificates_torques(swing):
+    tr, x = swing
+    cset = JointTorqueLimits(tr.robot, fraction=0.5)
+    handle = tr.add_set(cset)
+    try:
+        rows = handle.rows(x).reshape(tr.N - 1, 2, -1)
+        knots = knot_inverse_dynamics(tr.robot, tr.trajectory(x))
+        reference = np.array([res.joint_torques for _, res in knots])
+        ratio = reference[:, cset.joints - 6] / (0.5 * tr.robot.effort_limits[cset.joints])
+        np.testing.assert_allclose(rows[:, 0], 1 - ratio, atol=1e-9)
+        np.testing.assert_allclose(rows[:, 1], 1 + ratio, atol=1e-9)
+        np.testing.assert_allclose(cset.ratios(tr, x), ratio, atol=1e-9)
+        assert np.abs(ratio).max() > 1.0          # the guess is far over the limits: the rows bite
+    finally:
+        handle.remove()
+
+
+def test_jacobian_matches_finite_differences(swing):
+    tr, x = swing
+    handle = tr.add_set(JointTorqueLimits(tr.robot))
+    try:
+        c, r, cols, data, _ = tr.nonlinear(x)
+        mask = tr.row_owner == tr.sets.index(handle.set)
+        jac = sp.coo_matrix((data, (r, cols)), shape=(c.size, tr.n)).tocsr()[mask]
+        L, rng = tr.layout, np.random.default_rng(1)
+        picks = np.r_[rng.choice(L.idx["q"][4].ravel(), 8), rng.choice(L.idx["v"][4:6].ravel(), 8),
+                      L.idx["h"][3:5].ravel(), rng.choice(L.idx["F"][2:4].ravel(), 4),
+                      rng.choice(L.idx["tau"][2:4].ravel(), 4)]
+        for col in picks:
+            e = np.zeros(tr.n)
+            e[col] = 1e-6
+            fd = (handle.rows(x + e) - handle.rows(x - e)) / 2e-6
+            np.testing.assert_allclose(jac[:, col].toarray().ravel(), fd,
+                                       atol=1e-6 * max(1.0, np.abs(fd).max()))
+    finally:
+        handle.remove()
+
+
+def test_selected_pairs_only(swing):
+    tr, x = swing
+    pairs = np.zeros((tr.N - 1, JointTorqueLimits(tr.robot).joints.size), bool)
+    pairs[2, [0, 5]] = pairs[7, 3] = True
+    handle = tr.add_set(JointTorqueLimits(tr.robot, pairs=pairs))
+    try:
+        assert handle.rows(x).size == 2 * 3
+    finally:
+        handle.remove()
+
+
+def test_bad_input(littledog, atlas):
+    with pytest.raises(TranscriptionError, match="has no finite effort limits"):
+        JointTorqueLimits(littledog)
+    with pytest.raises(TranscriptionError, match="fraction must be a finite number > 0, got 0.0"):
+        JointTorqueLimits(atlas, fraction=0.0)
+    tr, x = MB.swing(1, robot=atlas)
+    handle = tr.add_set(JointTorqueLimits(atlas, pairs=np.ones((3, 30), bool)))
+    with pytest.raises(TranscriptionError, match=r"pairs has shape \(3, 30\), expected \(14, 30\)"):
+        handle.rows(x)
