@@ -76,7 +76,8 @@ def _run_figures(selected, out: Path, save: bool) -> int:
 
 
 PLANNERS = {"littledog": ("wholebody.scenarios.littledog_gaits",),
-            "atlas": ("wholebody.scenarios.atlas_running", "wholebody.scenarios.atlas_door")}
+            "atlas": ("wholebody.scenarios.atlas_running", "wholebody.scenarios.atlas_door",
+                      "wholebody.scenarios.atlas_monkey_bars")}
 
 
 def _modules(robot: str) -> list:
@@ -120,6 +121,8 @@ def _plan(args) -> int:
     scenario = _planner(args.robot, args.scene)
     method = args.method or getattr(scenario, "METHOD", "scp")
     options = {} if args.max_iterations is None else {"max_iterations": args.max_iterations}
+    if hasattr(scenario, "plan_trajectory"):    # several problems, one motion (the monkey bars)
+        return _plan_motion(args, scenario, method, options)
     if hasattr(scenario, "plan_scene"):         # a scene solved in stages (the doorway)
         print(f"planning {args.robot} {args.scene} in stages, method {method}", flush=True)
         tr, result = scenario.plan_scene(args.scene, method, report=print, **options)
@@ -147,6 +150,18 @@ def _plan(args) -> int:
     _print_certificate(scenario.certificate(tr, traj, args.scene))
     print(f"\nwrote {out}")
     return 0 if result.success else 1
+
+
+def _plan_motion(args, scenario, method: str, options: dict) -> int:
+    """A scene planned as several problems (each stage reported as it ends) and saved as one
+    stitched motion."""
+    print(f"planning {args.robot} {args.scene} in stages, method {method}", flush=True)
+    traj, success, report = scenario.plan_trajectory(args.scene, method, report=print, **options)
+    out = Path(args.out)
+    traj.save(out)
+    _print_certificate(report)
+    print(f"\n{'every stage converged' if success else 'a stage did not converge'}; wrote {out}")
+    return 0 if success else 1
 
 
 def _print_certificate(report) -> None:

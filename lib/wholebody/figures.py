@@ -42,6 +42,11 @@ NOTEBOOKS = (
                    ("fig3_atlas_running.png", "05_atlas_running_plan.png", "05_atlas_running.html",
                     "05_atlas_running.npz"),
                    "Fig. 3: Atlas running at 2 m/s with heel-toe contact, flight, gaze, collision avoidance"),
+    FigureNotebook("fig5", "07_monkey_bars.ipynb",
+                   ("fig5_monkey_bars.png", "07_landing_contacts.png", "07_hand_wrenches.png",
+                    "07_monkey_bars.html", "07_monkey_bars.npz"),
+                   "Fig. 5: Atlas on the monkey bars: the hanging fixed point, the swings, a landing by "
+                   "complementarity (the whole sequence under ./run figures)"),
     FigureNotebook("sweeps", "09_sweeps.ipynb", ("09_sweep_running_trot.png",),
                    "a sweep on Dask: the running trot at six speeds, cost of transport and solve time",
                    timed=("09_sweep_running_trot.png",)),
@@ -93,6 +98,7 @@ def run_notebook(nb: FigureNotebook, figures: Path, save_notebook: bool = False,
     book = nbformat.read(path, as_version=4)
     previous = os.environ.get("WHOLEBODY_FIGURES_DIR")
     os.environ["WHOLEBODY_FIGURES_DIR"] = str(figures)
+    os.environ["WHOLEBODY_FIGURE_RUN"] = "1"          # paths.figure_run()
     start = time.perf_counter()
     try:
         hooks = {}
@@ -103,6 +109,7 @@ def run_notebook(nb: FigureNotebook, figures: Path, save_notebook: bool = False,
                        extra_arguments=["--IPKernelApp.log_level=ERROR"],  # a local kernel: no TCP warning
                        resources={"metadata": {"path": str(path.parent)}}, **hooks).execute()
     finally:
+        os.environ.pop("WHOLEBODY_FIGURE_RUN", None)
         if previous is None:
             os.environ.pop("WHOLEBODY_FIGURES_DIR", None)
         else:

@@ -31,3 +31,10 @@ def figures_dir() -> Path:
     path = Path(os.environ.get("WHOLEBODY_FIGURES_DIR", REPO_ROOT / "figures"))
     path.mkdir(parents=True, exist_ok=True)
     return path
+
+
+def figure_run() -> bool:
+    """True when ``./run figures`` (``wholebody figures``) runs the notebook, False under the
+    tests (nbval) and in Jupyter: a notebook whose full figure takes too long for the test
+    suite (the monkey-bar sequence) solves a shorter version otherwise and says so."""
+    return os.environ.get("WHOLEBODY_FIGURE_RUN") == "1"

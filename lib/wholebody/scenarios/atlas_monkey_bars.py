@@ -100,6 +100,18 @@ def stages() -> dict[str, Plane]:
             "landing stage": Plane.ground(LANDING_STAGE_TOP, 1.0, "landing stage")}
 
 
+def world() -> list:
+    """The bars and the two stages as world boxes (for pictures and collision models)."""
+    from ..collision import WorldBox
+
+    boxes = [WorldBox(f"bar {i + 1}", tuple(c), (BAR_WIDTH, 2.0, BAR_WIDTH))
+             for i, c in enumerate(BAR_CENTERS)]
+    for name, top, (lo, hi) in (("takeoff stage", TAKEOFF_STAGE_TOP, TAKEOFF_STAGE_X),
+                                ("landing stage", LANDING_STAGE_TOP, LANDING_STAGE_X)):
+        boxes.append(WorldBox(name, (0.5 * (lo + hi), 0.0, top - 0.05), (hi - lo, 2.0, 0.1)))
+    return boxes
+
+
 def check_hands(robot: Robot, hands) -> tuple[str, ...]:
     """The grasping points, each a hand frame of ``HANDS``."""
     hands = tuple(hands)
@@ -237,8 +249,14 @@ def takeoff(fixed_point: statics.FixedPoint | None = None, robot: Robot | None =
     tr = Transcription(robot, n, schedule, TAKEOFF_H, TAKEOFF_TIME, mu=stage.mu, clearance=clearance,
                        terrain_height=stage.point[2], Qv=1.0, Q_comddot=1.0)
     tr.add_bound("h", range(5, 8), 0, lower=TAKEOFF_FLIGHT_H[0], upper=TAKEOFF_FLIGHT_H[1])
+    for dof, bound in (("back_bkz", 0.05), ("floating_base_rot_z", 0.1), ("floating_base_rot_x", 0.05)):
+        tr.add_bound("q", "all", dof, -bound, bound)
+    for dof, bound in (("back_bkz", 0.1), ("floating_base_rot_x", 0.1)):
+        tr.add_bound("v", "all", dof, -bound, bound)
+    tr.add_bound("q", "all", "l_leg_hpx", -0.07, 0.1)
+    tr.add_bound("q", "all", "r_leg_hpx", -0.1, 0.07)
     q_stand = standing_on(robot, stage, TAKEOFF_BASE_X)
-    tr.add_bound("q", [0], None, q_stand, q_stand)
+    tr.add_bound("q", [0], None, q_stand, q_stand)        # after the ranges: a bound replaces the last
     tr.add_bound("q", [n - 1], None, fp.q, fp.q)
     tr.add_bound("v", [0, n - 1], None, 0.0, 0.0)
     for hand in HANDS:
@@ -252,12 +270,6 @@ def takeoff(fixed_point: statics.FixedPoint | None = None, robot: Robot | None =
     tr.add_constraint(Posture(robot, knees, bent, np.inf, name="knees bent"), [2])
     tr.add_constraint(GazeDirection(robot, "utorso", (0, 0, 1), (0, 0, 1), TORSO_UPRIGHT,
                                     name="torso upright"), range(9))
-    for dof, bound in (("back_bkz", 0.05), ("floating_base_rot_z", 0.1), ("floating_base_rot_x", 0.05)):
-        tr.add_bound("q", "all", dof, -bound, bound)
-    for dof, bound in (("back_bkz", 0.1), ("floating_base_rot_x", 0.1)):
-        tr.add_bound("v", "all", dof, -bound, bound)
-    tr.add_bound("q", "all", "l_leg_hpx", -0.07, 0.1)
-    tr.add_bound("q", "all", "r_leg_hpx", -0.1, 0.07)
     s = np.clip((np.arange(n) - TAKEOFF_TOES_DOWN[-1]) / (n - 1 - TAKEOFF_TOES_DOWN[-1]), 0.0, 1.0)[:, None]
     s = 3 * s ** 2 - 2 * s ** 3
     q = (1 - s) * q_stand + s * fp.q
@@ -546,6 +558,7 @@ def plan_trajectory(scene: str, method: str = METHOD, report=None, **options):
 
 __all__ = ["BAR_CENTERS", "HANDS", "MonkeyBarsError", "bar", "check_hands", "hanging", "hanging_constraints",
            "hanging_on", "hanging_seed", "landing", "landing_guess", "stages", "standing_on", "swing",
+           "world",
            "takeoff", "STAGES", "SCENES", "StagePlan", "plan_sequence", "plan_stage", "plan_trajectory",
            "stage",
            "torque_weights"]

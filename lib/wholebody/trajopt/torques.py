@@ -15,11 +15,12 @@ the joints with a finite limit.
 
 Jacobian: in vdot, M(q) (DART's mass matrix), which gives the v_k, v_k-1 and h_k-1 blocks; in
 the forces and torques, -J^T (the points' world Jacobians); in v_k also dC/dv, and in q_k the
-derivative of the whole, both by central differences of DART's inverse dynamics (2 nv + 2 nq
-calls a knot; C is quadratic in v, so the difference in v is exact up to rounding). About
-0.3 s a Jacobian for Atlas at 15 knots: the set makes each SCP iteration several times slower,
-so scenes add it to polish a converged plan rather than from the start (measured in
-``docs/scenes/monkey_bars.md``).
+derivative of the whole, both by forward differences of DART's inverse dynamics (nv + nq + 1
+calls a knot, steps of 1e-6: relative errors of about 1e-6, which a linearization for SCP
+does not notice; central differences took twice as long). About 0.03 s a Jacobian for Atlas
+at 15 knots; what costs is the convex subproblem, whose rows the set fills with dense blocks
+(q, v of a knot and v of the one before): :func:`solve_within_limits` adds only the rows of
+torques near their limits (measured in ``docs/scenes/monkey_bars.md``).
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ import numpy as np
 
 from .sets import ConstraintSet
 
-STEP = 1e-6     # central-difference step in q [rad or m] and v [rad/s or m/s]
+STEP = 1e-6     # forward-difference step in q [rad or m] and v [rad/s or m/s]
 
 
 class JointTorqueLimits(ConstraintSet):
@@ -107,18 +108,17 @@ class JointTorqueLimits(ConstraintSet):
         """d(full generalized forces)/d(each block) at one knot: (nv, width) each."""
         robot = problem.robot
         mass = wrench.mass_matrix(q)
+        base = wrench.inverse_dynamics(q, v, vdot)
         dq = np.empty((robot.nv, robot.nq))
         for i in range(robot.nq):
             e = np.zeros(robot.nq)
             e[i] = STEP
-            dq[:, i] = (wrench.inverse_dynamics(q + e, v, vdot)
-                        - wrench.inverse_dynamics(q - e, v, vdot)) / (2 * STEP)
+            dq[:, i] = (wrench.inverse_dynamics(q + e, v, vdot) - base) / STEP
         dv = np.empty((robot.nv, robot.nv))
         for i in range(robot.nv):
             e = np.zeros(robot.nv)
             e[i] = STEP
-            dv[:, i] = (wrench.inverse_dynamics(q, v + e, vdot)
-                        - wrench.inverse_dynamics(q, v - e, vdot)) / (2 * STEP)
+            dv[:, i] = (wrench.inverse_dynamics(q, v + e, vdot) - base) / STEP
         jf, jt = wrench.jacobians(q)
         return {"q": dq, "v": dv + mass / h, "v_prev": -mass / h, "h": -(mass @ vdot)[:, None] / h,
                 "F": -jf * problem.mg, "tau": -jt * problem.mg}

@@ -95,13 +95,15 @@ def _gait_diagram(ax, t, stance, airborne):
 
 def snapshot_strip(robot, traj, knots, labels, path: str | Path, camera: Camera | None = None,
                    force_scale: float | None = None, azim: float = -80.0, elev: float = 8.0,
-                   stance: dict | None = None, margin: float = 0.03, world=()) -> Path:
+                   stance: dict | None = None, margin: float = 0.03, world=(), ground: bool = True) -> Path:
     """One offscreen snapshot per knot side by side, all at one scale, each centred on the
     robot at that knot (seen from ``azim``, ``elev`` [deg]) unless one ``camera`` is given,
     cropped to what is drawn. Contact forces are drawn as arrows (1 m g drawn as
     ``force_scale`` metres, by default the robot's standing COM height), and the contact
     points in stance at each knot (``stance``, default the trajectory's) as green balls;
-    ``world`` shapes (walls, a beam: :meth:`~.snapshot.Snapshot.add_world`) in every tile."""
+    ``world`` shapes (walls, a beam: :meth:`~.snapshot.Snapshot.add_world`) in every tile;
+    ``ground``: a patch of flat ground at the trajectory's terrain height under the robot
+    (off where the world shapes are the only support, as on the monkey bars)."""
     mg = robot.mass * 9.81
     points = {p.name: p for p in robot.all_contact_points()}
     stance = traj.stance if stance is None else stance
@@ -114,9 +116,10 @@ def snapshot_strip(robot, traj, knots, labels, path: str | Path, camera: Camera 
         centre[2] = 0.5 * (hi[2] + traj.terrain_height)
         cam = camera or Camera(azim=azim, elev=elev, target=tuple(centre), radius=radius)
         snap = Snapshot(size=(420, 340), camera=cam)
-        snap.add_ground(center=(centre[0], centre[1]),
-                        size=(hi[0] - lo[0] + 2 * margin, hi[1] - lo[1] + 2 * margin),
-                        height=traj.terrain_height)
+        if ground:
+            snap.add_ground(center=(centre[0], centre[1]),
+                            size=(hi[0] - lo[0] + 2 * margin, hi[1] - lo[1] + 2 * margin),
+                            height=traj.terrain_height)
         snap.add_robot(robot, traj.q[k])
         snap.add_world(world, alpha=0.5)
         for name, f in traj.forces.items():
