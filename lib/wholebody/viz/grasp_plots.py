@@ -24,7 +24,8 @@ def contact_pattern(report, t, path: str | Path, title: str = "") -> Path:
         ks = report.knots[name]
         for k in ks:
             touch = k in report.contact[name]
-            ax.add_patch(plt.Rectangle((k - 0.45, row - 0.35), 0.9, 0.7, color="tab:green" if touch else "0.9"))
+            color = "tab:green" if touch else "0.9"
+            ax.add_patch(plt.Rectangle((k - 0.45, row - 0.35), 0.9, 0.7, color=color))
         bx.plot(t[ks], report.force[name], marker="o", ms=3, label=name)
     ax.set_yticks(range(len(names)), names)
     ax.set_ylim(-0.6, len(names) - 0.4)
@@ -60,7 +61,8 @@ def grasp_wrenches(pieces, path: str | Path, mg: float, title: str = "") -> Path
             f = np.linalg.norm(traj.forces[hand][ks], axis=1) / mg
             tau = traj.torques.get(hand, np.zeros((traj.num_knots, 3)))[ks] @ frame.T / mg
             fa.plot(traj.t[ks], f, marker="o", ms=3, label=hand)
-            for axis, name, style in ((0, "about the bar", "-"), (1, "perpendicular 1", "--"), (2, "perpendicular 2", ":")):
+            for axis, name, style in ((0, "about the bar", "-"), (1, "perpendicular 1", "--"),
+                                      (2, "perpendicular 2", ":")):
                 ta.plot(traj.t[ks], tau[:, axis], ls=style, label=f"{hand} {name}")
             bound_f, bound_t = bar.wrench.force_max / mg, bounds / mg
         if bound_f is not None:
