@@ -1,10 +1,13 @@
-"""Atlas scenes (Fig. 3, Fig. 4): solve time, iterations, violation, cost, flight, residual and
-the closest collision pair; the running half stride by SCP and by IPOPT from the same initial
-guess, side by side; the doorway by SCP's continuation (``atlas_door.solve``, every stage's
-time and iterations added up; the periodic stride it starts from is not counted).
+"""Atlas scenes (Fig. 3, Fig. 4, Fig. 5): solve time, iterations, violation, cost, flight, residual
+and the closest collision pair; the running half stride by SCP and by IPOPT from the same
+initial guess, side by side; the doorway by SCP's continuation (``atlas_door.solve``, every
+stage's time and iterations added up; the periodic stride it starts from is not counted); the
+monkey bars stage by stage (``atlas_monkey_bars.plan_stage``: the paper's problem, then within
+the joint-torque limits; SCP only), each stage a scene row, the landing with its
+complementarity figures, and the landing with the original's schedule beside it.
 
-    python benchmarks/atlas.py [--scene running|door] [--method scp|ipopt] [--knots N]
-                               [--between K] [--save DIR]
+    python benchmarks/atlas.py [--scene running|door|monkey_bars|monkey_bars_landing]
+                               [--method scp|ipopt] [--knots N] [--between K] [--save DIR]
 
 The last line is one JSON object: {"scenes": {NAME: {"converged", "solve_s", "iterations",
 "max_violation", "cost", "flight_knots", "base_residual_mg", "min_distance_m",
@@ -29,7 +32,9 @@ from plan_record import plan_record, print_record
 import wholebody
 from wholebody import trajopt
 from wholebody.scenarios import atlas_door as AD
+from wholebody.scenarios import atlas_monkey_bars as MB
 from wholebody.scenarios import atlas_running as AR
+from wholebody.trajopt import complementarity as C
 
 
 def closest_pair(tr, x) -> float:
@@ -81,9 +86,43 @@ def run_door(door: AD.Doorway, robot, save: Path | None) -> dict:
     return out
 
 
+def run_monkey_bars(names, robot, save: Path | None) -> dict:
+    """Each stage of ``names`` planned by :func:`~wholebody.scenarios.atlas_monkey_bars.
+    plan_stage` (and the landing also with its schedule): one record per stage, with the
+    paper's problem's time and iterations apart (``paper_s``, ``paper_iterations``, the
+    homotopy's for the landing) and, for the landing, the complementarity figures."""
+    fp = MB.hanging(0, robot)
+    rows = {}
+    runs = [(name, name, False) for name in names]
+    if "landing" in names:
+        runs.append(("landing (scheduled, mode 3)", "landing", True))
+    for label, name, scheduled in runs:
+        plan = MB.plan_stage(name, fp, robot, scheduled=scheduled)
+        traj, report = plan.trajectory(), plan.certificate()
+        paper = [r for what, r in plan.solves if what != "within the torque limits"]
+        extra = {"paper_s": sum(r.time_s for r in paper),
+                 "paper_iterations": sum(r.iterations for r in paper),
+                 "paper_converged": bool(paper[-1].success and paper[-1].converged)}
+        if plan.problem.unscheduled:
+            contacts = C.contact_report(plan.problem, plan.result.x)
+            extra |= {"largest_product": contacts.largest_product,
+                      "largest_sliding_product": contacts.largest_sliding_product,
+                      "force_off_contact_mg": contacts.force_off_contact,
+                      "contact_knots": {k: v.tolist() for k, v in contacts.contact.items()}}
+        record = plan_record(robot, "scp", plan.result, traj, report, **extra)
+        record["solve_s"], record["iterations"] = plan.time_s, plan.iterations
+        print_record(label, record, plan.result, report,
+                     f"(the paper's problem {extra['paper_s']:.1f} s, {extra['paper_iterations']} it)  ")
+        if save is not None:
+            traj.save(save / f"monkey_bars_{label.split(' (')[0].replace(' ', '_')}"
+                              f"{'_scheduled' if scheduled else ''}.npz")
+        rows[label] = record
+    return rows
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--scene", choices=sorted(AR.SCENES | AD.SCENES), default="running")
+    parser.add_argument("--scene", choices=sorted(AR.SCENES | AD.SCENES | MB.SCENES), default="running")
     parser.add_argument("--method", choices=["scp", "ipopt"], help="only this solver (default: both)")
     parser.add_argument("--ipopt-iterations", type=int, default=2000, help="IPOPT's iteration limit")
     parser.add_argument("--knots", type=int, default=AR.REFERENCE_KNOTS)
@@ -95,6 +134,10 @@ def main():
     if args.save:
         args.save.mkdir(parents=True, exist_ok=True)
     robot = wholebody.load_robot("atlas")
+    if args.scene in MB.SCENES:
+        names = MB.STAGES if args.scene == "monkey_bars" else ("landing",)
+        print(json.dumps({"scenes": run_monkey_bars(names, robot, args.save)}))
+        return
     if args.scene == "door":
         door = AD.Doorway() if args.between is None else AD.Doorway(between=args.between)
         print(json.dumps({"scenes": {"door": run_door(door, robot, args.save)}}))
