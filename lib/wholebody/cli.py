@@ -77,7 +77,7 @@ def _run_figures(selected, out: Path, save: bool) -> int:
 
 PLANNERS = {"littledog": ("wholebody.scenarios.littledog_gaits",),
             "atlas": ("wholebody.scenarios.atlas_running", "wholebody.scenarios.atlas_door",
-                      "wholebody.scenarios.atlas_monkey_bars")}
+                      "wholebody.scenarios.atlas_monkey_bars", "wholebody.scenarios.atlas_salmon_ladder")}
 
 
 def _modules(robot: str) -> list:

@@ -47,6 +47,9 @@ NOTEBOOKS = (
                     "07_monkey_bars.html", "07_monkey_bars.npz"),
                    "Fig. 5: Atlas on the monkey bars: the hanging fixed point, the swings, a landing by "
                    "complementarity (the whole sequence under ./run figures)"),
+    FigureNotebook("fig6", "08_salmon_ladder.ipynb",
+                   ("fig6_salmon_ladder.png", "08_bar_forces.png", "08_salmon_ladder.html"),
+                   "Fig. 6: Atlas on the salmon ladder: the bar thrown from rung 1 to rung 2"),
     FigureNotebook("sweeps", "09_sweeps.ipynb", ("09_sweep_running_trot.png",),
                    "a sweep on Dask: the running trot at six speeds, cost of transport and solve time",
                    timed=("09_sweep_running_trot.png",)),

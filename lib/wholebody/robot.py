@@ -25,7 +25,7 @@ import numpy as np
 
 from . import paths
 from ._dart import dart, native_stderr
-from .errors import DimensionError, ModelLoadError, NonFiniteError, UnknownNameError
+from .errors import DimensionError, ModelLoadError, NonFiniteError, UnknownNameError, WholeBodyError
 from .spatial import rpy_to_matrix, transform
 
 GRAVITY = np.array([0.0, 0.0, -9.81])  # [m/s^2], as in the paper's planner
@@ -189,6 +189,28 @@ class Robot:
             return self.contact_points[name]
         except KeyError:
             raise UnknownNameError("contact set", name, self.contact_points) from None
+
+    def add_contact_set(self, name: str, points: dict) -> tuple[ContactPoint, ...]:
+        """Register a contact set on this robot instance: ``points`` maps each new point's name
+        to (body, position in body coordinates [m], radius [m]) (e.g. the ends of a bar held in
+        the hands, which touch the world where the model has no point). Returns its points."""
+        if name in self.contact_points:
+            raise WholeBodyError(f"contact set {name!r} exists already on {self.name}; sets: "
+                                 f"{sorted(self.contact_points)}")
+        taken = {p.name for p in self.all_contact_points()}
+        out = []
+        for pname, (body, position, radius) in points.items():
+            if pname in taken:
+                raise WholeBodyError(f"contact point {pname!r} exists already on {self.name}")
+            self._check_body(body)
+            position = np.asarray(position, float)
+            if position.shape != (3,) or not np.all(np.isfinite(position)):
+                raise WholeBodyError(f"contact point {pname!r}: the position must be a finite 3-vector")
+            if not (np.isfinite(radius) and radius >= 0):
+                raise WholeBodyError(f"contact point {pname!r}: the radius must be >= 0, got {radius}")
+            out.append(ContactPoint(pname, body, position, float(radius)))
+        self.contact_points[name] = tuple(out)
+        return self.contact_points[name]
 
     def point_on_body(self, name: str) -> tuple[str, np.ndarray]:
         """(body, position in body coordinates) of a contact point or a frame origin, by name."""

@@ -50,6 +50,10 @@ from .surfaces import Bar, check_surface
 from .verify import inverse_dynamics
 
 RESIDUAL_TOLERANCE = 1e-9       # [m g] the floating-base residual a fixed point may show
+# The torque rows hold |tau| within (1 - TORQUE_MARGIN) of each limit: the polish of the statics
+# rows after SLSQP moved a torque at its limit by up to 1.4e-5 of it (measured on the salmon
+# ladder's fixed point), which must not push it over.
+TORQUE_MARGIN = 1e-4
 
 
 class StaticsError(ConstraintError):
@@ -75,12 +79,15 @@ class StaticEquilibrium(Constraint):
     * per support, its placement on its surface [m] (:meth:`~wholebody.surfaces.Plane.
       placement`: equalities, and a bar's two length inequalities);
     * per support, its force cone [(m g)^2]: a plane's n . f >= 0 and
-      (mu n . f)^2 - |T f|^2 >= 0 (T its tangents), a bar's (force_max / m g)^2 - |f|^2 >= 0.
+      (mu n . f)^2 - |T f|^2 >= 0 (T its tangents), a bar's (force_max / m g)^2 - |f|^2 >= 0;
+    * with ``torque_limits``, (1 - TORQUE_MARGIN) -+ tau_j / limit_j >= 0 for every joint with
+      a finite effort limit [ratio].
     """
 
     units = "m g, m"
 
-    def __init__(self, robot: Robot, supports: dict, name: str = "static equilibrium"):
+    def __init__(self, robot: Robot, supports: dict, torque_limits: bool = False,
+                 name: str = "static equilibrium"):
         if not robot.has_floating_base:
             raise StaticsError(f"robot {robot.name!r} has no floating base: its statics need no support")
         if not supports:
@@ -103,6 +110,13 @@ class StaticEquilibrium(Constraint):
             rows = 1 if isinstance(surface, Bar) else 2
             lower.append(np.zeros(rows))
             upper.append(np.full(rows, np.inf))
+        limits = robot.effort_limits[6:]
+        limited = np.isfinite(limits) & (limits > 0)
+        self.limited = np.flatnonzero(limited) if torque_limits else np.zeros(0, int)
+        if torque_limits and not self.limited.size:
+            raise StaticsError(f"robot {robot.name!r} has no finite effort limits to hold the torques within")
+        lower.append(np.zeros(2 * self.limited.size))
+        upper.append(np.full(2 * self.limited.size, np.inf))
         super().__init__(robot, name, np.concatenate(lower), np.concatenate(upper))
 
     @property
@@ -161,7 +175,40 @@ class StaticEquilibrium(Constraint):
                 rows_f[1, 3 * i:3 * i + 3] = 2 * surface.mu ** 2 * fn * n - 2 * ft @ t
             jq.append(np.zeros((len(rows_f), self.robot.nv)))
             jf.append(rows_f)
+        if self.limited.size:
+            value, jac_q_t, jac_f_t = self._torque_rows(q, aux, jp)
+            values.append(value)
+            jq.append(jac_q_t)
+            jf.append(jac_f_t)
         return np.concatenate(values), [np.vstack(jq)], np.vstack(jf)
+
+    def measured_violation(self, qs, aux=None) -> tuple[float, str]:
+        """The rows' violation, the torque rows judged against the limits themselves (they are
+        solved within 1 - TORQUE_MARGIN of them)."""
+        g = self.values(qs, aux)
+        if self.limited.size:
+            g = g.copy()
+            g[-2 * self.limited.size:] += TORQUE_MARGIN
+        return self.violation(g), self.units
+
+    def _torque_rows(self, q, aux, jp, step: float = 1e-6):
+        """1 -+ tau_j / limit_j >= 0 for the joints with a finite limit: values, the Jacobian
+        along q ⊕ δ (central differences of DART's inverse dynamics in the raw coordinates,
+        mapped to the tangent) and in the forces (-J^T m g / limit)."""
+        robot, joints = self.robot, self.limited
+        scale = 1.0 / robot.effort_limits[6:][joints]
+        ratio = self.joint_torques(q, aux)[joints] * scale
+        raw = np.empty((joints.size, robot.nq))
+        for k in range(robot.nq):
+            e = np.zeros(robot.nq)
+            e[k] = step
+            raw[:, k] = (self.joint_torques(q + e, aux)[joints] - self.joint_torques(q - e, aux)[joints]) \
+                * scale / (2 * step)
+        tangent = raw @ np.linalg.inv(K.tangent_map(robot, q))
+        jac_f = -self.mg * jp[:, :, 6 + joints].transpose(2, 0, 1).reshape(joints.size, -1) * scale[:, None]
+        margin = 1.0 - TORQUE_MARGIN
+        return (np.r_[margin - ratio, margin + ratio], np.vstack([-tangent, tangent]),
+                np.vstack([-jac_f, jac_f]))
 
     def wrenches(self, forces) -> dict[str, np.ndarray]:
         """{support: force [N]} from the auxiliary variables (units of m g)."""
@@ -258,12 +305,14 @@ class FixedPoint:
 
 
 def solve(robot: Robot, supports: dict, constraints=(), torque_weights=1.0, q_seed=None, forces_seed=None,
-          posture_weight: float = 0.0, q_nominal=None, max_iterations: int = 500) -> FixedPoint:
+          posture_weight: float = 0.0, q_nominal=None, max_iterations: int = 500,
+          torque_limits: bool = False) -> FixedPoint:
     """The static equilibrium of ``robot`` on ``supports`` ({point or frame name: surface})
     that minimizes the joint torques (:class:`TorqueCost`) under the kinematic ``constraints``;
     see the module docstring. ``forces_seed``: {support: force [N]} (default: the weight shared
-    equally, straight up)."""
-    equilibrium = StaticEquilibrium(robot, supports)
+    equally, straight up). ``torque_limits``: hold every joint torque within its effort limit
+    (rows of :class:`StaticEquilibrium`)."""
+    equilibrium = StaticEquilibrium(robot, supports, torque_limits)
     cost = TorqueCost(equilibrium, torque_weights)
     ik = InverseKinematics(robot, [*constraints, equilibrium], q_nominal=q_nominal,
                            posture_weight=posture_weight, extra_cost=_ik_cost(equilibrium, cost))
@@ -278,6 +327,13 @@ def solve(robot: Robot, supports: dict, constraints=(), torque_weights=1.0, q_se
             if name in forces_seed:
                 f0[i] = np.asarray(forces_seed[name], float) / equilibrium.mg
         aux0 = f0.ravel()
+    if torque_limits:       # first without the torque rows: far from equilibrium they are incompatible
+        free = StaticEquilibrium(robot, supports)
+        first = InverseKinematics(robot, [*constraints, free], q_nominal=q_nominal,
+                                  posture_weight=posture_weight,
+                                  extra_cost=_ik_cost(free, TorqueCost(free, torque_weights)))
+        warm = first.solve(q_seed, max_iterations=max_iterations, aux_seeds={free: aux0})
+        q_seed, aux0 = warm.q, warm.aux_of(free)
     result = ik.solve(q_seed, max_iterations=max_iterations, aux_seeds={equilibrium: aux0})
     q, forces = equilibrium.polish(result.q, result.aux_of(equilibrium))
     result.q, result.auxes[equilibrium] = q, forces

@@ -88,6 +88,31 @@ class PointInPolytope(_PointConstraint):
         return self.A @ p, self.A @ jac
 
 
+class PointDistance(SingleKnotConstraint):
+    """lower <= |p_a - p_b| <= upper [m]: the distance between the origins of two frames (the
+    2014 planner's Point2PointDistanceConstraint; two hands holding one bar)."""
+
+    units = "m"
+
+    def __init__(self, robot: Robot, frame_a: str, frame_b: str, lower: float, upper: float, name=None):
+        robot.frame(frame_a)
+        robot.frame(frame_b)
+        if not (0 <= float(lower) <= float(upper)):
+            raise ConstraintError(f"a distance needs 0 <= lower <= upper [m], got [{lower}, {upper}]")
+        self.frame_a, self.frame_b = frame_a, frame_b
+        super().__init__(robot, name or f"{frame_a} to {frame_b}", [float(lower)], [float(upper)])
+
+    def _single(self, q):
+        pa, ja = point_and_jacobian(self.robot, q, self.frame_a, None)
+        pb, jb = point_and_jacobian(self.robot, q, self.frame_b, None)
+        d = pa - pb
+        dist = float(np.linalg.norm(d))
+        if dist < 1e-12:
+            raise ConstraintError(f"{self.frame_a!r} and {self.frame_b!r} coincide: their distance has no "
+                                  f"direction")
+        return np.array([dist]), (d / dist @ (ja - jb))[None]
+
+
 class FixedPoint(Constraint):
     """A point fixed in ``frame`` keeps the same world position at ``num_knots`` knots:
     p(q_k) - p(q_0) = 0, k = 1..num_knots-1 [m]."""

@@ -224,8 +224,10 @@ def takeoff(fixed_point: statics.FixedPoint | None = None, robot: Robot | None =
     knees bent 0.4 rad more than standing at knot 3; the torso within 0.15 rad of upright at
     knots 1..9; the back's yaw within +-0.05 rad and its rate +-0.1 rad/s, the base's yaw
     +-0.1 rad, roll +-0.05 rad and roll rate +-0.1 rad/s; hip roll in [-0.07, 0.1] rad
-    (mirrored for the right leg: v5's two hpx joints turn opposite ways); COM accelerations
-    within g, g, 1.5 g."""
+    (mirrored for the right leg: v5's two hpx joints turn opposite ways) until the grasp (the
+    original held it at every knot, its fixed point included; v5's fixed point has its hips at
+    -+0.0745 rad, and with the range at every knot but the fixed last one SCP stalled at a
+    violation of 4.5e-3); COM accelerations within g, g, 1.5 g."""
     from ..constraints import PointInBox as Box
     from ..constraints import PostureBounds as Posture
     from ..trajopt.initial_guess import from_configurations
@@ -253,8 +255,9 @@ def takeoff(fixed_point: statics.FixedPoint | None = None, robot: Robot | None =
         tr.add_bound("q", "all", dof, -bound, bound)
     for dof, bound in (("back_bkz", 0.1), ("floating_base_rot_x", 0.1)):
         tr.add_bound("v", "all", dof, -bound, bound)
-    tr.add_bound("q", "all", "l_leg_hpx", -0.07, 0.1)
-    tr.add_bound("q", "all", "r_leg_hpx", -0.1, 0.07)
+    before_grasp = range(TAKEOFF_GRASP[0])        # v5's fixed point has its hips at -+0.0745 rad
+    tr.add_bound("q", before_grasp, "l_leg_hpx", -0.07, 0.1)
+    tr.add_bound("q", before_grasp, "r_leg_hpx", -0.1, 0.07)
     q_stand = standing_on(robot, stage, TAKEOFF_BASE_X)
     tr.add_bound("q", [0], None, q_stand, q_stand)        # after the ranges: a bound replaces the last
     tr.add_bound("q", [n - 1], None, fp.q, fp.q)
