@@ -6,7 +6,7 @@ monkey bars stage by stage (``atlas_monkey_bars.plan_stage``: the paper's proble
 the joint-torque limits; SCP only), each stage a scene row, the landing with its
 complementarity figures, and the landing with the original's schedule beside it.
 
-    python benchmarks/atlas.py [--scene running|door|monkey_bars|monkey_bars_landing]
+    python benchmarks/atlas.py [--scene running|door|monkey_bars|monkey_bars_landing|salmon_ladder]
                                [--method scp|ipopt] [--knots N] [--between K] [--save DIR]
 
 The last line is one JSON object: {"scenes": {NAME: {"converged", "solve_s", "iterations",
@@ -34,6 +34,7 @@ from wholebody import trajopt
 from wholebody.scenarios import atlas_door as AD
 from wholebody.scenarios import atlas_monkey_bars as MB
 from wholebody.scenarios import atlas_running as AR
+from wholebody.scenarios import atlas_salmon_ladder as SL
 from wholebody.trajopt import complementarity as C
 
 
@@ -120,9 +121,23 @@ def run_monkey_bars(names, robot, save: Path | None) -> dict:
     return rows
 
 
+def run_salmon_ladder(robot, save: Path | None) -> dict:
+    """The hop as the paper states it (its joint-torque row fails, docs/scenes/salmon_ladder.md)."""
+    robot = SL.bar_robot(robot)
+    plan = SL.plan(robot=robot, torque_limits=False)
+    traj, report = plan.trajectory(), plan.certificate()
+    record = plan_record(robot, "scp", plan.result, traj, report,
+                         torque_ratio=report.value("joint torque / effort limit"))
+    print_record("salmon ladder hop", record, plan.result, report)
+    if save is not None:
+        traj.save(save / "salmon_ladder_hop.npz")
+    return {"salmon_ladder": record}
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--scene", choices=sorted(AR.SCENES | AD.SCENES | MB.SCENES), default="running")
+    parser.add_argument("--scene", choices=sorted(AR.SCENES | AD.SCENES | MB.SCENES | SL.SCENES),
+                        default="running")
     parser.add_argument("--method", choices=["scp", "ipopt"], help="only this solver (default: both)")
     parser.add_argument("--ipopt-iterations", type=int, default=2000, help="IPOPT's iteration limit")
     parser.add_argument("--knots", type=int, default=AR.REFERENCE_KNOTS)
@@ -134,6 +149,9 @@ def main():
     if args.save:
         args.save.mkdir(parents=True, exist_ok=True)
     robot = wholebody.load_robot("atlas")
+    if args.scene in SL.SCENES:
+        print(json.dumps({"scenes": run_salmon_ladder(robot, args.save)}))
+        return
     if args.scene in MB.SCENES:
         names = MB.STAGES if args.scene == "monkey_bars" else ("landing",)
         print(json.dumps({"scenes": run_monkey_bars(names, robot, args.save)}))

@@ -47,14 +47,16 @@ def test_plan_refuses_unknown_robot_and_scene(capsys):
     err = capsys.readouterr().err
     assert "unknown scene 'gallop' for littledog" in err and "rotary_gallop" in err and "walking_trot" in err
     assert cli.main(["plan", "atlas", "--scene", "walking_trot"]) == 2
-    assert "unknown scene 'walking_trot' for atlas; scenes: ['running', 'door']" in capsys.readouterr().err
+    assert ("unknown scene 'walking_trot' for atlas; scenes: ['running', 'door', 'monkey_bars', "
+            "'monkey_bars_landing', 'salmon_ladder']") in capsys.readouterr().err
 
 
 def test_plan_help_lists_the_scenes_of_each_robot(capsys):
     with pytest.raises(SystemExit):
         cli.main(["plan", "--help"])
     out = " ".join(capsys.readouterr().out.split())
-    assert "atlas: running, door" in out and "littledog: walking_trot, running_trot" in out
+    assert "atlas: running, door, monkey_bars, monkey_bars_landing, salmon_ladder" in out
+    assert "littledog: walking_trot, running_trot" in out
 
 
 def test_plan_writes_a_verified_trajectory(tmp_path, capsys):

@@ -15,12 +15,12 @@ the weight and have no moment about the COM,
 
 and its joint rows give the torques, tau = [g(q) - sum_i J_i^T f_i]_joints. The problem is
 
-    minimize    1/2 sum_j R_j (tau_j / limit... see TorqueCost) ^2 + the posture cost
+    minimize    1/2 sum_j R_j (tau_j / 100 N m)^2 (+ a posture cost, if asked)
     subject to  the six statics rows; each support on its surface (a plane: on it; a bar: on
                 its axis, within its length) with its force in the surface's cone (a plane's
                 friction cone, a bar's force bound); the kinematic constraints given
                 (:mod:`wholebody.constraints`: gaze, COM bounds, posture, symmetry); joint
-                limits,
+                limits; with ``torque_limits``, every |tau_j| within its effort limit,
 
 over q and the forces, solved by :class:`~wholebody.ik.InverseKinematics` (SLSQP): the forces
 are the auxiliary variables of :class:`StaticEquilibrium`, the torque cost is
@@ -29,10 +29,10 @@ inverse dynamics (:func:`wholebody.verify.inverse_dynamics` at v = v' = 0), and 
 derivative in q from central differences of it (2 nq calls, a few milliseconds for Atlas):
 the second derivatives of the kinematics that an analytic one needs are not in the package.
 
-After SLSQP, :func:`solve` solves the statics rows for the forces once more at the final
-posture (they are linear in the forces), so that the floating-base residual that DART's
-inverse dynamics reports, an independent computation, is at rounding level (the check of
-:class:`FixedPoint`: at most 1e-9 m g).
+After SLSQP, :func:`solve` zeroes the six statics rows by a Gauss-Newton step over q and the
+forces (:meth:`StaticEquilibrium.polish`; SLSQP leaves its equalities within a band of 1e-7),
+so that the floating-base residual that DART's inverse dynamics reports, an independent
+computation, is at rounding level (the check of :class:`FixedPoint`: at most 1e-9 m g).
 """
 
 from __future__ import annotations

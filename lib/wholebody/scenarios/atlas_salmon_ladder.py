@@ -28,6 +28,12 @@ of the model:
   <= 2.0, the torque weights 100 also on the back;
 * the hop's terminal posture cost pulls toward the start posture moved up to rung 2 (the
   original's b = 0 pulled toward q = 0, base height included).
+
+The hop as the paper states it converges; its plan asks the wrists for about 19 times their
+limit. Re-solved within the joint-torque limits it converged after five rounds, holding the
+torques only by leaning on the gap between the centroidal model and rigid-body dynamics (a
+floating-base residual of 2.95 m g), so :func:`plan_trajectory` and notebook 08 plan the
+paper's problem (``docs/scenes/salmon_ladder.md``).
 """
 
 from __future__ import annotations
@@ -253,7 +259,7 @@ def plan_trajectory(scene: str, method: str = METHOD, report=None, **options):
     certificate)."""
     if scene not in SCENES:
         raise SalmonLadderError(f"unknown scene {scene!r}; salmon-ladder scenes: {sorted(SCENES)}")
-    planned = plan(method=method, **options)
+    planned = plan(torque_limits=False, method=method, **options)
     if report is not None:
         report(f"  hop: {planned.result.status()}, {planned.iterations} iterations, {planned.time_s:.0f} s, "
                f"largest violation {planned.result.max_violation:.1e}")

@@ -113,7 +113,8 @@ def snapshot_strip(robot, traj, knots, labels, path: str | Path, camera: Camera 
     tiles = []
     for k, (lo, hi) in zip(knots, boxes, strict=True):
         centre = 0.5 * (lo + hi)
-        centre[2] = 0.5 * (hi[2] + traj.terrain_height)
+        if ground:                  # the ground patch in the picture too
+            centre[2] = 0.5 * (hi[2] + traj.terrain_height)
         cam = camera or Camera(azim=azim, elev=elev, target=tuple(centre), radius=radius)
         snap = Snapshot(size=(420, 340), camera=cam)
         if ground:
