@@ -152,13 +152,18 @@ def hanging_constraints(robot: Robot, index: int = 0, hands=HANDS) -> list:
                        name="left hand out"),
             PointInBox(robot, "r_hand_grasp", [-np.inf, -hi, -np.inf], [np.inf, -lo, np.inf],
                        name="right hand out")]
-    out.append(PostureBounds(robot, ["l_arm_elx", "r_arm_elx", "l_leg_hpz", "r_leg_hpz", "l_leg_aky",
-                                     "r_leg_aky"],
-                             [ELBOW_MARGIN, -np.inf, 0.0, -0.2, 0.0, 0.0],
-                             [np.inf, -ELBOW_MARGIN, 0.2, 0.0, np.inf, np.inf],
-                             name="elbows, hip yaw, ankles"))
-    out.append(LinearPosture.symmetric(robot, Mirror.from_robot(robot), tolerance=SYMMETRY_TOLERANCE))
-    return out
+    return out + hanging_posture(robot)
+
+
+def hanging_posture(robot: Robot) -> list:
+    """The original's posture rules of a hanging fixed point (the monkey bars' and the salmon
+    ladder's): the elbows ELBOW_MARGIN from straight, the hip yaws (l in [0, 0.2], r in
+    [-0.2, 0]) and ankle pitches (>= 0), and q its own mirror image within SYMMETRY_TOLERANCE."""
+    joints = ["l_arm_elx", "r_arm_elx", "l_leg_hpz", "r_leg_hpz", "l_leg_aky", "r_leg_aky"]
+    return [PostureBounds(robot, joints,
+                          [ELBOW_MARGIN, -np.inf, 0.0, -0.2, 0.0, 0.0],
+                          [np.inf, -ELBOW_MARGIN, 0.2, 0.0, np.inf, np.inf], name="elbows, hip yaw, ankles"),
+            LinearPosture.symmetric(robot, Mirror.from_robot(robot), tolerance=SYMMETRY_TOLERANCE)]
 
 
 def torque_weights(robot: Robot) -> dict[str, float]:
@@ -559,9 +564,7 @@ def plan_trajectory(scene: str, method: str = METHOD, report=None, **options):
     return traj, success, verify_trajectory(plans[0].problem.robot, traj)
 
 
-__all__ = ["BAR_CENTERS", "HANDS", "MonkeyBarsError", "bar", "check_hands", "hanging", "hanging_constraints",
-           "hanging_on", "hanging_seed", "landing", "landing_guess", "stages", "standing_on", "swing",
-           "world",
-           "takeoff", "STAGES", "SCENES", "StagePlan", "plan_sequence", "plan_stage", "plan_trajectory",
-           "stage",
-           "torque_weights"]
+__all__ = ["BAR_CENTERS", "HANDS", "MonkeyBarsError", "bar", "check_hands", "hanging",
+           "hanging_constraints", "hanging_on", "hanging_posture", "hanging_seed", "landing",
+           "landing_guess", "stages", "standing_on", "swing", "world", "takeoff", "STAGES", "SCENES",
+           "StagePlan", "plan_sequence", "plan_stage", "plan_trajectory", "stage", "torque_weights"]

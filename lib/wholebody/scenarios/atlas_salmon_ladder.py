@@ -41,12 +41,12 @@ from __future__ import annotations
 import numpy as np
 
 from .. import statics
-from ..constraints import ComBounds, LinearPosture, PointDistance, PointInBox, PostureBounds
+from ..constraints import ComBounds, LinearPosture, PointDistance, PointInBox
 from ..errors import WholeBodyError
 from ..robot import Robot, load_robot
 from ..surfaces import Plane
 from ..trajopt.gait import Mirror
-from .atlas_monkey_bars import ELBOW_MARGIN, HANDS, SYMMETRY_TOLERANCE, hanging_seed
+from .atlas_monkey_bars import HANDS, SYMMETRY_TOLERANCE, hanging_posture, hanging_seed
 
 POLE_FACE_X = -0.025            # [m] the poles' face toward the robot
 POLE_Y = 1.0                    # [m] the poles at y = +-1
@@ -147,12 +147,7 @@ def hanging(robot: Robot | None = None) -> statics.FixedPoint:
     constraints = hand_constraints(robot)
     constraints.append(ComBounds(robot, [-np.inf] * 3, [np.inf, np.inf, RUNG_Z[0] - COM_BELOW_RUNG],
                                  name="COM below the rung"))
-    constraints.append(PostureBounds(robot, ["l_arm_elx", "r_arm_elx", "l_leg_hpz", "r_leg_hpz", "l_leg_aky",
-                                             "r_leg_aky"],
-                                     [ELBOW_MARGIN, -np.inf, 0.0, -0.2, 0.0, 0.0],
-                                     [np.inf, -ELBOW_MARGIN, 0.2, 0.0, np.inf, np.inf],
-                                     name="elbows, hip yaw, ankles"))
-    constraints.append(LinearPosture.symmetric(robot, Mirror.from_robot(robot), tolerance=SYMMETRY_TOLERANCE))
+    constraints += hanging_posture(robot)
     weights = {n: 100.0 for n in robot.dof_names[6:] if n.split("_")[-1] in HEAVY}
     x, z = bar_rest(0)
     seed = hanging_seed(robot)
