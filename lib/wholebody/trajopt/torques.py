@@ -60,17 +60,17 @@ class JointTorqueLimits(ConstraintSet):
 
     def ratios(self, problem, x) -> np.ndarray:
         """(N-1, J) tau / (fraction x limit) at knots 1..N-1 and the bounded joints."""
-        s = problem._state(x, False)
-        return np.array([self._knot(problem, s, k)[0][self.joints] for k in range(1, problem.N)]) * self.scale
+        s, contacts = problem._state(x, False), _contacts(problem)
+        return np.array([self._knot(problem, s, k, contacts)[0][self.joints]
+                         for k in range(1, problem.N)]) * self.scale
 
-    def _knot(self, problem, s, k):
-        """(full generalized forces at knot k, its wrenches, vdot)."""
-        robot = problem.robot
+    def _knot(self, problem, s, k, contacts):
+        """(full generalized forces at knot k, its wrenches, vdot, h); ``contacts`` from
+        :func:`_contacts`."""
         h = float(s["h"][k - 1, 0])
         vdot = (s["v"][k] - s["v"][k - 1]) / h
-        points = [robot.point_on_body(p.name) for p in problem.points]
-        grasp = {j: i for i, j in enumerate(problem.torque_points)}
-        wrench = _Wrenches(robot, points, s["F"][k] * problem.mg, s["tau"][k] * problem.mg, grasp)
+        points, grasp = contacts
+        wrench = _Wrenches(problem.robot, points, s["F"][k] * problem.mg, s["tau"][k] * problem.mg, grasp)
         return wrench.inverse_dynamics(s["q"][k], s["v"][k], vdot), wrench, vdot, h
 
     def add_rows(self, problem, rows, s):
@@ -82,11 +82,12 @@ class JointTorqueLimits(ConstraintSet):
 
             raise TranscriptionError(f"the torque limits' pairs has shape {pairs.shape}, expected {shape} "
                                      f"(knots 1..N-1 x the joints with a finite limit)")
+        contacts = _contacts(problem)
         for k in range(1, problem.N):
             sel = np.flatnonzero(pairs[k - 1])
             if not sel.size:
                 continue
-            full, wrench, vdot, h = self._knot(problem, s, k)
+            full, wrench, vdot, h = self._knot(problem, s, k, contacts)
             joints, scale = self.joints[sel], self.scale[sel]
             ratio = full[joints] * scale
             values = np.r_[1.0 - ratio, 1.0 + ratio][None]
@@ -122,6 +123,13 @@ class JointTorqueLimits(ConstraintSet):
         jf, jt = wrench.jacobians(q)
         return {"q": dq, "v": dv + mass / h, "v_prev": -mass / h, "h": -(mass @ vdot)[:, None] / h,
                 "F": -jf * problem.mg, "tau": -jt * problem.mg}
+
+
+def _contacts(problem):
+    """(body and offset of each contact point, {point number: its torque block}) of a
+    transcription: the same at every knot and evaluation, so looked up once per evaluation."""
+    points = [problem.robot.point_on_body(p.name) for p in problem.points]
+    return points, {j: i for i, j in enumerate(problem.torque_points)}
 
 
 class _Wrenches:
