@@ -127,6 +127,34 @@ def test_collision_at_many_knots_equals_one_at_a_time(littledog):
         check_near_and_many(model, qs)
 
 
+def test_broadphase_bounds_never_exceed_the_distances(atlas):
+    """CollisionModel's lower bounds (shape supports along the centres' line, bounding boxes
+    against world boxes and capsules) are at most DART's distance for every pair, at random
+    configurations of Atlas among walls, a tilted beam and the ground, penetrating ones too;
+    and distances(q, within) finds every pair closer than within."""
+    from wholebody.collision import WorldCapsule
+
+    world = [WorldBox.ground(), WorldBox("wall", [0.3, 0.0, 1.0], [0.2, 2.0, 2.0]),
+             WorldCapsule("beam", [0.0, 1.0, 1.8], [0.0, -1.0, 0.6], 0.1)]
+    model = CollisionModel(atlas, world=world)
+    rng = np.random.default_rng(5)
+    near = 0
+    for _ in range(15):
+        q = K.random_configuration(atlas, rng)
+        q[3:6] = [rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), rng.uniform(0.6, 1.2)]
+        atlas.skeleton.setPositions(q)
+        poses = np.array([atlas.skeleton.getBodyNode(i).getWorldTransform().matrix()
+                          for i in range(len(atlas.body_names))])
+        bounds = np.concatenate(model._bounds(model._shape_frames(poses)))
+        every = model.distances(q)
+        distance = np.array([p.distance for p in every])
+        assert np.all(bounds <= distance + 1e-12)
+        close = {(p.shape1, p.shape2) for p in every if p.distance < 0.05}
+        assert close <= {(p.shape1, p.shape2) for p in model.distances(q, within=0.05)}
+        near += len(close)
+    assert near > 15          # the configurations have close and penetrating pairs to find
+
+
 def check_near_and_many(model, qs):
     c = C.MinDistance(model, d_min=0.02)
     near = model.near(qs, within=0.02)

@@ -80,6 +80,33 @@ def test_hanging_fixed_point(atlas, hanging):
     np.testing.assert_allclose(fp2.q[3:6] - fp.q[3:6], MB.BAR_CENTERS[3] - MB.BAR_CENTERS[0], atol=1e-4)
 
 
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_hanging_fixed_point_from_perturbed_seeds(atlas, seed):
+    """The fixed point does not hang on its seed: with every joint of the seed moved by up to
+    1e-3 rad, it is found again (before the variables were boxed and the cost scaled, SLSQP
+    diverged from four perturbed seeds in four, see statics.BASE_REACH)."""
+    q0 = MB.hanging_seed(atlas, 0)
+    q0[6:] += np.random.default_rng(seed).uniform(-1e-3, 1e-3, q0.size - 6)
+    mg = atlas.mass * 9.81
+    fp = statics.solve(atlas, {h: MB.bar(0, atlas) for h in MB.HANDS}, MB.hanging_constraints(atlas, 0),
+                       MB.torque_weights(atlas), q_seed=q0,
+                       forces_seed={h: (0.0, 0.0, mg / 2) for h in MB.HANDS})
+    assert fp.success, fp.table()
+    assert fp.base_residual_mg <= statics.RESIDUAL_TOLERANCE
+    assert fp.torque_ratio < 1.0
+
+
+def test_a_fixed_point_beyond_the_solvers_box_is_an_error(littledog):
+    """A seed 3 m above the ground cannot reach it within the base's box: the error says so
+    instead of returning a fixed point held up by the box."""
+    ground = Plane.ground(0.0, mu=0.5)
+    feet = {p.name: ground for p in littledog.all_contact_points()}
+    q0 = littledog.nominal_posture()
+    q0[5] += 3.0
+    with pytest.raises(statics.StaticsError, match=r"ended on the solver's box .* give a seed nearer"):
+        statics.solve(littledog, feet, q_seed=q0, posture_weight=1.0)
+
+
 def test_littledog_stands_still_on_four_feet(littledog):
     """A second robot on planes with friction cones: its fixed point at the nominal height."""
     ground = Plane.ground(0.0, mu=0.5)

@@ -7,7 +7,7 @@ import pytest
 import scipy.sparse as sp
 
 from wholebody.scenarios import atlas_monkey_bars as MB
-from wholebody.trajopt.torques import JointTorqueLimits
+from wholebody.trajopt.torques import FloatingBaseResidual, JointTorqueLimits
 from wholebody.trajopt.transcription import TranscriptionError
 from wholebody.verify import knot_inverse_dynamics
 
@@ -44,9 +44,26 @@ def test_values_are_the_certificates_torques(swing):
         handle.remove()
 
 
-def test_jacobian_matches_finite_differences(swing):
+def test_residual_rows_are_the_certificates_floating_base_residual(swing):
     tr, x = swing
-    handle = tr.add_set(JointTorqueLimits(tr.robot))
+    cset = FloatingBaseResidual(tr.robot, bound=0.2)
+    handle = tr.add_set(cset)
+    try:
+        rows = handle.rows(x).reshape(tr.N - 1, 2, 6)
+        knots = knot_inverse_dynamics(tr.robot, tr.trajectory(x))
+        residual = np.array([res.base_residual for _, res in knots]) / (0.2 * tr.robot.mass * 9.81)
+        np.testing.assert_allclose(rows[:, 0], 1 - residual, atol=1e-9)
+        np.testing.assert_allclose(rows[:, 1], 1 + residual, atol=1e-9)
+        assert np.abs(residual).max() > 1.0
+    finally:
+        handle.remove()
+
+
+@pytest.mark.parametrize("make", [JointTorqueLimits, lambda robot: FloatingBaseResidual(robot, 0.2)],
+                         ids=["joint torques", "floating-base residual"])
+def test_jacobian_matches_finite_differences(swing, make):
+    tr, x = swing
+    handle = tr.add_set(make(tr.robot))
     try:
         c, r, cols, data, _ = tr.nonlinear(x)
         mask = tr.row_owner == tr.sets.index(handle.set)
@@ -81,6 +98,8 @@ def test_bad_input(littledog, atlas):
         JointTorqueLimits(littledog)
     with pytest.raises(TranscriptionError, match="fraction must be a finite number > 0, got 0.0"):
         JointTorqueLimits(atlas, fraction=0.0)
+    with pytest.raises(TranscriptionError, match=r"residual bound must be a finite number > 0 .m g., got -1"):
+        FloatingBaseResidual(atlas, bound=-1.0)
     tr, x = MB.swing(1, robot=atlas)
     handle = tr.add_set(JointTorqueLimits(atlas, pairs=np.ones((3, 30), bool)))
     with pytest.raises(TranscriptionError, match=r"pairs has shape \(3, 30\), expected \(14, 30\)"):

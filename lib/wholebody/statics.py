@@ -54,6 +54,15 @@ RESIDUAL_TOLERANCE = 1e-9       # [m g] the floating-base residual a fixed point
 # rows after SLSQP moved a torque at its limit by up to 1.4e-5 of it (measured on the salmon
 # ladder's fixed point), which must not push it over.
 TORQUE_MARGIN = 1e-4
+# SLSQP's steps are bounded only by the variables' bounds (it has no trust region), and a
+# floating base and contact forces have none: from the monkey-bar and salmon-ladder seeds with
+# the joints moved by 1e-3 rad, its third step moved the base by 15 rad and 109 m and the
+# forces by 2.7e4 m g (measured), and no solve recovered. The fixed point's variables are boxed
+# instead: each force component within FORCE_BOUND m g, the base within BASE_REACH of the seed
+# (metres for its position, radians for its rotation coordinates). Neither binds at a fixed
+# point: statics.solve reports a bound that does as an error.
+FORCE_BOUND = 10.0
+BASE_REACH = 1.0
 
 
 class StaticsError(ConstraintError):
@@ -124,7 +133,8 @@ class StaticEquilibrium(Constraint):
         return [p.name for p in self.points]
 
     def aux_bounds(self):
-        return np.full(self.num_aux, -np.inf), np.full(self.num_aux, np.inf)
+        """Each force component within FORCE_BOUND m g (see FORCE_BOUND)."""
+        return np.full(self.num_aux, -FORCE_BOUND), np.full(self.num_aux, FORCE_BOUND)
 
     def aux_initial(self):
         """Each support carrying an equal share of the weight, straight up."""
@@ -313,9 +323,6 @@ def solve(robot: Robot, supports: dict, constraints=(), torque_weights=1.0, q_se
     equally, straight up). ``torque_limits``: hold every joint torque within its effort limit
     (rows of :class:`StaticEquilibrium`)."""
     equilibrium = StaticEquilibrium(robot, supports, torque_limits)
-    cost = TorqueCost(equilibrium, torque_weights)
-    ik = InverseKinematics(robot, [*constraints, equilibrium], q_nominal=q_nominal,
-                           posture_weight=posture_weight, extra_cost=_ik_cost(equilibrium, cost))
     aux0 = equilibrium.aux_initial()
     if forces_seed is not None:
         unknown = sorted(set(forces_seed) - set(equilibrium.names))
@@ -327,14 +334,26 @@ def solve(robot: Robot, supports: dict, constraints=(), torque_weights=1.0, q_se
             if name in forces_seed:
                 f0[i] = np.asarray(forces_seed[name], float) / equilibrium.mg
         aux0 = f0.ravel()
-    if torque_limits:       # first without the torque rows: far from equilibrium they are incompatible
+    if q_seed is None:
+        q_seed = robot.nominal_posture() if q_nominal is None else np.asarray(q_nominal, float)
+    if constraints:         # the kinematic constraints first, near the seed, with no forces
+        placed = InverseKinematics(robot, list(constraints), q_nominal=q_seed, posture_weight=1.0)
+        _box_base(placed, q_seed)
+        q_seed = _solve_restarting(placed, None, q_seed, None, max_iterations).q
+    if torque_limits:       # then without the torque rows: far from equilibrium they are incompatible
         free = StaticEquilibrium(robot, supports)
         first = InverseKinematics(robot, [*constraints, free], q_nominal=q_nominal,
                                   posture_weight=posture_weight,
-                                  extra_cost=_ik_cost(free, TorqueCost(free, torque_weights)))
-        warm = first.solve(q_seed, max_iterations=max_iterations, aux_seeds={free: aux0})
+                                  extra_cost=_ik_cost(free, TorqueCost(free, torque_weights), q_seed, aux0))
+        _box_base(first, q_seed)
+        warm = _solve_restarting(first, free, q_seed, aux0, max_iterations)
         q_seed, aux0 = warm.q, warm.aux_of(free)
-    result = ik.solve(q_seed, max_iterations=max_iterations, aux_seeds={equilibrium: aux0})
+    cost = _ik_cost(equilibrium, TorqueCost(equilibrium, torque_weights), q_seed, aux0)
+    ik = InverseKinematics(robot, [*constraints, equilibrium], q_nominal=q_nominal,
+                           posture_weight=posture_weight, extra_cost=cost)
+    _box_base(ik, q_seed)
+    result = _solve_restarting(ik, equilibrium, q_seed, aux0, max_iterations)
+    _check_box(ik, result)
     q, forces = equilibrium.polish(result.q, result.aux_of(equilibrium))
     result.q, result.auxes[equilibrium] = q, forces
     result.violations = ik.violations(q, [result.auxes.get(c, c.aux_initial()) for c in ik.constraints])
@@ -351,12 +370,67 @@ def solve(robot: Robot, supports: dict, constraints=(), torque_weights=1.0, q_se
                       result)
 
 
-def _ik_cost(equilibrium: StaticEquilibrium, cost: TorqueCost):
-    """The torque cost as a function of the IK's variables [q, aux...] (set by the IK)."""
+def _box_base(ik: InverseKinematics, q_seed) -> None:
+    """The floating base's coordinates within BASE_REACH of the seed's (see BASE_REACH)."""
+    if ik.robot.has_floating_base:
+        ik.lower[:6] = np.maximum(ik.lower[:6], q_seed[:6] - BASE_REACH)
+        ik.upper[:6] = np.minimum(ik.upper[:6], q_seed[:6] + BASE_REACH)
+
+
+def _check_box(ik: InverseKinematics, result) -> None:
+    """A StaticsError when the solve ended on the box of BASE_REACH or FORCE_BOUND."""
+    x = np.r_[result.q, *[result.auxes.get(c, c.aux_initial()) for c in ik.constraints]]
+    boxed = np.zeros(x.size, bool)
+    boxed[:6 if ik.robot.has_floating_base else 0] = True
+    boxed[ik.robot.nq:] = True
+    at = boxed & ((np.abs(x - ik.lower) < 1e-9) | (np.abs(x - ik.upper) < 1e-9))
+    if at.any():
+        raise StaticsError(f"the fixed point ended on the solver's box (the floating base within "
+                           f"{BASE_REACH} of the seed, each force component within {FORCE_BOUND} m g) at "
+                           f"variables {np.flatnonzero(at).tolist()}: give a seed nearer the equilibrium")
+
+
+RESTARTS = 2     # SLSQP solves again from where a failed solve ended, at most this often
+
+
+def _solve_restarting(ik: InverseKinematics, equilibrium: StaticEquilibrium, q, forces, max_iterations: int):
+    """SLSQP from (q, forces); a solve that ends with a constraint violated is solved again
+    from where it ended, up to RESTARTS times, while that lowers the largest violation. A
+    restart drops SLSQP's quasi-Newton Hessian, the usual cause of its "positive directional
+    derivative" exit. Measured on the salmon ladder's fixed point: which solve fails depends on
+    the rounding of the BLAS (the same problem failed with one OpenBLAS thread and converged
+    with two); from the seed straight to the statics, one in three runs diverged (a largest
+    violation of 7,700); from the kinematic solve first, every solve ended within tolerance
+    once restarted."""
+    def seeds(forces):
+        return {} if equilibrium is None else {equilibrium: forces}
+
+    result = ik.solve(q, max_iterations=max_iterations, aux_seeds=seeds(forces))
+    for _ in range(RESTARTS):
+        if result.success:
+            break
+        again = ik.solve(result.q, max_iterations=max_iterations,
+                         aux_seeds=seeds(None if equilibrium is None else result.aux_of(equilibrium)))
+        if again.max_violation >= result.max_violation:
+            break
+        again.iterations += result.iterations
+        result = again
+    return result
+
+
+def _ik_cost(equilibrium: StaticEquilibrium, cost: TorqueCost, q0, forces0):
+    """The torque cost as a function of the IK's variables [q, aux...] (set by the IK), divided
+    by its gradient's norm at the seed (q0, forces0) when that exceeds 1. SLSQP's first step is
+    a steepest-descent step of the gradient's length (its quasi-Newton Hessian starts as the
+    identity): measured on the salmon ladder's seed, a gradient of norm 1.1e4 sent the first
+    solve to a largest violation of 1e10 and more from four seeds in four (the joints moved by
+    1e-3 rad); the minimizer is the same."""
+    _, grad_q, grad_f = cost.gradient(q0, forces0)
+    scale = max(1.0, float(np.linalg.norm(np.r_[grad_q, grad_f])))
 
     def fun(q, aux):
         value, grad_q, grad_f = cost.gradient(q, aux[equilibrium])
-        return value, grad_q, {equilibrium: grad_f}
+        return value / scale, grad_q / scale, {equilibrium: grad_f / scale}
 
     return fun
 

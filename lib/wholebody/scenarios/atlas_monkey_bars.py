@@ -54,6 +54,7 @@ from ..errors import WholeBodyError
 from ..robot import Robot, load_robot
 from ..surfaces import Bar, GraspWrench, Plane
 from ..trajopt.gait import Mirror
+from ..trajopt.torques import RESIDUAL_BOUND
 from ..verify import verify_trajectory
 
 BAR_CENTERS = np.array([(0.0, 0.0, 2.5), (0.5, 0.0, 2.5), (0.9, 0.0, 2.5), (1.3, 0.0, 2.4), (1.9, 0.0, 2.4)])
@@ -507,9 +508,10 @@ def plan_stage(name: str, fixed_point: statics.FixedPoint | None = None, robot: 
                **options) -> StagePlan:
     """Plan a stage: the paper's problem from the stage's initial guess (the landing by the
     homotopy of :func:`~wholebody.trajopt.complementarity.solve_homotopy`, eps to 0), then, with
-    ``torque_limits``, the same problem with the joint torques held within the effort limits,
-    from there (the paper's plans need up to 5.8 times the v5 wrists' 25 N m;
-    docs/scenes/monkey_bars.md)."""
+    ``torque_limits``, the same problem with the joint torques held within the effort limits
+    and the floating-base residual within RESIDUAL_BOUND, from there (the paper's plans need up
+    to 5.8 times the v5 wrists' 25 N m; within the limits alone, the scheduled landing's residual
+    was 0.39 m g; docs/scenes/monkey_bars.md)."""
     from ..trajopt import solve
     from ..trajopt.complementarity import solve_homotopy
     from ..trajopt.torques import solve_within_limits
@@ -526,7 +528,8 @@ def plan_stage(name: str, fixed_point: statics.FixedPoint | None = None, robot: 
         plan.result = solve(tr, x0, method=method, **options)
         plan.solves.append(("the paper's problem", plan.result))
     if torque_limits and plan.result.success:
-        result, _, results = solve_within_limits(tr, plan.result.x, method=method, **options)
+        result, _, results = solve_within_limits(tr, plan.result.x, method=method,
+                                                 residual_bound=RESIDUAL_BOUND, **options)
         plan.solves += [("within the torque limits", r) for r in results]
         plan.result = result
     return plan

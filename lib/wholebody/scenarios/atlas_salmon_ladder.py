@@ -29,11 +29,15 @@ of the model:
 * the hop's terminal posture cost pulls toward the start posture moved up to rung 2 (the
   original's b = 0 pulled toward q = 0, base height included).
 
-The hop as the paper states it converges; its plan asks the wrists for about 19 times their
-limit. Re-solved within the joint-torque limits it converged after five rounds, holding the
-torques only by leaning on the gap between the centroidal model and rigid-body dynamics (a
-floating-base residual of 2.95 m g), so :func:`plan_trajectory` and notebook 08 plan the
-paper's problem (``docs/scenes/salmon_ladder.md``).
+The hop as the paper states it converges; its whole-body floating-base residual (how far the
+plan is from rigid-body dynamics under its own contact forces) is then 0.17 to 0.29 m g, and
+:func:`plan` re-solves it with that residual held within RESIDUAL_BOUND at the knots that
+need it. Its plan asks the wrists for about 20 times their limit. Re-solved within the
+joint-torque limits it converged after five rounds, holding the torques only by leaning on the
+gap between the centroidal model and rigid-body dynamics (a floating-base residual of 2.95 m
+g); with the residual held as well, SCP stalled (3e-3 off after 142 iterations). So
+:func:`plan_trajectory` and notebook 08 plan the paper's problem with its residual held
+(``docs/scenes/salmon_ladder.md``).
 """
 
 from __future__ import annotations
@@ -45,6 +49,7 @@ from ..constraints import ComBounds, LinearPosture, PointDistance, PointInBox
 from ..errors import WholeBodyError
 from ..robot import Robot, load_robot
 from ..surfaces import Plane
+from ..trajopt import torques
 from ..trajopt.gait import Mirror
 from .atlas_monkey_bars import HANDS, SYMMETRY_TOLERANCE, hanging_posture, hanging_seed
 
@@ -56,6 +61,9 @@ RUNG_TILT = 30.0                # [deg] about y
 MU = 1.5
 HAND_HALF_SPAN = 0.5            # [m] each hand this far from the middle of the bar
 COM_BELOW_RUNG = 0.5            # [m] the fixed point's COM below rung 1
+# [m g] the floating-base residual the hop is re-solved within (the certificate allows 0.25):
+# the paper's problem left 0.17 or 0.29 m g as its fixed point moved by rounding (measured)
+RESIDUAL_BOUND = torques.RESIDUAL_BOUND
 HEAVY = ("bkx", "bky", "bkz", "kny", "aky", "akx")
 HOP_KNOTS = 14
 ON_RUNG_1, ON_RUNG_2 = range(0, 6), range(9, 14)     # 1-based 1..6 and 10..14; flight 7..9
@@ -231,20 +239,27 @@ def hop(fixed_point: statics.FixedPoint | None = None, robot: Robot | None = Non
     return tr, np.clip(from_configurations(tr, q, 0.1), tr.lower, tr.upper)
 
 
-def plan(fixed_point=None, robot: Robot | None = None, torque_limits: bool = True, method: str = METHOD,
-         **options):
-    """The hop planned as the monkey-bar stages are (:func:`.atlas_monkey_bars.plan_stage`):
-    the paper's problem, then within the joint-torque limits. Returns a StagePlan."""
+def plan(fixed_point=None, robot: Robot | None = None, torque_limits: bool = False,
+         residual_bound: float | None = RESIDUAL_BOUND, method: str = METHOD, **options):
+    """The hop: the paper's problem, then (``residual_bound`` [m g], None: not) re-solved with
+    the whole-body floating-base residual held within it at the knots where it is needed
+    (:class:`~wholebody.trajopt.torques.FloatingBaseResidual`), then with ``torque_limits``
+    within the joint-torque limits too (:func:`~wholebody.trajopt.torques.solve_within_limits`;
+    measured not to converge, see the module docstring). Returns a StagePlan."""
     from ..trajopt import solve
-    from ..trajopt.torques import solve_within_limits
+    from ..trajopt.torques import FloatingBaseResidual, solve_with_selected_rows, solve_within_limits
     from .atlas_monkey_bars import StagePlan
 
     tr, x0 = hop(fixed_point, robot)
     options.setdefault("progress", False)
     result = solve(tr, x0, method=method, **options)
     out = StagePlan("hop", tr, result, [("the paper's problem", result)])
-    if torque_limits and result.success:
-        out.result, _, results = solve_within_limits(tr, result.x, method=method, **options)
+    if residual_bound is not None and result.success:
+        held = [FloatingBaseResidual(tr.robot, residual_bound)]
+        out.result, results = solve_with_selected_rows(tr, result.x, held, method=method, **options)
+        out.solves += [(f"the residual within {residual_bound:g} m g", r) for r in results]
+    if torque_limits and out.result.success:
+        out.result, _, results = solve_within_limits(tr, out.result.x, method=method, **options)
         out.solves += [("within the torque limits", r) for r in results]
     return out
 
@@ -254,7 +269,7 @@ def plan_trajectory(scene: str, method: str = METHOD, report=None, **options):
     certificate)."""
     if scene not in SCENES:
         raise SalmonLadderError(f"unknown scene {scene!r}; salmon-ladder scenes: {sorted(SCENES)}")
-    planned = plan(torque_limits=False, method=method, **options)
+    planned = plan(method=method, **options)
     if report is not None:
         report(f"  hop: {planned.result.status()}, {planned.iterations} iterations, {planned.time_s:.0f} s, "
                f"largest violation {planned.result.max_violation:.1e}")

@@ -27,9 +27,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..verify import RESIDUAL_THRESHOLD
 from .sets import ConstraintSet
 
 STEP = 1e-6     # forward-difference step in q [rad or m] and v [rad/s or m/s]
+# [m g] the floating-base residual a plan is re-solved within, when asked: 0.8 of what the plan
+# certificate allows (wholebody.verify.RESIDUAL_THRESHOLD), so that it passes with a margin
+RESIDUAL_BOUND = 0.8 * RESIDUAL_THRESHOLD
 
 
 class JointTorqueLimits(ConstraintSet):
@@ -125,6 +129,30 @@ class JointTorqueLimits(ConstraintSet):
                 "F": -jf * problem.mg, "tau": -jt * problem.mg}
 
 
+class FloatingBaseResidual(JointTorqueLimits):
+    """The certificate's whole-body floating-base residual held within ``bound`` [m g] at knots
+    1..N-1: the same inverse dynamics as :class:`JointTorqueLimits`, its six floating-base
+    rows (forces [N] and moments [N m], each divided by ``bound`` m g, as the certificate's
+    :data:`wholebody.verify.RESIDUAL_THRESHOLD` compares them). The centroidal transcription
+    leaves this residual free (it is O(h): H integrated by Euler and A(q) v at the knots, where
+    inverse dynamics differentiates v); holding it makes the knots' whole-body dynamics the
+    centroidal one within ``bound``."""
+
+    name = "floating-base residual"
+
+    def __init__(self, robot, bound: float, pairs=None):
+        from .transcription import TranscriptionError
+
+        if not robot.has_floating_base:
+            raise TranscriptionError(f"robot {robot.name!r} has no floating base: no residual to bound")
+        if not (np.isfinite(bound) and bound > 0):
+            raise TranscriptionError(f"the residual bound must be a finite number > 0 [m g], got {bound}")
+        self.joints = np.arange(6)
+        self.scale = np.full(6, 1.0 / (bound * robot.mass * 9.81))
+        self.fraction = self.bound = float(bound)
+        self.pairs = None if pairs is None else np.asarray(pairs, bool)
+
+
 def _contacts(problem):
     """(body and offset of each contact point, {point number: its torque block}) of a
     transcription: the same at every knot and evaluation, so looked up once per evaluation."""
@@ -176,31 +204,47 @@ class _Wrenches:
 
 
 def solve_within_limits(problem, x0, threshold: float = 0.8, rounds: int = 5, method: str = "scp",
-                        fraction: float = 1.0, **options):
+                        fraction: float = 1.0, residual_bound: float | None = None, **options):
     """Solve ``problem`` with its joint torques within their limits, adding the rows where they
-    are needed: the (knot, joint) pairs whose torque is at least ``threshold`` of its limit at
-    x0 get rows; after each solve, the pairs over ``threshold`` at the solution join them, and
-    the problem is solved again from there, until no torque exceeds its limit (at most
-    ``rounds`` solves). Every row of the full set costs the convex subproblem: with all of them
-    Clarabel took 0.6 s a subproblem on an Atlas swing, against 0.1 s without. Returns
-    (result, the set, the solves' results)."""
+    are needed (:func:`solve_with_selected_rows`). Every row of the full set costs the convex
+    subproblem: with all of them Clarabel took 0.6 s a subproblem on an Atlas swing, against
+    0.1 s without. With ``residual_bound`` [m g], the floating-base residual is held within it
+    too (:class:`FloatingBaseResidual`). Returns (result, the torque set, the solves' results)."""
+    csets = [JointTorqueLimits(problem.robot, fraction)]
+    if residual_bound is not None:
+        csets.append(FloatingBaseResidual(problem.robot, residual_bound))
+    result, results = solve_with_selected_rows(problem, x0, csets, threshold, rounds, method, **options)
+    return result, csets[0], results
+
+
+def solve_with_selected_rows(problem, x0, csets, threshold: float = 0.8, rounds: int = 5,
+                             method: str = "scp", **options):
+    """Solve ``problem`` with the sets ``csets`` (:class:`JointTorqueLimits`,
+    :class:`FloatingBaseResidual`), each with rows only where they are needed: the (knot,
+    quantity) pairs at least ``threshold`` of their bound at x0; after each solve, the pairs
+    over ``threshold`` at the solution join them, and the problem is solved again from there,
+    until none is over its bound (at most ``rounds`` solves). The sets stay in the problem.
+    Returns (the last result, the solves' results)."""
     from .solvers import solve
 
-    cset = JointTorqueLimits(problem.robot, fraction)
-    cset.pairs = np.abs(cset.ratios(problem, x0)) >= threshold
-    problem.add_set(cset)
+    for cset in csets:
+        cset.pairs = np.abs(cset.ratios(problem, x0)) >= threshold
+        problem.add_set(cset)
     x, results = np.asarray(x0, float), []
     for _ in range(int(rounds)):
         result = solve(problem, x, method=method, **options)
         results.append(result)
-        ratio = np.abs(cset.ratios(problem, result.x))
-        over = ratio > 1.0 + options.get("tolerance", 1e-6)
-        if not result.success or not (over & ~cset.pairs).any():
+        ratios = [np.abs(cset.ratios(problem, result.x)) for cset in csets]
+        over = [(r > 1.0 + options.get("tolerance", 1e-6)) & ~cset.pairs
+                for r, cset in zip(ratios, csets, strict=True)]
+        if not result.success or not any(o.any() for o in over):
             break
-        cset.pairs = cset.pairs | (ratio >= threshold)
+        for cset, r in zip(csets, ratios, strict=True):
+            cset.pairs = cset.pairs | (r >= threshold)
         problem._changed()
         x = result.x
-    return result, cset, results
+    return result, results
 
 
-__all__ = ["JointTorqueLimits", "solve_within_limits"]
+__all__ = ["RESIDUAL_BOUND", "FloatingBaseResidual", "JointTorqueLimits", "solve_with_selected_rows",
+           "solve_within_limits"]
