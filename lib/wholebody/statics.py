@@ -353,7 +353,7 @@ def solve(robot: Robot, supports: dict, constraints=(), torque_weights=1.0, q_se
                            posture_weight=posture_weight, extra_cost=cost)
     _box_base(ik, q_seed)
     result = _solve_restarting(ik, equilibrium, q_seed, aux0, max_iterations)
-    _check_box(ik, result)
+    _check_box(ik, equilibrium, result)
     q, forces = equilibrium.polish(result.q, result.aux_of(equilibrium))
     result.q, result.auxes[equilibrium] = q, forces
     result.violations = ik.violations(q, [result.auxes.get(c, c.aux_initial()) for c in ik.constraints])
@@ -377,17 +377,26 @@ def _box_base(ik: InverseKinematics, q_seed) -> None:
         ik.upper[:6] = np.minimum(ik.upper[:6], q_seed[:6] + BASE_REACH)
 
 
-def _check_box(ik: InverseKinematics, result) -> None:
-    """A StaticsError when the solve ended on the box of BASE_REACH or FORCE_BOUND."""
-    x = np.r_[result.q, *[result.auxes.get(c, c.aux_initial()) for c in ik.constraints]]
-    boxed = np.zeros(x.size, bool)
-    boxed[:6 if ik.robot.has_floating_base else 0] = True
-    boxed[ik.robot.nq:] = True
-    at = boxed & ((np.abs(x - ik.lower) < 1e-9) | (np.abs(x - ik.upper) < 1e-9))
+def _check_box(ik: InverseKinematics, equilibrium: StaticEquilibrium, result) -> None:
+    """A StaticsError, naming the variables, when the solve ended on the box of BASE_REACH
+    (the floating base) or FORCE_BOUND (the support forces)."""
+    robot, lo, hi = ik.robot, ik.lower, ik.upper
+    names, values, bounds = [], [], []
+    if robot.has_floating_base:
+        names += list(robot.dof_names[:6])
+        values.append(result.q[:6])
+        bounds.append((lo[:6], hi[:6]))
+    cut = ik._aux_slices[ik.constraints.index(equilibrium)]
+    names += [f"{point}'s force {axis}" for point in equilibrium.names for axis in "xyz"]
+    values.append(result.aux_of(equilibrium))
+    bounds.append((lo[cut], hi[cut]))
+    x = np.concatenate(values)
+    low, high = (np.concatenate([b[i] for b in bounds]) for i in (0, 1))
+    at = (np.abs(x - low) < 1e-9) | (np.abs(x - high) < 1e-9)
     if at.any():
         raise StaticsError(f"the fixed point ended on the solver's box (the floating base within "
                            f"{BASE_REACH} of the seed, each force component within {FORCE_BOUND} m g) at "
-                           f"variables {np.flatnonzero(at).tolist()}: give a seed nearer the equilibrium")
+                           f"{[names[i] for i in np.flatnonzero(at)]}: give a seed nearer the equilibrium")
 
 
 RESTARTS = 2     # SLSQP solves again from where a failed solve ended, at most this often
