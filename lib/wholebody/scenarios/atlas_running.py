@@ -63,6 +63,7 @@ MU = 1.0
 GAZE_HALF_ANGLE = np.radians(15.0)
 D_MIN = 0.03                            # [m]
 COLLISION_SLOTS, COLLISION_REACH = 16, 0.02     # see add_collision
+BETWEEN_SLOTS = 4                       # rows per configuration between knots, see add_collision
 APEX_BASE_HEIGHT = 0.83                 # [m], the initial guess's base height at the apex
 FLIGHT_TIME = 0.16                      # [s], the initial guess's two flight phases together
 CLEARANCE_RAMP = 0.06                   # [s], see _clearance: about two time steps
@@ -231,23 +232,30 @@ def collision_model(robot: Robot, obstacles=()) -> CollisionModel:
 
 
 def add_collision(tr: Transcription, model: CollisionModel, between: int, slots: int = COLLISION_SLOTS,
-                  corners: bool = False) -> None:
+                  corners: bool = False, between_slots: int = BETWEEN_SLOTS) -> None:
     """Every pair of ``model`` at least D_MIN apart at every knot and at ``between``
-    configurations in each interval, as the COLLISION_SLOTS nearest pairs' distances
-    (:class:`~wholebody.constraints.NearestDistances`, pairs within COLLISION_REACH of D_MIN).
+    configurations in each interval, as the nearest pairs' distances
+    (:class:`~wholebody.constraints.NearestDistances`, pairs within COLLISION_REACH of D_MIN):
+    ``slots`` rows a knot, ``between_slots`` a configuration between knots.
 
     Measured with the paper's single hinge-penalty row instead (MinDistance): SCP stalled, its
     trust region at 1e-4 to 3e-4 with pairs of leg shapes at d_min, where the penalty's gradient
     vanishes. The feet's distance from the ground is held by the clearance rows of their sole
     corners (:func:`_clearance`): as a pair of the hinge penalty it stalled SCP too (the trust
     region at 1e-4, the violation at 5e-4 after 45 iterations, the feet hovering at d_min).
-    ``slots`` rows per configuration; ``corners``: rows for the corners of robot shapes near
-    world shapes too (NearestDistances)."""
+    Between knots, no converged plan had more than 3 pairs within reach at one configuration,
+    and each row there depends on two knots' q (72 entries of the subproblem's matrix): with
+    16 rows a configuration, as at the knots, they were 56 % of its entries; with 4, the half
+    stride took 80 iterations instead of 87 and 21 % less time (side by side), the same
+    closest pair (0.0300 m). ``corners``: rows for the corners of robot shapes near world
+    shapes too (NearestDistances)."""
     bodies = NearestDistances(model, D_MIN, slots=slots, reach=COLLISION_REACH, name="collision",
                               corners=corners)
     tr.add_constraint(bodies, range(tr.N))
     if between:
-        tr.add_interpolated_collision(bodies, np.arange(tr.N - 1), per_interval=between)
+        interpolated = NearestDistances(model, D_MIN, slots=between_slots, reach=COLLISION_REACH,
+                                        name="collision", corners=corners)
+        tr.add_interpolated_collision(interpolated, np.arange(tr.N - 1), per_interval=between)
 
 
 def initial_guess(tr: Transcription, run: Running, table: PhaseTable, home) -> np.ndarray:
