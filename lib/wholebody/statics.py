@@ -56,8 +56,8 @@ RESIDUAL_TOLERANCE = 1e-9       # [m g] the floating-base residual a fixed point
 TORQUE_MARGIN = 1e-4
 # SLSQP's steps are bounded only by the variables' bounds (it has no trust region), and a
 # floating base and contact forces have none: from the monkey-bar and salmon-ladder seeds with
-# the joints moved by 1e-3 rad, its third step moved the base by 15 rad and 109 m and the
-# forces by 2.7e4 m g (measured), and no solve recovered. The fixed point's variables are boxed
+# the joints moved by 1e-3 rad, its second and third steps moved the base by 15 rad and 109 m,
+# a later one the forces by 2.7e4 m g (measured), and no solve recovered. The fixed point's variables are boxed
 # instead: each force component within FORCE_BOUND m g, the base within BASE_REACH of the seed
 # (metres for its position, radians for its rotation coordinates). Neither binds at a fixed
 # point: statics.solve reports a bound that does as an error.
@@ -408,9 +408,9 @@ def _solve_restarting(ik: InverseKinematics, equilibrium: StaticEquilibrium, q, 
     restart drops SLSQP's quasi-Newton Hessian, the usual cause of its "positive directional
     derivative" exit. Measured on the salmon ladder's fixed point: which solve fails depends on
     the rounding of the BLAS (the same problem failed with one OpenBLAS thread and converged
-    with two); from the seed straight to the statics, one in three runs diverged (a largest
-    violation of 7,700); from the kinematic solve first, every solve ended within tolerance
-    once restarted."""
+    with two). With the box, the scaled cost, the kinematic stage first and these restarts, the
+    fixed point was found from 9 of 10 perturbed salmon-ladder seeds and 9 of 9 monkey-bar
+    seeds (docs/problems.md)."""
     def seeds(forces):
         return {} if equilibrium is None else {equilibrium: forces}
 
@@ -431,9 +431,10 @@ def _ik_cost(equilibrium: StaticEquilibrium, cost: TorqueCost, q0, forces0):
     """The torque cost as a function of the IK's variables [q, aux...] (set by the IK), divided
     by its gradient's norm at the seed (q0, forces0) when that exceeds 1. SLSQP's first step is
     a steepest-descent step of the gradient's length (its quasi-Newton Hessian starts as the
-    identity): measured on the salmon ladder's seed, a gradient of norm 1.1e4 sent the first
-    solve to a largest violation of 1e10 and more from four seeds in four (the joints moved by
-    1e-3 rad); the minimizer is the same."""
+    identity): the salmon ladder's seed has a gradient of norm 1.1e4. Measured with the
+    variables boxed (BASE_REACH) and seeds with the joints moved by up to 1e-3 rad: without the
+    scaling 3 of 6 solves failed (3 monkey-bar and 3 salmon-ladder seeds), with it none. The
+    minimizer is the same."""
     _, grad_q, grad_f = cost.gradient(q0, forces0)
     scale = max(1.0, float(np.linalg.norm(np.r_[grad_q, grad_f])))
 
