@@ -57,10 +57,10 @@ TORQUE_MARGIN = 1e-4
 # SLSQP's steps are bounded only by the variables' bounds (it has no trust region), and a
 # floating base and contact forces have none: from the monkey-bar and salmon-ladder seeds with
 # the joints moved by 1e-3 rad, its second and third steps moved the base by 15 rad and 109 m,
-# a later one the forces by 2.7e4 m g (measured), and no solve recovered. The fixed point's variables are boxed
-# instead: each force component within FORCE_BOUND m g, the base within BASE_REACH of the seed
-# (metres for its position, radians for its rotation coordinates). Neither binds at a fixed
-# point: statics.solve reports a bound that does as an error.
+# a later one the forces by 2.7e4 m g (measured), and no solve recovered. The fixed point's
+# variables are boxed instead: each force component within FORCE_BOUND m g, the base within
+# BASE_REACH of the seed (metres for its position, radians for its rotation coordinates).
+# Neither binds at a fixed point: statics.solve reports a bound that does as an error.
 FORCE_BOUND = 10.0
 BASE_REACH = 1.0
 
