@@ -247,7 +247,6 @@ def plan(fixed_point=None, robot: Robot | None = None, torque_limits: bool = Fal
     within the joint-torque limits too (:func:`~wholebody.trajopt.torques.solve_within_limits`;
     measured not to converge, see the module docstring). Returns a StagePlan."""
     from ..trajopt import solve
-    from ..trajopt.torques import FloatingBaseResidual, solve_with_selected_rows, solve_within_limits
     from .atlas_monkey_bars import StagePlan
 
     tr, x0 = hop(fixed_point, robot)
@@ -255,11 +254,11 @@ def plan(fixed_point=None, robot: Robot | None = None, torque_limits: bool = Fal
     result = solve(tr, x0, method=method, **options)
     out = StagePlan("hop", tr, result, [("the paper's problem", result)])
     if residual_bound is not None and result.success:
-        held = [FloatingBaseResidual(tr.robot, residual_bound)]
-        out.result, results = solve_with_selected_rows(tr, result.x, held, method=method, **options)
+        held = [torques.FloatingBaseResidual(tr.robot, residual_bound)]
+        out.result, results = torques.solve_with_selected_rows(tr, result.x, held, method=method, **options)
         out.solves += [(f"the residual within {residual_bound:g} m g", r) for r in results]
     if torque_limits and out.result.success:
-        out.result, _, results = solve_within_limits(tr, out.result.x, method=method, **options)
+        out.result, _, results = torques.solve_within_limits(tr, out.result.x, method=method, **options)
         out.solves += [("within the torque limits", r) for r in results]
     return out
 
