@@ -131,14 +131,15 @@ def test_broadphase_bounds_never_exceed_the_distances(atlas):
     """CollisionModel's lower bounds (shape supports along the centres' line, bounding boxes
     against world boxes and capsules) are at most DART's distance for every pair, at random
     configurations of Atlas among walls, a tilted beam and the ground, penetrating ones too;
-    and distances(q, within) finds every pair closer than within."""
+    and distances(q, within) finds every pair closer than within, after near() too (which
+    keeps its bounds for them)."""
     from wholebody.collision import WorldCapsule
 
     world = [WorldBox.ground(), WorldBox("wall", [0.3, 0.0, 1.0], [0.2, 2.0, 2.0]),
              WorldCapsule("beam", [0.0, 1.0, 1.8], [0.0, -1.0, 0.6], 0.1)]
     model = CollisionModel(atlas, world=world)
     rng = np.random.default_rng(5)
-    near = 0
+    near, qs = 0, []
     for _ in range(15):
         q = K.random_configuration(atlas, rng)
         q[3:6] = [rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), rng.uniform(0.6, 1.2)]
@@ -152,7 +153,15 @@ def test_broadphase_bounds_never_exceed_the_distances(atlas):
         close = {(p.shape1, p.shape2) for p in every if p.distance < 0.05}
         assert close <= {(p.shape1, p.shape2) for p in model.distances(q, within=0.05)}
         near += len(close)
+        qs.append(q)
     assert near > 15          # the configurations have close and penetrating pairs to find
+    # distances() after near() reuses near()'s bounds: the same pairs as a fresh model finds
+    reused, fresh = CollisionModel(atlas, world=world), CollisionModel(atlas, world=world)
+    assert reused.near(np.array(qs), 0.04).sum() >= 5
+    for q in qs:
+        found, fresh_found = ({(p.shape1, p.shape2, p.distance) for p in m.distances(q, within=0.04)}
+                              for m in (reused, fresh))
+        assert found == fresh_found
 
 
 def check_near_and_many(model, qs):

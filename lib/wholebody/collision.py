@@ -177,7 +177,7 @@ class PairDistance:
     point1: np.ndarray
     point2: np.ndarray
     kinds: tuple[str, str] = ("", "")  # DART shape types, e.g. ("CapsuleShape", "BoxShape")
-    center1: np.ndarray | None = None  # world origins of the two shapes
+    center1: np.ndarray | None = None  # world origins of the two shapes, where distance is 0
     center2: np.ndarray | None = None
     box_depth: bool = False  # distance is minus the separating-axis depth of two boxes
 
@@ -317,6 +317,11 @@ class CollisionModel:
         self._pair_aabb = aabbs[self.world_pairs[:, 1]]          # (world pairs, lo/hi, 3)
         self._groups: dict[tuple, object] = {}
         self._cache: OrderedDict[bytes, tuple] = OrderedDict()
+        self._near_bounds: dict[bytes, tuple] = {}      # the last near()'s bounds, see near()
+        # the shapes' names and kinds, asked of DART once (each call costs microseconds)
+        self._names = ([n.getName() for n in self.nodes], [f.getName() for f in self.world_frames])
+        self._kinds = ([n.getShape().getType() for n in self.nodes],
+                       [f.getShape().getType() for f in self.world_frames])
 
     def _nearby_bodies(self, depth: int) -> set[tuple[int, int]]:
         sk = self.robot.skeleton
@@ -410,9 +415,13 @@ class CollisionModel:
         if hit is not None and hit[0] >= within:
             self._cache.move_to_end(key)
             return [p for p, bound in zip(hit[1], hit[2], strict=True) if bound < within]
-        poses = np.array([sk.getBodyNode(i).getWorldTransform().matrix()
-                          for i in range(len(self.robot.body_names))])
-        self_bound, world_bound = self._bounds(self._shape_frames(poses), within)
+        known = self._near_bounds.get(key)
+        if known is not None and known[0] >= within:
+            self_bound, world_bound = known[1:]
+        else:
+            poses = np.array([sk.getBodyNode(i).getWorldTransform().matrix()
+                              for i in range(len(self.robot.body_names))])
+            self_bound, world_bound = self._bounds(self._shape_frames(poses), within)
         out, bounds = [], []
         for k in np.flatnonzero(self_bound < within):
             a, b = self.self_pairs[k]
@@ -431,13 +440,20 @@ class CollisionModel:
         """Which of the configurations qs (K, nq) have a pair whose bounding volumes are closer
         than ``within``: the test :meth:`distances` starts with, for all at once (body poses
         from :func:`wholebody.knot_kinematics.world_transforms`, no DART query). Where it is
-        False, no pair is within ``within`` and :meth:`penalty` is 0."""
+        False, no pair is within ``within`` and :meth:`penalty` is 0. The bounds of the near
+        configurations are kept for the :meth:`distances` of those configurations that follow
+        (they were computed twice: with that and the shapes' names and kinds read from DART
+        once, the Atlas running stride's rows took 0.08 s instead of 0.15-0.17 s)."""
         from . import knot_kinematics
 
         qs = np.asarray(qs, float)
         poses = knot_kinematics.world_transforms(knot_kinematics.tree(self.robot), qs)
         self_bound, world_bound = self._bounds(self._shape_frames(poses), within)
-        return (self_bound < within).any(axis=-1) | (world_bound < within).any(axis=-1)
+        found = (self_bound < within).any(axis=-1) | (world_bound < within).any(axis=-1)
+        # kept for the distances() of the near configurations that follow (the same bounds)
+        self._near_bounds = {qs[k].tobytes(): (within, self_bound[k], world_bound[k])
+                             for k in np.flatnonzero(found)}
+        return found
 
     def _distance(self, key, f1, f2, a, b, w=None) -> PairDistance:
         group = self._group(key, f1, f2)
@@ -445,10 +461,12 @@ class CollisionModel:
         d = group.distance(self._option, self._result)
         p1 = np.array(self._result.nearestPoint1)
         p2 = np.array(self._result.nearestPoint2)
-        if self._result.shapeFrame1.getName() != f1.getName():
+        first, second = (0, a), ((0, b) if w is None else (1, w))     # (robot 0 | world 1, index)
+        name1, name2 = (self._names[i][k] for i, k in (first, second))
+        if self._result.shapeFrame1.getName() != name1:
             p1, p2 = p2, p1
         names = self.robot.body_names
-        kinds = (f1.getShape().getType(), f2.getShape().getType())
+        kinds = tuple(self._kinds[i][k] for i, k in (first, second))
         box_depth = False
         if kinds == ("BoxShape", "BoxShape") and d < 1e-9:
             # DART's box-box result is no signed distance once they overlap: use the
@@ -456,10 +474,12 @@ class CollisionModel:
             depth = box_overlap(f1.getWorldTransform().matrix(), 0.5 * np.asarray(f1.getShape().getSize()),
                                 f2.getWorldTransform().matrix(), 0.5 * np.asarray(f2.getShape().getSize()))
             d, box_depth = -max(depth, 0.0), True
-        return PairDistance(f1.getName(), f2.getName(), names[self.node_body[a]],
+        # the shapes' origins only where distance_gradient needs them (no witness points)
+        centers = ((f1.getWorldTransform().translation(), f2.getWorldTransform().translation())
+                   if abs(d) < 1e-9 else (None, None))
+        return PairDistance(name1, name2, names[self.node_body[a]],
                             None if b is None else names[self.node_body[b]], float(d), p1, p2, kinds,
-                            f1.getWorldTransform().translation(), f2.getWorldTransform().translation(),
-                            box_depth)
+                            *centers, box_depth)
 
     def corner_distances(self, p: PairDistance) -> list[PairDistance]:
         """The distances of the corners of one shape of the pair ``p`` (from :meth:`distances`,
