@@ -82,6 +82,8 @@ def test_ik_bad_input(atlas):
     ik = InverseKinematics(atlas, [C.ComBounds(atlas, [-1, -1, 0.5], [1, 1, 1.5])])
     with pytest.raises(DimensionError, match=r"q_seed has shape \(3,\), expected \(36,\)"):
         ik.solve(np.zeros(3))
+    with pytest.raises(ConstraintError, match="is not in this problem"):
+        ik.aux_slice(C.ComBounds(atlas, [-1, -1, 0.5], [1, 1, 1.5]))
 
 
 def test_collision_success_is_judged_in_metres(atlas):

@@ -102,5 +102,6 @@ def test_bad_input(littledog, atlas):
         FloatingBaseResidual(atlas, bound=-1.0)
     tr, x = MB.swing(1, robot=atlas)
     handle = tr.add_set(JointTorqueLimits(atlas, pairs=np.ones((3, 30), bool)))
-    with pytest.raises(TranscriptionError, match=r"pairs has shape \(3, 30\), expected \(14, 30\)"):
+    shape = r"pairs of 'joint torque limits' have shape \(3, 30\), expected \(14, 30\)"
+    with pytest.raises(TranscriptionError, match=shape):
         handle.rows(x)

@@ -138,6 +138,14 @@ class InverseKinematics:
         self._cache_x = None
         self._cache = None
 
+    def aux_slice(self, constraint) -> slice:
+        """Where the auxiliary variables of ``constraint`` sit in the solver's variables (and in
+        ``lower`` and ``upper``)."""
+        for c, sl in zip(self.constraints, self._aux_slices, strict=True):
+            if c is constraint:
+                return sl
+        raise ConstraintError(f"constraint {constraint!r} is not in this problem")
+
     # --------------------------------------------------------------------- evaluation
     def _split(self, x):
         return x[:self.robot.nq], [x[s] for s in self._aux_slices]

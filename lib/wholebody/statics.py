@@ -386,7 +386,7 @@ def _check_box(ik: InverseKinematics, equilibrium: StaticEquilibrium, result) ->
         names += list(robot.dof_names[:6])
         values.append(result.q[:6])
         bounds.append((lo[:6], hi[:6]))
-    cut = ik._aux_slices[ik.constraints.index(equilibrium)]
+    cut = ik.aux_slice(equilibrium)
     names += [f"{point}'s force {axis}" for point in equilibrium.names for axis in "xyz"]
     values.append(result.aux_of(equilibrium))
     bounds.append((lo[cut], hi[cut]))

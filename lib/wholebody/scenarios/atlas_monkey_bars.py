@@ -54,7 +54,7 @@ from ..errors import WholeBodyError
 from ..robot import Robot, load_robot
 from ..surfaces import Bar, GraspWrench, Plane
 from ..trajopt.gait import Mirror
-from ..trajopt.torques import RESIDUAL_BOUND
+from ..trajopt.torques import RESIDUAL_BOUND, solve_within_limits
 from ..verify import verify_trajectory
 
 BAR_CENTERS = np.array([(0.0, 0.0, 2.5), (0.5, 0.0, 2.5), (0.9, 0.0, 2.5), (1.3, 0.0, 2.4), (1.9, 0.0, 2.4)])
@@ -514,7 +514,6 @@ def plan_stage(name: str, fixed_point: statics.FixedPoint | None = None, robot: 
     was 0.39 m g; docs/scenes/monkey_bars.md)."""
     from ..trajopt import solve
     from ..trajopt.complementarity import solve_homotopy
-    from ..trajopt.torques import solve_within_limits
 
     tr, x0 = stage(name, fixed_point, robot, scheduled)
     options.setdefault("progress", False)

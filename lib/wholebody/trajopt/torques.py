@@ -36,34 +36,24 @@ STEP = 1e-6     # forward-difference step in q [rad or m] and v [rad/s or m/s]
 RESIDUAL_BOUND = 0.8 * RESIDUAL_THRESHOLD
 
 
-class JointTorqueLimits(ConstraintSet):
-    """|tau_j| <= fraction x effort limit_j at knots 1..N-1 (module docstring), for the
-    (knot, joint) pairs of ``pairs`` ((N-1, J) bool over knots 1..N-1 and the joints with a
-    finite limit, ``self.joints``; None: all)."""
+class InverseDynamicsRows(ConstraintSet):
+    """Rows -1 <= scale_i x tau_i <= 1 on entries ``joints`` of the generalized forces that
+    DART's inverse dynamics gives at knots 1..N-1 (module docstring), for the (knot, entry)
+    pairs of ``pairs`` ((N-1, len(joints)) bool over knots 1..N-1; None: all). The shared part
+    of :class:`JointTorqueLimits` and :class:`FloatingBaseResidual`."""
 
-    name = "joint torque limits"
     blocks = ("q", "v", "h", "F", "tau")
 
-    def __init__(self, robot, fraction: float = 1.0, pairs=None):
-        from .transcription import TranscriptionError
-
-        if not (np.isfinite(fraction) and 0 < fraction):
-            raise TranscriptionError(f"the torque limit fraction must be a finite number > 0, got {fraction}")
-        nb = 6 if robot.has_floating_base else 0
-        limits = robot.effort_limits[nb:]
-        self.joints = np.flatnonzero(np.isfinite(limits) & (limits > 0)) + nb
-        if not self.joints.size:
-            raise TranscriptionError(f"robot {robot.name!r} has no finite effort limits: no joint torque "
-                                     f"to bound")
-        self.scale = 1.0 / (fraction * robot.effort_limits[self.joints])
-        self.fraction = float(fraction)
+    def __init__(self, joints, scale, pairs=None):
+        self.joints, self.scale = np.asarray(joints, int), np.asarray(scale, float)
         self.pairs = None if pairs is None else np.asarray(pairs, bool)
 
     def knots(self, problem) -> np.ndarray:
         return np.arange(1, problem.N)
 
     def ratios(self, problem, x) -> np.ndarray:
-        """(N-1, J) tau / (fraction x limit) at knots 1..N-1 and the bounded joints."""
+        """(N-1, J) scale x tau at knots 1..N-1 and the entries ``joints`` (for the torque
+        limits, tau / (fraction x limit))."""
         s, contacts = problem._state(x, False), _contacts(problem)
         return np.array([self._knot(problem, s, k, contacts)[0][self.joints]
                          for k in range(1, problem.N)]) * self.scale
@@ -84,8 +74,8 @@ class JointTorqueLimits(ConstraintSet):
         if pairs.shape != shape:
             from .transcription import TranscriptionError
 
-            raise TranscriptionError(f"the torque limits' pairs has shape {pairs.shape}, expected {shape} "
-                                     f"(knots 1..N-1 x the joints with a finite limit)")
+            raise TranscriptionError(f"the pairs of {self.name!r} have shape {pairs.shape}, expected {shape} "
+                                     f"(knots 1..N-1 x its {self.joints.size} entries)")
         contacts = _contacts(problem)
         for k in range(1, problem.N):
             sel = np.flatnonzero(pairs[k - 1])
@@ -129,7 +119,29 @@ class JointTorqueLimits(ConstraintSet):
                 "F": -jf * problem.mg, "tau": -jt * problem.mg}
 
 
-class FloatingBaseResidual(JointTorqueLimits):
+class JointTorqueLimits(InverseDynamicsRows):
+    """|tau_j| <= fraction x effort limit_j at knots 1..N-1 (module docstring), for the
+    (knot, joint) pairs of ``pairs`` ((N-1, J) bool over knots 1..N-1 and the joints with a
+    finite limit, ``self.joints``; None: all)."""
+
+    name = "joint torque limits"
+
+    def __init__(self, robot, fraction: float = 1.0, pairs=None):
+        from .transcription import TranscriptionError
+
+        if not (np.isfinite(fraction) and 0 < fraction):
+            raise TranscriptionError(f"the torque limit fraction must be a finite number > 0, got {fraction}")
+        nb = 6 if robot.has_floating_base else 0
+        limits = robot.effort_limits[nb:]
+        joints = np.flatnonzero(np.isfinite(limits) & (limits > 0)) + nb
+        if not joints.size:
+            raise TranscriptionError(f"robot {robot.name!r} has no finite effort limits: no joint torque "
+                                     f"to bound")
+        super().__init__(joints, 1.0 / (fraction * robot.effort_limits[joints]), pairs)
+        self.fraction = float(fraction)
+
+
+class FloatingBaseResidual(InverseDynamicsRows):
     """The certificate's whole-body floating-base residual held within ``bound`` [m g] at knots
     1..N-1: the same inverse dynamics as :class:`JointTorqueLimits`, its six floating-base
     rows (forces [N] and moments [N m], each divided by ``bound`` m g, as the certificate's
@@ -147,10 +159,8 @@ class FloatingBaseResidual(JointTorqueLimits):
             raise TranscriptionError(f"robot {robot.name!r} has no floating base: no residual to bound")
         if not (np.isfinite(bound) and bound > 0):
             raise TranscriptionError(f"the residual bound must be a finite number > 0 [m g], got {bound}")
-        self.joints = np.arange(6)
-        self.scale = np.full(6, 1.0 / (bound * robot.mass * 9.81))
-        self.fraction = self.bound = float(bound)
-        self.pairs = None if pairs is None else np.asarray(pairs, bool)
+        super().__init__(np.arange(6), np.full(6, 1.0 / (bound * robot.mass * 9.81)), pairs)
+        self.bound = float(bound)
 
 
 def _contacts(problem):
@@ -241,10 +251,10 @@ def solve_with_selected_rows(problem, x0, csets, threshold: float = 0.8, rounds:
             break
         for cset, r in zip(csets, ratios, strict=True):
             cset.pairs = cset.pairs | (r >= threshold)
-        problem._changed()
+        problem.rows_changed()
         x = result.x
     return result, results
 
 
-__all__ = ["RESIDUAL_BOUND", "FloatingBaseResidual", "JointTorqueLimits", "solve_with_selected_rows",
-           "solve_within_limits"]
+__all__ = ["RESIDUAL_BOUND", "FloatingBaseResidual", "InverseDynamicsRows", "JointTorqueLimits",
+           "solve_with_selected_rows", "solve_within_limits"]

@@ -684,7 +684,7 @@ class Transcription:
         if any(cset is other for other in self.sets):
             raise TranscriptionError(f"constraint set {cset.name!r} is in the problem already")
         self.sets.append(cset)
-        self._changed()
+        self.rows_changed()
         return SetHandle(self, cset)
 
     def set_handle(self, name: str) -> SetHandle:
@@ -699,7 +699,7 @@ class Transcription:
             raise TranscriptionError(f"constraint set {cset.name!r} is not in the problem")
         self.sets = [other for other in self.sets if other is not cset]
         self._bands.pop(id(cset), None)
-        self._changed()
+        self.rows_changed()
 
     def relax_set(self, cset: ConstraintSet, tolerance: float) -> None:
         if not (np.isfinite(tolerance) and tolerance >= 0):
@@ -707,9 +707,11 @@ class Transcription:
         if not any(cset is other for other in self.sets):
             raise TranscriptionError(f"constraint set {cset.name!r} is not in the problem")
         self._bands[id(cset)] = float(tolerance)
-        self._changed()
+        self.rows_changed()
 
-    def _changed(self) -> None:
+    def rows_changed(self) -> None:
+        """Forget the rows' pattern, to learn it again at the next evaluation: called when a set
+        is added or removed, and to be called after a set's rows change (a set's ``pairs``)."""
         self.row_sets = self.row_owner = self._pattern = None
 
     def add_constraint(self, constraint, knots) -> SetHandle:
