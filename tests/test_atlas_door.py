@@ -1,6 +1,6 @@
-"""Atlas through the obstructed doorway (Fig. 4): the scene's geometry, its problem and its bad
-input. The scene does not converge yet (issue 13, ``docs/scenes/atlas_door.md``), so nothing
-here solves it."""
+"""Atlas through the obstructed doorway (Fig. 4): the scene's geometry, its problem, its
+continuation's parts and its bad input. The scene does not converge yet (issue 13,
+``docs/scenes/atlas_door.md``), so nothing here solves it."""
 
 import numpy as np
 import pytest
@@ -76,6 +76,32 @@ def test_continuation_stages(atlas, stride):
     assert q[0, x_dof] == -1.0
     np.testing.assert_allclose(q[:, x_dof] - q0[:, x_dof], q[0, x_dof] - q0[0, x_dof])
     np.testing.assert_array_equal(np.delete(q, x_dof, axis=1), np.delete(q0, x_dof, axis=1))
+    # moved sideways too: the base and the COM alike, nothing else
+    side = AD.shifted_stride(str_tr, str_x, -1.0, y=AD.SEED_Y)
+    moved = side - seed
+    ix = str_tr.layout.idx
+    np.testing.assert_allclose(moved[ix["q"][:, x_dof + 1]], AD.SEED_Y)
+    np.testing.assert_allclose(moved[ix["r"][:, 1]], AD.SEED_Y)
+    assert np.count_nonzero(moved) == 2 * str_tr.N
+
+
+def test_boundary_momenta_held_freed_and_refused(atlas, stride):
+    """build() holds the COM velocity, H and H' of both ends at the stride's; hold_momenta
+    frees them (None) or holds them at given values, and refuses values of the wrong size."""
+    str_tr, str_x = stride
+    tr = AD.build(str_tr, str_x, AD.Doorway(), atlas)
+    held = AD.boundary_momenta(tr, tr.lower)
+    stride_ends = np.concatenate([str_tr.layout.get(str_x, b)[[0, -1]].ravel() for b in AD.MOMENTA])
+    np.testing.assert_array_equal(held, stride_ends)
+    np.testing.assert_array_equal(AD.boundary_momenta(tr, tr.upper), stride_ends)
+    AD.hold_momenta(tr, None)
+    assert np.all(AD.boundary_momenta(tr, tr.lower) == -np.inf)
+    assert np.all(AD.boundary_momenta(tr, tr.upper) == np.inf)
+    AD.hold_momenta(tr, held + 0.5)
+    np.testing.assert_array_equal(AD.boundary_momenta(tr, tr.lower), held + 0.5)
+    np.testing.assert_array_equal(AD.boundary_momenta(tr, tr.upper), held + 0.5)
+    with pytest.raises(AD.DoorError, match=r"the boundary momenta are 18 numbers, got shape \(3,\)"):
+        AD.hold_momenta(tr, held[:3])
 
 
 @pytest.mark.parametrize("where, box_x", [("start", -1.0), ("end", AD.END_X)])
@@ -99,9 +125,9 @@ def test_bad_doorway_settings(kwargs, message):
 
 def test_beam_clearance_per_knot(atlas, stride):
     """beam_clearance is the smallest distance of any body to the beam, knot by knot: with the
-    stride moved to start at -0.6 its torso passes inside the beam."""
+    stride moved to start 0.6 m before the door its torso passes inside the beam."""
     str_tr, str_x = stride
-    traj = str_tr.trajectory(AD.shifted_stride(str_tr, str_x, -0.6))
+    traj = str_tr.trajectory(AD.shifted_stride(str_tr, str_x, AD.DOOR_X - 0.6))
     clearance = AD.beam_clearance(atlas, traj)
     beam = CollisionModel(atlas, world=[AD.Doorway().beam()], only_between=([], []))
     assert clearance.shape == (str_tr.N,)

@@ -513,6 +513,20 @@ def test_clarabel_form_and_cvxpy_statement_give_the_same_step(littledog, gait):
         np.testing.assert_allclose(a[0], b[0], atol=1e-4 * max(1.0, np.abs(b[0]).max()))
 
 
+def test_scp_starts_again_where_its_trust_region_collapses(littledog):
+    """A trust region that collapses makes SCP start again from the same point with the
+    initial radius and penalty weight, ``restarts`` times, and then stop; a radius of 1e-9
+    collapses at once, so each run is one iteration. Bad counts are refused."""
+    tr, x0 = lift_one_foot(littledog, n=4)
+    for restarts in (0, 2):
+        result = solve_scp(tr, x0, trust_radius=1e-9, restarts=restarts)
+        assert result.iterations == restarts + 1 and result.message.startswith("trust region collapsed")
+        assert [h["restarted"] for h in result.history] == [True] * restarts + [False]
+        assert all(h["penalty"] == 10.0 for h in result.history)
+    with pytest.raises(SolverError, match="restarts must be an integer >= 0, got -1"):
+        solve_scp(tr, x0, restarts=-1)
+
+
 def test_unknown_subproblem_statement_names_the_choices(littledog):
     from wholebody.trajopt.scp import SCP
 

@@ -16,12 +16,16 @@ Adaptations (besides those of :mod:`.atlas_running`, which this scene inherits):
 * the boundary knots take every coordinate but the base's x and y from the periodic plan's
   first and last knots, with H, H' and the COM velocity, as the original did (joint_tol = 0,
   com_tol = 0); the COM height follows from q (r = com(q) in this project);
-* the base ends at x >= 0.6 (END_X), where the original asked x >= 0: the v5 model's backpack
-  reaches 0.42 m behind the base, and the end posture is clear of the beam from x = 0.541 on;
+* the door stands at x = -0.3 (DOOR_X; the original's obstacle_x_position was 0) and the base
+  ends at x >= 0.3 (END_X), where the original asked x >= 0: the v5 model's backpack reaches
+  0.42 m behind the base, so that the end posture is clear of the beam only from 0.55 m past
+  the door on, and with the door at 0 the step is a leap of 1.6 m (the periodic step is 1 m);
 * it is solved by continuation (:func:`stages`), where the original seeded q linear from the
   start to an end posture at x = 0.5: the periodic half stride shifted to start at -1 (so it
-  ends at 0), the step lengthened to END_X in LENGTHEN_STAGES stages with no obstacle, then
-  the obstacles eased in from out of the way (:func:`eased`);
+  ends at 0) and SEED_Y towards the beam's high end, the step lengthened to END_X in
+  LENGTHEN_STAGES stages with no obstacle, then the obstacles eased in from out of the way
+  (:func:`eased`); a stage that fails with the boundary momenta held is solved with them free
+  and then pulled back to the stride's (:func:`solve`);
 * the obstacles are checked against the start posture (base at start_x) and the end posture
   (base at end_x) before any solve: an obstacle within d_min of either is an error;
 * the periodic half stride it starts from is planned with collision at the knots only (the
@@ -61,12 +65,22 @@ def paper_obstacles(x0: float = 0.0) -> tuple:
             WorldCapsule("beam", tuple(centre + half), tuple(centre - half), 0.1))
 
 
-# [m], the least base x of the last knot. The original asked x >= 0 of Atlas v3; the v5 model's
-# backpack reaches 0.42 m behind its base, so that the periodic end posture at x = 0 (or at
-# the original's seed end, 0.5) is inside the beam, and clears it by d_min from x = 0.541 on
-# (measured on the periodic plan of atlas_running).
-END_X = 0.6
-LENGTHEN_STAGES = 4     # see stages()
+# [m], where the beam crosses (the original's obstacle_x_position, 0 in its test). This
+# project's scene moves the door 0.3 m towards the start: the v5 model's backpack reaches 0.42 m
+# behind its base, so that the end posture clears the beam by d_min only from 0.55 m past the
+# door on (measured on the periodic plan of atlas_running), and with the door at 0 the step
+# through it is a leap of 1.6 m where the periodic step is 1 m (docs/scenes/atlas_door.md).
+DOOR_X = -0.3
+# [m], the least base x of the last knot: 0.6 m past the door (the original asked x >= 0 with
+# the door at 0).
+END_X = DOOR_X + 0.6
+LENGTHEN_STAGES = 1     # see stages()
+# [m], the seed's base and COM moved this much towards the beam's high end (+y), see solve()
+SEED_Y = 0.06
+# The boundary momenta pulled back from free to the stride's in this many equal steps when a
+# stage fails with them held (see solve)
+MOMENTUM_STAGES = 10
+MOMENTA = ("rd", "k", "kd")     # the boundary knots' COM velocity, centroidal angular momentum, its rate
 CORNERS = True          # corner rows for robot shapes near world shapes (see NearestDistances)
 SLOTS = 32              # collision rows per knot
 
@@ -80,7 +94,7 @@ class Doorway:
 
     start_x: float = -1.0
     end_x: float = END_X
-    obstacles: tuple = field(default_factory=paper_obstacles)
+    obstacles: tuple = field(default_factory=lambda: paper_obstacles(DOOR_X))
     between: int = 0
     run: AR.Running = field(default_factory=lambda: AR.Running(between=0))
     max_time: float = 5.0                   # [s], the original's tf_range = [0, 10 T]
@@ -132,15 +146,36 @@ def build(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = No
     return tr
 
 
-def shifted_stride(stride: Transcription, stride_x: np.ndarray, start_x: float) -> np.ndarray:
-    """The periodic half stride moved forward or back so that its base starts at ``start_x``
-    (the base's and the COM's x shifted alike): the first stage's seed (:func:`stages`)."""
-    ix, x_dof = stride.layout.idx, stride.robot.dof_index("floating_base_pos_x")
+def shifted_stride(stride: Transcription, stride_x: np.ndarray, start_x: float, y: float = 0.0) -> np.ndarray:
+    """The periodic half stride moved forward or back so that its base starts at ``start_x``,
+    and sideways by ``y`` (the base and the COM moved alike): the first stage's seed
+    (:func:`stages`)."""
+    ix, robot = stride.layout.idx, stride.robot
+    x_dof, y_dof = robot.dof_index("floating_base_pos_x"), robot.dof_index("floating_base_pos_y")
     seed = np.array(stride_x, float)
     shift = start_x - seed[ix["q"][0, x_dof]]
-    seed[ix["q"][:, x_dof]] += shift
-    seed[ix["r"][:, 0]] += shift
+    for dof, axis, move in ((x_dof, 0, shift), (y_dof, 1, y)):
+        seed[ix["q"][:, dof]] += move
+        seed[ix["r"][:, axis]] += move
     return seed
+
+
+def boundary_momenta(tr: Transcription, x: np.ndarray) -> np.ndarray:
+    """The COM velocity, the centroidal angular momentum and its rate (MOMENTA) at the first
+    and the last knot of x, stacked."""
+    ix = tr.layout.idx
+    return np.concatenate([x[ix[block][[0, tr.N - 1]].ravel()] for block in MOMENTA])
+
+
+def hold_momenta(tr: Transcription, values: np.ndarray | None) -> None:
+    """Fix the boundary momenta to ``values`` (stacked as :func:`boundary_momenta` gives
+    them), or free them (None)."""
+    ix = tr.layout.idx
+    cols = np.concatenate([ix[block][[0, tr.N - 1]].ravel() for block in MOMENTA])
+    if values is not None and np.shape(values) != cols.shape:
+        raise DoorError(f"the boundary momenta are {cols.size} numbers, got shape {np.shape(values)}")
+    tr.lower[cols] = -np.inf if values is None else values
+    tr.upper[cols] = np.inf if values is None else values
 
 
 def lengthened(tr: Transcription, x: np.ndarray, end_x: float) -> np.ndarray:
@@ -195,20 +230,43 @@ def stages(door: Doorway) -> list[Doorway]:
 def solve(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = None,
           robot: Robot | None = None, method: str = AR.METHOD, callback=None, **options):
     """The doorway step by the continuation of :func:`stages`, from the periodic half stride
-    shifted to start_x. ``callback(stage, result)`` is called after each stage. Returns
-    (transcription of the doorway, its result, [(stage, result), ...])."""
+    shifted to start_x and SEED_Y towards the beam's high end. A stage that fails with the
+    boundary momenta held is solved again from the stage before with them free
+    (:func:`hold_momenta`), then with them pulled back to the stride's in MOMENTUM_STAGES equal
+    steps, each from the solution of the one before: the continuation's plans lean and duck
+    with more angular momentum in the flights than the stride has, and with the momenta held
+    SCP stopped on the first flight's angular-momentum row, which only a move of every flight
+    knot at once can satisfy (docs/scenes/atlas_door.md). ``callback(stage, result)`` is
+    called after each solve. Returns (transcription of the doorway, its last result,
+    [(stage, result), ...] of every solve)."""
     from .. import trajopt
 
     door = door or Doorway()
-    x = shifted_stride(stride, stride_x, door.start_x)
+    x = shifted_stride(stride, stride_x, door.start_x, SEED_Y)
     done = []
-    for stage in stages(door):
-        tr = build(stride, stride_x, stage, robot)
-        x = lengthened(tr, x, stage.end_x)
+
+    def step(stage, tr, x):
         result = trajopt.solve(tr, x, method=method, progress=False, **options)
         done.append((stage, result))
         if callback is not None:
             callback(stage, result)
+        return result
+
+    for stage in stages(door):
+        tr = build(stride, stride_x, stage, robot)
+        x = lengthened(tr, x, stage.end_x)
+        result = step(stage, tr, x)
+        if not result.converged:
+            held = boundary_momenta(tr, tr.lower)
+            hold_momenta(tr, None)
+            result = step(stage, tr, x)
+            free = boundary_momenta(tr, result.x)
+            for share in np.linspace(0.0, 1.0, MOMENTUM_STAGES + 1)[1:]:
+                if not result.converged:
+                    break
+                hold_momenta(tr, (1 - share) * free + share * held)
+                result = step(stage, tr, result.x)
+            hold_momenta(tr, held)          # the stage's problem as stated, whatever the result
         x = result.x
     return tr, result, done
 

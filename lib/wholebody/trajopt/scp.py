@@ -222,19 +222,34 @@ class CvxpySubproblem:
         return np.asarray(self._x.value), float(self._model_cost.value) + mu * penalty, penalty
 
 
+# Where the trust region collapses short of feasibility, SCP starts again from that point with
+# the initial trust radius and penalty weight, at most this many times (within max_iterations).
+# Measured on the Atlas running half stride at N = 40: the trust region collapsed after 215
+# iterations, 3.5e-3 off in the angular-momentum integration with the penalty weight at its
+# 1e5 cap; started again from there, SCP converged in 35 iterations (58 s).
+RESTARTS = 2
+COLLAPSED = "trust region collapsed"
+
+
 def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: float = 1e-6,
               optimality: float = 1e-4, trust_radius: float = 0.2, penalty: float = 10.0,
               max_penalty: float = 1e5, second_order: bool = True, verbose: bool = False,
-              callback=None, should_stop=None, statement: str = "clarabel") -> TrajOptResult:
+              callback=None, should_stop=None, statement: str = "clarabel",
+              restarts: int = RESTARTS) -> TrajOptResult:
     """Solve the transcription from x0 by sequential convex programming (module docstring).
 
     Stops when every constraint set is within ``tolerance`` and an accepted step changed the
     (scaled) merit by less than ``optimality`` relative to its value (converged); when the
     l1 violation has stopped falling far from feasibility (a likely infeasible problem, see
-    :func:`_stalled_infeasible`); when the trust region collapses; or at ``max_iterations``.
-    ``callback`` receives each iteration's history entry; ``should_stop()`` is asked once per
-    iteration (Ctrl-C, :mod:`.interrupt`). ``statement``: how the convex subproblem is handed
-    to Clarabel, "clarabel" (matrices, default) or "cvxpy" (:class:`SCP`)."""
+    :func:`_stalled_infeasible`); when the trust region collapses for the ``restarts`` + 1-th
+    time (before that, SCP goes on from the same point with ``trust_radius`` and ``penalty``
+    again, RESTARTS); or at ``max_iterations`` (all runs together). ``callback`` receives
+    each iteration's history entry (``restarted`` is True on the iteration after which SCP
+    started again); ``should_stop()`` is asked once per iteration (Ctrl-C,
+    :mod:`.interrupt`). ``statement``: how the convex subproblem is handed to Clarabel,
+    "clarabel" (matrices, default) or "cvxpy" (:class:`SCP`)."""
+    if isinstance(restarts, bool) or int(restarts) != restarts or restarts < 0:
+        raise SolverError(f"restarts must be an integer >= 0, got {restarts!r}")
     start = time.perf_counter()
     x = clipped_start(problem, x0)
     scp = SCP(problem, x, statement)
@@ -246,6 +261,7 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
     nl = problem.nonlinear(x)          # values and Jacobian at the current iterate
     jac = scp.jacobian(nl)
     worst = max(problem.violation(x, nl).values())
+    since, restarts_left = 0, int(restarts)     # where the present run's history starts
     for it in range(1, max_iterations + 1):
         if should_stop is not None and should_stop():
             message = "interrupted"
@@ -274,10 +290,15 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
         else:
             radius *= 0.5
         history.append({"iteration": it, "cost": problem.cost(x), "violation": worst, "trust_radius": radius,
-                        "accepted": accepted, "corrected": corrected, "penalty": mu, "l1_violation": viol0})
-        _report(history[-1], callback, verbose)
+                        "accepted": accepted, "corrected": corrected, "penalty": mu, "l1_violation": viol0,
+                        "restarted": False})
         converged = worst <= tolerance and accepted and abs(actual) <= optimality * (1 + abs(merit0))
-        stop = "converged" if converged else _stop_reason(history, radius)
+        stop = "converged" if converged else _stop_reason(history[since:], radius)
+        if stop == COLLAPSED and restarts_left:
+            restarts_left -= 1
+            radius, mu, since, stop = trust_radius, penalty, len(history), ""
+            history[-1]["restarted"] = True
+        _report(history[-1], callback, verbose)
         if stop:
             message = stop
             break
@@ -292,6 +313,7 @@ def _report(entry: dict, callback, verbose: bool) -> None:
     if verbose:
         verdict = "accepted" if entry["accepted"] else "rejected"
         verdict += " (corrected)" if entry["corrected"] else ""
+        verdict += ", trust region collapsed: started again" if entry.get("restarted") else ""
         print(f"{entry['iteration']:4d}  cost {entry['cost']:11.5g}  violation {entry['violation']:9.2e}  "
               f"trust {entry['trust_radius']:8.2e}  mu {entry['penalty']:8.2g}  {verdict}", flush=True)
 
@@ -299,7 +321,7 @@ def _report(entry: dict, callback, verbose: bool) -> None:
 def _stop_reason(history: list[dict], radius: float) -> str:
     """Why SCP stops short of convergence after this iteration ("" to go on)."""
     if radius < 1e-8:
-        return "trust region collapsed"
+        return COLLAPSED
     if _stalled_infeasible(history):
         return (f"stopped: likely infeasible, the l1 violation fell by less than {100 * STALL_DECREASE:g} % "
                 f"in {STALL_WINDOW} accepted steps (now {history[-1]['l1_violation']:.2e})")
