@@ -85,6 +85,42 @@ def test_continuation_stages(atlas, stride):
     assert np.count_nonzero(moved) == 2 * str_tr.N
 
 
+def test_a_stage_that_fails_with_the_momenta_held_is_solved_free_then_pulled_back(atlas, stride, monkeypatch):
+    """solve()'s continuation with a stand-in solver that fails the doorway's last stage while
+    its boundary momenta are held and solves everything else: that stage is solved again with
+    them free, then MOMENTUM_STAGES times with them pulled back in equal steps from the free
+    solution's to the stride's, each from the solution before; the returned problem holds the
+    stride's momenta again."""
+    from types import SimpleNamespace
+
+    from wholebody import trajopt
+
+    str_tr, str_x = stride
+    door = AD.Doorway()
+    last = AD.stages(door)[-1]
+    calls = []
+
+    def fake_solve(tr, x, **options):
+        lower = AD.boundary_momenta(tr, tr.lower)
+        held = bool(np.all(np.isfinite(lower)))
+        calls.append((held, lower.copy(), x))
+        solved = np.array(x, float)
+        solved[tr.layout.idx["k"][0]] += 1.0            # a free solution moves the first knot's H
+        return SimpleNamespace(converged=not (held and len(calls) == len(AD.stages(door))), x=solved)
+
+    monkeypatch.setattr(trajopt, "solve", fake_solve)
+    tr, result, done = AD.solve(str_tr, str_x, door, atlas)
+    stages = len(AD.stages(door))
+    assert len(calls) == stages + 1 + AD.MOMENTUM_STAGES and result.converged
+    assert [s for s, _ in done][-AD.MOMENTUM_STAGES - 2:] == [last] * (AD.MOMENTUM_STAGES + 2)
+    assert calls[stages][0] is False                  # the failed stage again, its momenta free
+    stride_momenta = AD.boundary_momenta(tr, tr.lower)
+    pulled = np.array([c[1] for c in calls[stages + 1:]])
+    gap = np.linalg.norm(pulled - stride_momenta, axis=1)
+    assert np.all(np.diff(gap) < 0) and gap[-1] == pytest.approx(0.0)
+    np.testing.assert_array_equal(AD.boundary_momenta(tr, tr.upper), stride_momenta)
+
+
 def test_boundary_momenta_held_freed_and_refused(atlas, stride):
     """build() holds the COM velocity, H and H' of both ends at the stride's; hold_momenta
     frees them (None) or holds them at given values, and refuses values of the wrong size."""
