@@ -160,18 +160,21 @@ def shifted_stride(stride: Transcription, stride_x: np.ndarray, start_x: float, 
     return seed
 
 
+def _momentum_columns(tr: Transcription) -> np.ndarray:
+    ix = tr.layout.idx
+    return np.concatenate([ix[block][[0, tr.N - 1]].ravel() for block in MOMENTA])
+
+
 def boundary_momenta(tr: Transcription, x: np.ndarray) -> np.ndarray:
     """The COM velocity, the centroidal angular momentum and its rate (MOMENTA) at the first
     and the last knot of x, stacked."""
-    ix = tr.layout.idx
-    return np.concatenate([x[ix[block][[0, tr.N - 1]].ravel()] for block in MOMENTA])
+    return np.asarray(x)[_momentum_columns(tr)]
 
 
 def hold_momenta(tr: Transcription, values: np.ndarray | None) -> None:
     """Fix the boundary momenta to ``values`` (stacked as :func:`boundary_momenta` gives
     them), or free them (None)."""
-    ix = tr.layout.idx
-    cols = np.concatenate([ix[block][[0, tr.N - 1]].ravel() for block in MOMENTA])
+    cols = _momentum_columns(tr)
     if values is not None and np.shape(values) != cols.shape:
         raise DoorError(f"the boundary momenta are {cols.size} numbers, got shape {np.shape(values)}")
     tr.lower[cols] = -np.inf if values is None else values
