@@ -319,9 +319,10 @@ class CollisionModel:
         self._cache: OrderedDict[bytes, tuple] = OrderedDict()
         self._near_bounds: dict[bytes, tuple] = {}      # the last near()'s bounds, see near()
         # the shapes' names and kinds, asked of DART once (each call costs microseconds)
-        self._names = ([n.getName() for n in self.nodes], [f.getName() for f in self.world_frames])
-        self._kinds = ([n.getShape().getType() for n in self.nodes],
-                       [f.getShape().getType() for f in self.world_frames])
+        self._node_names = [n.getName() for n in self.nodes]
+        self._node_kinds = [n.getShape().getType() for n in self.nodes]
+        self._world_names = [f.getName() for f in self.world_frames]
+        self._world_kinds = [f.getShape().getType() for f in self.world_frames]
 
     def _nearby_bodies(self, depth: int) -> set[tuple[int, int]]:
         sk = self.robot.skeleton
@@ -461,12 +462,13 @@ class CollisionModel:
         d = group.distance(self._option, self._result)
         p1 = np.array(self._result.nearestPoint1)
         p2 = np.array(self._result.nearestPoint2)
-        first, second = (0, a), ((0, b) if w is None else (1, w))     # (robot 0 | world 1, index)
-        name1, name2 = (self._names[i][k] for i, k in (first, second))
+        name1 = self._node_names[a]
+        name2, kind2 = ((self._node_names[b], self._node_kinds[b]) if w is None
+                        else (self._world_names[w], self._world_kinds[w]))
         if self._result.shapeFrame1.getName() != name1:
             p1, p2 = p2, p1
         names = self.robot.body_names
-        kinds = tuple(self._kinds[i][k] for i, k in (first, second))
+        kinds = (self._node_kinds[a], kind2)
         box_depth = False
         if kinds == ("BoxShape", "BoxShape") and d < 1e-9:
             # DART's box-box result is no signed distance once they overlap: use the

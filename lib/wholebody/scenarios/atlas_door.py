@@ -160,25 +160,25 @@ def shifted_stride(stride: Transcription, stride_x: np.ndarray, start_x: float, 
     return seed
 
 
-def _momentum_columns(tr: Transcription) -> np.ndarray:
-    ix = tr.layout.idx
-    return np.concatenate([ix[block][[0, tr.N - 1]].ravel() for block in MOMENTA])
-
-
 def boundary_momenta(tr: Transcription, x: np.ndarray) -> np.ndarray:
     """The COM velocity, the centroidal angular momentum and its rate (MOMENTA) at the first
-    and the last knot of x, stacked."""
-    return np.asarray(x)[_momentum_columns(tr)]
+    and the last knot of x, stacked block after block."""
+    ix = tr.layout.idx
+    return np.asarray(x)[np.concatenate([ix[block][[0, tr.N - 1]].ravel() for block in MOMENTA])]
 
 
 def hold_momenta(tr: Transcription, values: np.ndarray | None) -> None:
     """Fix the boundary momenta to ``values`` (stacked as :func:`boundary_momenta` gives
-    them), or free them (None)."""
-    cols = _momentum_columns(tr)
-    if values is not None and np.shape(values) != cols.shape:
-        raise DoorError(f"the boundary momenta are {cols.size} numbers, got shape {np.shape(values)}")
-    tr.lower[cols] = -np.inf if values is None else values
-    tr.upper[cols] = np.inf if values is None else values
+    them), or free them (None), by :meth:`~wholebody.trajopt.transcription.Transcription.
+    add_bound`."""
+    pieces = [(block, k) for block in MOMENTA for k in (0, tr.N - 1)]
+    width = [tr.layout.idx[block].shape[1] for block, _ in pieces]
+    if values is not None and np.shape(values) != (sum(width),):
+        raise DoorError(f"the boundary momenta are {sum(width)} numbers, got shape {np.shape(values)}")
+    start = np.cumsum([0] + width)
+    for (block, k), a, b in zip(pieces, start[:-1], start[1:], strict=True):
+        lower, upper = (-np.inf, np.inf) if values is None else (values[a:b], values[a:b])
+        tr.add_bound(block, k, None, lower, upper)
 
 
 def lengthened(tr: Transcription, x: np.ndarray, end_x: float) -> np.ndarray:

@@ -313,7 +313,7 @@ def _report(entry: dict, callback, verbose: bool) -> None:
     if verbose:
         verdict = "accepted" if entry["accepted"] else "rejected"
         verdict += " (corrected)" if entry["corrected"] else ""
-        verdict += ", trust region collapsed: started again" if entry.get("restarted") else ""
+        verdict += ", trust region collapsed: started again" if entry["restarted"] else ""
         print(f"{entry['iteration']:4d}  cost {entry['cost']:11.5g}  violation {entry['violation']:9.2e}  "
               f"trust {entry['trust_radius']:8.2e}  mu {entry['penalty']:8.2g}  {verdict}", flush=True)
 
