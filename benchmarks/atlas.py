@@ -77,11 +77,11 @@ def run_door(door: AD.Doorway, robot, save: Path | None) -> dict:
     lowest, _ = AD.head_under_beam(robot, traj, door)
     out = plan_record(robot, "scp", result, traj, report, min_distance_m=closest_pair(tr, result.x),
                       head_lowest_under_beam_m=lowest,
-                      stages=[{"end_x": s.end_x, "obstacles": [o.name for o in s.obstacles],
-                               "converged": r.converged,
-                               "solve_s": r.time_s, "iterations": r.iterations} for s, r in done])
-    out["solve_s"] = sum(r.time_s for _, r in done)
-    out["iterations"] = sum(r.iterations for _, r in done)
+                      stages=[{"stage": AD.describe(d.stage, door), "momenta": d.momenta,
+                               "converged": d.result.converged, "solve_s": d.result.time_s,
+                               "iterations": d.result.iterations} for d in done])
+    out["solve_s"] = sum(d.result.time_s for d in done)
+    out["iterations"] = sum(d.result.iterations for d in done)
     print_record("door", out, result, report, f"closest pair {out['min_distance_m']:.4f} m  "
                  f"head under the beam {lowest:.3f} m  ")
     return out

@@ -1,6 +1,8 @@
 """Atlas through the obstructed doorway (Fig. 4): the scene's geometry, its problem, its
-continuation's parts and its bad input. The scene does not converge yet (issue 13,
-``docs/scenes/atlas_door.md``), so nothing here solves it."""
+continuation's parts and its bad input. Nothing here solves it: notebook 06 does, under nbval
+(about 10 minutes, ``docs/scenes/atlas_door.md``)."""
+
+import dataclasses
 
 import numpy as np
 import pytest
@@ -56,11 +58,19 @@ def test_problem_takes_the_stride_ends(atlas, stride):
 
 def test_continuation_stages(atlas, stride):
     """The step lengthened from the stride's own 1 m to END_X with no obstacle, then the
-    obstacles eased in from EASE_DISTANCE away, the last stage the door itself; the first seed
-    is the stride moved to start at start_x, otherwise unchanged."""
+    obstacles eased in from EASE_DISTANCE away, then the doorway: with collision at the knots
+    only and no velocity limit or residual bound (as every stage before), then with collision
+    between knots and the velocity limits, last the door itself; the first seed is the stride
+    moved to start at start_x, otherwise unchanged."""
     door = AD.Doorway()
     stages = AD.stages(door)
-    assert len(stages) == AD.LENGTHEN_STAGES + AD.EASE_STAGES + 1 and stages[-1] is door
+    assert len(stages) == AD.LENGTHEN_STAGES + AD.EASE_STAGES + 3 and stages[-1] is door
+    assert all(s.between == 0 and not s.velocity_limits and s.residual_bound is None for s in stages[:-2])
+    assert stages[-2] == dataclasses.replace(door, residual_bound=None)
+    assert stages[-3].obstacles == door.obstacles and door.between == AD.BETWEEN and door.velocity_limits
+    assert AD.stages(stages[-3])[-1] is stages[-3]     # a knots-only doorway is its own last stage, once
+    assert stages[-3] not in AD.stages(stages[-3])[:-1]
+    stages = stages[:-2]
     ends = [s.end_x for s in stages[:AD.LENGTHEN_STAGES]]
     assert ends[0] > door.start_x + 1.0 and ends[-1] == pytest.approx(AD.END_X) and np.all(np.diff(ends) > 0)
     assert all(s.obstacles == () for s in stages[:AD.LENGTHEN_STAGES])
@@ -96,7 +106,7 @@ def test_a_stage_that_fails_with_the_momenta_held_is_solved_free_then_pulled_bac
     from wholebody import trajopt
 
     str_tr, str_x = stride
-    door = AD.Doorway()
+    door = AD.Doorway(residual_bound=None)      # the residual's rounds call the solver elsewhere
     last = AD.stages(door)[-1]
     calls = []
 
@@ -112,7 +122,9 @@ def test_a_stage_that_fails_with_the_momenta_held_is_solved_free_then_pulled_bac
     tr, result, done = AD.solve(str_tr, str_x, door, atlas)
     stages = len(AD.stages(door))
     assert len(calls) == stages + 1 + AD.MOMENTUM_STAGES and result.converged
-    assert [s for s, _ in done][-AD.MOMENTUM_STAGES - 2:] == [last] * (AD.MOMENTUM_STAGES + 2)
+    assert [d.stage for d in done][-AD.MOMENTUM_STAGES - 2:] == [last] * (AD.MOMENTUM_STAGES + 2)
+    assert [d.momenta for d in done][-AD.MOMENTUM_STAGES - 3:-AD.MOMENTUM_STAGES + 1] == \
+        ["held", "held", "free", f"pulled back 1/{AD.MOMENTUM_STAGES}"]
     assert calls[stages][0] is False                  # the failed stage again, its momenta free
     stride_momenta = AD.boundary_momenta(tr, tr.lower)
     pulled = np.array([c[1] for c in calls[stages + 1:]])
@@ -153,6 +165,7 @@ def test_obstacle_in_the_start_or_end_posture(atlas, stride, where, box_x):
     ({"start_x": float("nan")}, "start_x must be finite, got nan"),
     ({"between": -2}, "between must be an integer >= 0, got -2"),
     ({"max_time": 0.0}, r"max_time must be > 0 s, got 0.0"),
+    ({"residual_bound": 0.0}, r"residual_bound must be > 0 m g or None, got 0.0"),
 ])
 def test_bad_doorway_settings(kwargs, message):
     with pytest.raises(AD.DoorError, match=message):

@@ -32,6 +32,7 @@ def test_schedule_of_the_paper_and_scaled():
     ({"between": -1}, "between must be an integer >= 0 or None, got -1"),
     ({"joint_acceleration": -1e-4}, "joint_acceleration must be a finite weight >= 0, got -0.0001"),
     ({"joint_acceleration": float("inf")}, "joint_acceleration must be a finite weight >= 0, got inf"),
+    ({"posture": "crouch"}, r"unknown posture 'crouch'; postures: \['arms_forward', 'standing'\]"),
 ])
 def test_bad_running_settings(kwargs, message):
     with pytest.raises(AR.RunningError, match=message):
@@ -69,6 +70,29 @@ def test_joint_acceleration_cost_is_passed_on(atlas):
     x[v[3, 6 + 2]] = 1.0                  # one joint's velocity at one knot: two differences of 1
     h0 = AR.Running().period / (tr.N - 1)
     assert 0.5 * np.sum((tr.acc_factor @ x) ** 2) == pytest.approx(2 * h0 * w / h0**2)
+
+
+def test_arms_forward_posture_is_symmetric_clear_and_narrow(atlas):
+    """The doorway's nominal posture: its own mirror image, only the arms moved from standing,
+    every body pair at least 0.05 m apart, and at most 0.33 m to either side of the base
+    (standing: 0.55 m), measured by DART against a wall on each side."""
+    from wholebody.collision import CollisionModel, WorldBox
+    from wholebody.trajopt.gait import Mirror
+
+    standing = AR.Running().nominal(atlas)
+    assert np.array_equal(standing, atlas.nominal_posture())
+    q = AR.Running(posture="arms_forward").nominal(atlas)
+    assert np.allclose(Mirror.from_robot(atlas).coordinates(q)[6:], q[6:], atol=1e-12)
+    moved = [atlas.dof_names[i] for i in np.flatnonzero(q != standing)]
+    assert moved and all("_arm_" in name for name in moved)
+    assert CollisionModel(atlas).min_distance(q) >= 0.05
+
+    def reach(posture, side):       # how far the posture reaches to one side of its base [m]
+        wall = WorldBox("wall", (posture[3], posture[4] + side * 2.0, 1.0), (4.0, 1.0, 4.0))
+        return 1.5 - CollisionModel(atlas, world=[wall], only_between=([], [])).min_distance(posture)
+
+    assert max(reach(q, 1), reach(q, -1)) <= 0.33
+    assert min(reach(standing, 1), reach(standing, -1)) >= 0.5
 
 
 @pytest.fixture(scope="module")

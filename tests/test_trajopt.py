@@ -12,7 +12,7 @@ from wholebody.contact import ContactModelError
 from wholebody.errors import DimensionError
 from wholebody.testing import assert_jacobian_matches_finite_differences
 from wholebody.trajopt import SolverError, costs
-from wholebody.trajopt.scp import solve_scp
+from wholebody.trajopt.scp import RESTARTS, solve_scp
 from wholebody.trajopt.transcription import ContactSchedule, Transcription, TranscriptionError
 from wholebody.verify import verify_trajectory
 
@@ -250,9 +250,10 @@ def test_walking_trot_converges(littledog):
 
 def test_a_stride_ten_times_too_long_fails_early_and_names_the_sets(littledog):
     """The walking trot asked to cover ten strides in one stride's time: SCP stops once the
-    violation has stopped falling over 15 accepted steps (measured: 44 iterations; it ran 147
-    and 850 s on a loaded machine before the stall rule), not converged, naming the violated
-    sets."""
+    violation has stopped falling over 15 accepted steps, starts again from there RESTARTS
+    times, and stops after the last run stalls too (measured: 44 iterations to the first stall,
+    92 in all; it ran 147 and 850 s on a loaded machine before the stall rule), not converged,
+    naming the violated sets."""
     import dataclasses
 
     from wholebody.scenarios import littledog_gaits as gaits
@@ -262,7 +263,8 @@ def test_a_stride_ten_times_too_long_fails_early_and_names_the_sets(littledog):
     result = trajopt.solve(tr, x0)
     print(result.iterations, result.message)
     assert not result.success and not result.converged
-    assert result.iterations <= 60
+    assert result.iterations <= 100
+    assert sum(h["restarted"] for h in result.history) == RESTARTS
     assert "likely infeasible" in result.message and "violated (tolerance 1e-06): " in result.message
     violated = [name for name, value in result.violation.items() if value > 1e-6]
     assert violated and all(name in result.message for name in violated)

@@ -42,6 +42,11 @@ NOTEBOOKS = (
                    ("fig3_atlas_running.png", "05_atlas_running_plan.png", "05_atlas_running.html",
                     "05_atlas_running.npz"),
                    "Fig. 3: Atlas running at 2 m/s with heel-toe contact, flight, gaze, collision avoidance"),
+    FigureNotebook("fig4", "06_atlas_door.ipynb",
+                   ("fig4_atlas_door.png", "06_atlas_door_clearance.png", "06_atlas_door.html",
+                    "06_atlas_door.npz"),
+                   "Fig. 4: Atlas running through a doorway under a tilted beam, the arms forward, "
+                   "collision between knots, the floating-base residual held"),
     FigureNotebook("fig5", "07_monkey_bars.ipynb",
                    ("fig5_monkey_bars.png", "07_landing_contacts.png", "07_hand_wrenches.png",
                     "07_monkey_bars.html", "07_monkey_bars.npz"),

@@ -17,9 +17,10 @@ Adaptations (besides those of :mod:`.atlas_running`, which this scene inherits):
   first and last knots, with H, H' and the COM velocity, as the original did (joint_tol = 0,
   com_tol = 0); the COM height follows from q (r = com(q) in this project);
 * the door stands at x = -0.3 (DOOR_X; the original's obstacle_x_position was 0) and the base
-  ends at x >= 0.3 (END_X), where the original asked x >= 0: the v5 model's backpack reaches
-  0.42 m behind the base, so that the end posture is clear of the beam only from 0.55 m past
-  the door on, and with the door at 0 the step is a leap of 1.6 m (the periodic step is 1 m);
+  ends at x >= 0.4 (END_X), where the original asked x >= 0: the v5 model's backpack reaches
+  0.42 m behind the base, so that the end posture is clear of the beam only from 0.55 to 0.7 m
+  past the door on (with the standing and the arms-forward postures), and with the door at 0
+  the step is a leap of 1.6 m or more (the periodic step is 1 m);
 * it is solved by continuation (:func:`stages`), where the original seeded q linear from the
   start to an end posture at x = 0.5: the periodic half stride shifted to start at -1 (so it
   ends at 0) and SEED_Y towards the beam's high end, the step lengthened to END_X in
@@ -31,6 +32,11 @@ Adaptations (besides those of :mod:`.atlas_running`, which this scene inherits):
 * the periodic half stride it starts from is planned with collision at the knots only (the
   runner ``Running(between=0)``, as the doorway itself): from it the continuation converges
   further (docs/scenes/atlas_door.md), and it is planned in about half the time;
+* the runner holds its arms forward (``Running(posture="arms_forward")``, POSTURE), in the
+  periodic half stride and so at both ends of the step, where the original's runner passed
+  the door with the stride of Fig. 3: the v5 model's standing posture spans 1.235 m across in
+  the stride (the hands 0.62 m out), the opening is 0.83 m, and with it no stage with the
+  obstacles nearer than 0.083 m to their place converged (docs/scenes/atlas_door.md);
 * the collision rows have corner rows (CORNERS: a robot box flat above the ground or along a
   wall makes a pair's distance kink, which collapsed SCP's trust region).
 """
@@ -38,12 +44,14 @@ Adaptations (besides those of :mod:`.atlas_running`, which this scene inherits):
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from typing import NamedTuple
 
 import numpy as np
 
 from .. import kinematics as K
 from ..collision import CollisionModel, WorldBox, WorldCapsule
 from ..robot import Robot, load_robot
+from ..trajopt.torques import RESIDUAL_BOUND, FloatingBaseResidual, solve_with_selected_rows
 from ..trajopt.transcription import Transcription
 from ..verify import verify_trajectory
 from . import atlas_running as AR
@@ -71,9 +79,11 @@ def paper_obstacles(x0: float = 0.0) -> tuple:
 # door on (measured on the periodic plan of atlas_running), and with the door at 0 the step
 # through it is a leap of 1.6 m where the periodic step is 1 m (docs/scenes/atlas_door.md).
 DOOR_X = -0.3
-# [m], the least base x of the last knot: 0.6 m past the door (the original asked x >= 0 with
-# the door at 0).
-END_X = DOOR_X + 0.6
+# [m], the least base x of the last knot: 0.7 m past the door (the original asked x >= 0 with
+# the door at 0). With the arms forward (POSTURE) the end posture's upper torso came within
+# 0.015 to 0.028 m of the beam at 0.6 m past the door, in plans of the periodic stride with
+# slightly different arm angles (docs/scenes/atlas_door.md).
+END_X = DOOR_X + 0.7
 LENGTHEN_STAGES = 1     # see stages()
 # [m], the seed's base and COM moved this much towards the beam's high end (+y), see solve()
 SEED_Y = 0.06
@@ -83,20 +93,30 @@ MOMENTUM_STAGES = 10
 MOMENTA = ("rd", "k", "kd")     # the boundary knots' COM velocity, centroidal angular momentum, its rate
 CORNERS = True          # corner rows for robot shapes near world shapes (see NearestDistances)
 SLOTS = 32              # collision rows per knot
+POSTURE = "arms_forward"    # the runner's nominal posture (atlas_running.POSTURES)
+# Collision configurations between knots in the doorway as stated (the running scene's
+# default); the continuation's stages before it have none, see stages()
+BETWEEN = 3
 
 
 @dataclass(frozen=True)
 class Doorway:
     """The doorway scene: the base starts at ``start_x`` and ends at ``end_x`` or beyond [m];
     ``obstacles`` are world shapes (default: :func:`paper_obstacles`); collision at the knots
-    and at ``between`` configurations in each interval; the runner is ``run`` (by default the
-    periodic half stride with collision at its knots only)."""
+    and at ``between`` configurations in each interval; with ``velocity_limits`` every joint's
+    rate within the model's limit at every knot; with ``residual_bound`` [m g] the whole-body
+    floating-base residual within it (:class:`~wholebody.trajopt.torques.FloatingBaseResidual`,
+    rows where they are needed: :func:`~wholebody.trajopt.torques.solve_with_selected_rows`;
+    None: free); the runner is ``run`` (by default the
+    periodic half stride with collision at its knots only and the arms forward, POSTURE)."""
 
     start_x: float = -1.0
     end_x: float = END_X
     obstacles: tuple = field(default_factory=lambda: paper_obstacles(DOOR_X))
-    between: int = 0
-    run: AR.Running = field(default_factory=lambda: AR.Running(between=0))
+    between: int = BETWEEN
+    velocity_limits: bool = True
+    residual_bound: float | None = RESIDUAL_BOUND
+    run: AR.Running = field(default_factory=lambda: AR.Running(between=0, posture=POSTURE))
     max_time: float = 5.0                   # [s], the original's tf_range = [0, 10 T]
 
     def __post_init__(self):
@@ -109,6 +129,9 @@ class Doorway:
             raise DoorError(f"between must be an integer >= 0, got {self.between}")
         if not (np.isfinite(self.max_time) and self.max_time > 0):
             raise DoorError(f"max_time must be > 0 s, got {self.max_time}")
+        bound = self.residual_bound
+        if bound is not None and not (np.isfinite(bound) and bound > 0):
+            raise DoorError(f"residual_bound must be > 0 m g or None, got {self.residual_bound}")
 
     def beam(self) -> WorldCapsule | None:
         return next((o for o in self.obstacles if o.name == "beam"), None)
@@ -143,6 +166,10 @@ def build(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = No
     tr.add_bound("q", 0, x_dof, None, door.start_x)
     tr.add_bound("q", last, x_dof, door.end_x, None)
     AR.add_collision(tr, door_model(robot, door), door.between, slots=SLOTS, corners=CORNERS)
+    if door.velocity_limits:
+        limits = robot.velocity_limits
+        joints = [i for i in range(6 if robot.has_floating_base else 0, robot.nv) if np.isfinite(limits[i])]
+        tr.add_bound("v", "all", joints, -limits[joints], limits[joints])
     return tr
 
 
@@ -222,12 +249,32 @@ def stages(door: Doorway) -> list[Doorway]:
     """The scenes solved in turn, each from the solution of the one before (a continuation):
     the step lengthened in LENGTHEN_STAGES equal stages from the periodic half stride's own
     length to end_x with no obstacle, then the obstacles eased in from EASE_DISTANCE out of
-    the way in EASE_STAGES stages (:func:`eased`), then the doorway itself."""
+    the way in EASE_STAGES stages (:func:`eased`), then the doorway itself: all of these with
+    collision at the knots only and no velocity limit, then the doorway with ``between`` and
+    ``velocity_limits``, and last with the residual bound too (the doorway as stated; stages
+    equal to the one after are left out). Measured: from the knots-only doorway, the doorway
+    with 3 configurations between knots and the velocity limits converged in 92 iterations
+    (without the limits SCP's trust region collapsed), and from it, with the residual held
+    within 0.2 m g, in 4 rounds of rows (162 iterations); the knots-only plan's residual was
+    6 m g (docs/scenes/atlas_door.md)."""
     first = door.start_x + door.run.stride / 2
     ends = np.linspace(first, door.end_x, LENGTHEN_STAGES + 1)[1:]
     shares = np.linspace(1.0, 0.0, EASE_STAGES + 1)[:-1]
-    return ([replace(door, end_x=float(e), obstacles=()) for e in ends]
-            + [replace(door, obstacles=eased(door.obstacles, s)) for s in shares] + [door])
+    knots_only = replace(door, between=0, velocity_limits=False, residual_bound=None)
+    doorways = [knots_only, replace(door, residual_bound=None), door]
+    return ([replace(knots_only, end_x=float(e), obstacles=()) for e in ends]
+            + [replace(knots_only, obstacles=eased(door.obstacles, s)) for s in shares]
+            + [d for i, d in enumerate(doorways) if d not in doorways[i + 1:]])
+
+
+class StageSolve(NamedTuple):
+    """One solve of the continuation: its stage (None for the periodic half stride), how the
+    boundary momenta were bound ("held" at the stride's, "free", or "pulled back k/n" of the
+    way from free to the stride's; "" for the stride) and the solver's result."""
+
+    stage: Doorway | None
+    momenta: str
+    result: object
 
 
 def solve(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = None,
@@ -239,39 +286,61 @@ def solve(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = No
     steps, each from the solution of the one before: the continuation's plans lean and duck
     with more angular momentum in the flights than the stride has, and with the momenta held
     SCP stopped on the first flight's angular-momentum row, which only a move of every flight
-    knot at once can satisfy (docs/scenes/atlas_door.md). ``callback(stage, result)`` is
-    called after each solve. Returns (transcription of the doorway, its last result,
-    [(stage, result), ...] of every solve)."""
+    knot at once can satisfy (docs/scenes/atlas_door.md). ``callback`` is called with the
+    :class:`StageSolve` of each solve as it ends. Returns (transcription of the doorway, its
+    last result, [StageSolve, ...] of every solve)."""
     from .. import trajopt
 
     door = door or Doorway()
     x = shifted_stride(stride, stride_x, door.start_x, SEED_Y)
     done = []
 
-    def step(stage, tr, x):
-        result = trajopt.solve(tr, x, method=method, progress=False, **options)
-        done.append((stage, result))
-        if callback is not None:
-            callback(stage, result)
-        return result
+    def step(stage, tr, x, momenta):
+        if stage.residual_bound is None:
+            results = [trajopt.solve(tr, x, method=method, progress=False, **options)]
+        else:                                   # the rows added where the residual comes near its bound
+            for old in [c for c in tr.sets if isinstance(c, FloatingBaseResidual)]:
+                tr.remove_set(old)              # a solve of this stage before: its rows chosen afresh
+            residual = FloatingBaseResidual(tr.robot, stage.residual_bound)
+            results = solve_with_selected_rows(tr, x, [residual], method=method, progress=False, **options)[1]
+        for result in results:
+            done.append(StageSolve(stage, momenta, result))
+            if callback is not None:
+                callback(done[-1])
+        return results[-1]
 
     for stage in stages(door):
         tr = build(stride, stride_x, stage, robot)
         x = lengthened(tr, x, stage.end_x)
-        result = step(stage, tr, x)
+        result = step(stage, tr, x, "held")
         if not result.converged:
             held = boundary_momenta(tr, tr.lower)
             hold_momenta(tr, None)
-            result = step(stage, tr, x)
+            result = step(stage, tr, x, "free")
             free = boundary_momenta(tr, result.x)
-            for share in np.linspace(0.0, 1.0, MOMENTUM_STAGES + 1)[1:]:
+            for i in range(1, MOMENTUM_STAGES + 1):
                 if not result.converged:
                     break
+                share = i / MOMENTUM_STAGES
                 hold_momenta(tr, (1 - share) * free + share * held)
-                result = step(stage, tr, result.x)
+                result = step(stage, tr, result.x, f"pulled back {i}/{MOMENTUM_STAGES}")
             hold_momenta(tr, held)          # the stage's problem as stated, whatever the result
         x = result.x
     return tr, result, done
+
+
+def describe(stage: Doorway, door: Doorway | None = None) -> str:
+    """A stage of :func:`stages` in words: where the step ends, and how far its obstacles are
+    out of the way of those of ``door`` (default: the paper's doorway)."""
+    where = f"end x >= {stage.end_x:.3f}"
+    if not stage.obstacles:
+        return where + ", no obstacle"
+    away = stage.beam().start[2] - _beam(door).start[2]
+    if away > 1e-9:
+        return where + f", the obstacles {away:.3f} m out of the way"
+    limits = ", the joints within their velocity limits" if stage.velocity_limits else ""
+    residual = "" if stage.residual_bound is None else f", the residual within {stage.residual_bound} m g"
+    return f"{where}, the doorway, collision at {stage.between} configurations a step{limits}{residual}"
 
 
 def door_model(robot: Robot, door: Doorway) -> CollisionModel:
@@ -330,14 +399,14 @@ def head_under_beam(robot: Robot, traj, door: Doorway | None = None, reach: floa
 def plan(door: Doorway | None = None, robot: Robot | None = None, method: str = AR.METHOD, callback=None,
          **options):
     """The periodic half stride (:func:`.atlas_running.plan`), then the doorway step from it
-    (:func:`solve`); ``callback(stage, result)`` is called after the stride (stage None) and
-    after each stage; ``options`` go to every solve. Returns (door transcription, its result,
-    stride transcription, its result)."""
+    (:func:`solve`); ``callback`` is called with a :class:`StageSolve` after the stride (stage
+    None) and after each solve of the continuation; ``options`` go to every solve. Returns
+    (door transcription, its result, stride transcription, its result)."""
     door = door or Doorway()
     robot = robot or load_robot("atlas")
     stride, stride_result = AR.plan(door.run, robot, method, **options)
     if callback is not None:
-        callback(None, stride_result)
+        callback(StageSolve(None, "", stride_result))
     tr, result, _ = solve(stride, stride_result.x, door, robot, method, callback, **options)
     return tr, result, stride, stride_result
 
@@ -349,19 +418,13 @@ def plan_scene(name: str, method: str = AR.METHOD, report=None, **options):
     if name not in SCENES:
         raise DoorError(f"unknown scene {name!r}; door scenes: {sorted(SCENES)}")
     say = report or (lambda line: None)
+    target = Doorway()
 
-    target = Doorway().beam()
-
-    def line(stage, result):
-        if stage is None:
-            what = "the periodic half stride"
-        elif not stage.obstacles:
-            what = f"stage end x >= {stage.end_x:.3f}, no obstacle"
-        else:
-            away = stage.beam().start[2] - target.start[2]
-            what = f"stage end x >= {stage.end_x:.3f}, " + (f"the obstacles {away:.3f} m out of the way"
-                                                          if away > 1e-9 else "the doorway")
-        say(f"  {what}: {result.status()}, {result.iterations} iterations, {result.time_s:.0f} s, "
+    def line(solved: StageSolve):
+        stage, result = solved.stage, solved.result
+        what = "the periodic half stride" if stage is None else describe(stage, target)
+        how = f" (boundary momenta {solved.momenta})" if solved.momenta else ""
+        say(f"  {what}{how}: {result.status()}, {result.iterations} iterations, {result.time_s:.0f} s, "
             f"largest violation {result.max_violation:.1e}")
 
     tr, result, _, _ = plan(method=method, callback=line, **options)

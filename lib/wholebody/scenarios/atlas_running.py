@@ -19,7 +19,8 @@ Adaptations from the original's Atlas v3 (34 DOF) to this project's Atlas v5 (36
 * the gaze on ``head_camera``'s viewing axis (its z axis, optical convention) within 15 degrees
   of world +x, where the original used the head link's x axis;
 * the nominal posture is the v5 model's standing posture (arms down and out, knees bent 0.9
-  rad), not v3's qstar: the posture cost pulls toward it;
+  rad), not v3's qstar: the posture cost pulls toward it (``Running.posture``; the doorway's
+  runner holds its arms forward instead, POSTURES);
 * forces are scheduled on the toe from the first toe knot after touch-down and on the heel from
   the first heel knot after touch-down, as in the original (active_knot = in_stance(2:end)):
   with backward Euler the force of knot k acts over the interval before it, which at the
@@ -72,6 +73,19 @@ SWING_BASE = 0.08                       # [m], the swing sole's height at lift-o
 SWING_LIFT = 0.15                       # [m], the initial guess's swing-foot arc
 FORCE_WEIGHT = 1e-3                     # Q_force (see docs/scenes/atlas_running.md)
 BACK_WEIGHT = 100.0                     # Q on the back joints (see docs/scenes/atlas_running.md)
+# The runner's nominal postures (Running.posture): the model's standing posture with these
+# joints changed, the left arm's as given and the right arm's their mirror image. The posture
+# cost pulls towards it and the initial guess starts from it. "standing" spans 1.1 m across
+# (arms down and out; 1.235 m in the stride's plans); "arms_forward" holds the arms forward,
+# elbows bent, the hands 0.6 m in front of the base and 0.15 m above it: 0.64 m across, the
+# narrowest posture that a random search of the left arm's joints found with the hands in
+# front, between 0.15 and 0.35 m above the base, and every body pair 0.05 m apart (the
+# doorway's opening is 0.83 m, docs/scenes/atlas_door.md).
+POSTURES = {
+    "standing": {},
+    "arms_forward": {"l_arm_shz": -1.5708, "l_arm_shx": -1.3428, "l_arm_ely": 0.2002, "l_arm_elx": 1.3951,
+                     "l_arm_uwy": 0.5507, "l_arm_mwx": -0.2961, "l_arm_lwy": -0.3601},
+}
 # The solver this scene is planned with: SCP converges from the kinematic guess with the
 # collision rows of add_collision (measured in docs/scenes/atlas_running.md).
 METHOD = "scp"
@@ -91,13 +105,15 @@ class Running:
     foot touch the stance foot between knots 10 and 11 (1-based; -0.6 mm); 1 took 117 (145 s, 26.6 mm);
     3 took 87 (122 to 204 s, 26.8 mm); 7 took 110 (356 s, 30.0 mm). ``joint_acceleration``: the
     weight of the optional joint-acceleration cost (Transcription's Q_joint_acc; 0, the paper's
-    costs, by default; measured in docs/scenes/atlas_running.md)."""
+    costs, by default; measured in docs/scenes/atlas_running.md). ``posture``: the nominal
+    posture, a name of POSTURES."""
 
     speed: float = 2.0
     stride: float = 2.0
     num_knots: int = REFERENCE_KNOTS
     between: int | None = 3
     joint_acceleration: float = 0.0
+    posture: str = "standing"
 
     def __post_init__(self):
         for name in ("speed", "stride"):
@@ -115,6 +131,20 @@ class Running:
         if not (np.isfinite(self.joint_acceleration) and self.joint_acceleration >= 0):
             raise RunningError(f"joint_acceleration must be a finite weight >= 0, "
                                f"got {self.joint_acceleration}")
+        if self.posture not in POSTURES:
+            raise RunningError(f"unknown posture {self.posture!r}; postures: {sorted(POSTURES)}")
+
+    def nominal(self, robot: Robot) -> np.ndarray:
+        """q of the nominal posture: the robot's standing posture with the joints of
+        POSTURES[posture], the right arm's the mirror image of the left's."""
+        q = robot.nominal_posture()
+        for name, value in POSTURES[self.posture].items():
+            q[robot.dof_index(name)] = value
+        mirrored = Mirror.from_robot(robot).coordinates(q)
+        for name in POSTURES[self.posture]:
+            other = robot.dof_index(other_side(name))
+            q[other] = mirrored[other]
+        return q
 
     @property
     def period(self) -> float:
@@ -157,7 +187,7 @@ def build(run: Running | str | None = None, robot: Robot | None = None):
     _half_periodicity(tr, robot)
     if run.between is not None:
         add_collision(tr, collision_model(robot), run.between)
-    return tr, initial_guess(tr, run, table, robot.nominal_posture())
+    return tr, initial_guess(tr, run, table, run.nominal(robot))
 
 
 def running_problem(run: Running, robot: Robot, total_time) -> tuple[Transcription, PhaseTable]:
@@ -168,7 +198,7 @@ def running_problem(run: Running, robot: Robot, total_time) -> tuple[Transcripti
     table = run.table()
     tr = Transcription(robot, n, table.schedule(), (T / (2 * n), 2 * T / n), total_time, mu=MU,
                        clearance=_clearance(run, table),
-                       q_nominal=robot.nominal_posture(), Q=_posture_weights(robot),
+                       q_nominal=run.nominal(robot), Q=_posture_weights(robot),
                        Qv=_velocity_weights(robot), Q_comddot=1.0, Q_force=FORCE_WEIGHT,
                        Q_joint_acc=run.joint_acceleration)
     touchdown = {p: table.spans[p][0] - 1 for p in TOES + HEELS}

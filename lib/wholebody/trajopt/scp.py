@@ -222,13 +222,16 @@ class CvxpySubproblem:
         return np.asarray(self._x.value), float(self._model_cost.value) + mu * penalty, penalty
 
 
-# Where the trust region collapses short of feasibility, SCP starts again from that point with
-# the initial trust radius and penalty weight, at most this many times (within max_iterations).
-# Measured on the Atlas running half stride at N = 40: the trust region collapsed after 215
-# iterations, 3.5e-3 off in the angular-momentum integration with the penalty weight at its
-# 1e5 cap; started again from there, SCP converged in 35 iterations (58 s).
+# Where SCP stops short of feasibility (its trust region collapsed, or the l1 violation stalled),
+# it starts again from that point with the initial trust radius and penalty weight, at most this
+# many times (within max_iterations). Measured on the Atlas running half stride at N = 40: the
+# trust region collapsed after 215 iterations, 3.5e-3 off in the angular-momentum integration
+# with the penalty weight at its 1e5 cap; started again from there, SCP converged in 35
+# iterations (58 s). The half stride with the arms forward (atlas_running.POSTURES) stalled
+# after 166 iterations, 1.4e-3 off in the same rows; started again, it converged in 47.
 RESTARTS = 2
 COLLAPSED = "trust region collapsed"
+STALLED = "stopped: likely infeasible"
 
 
 def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: float = 1e-6,
@@ -241,7 +244,7 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
     Stops when every constraint set is within ``tolerance`` and an accepted step changed the
     (scaled) merit by less than ``optimality`` relative to its value (converged); when the
     l1 violation has stopped falling far from feasibility (a likely infeasible problem, see
-    :func:`_stalled_infeasible`); when the trust region collapses for the ``restarts`` + 1-th
+    :func:`_stalled_infeasible`) or the trust region collapses, for the ``restarts`` + 1-th
     time (before that, SCP goes on from the same point with ``trust_radius`` and ``penalty``
     again, RESTARTS); or at ``max_iterations`` (all runs together). ``callback`` receives
     each iteration's history entry (``restarted`` is True on the iteration after which SCP
@@ -294,7 +297,7 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
                         "restarted": False})
         converged = worst <= tolerance and accepted and abs(actual) <= optimality * (1 + abs(merit0))
         stop = "converged" if converged else _stop_reason(history[since:], radius)
-        if stop == COLLAPSED and restarts_left:
+        if stop.startswith((COLLAPSED, STALLED)) and restarts_left:
             restarts_left -= 1
             radius, mu, since, stop = trust_radius, penalty, len(history), ""
             history[-1]["restarted"] = True
@@ -313,7 +316,7 @@ def _report(entry: dict, callback, verbose: bool) -> None:
     if verbose:
         verdict = "accepted" if entry["accepted"] else "rejected"
         verdict += " (corrected)" if entry["corrected"] else ""
-        verdict += ", trust region collapsed: started again" if entry["restarted"] else ""
+        verdict += ", stopped short: started again" if entry["restarted"] else ""
         print(f"{entry['iteration']:4d}  cost {entry['cost']:11.5g}  violation {entry['violation']:9.2e}  "
               f"trust {entry['trust_radius']:8.2e}  mu {entry['penalty']:8.2g}  {verdict}", flush=True)
 
@@ -323,7 +326,7 @@ def _stop_reason(history: list[dict], radius: float) -> str:
     if radius < 1e-8:
         return COLLAPSED
     if _stalled_infeasible(history):
-        return (f"stopped: likely infeasible, the l1 violation fell by less than {100 * STALL_DECREASE:g} % "
+        return (f"{STALLED}, the l1 violation fell by less than {100 * STALL_DECREASE:g} % "
                 f"in {STALL_WINDOW} accepted steps (now {history[-1]['l1_violation']:.2e})")
     return ""
 
