@@ -1,6 +1,6 @@
 """Atlas through the obstructed doorway (Fig. 4): the scene's geometry, its problem, its
 continuation's parts and its bad input. Nothing here solves it: notebook 06 does, under nbval
-(about 10 minutes, ``docs/scenes/atlas_door.md``)."""
+(about 14 minutes, ``docs/scenes/atlas_door.md``)."""
 
 import dataclasses
 
