@@ -160,9 +160,7 @@ def build(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = No
     rest = [i for i in range(robot.nq) if i not in planar]
     for k in (0, last):
         tr.add_bound("q", k, rest, q[k, rest], q[k, rest])
-        for block in ("rd", "k", "kd"):
-            value = L.get(stride_x, block)[k]
-            tr.add_bound(block, k, None, value, value)
+    hold_momenta(tr, boundary_momenta(stride, stride_x))
     tr.add_bound("q", 0, x_dof, None, door.start_x)
     tr.add_bound("q", last, x_dof, door.end_x, None)
     AR.add_collision(tr, door_model(robot, door), door.between, slots=SLOTS, corners=CORNERS)
