@@ -7,12 +7,14 @@ the joint-torque limits; SCP only), each stage a scene row, the landing with its
 complementarity figures, and the landing with the original's schedule beside it.
 
     python benchmarks/atlas.py [--scene running|door|monkey_bars|monkey_bars_landing|salmon_ladder]
-                               [--method scp|ipopt] [--knots N] [--between K] [--save DIR]
+                               [--method scp|ipopt] [--knots N [N ...]] [--between K] [--save DIR]
 
 The last line is one JSON object: {"scenes": {NAME: {"converged", "solve_s", "iterations",
 "max_violation", "cost", "flight_knots", "base_residual_mg", "min_distance_m",
 "certificate_passed", "method", "ipopt": {the same keys}}}}: the top-level figures are the
 scene's solver's (SCP, ``atlas_running.METHOD``), ``ipopt`` holds IPOPT's from the same guess.
+``--knots 20 40`` plans the running scene at both N (rows "running" and "running_N40"): the
+fidelity check, the floating-base residual at N = 40 below the one at N = 20.
 ``min_distance_m`` is the closest pair of the scene's collision models over the knots (and the
 interpolated configurations when the scene has them); ``base_residual_mg`` the plan
 certificate's whole-body floating-base residual.
@@ -141,7 +143,8 @@ def main():
                         default="running")
     parser.add_argument("--method", choices=["scp", "ipopt"], help="only this solver (default: both)")
     parser.add_argument("--ipopt-iterations", type=int, default=2000, help="IPOPT's iteration limit")
-    parser.add_argument("--knots", type=int, default=AR.REFERENCE_KNOTS)
+    parser.add_argument("--knots", type=int, nargs="+", default=[AR.REFERENCE_KNOTS],
+                        help="the running scene at each of these N (a row each: running, running_N40, ...)")
     parser.add_argument("--between", type=int,
                         help="collision configurations per interval (default: the scene's, "
                              f"running {AR.Running().between}, door {AD.Doorway().between})")
@@ -161,12 +164,15 @@ def main():
         door = AD.Doorway() if args.between is None else AD.Doorway(between=args.between)
         print(json.dumps({"scenes": {"door": run_door(door, robot, args.save)}}))
         return
-    scene = AR.Running(num_knots=args.knots, **({} if args.between is None else {"between": args.between}))
-    out = run(scene, args.method or AR.METHOD, robot, args.save, args.ipopt_iterations)
-    if args.method is None:
-        other = "ipopt" if AR.METHOD == "scp" else "scp"
-        out[other] = run(scene, other, robot, args.save, args.ipopt_iterations)
-    print(json.dumps({"scenes": {args.scene: out}}))
+    rows = {}
+    for n in args.knots:
+        scene = AR.Running(num_knots=n, **({} if args.between is None else {"between": args.between}))
+        out = run(scene, args.method or AR.METHOD, robot, args.save, args.ipopt_iterations)
+        if args.method is None:
+            other = "ipopt" if AR.METHOD == "scp" else "scp"
+            out[other] = run(scene, other, robot, args.save, args.ipopt_iterations)
+        rows[args.scene if n == AR.REFERENCE_KNOTS else f"{args.scene}_N{n}"] = out
+    print(json.dumps({"scenes": rows}))
 
 
 if __name__ == "__main__":

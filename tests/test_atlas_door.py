@@ -96,39 +96,44 @@ def test_continuation_stages(atlas, stride):
 
 
 def test_a_stage_that_fails_with_the_momenta_held_is_solved_free_then_pulled_back(atlas, stride, monkeypatch):
-    """solve()'s continuation with a stand-in solver that fails the doorway's last stage while
-    its boundary momenta are held and solves everything else: that stage is solved again with
-    them free, then MOMENTUM_STAGES times with them pulled back in equal steps from the free
-    solution's to the stride's, each from the solution before; the returned problem holds the
+    """solve()'s continuation with a stand-in solver that fails the doorway's last stage the
+    first time (its boundary momenta held) and solves everything else: that stage is solved
+    again with them free, then MOMENTUM_STAGES times with them pulled back in equal steps from
+    the free solution's to the stride's, each from the solution before; the knots-only doorway
+    (held_first false) starts free and is pulled back alike; the returned problem holds the
     stride's momenta again."""
     from types import SimpleNamespace
 
     from wholebody import trajopt
+    from wholebody.trajopt.sets import InterpolatedCollision
 
     str_tr, str_x = stride
     door = AD.Doorway(residual_bound=None)      # the residual's rounds call the solver elsewhere
-    last = AD.stages(door)[-1]
+    stages = AD.stages(door)
+    knots_only, last = stages[-2:]
+    assert [AD.held_first(s, door) for s in stages] == [True] * (len(stages) - 2) + [False, True]
     calls = []
 
     def fake_solve(tr, x, **options):
         lower = AD.boundary_momenta(tr, tr.lower)
-        held = bool(np.all(np.isfinite(lower)))
-        calls.append((held, lower.copy(), x))
+        is_last = any(isinstance(c, InterpolatedCollision) for c in tr.sets)
+        first_of_last = is_last and not any(c[2] for c in calls)
+        calls.append((bool(np.all(np.isfinite(lower))), lower.copy(), is_last))
         solved = np.array(x, float)
         solved[tr.layout.idx["k"][0]] += 1.0            # a free solution moves the first knot's H
-        return SimpleNamespace(converged=not (held and len(calls) == len(AD.stages(door))), x=solved)
+        return SimpleNamespace(converged=not first_of_last, x=solved)
 
     monkeypatch.setattr(trajopt, "solve", fake_solve)
     tr, result, done = AD.solve(str_tr, str_x, door, atlas)
-    stages = len(AD.stages(door))
-    assert len(calls) == stages + 1 + AD.MOMENTUM_STAGES and result.converged
-    assert [d.stage for d in done][-AD.MOMENTUM_STAGES - 2:] == [last] * (AD.MOMENTUM_STAGES + 2)
-    assert [d.momenta for d in done][-AD.MOMENTUM_STAGES - 3:-AD.MOMENTUM_STAGES + 1] == \
-        ["held", "held", "free", f"pulled back 1/{AD.MOMENTUM_STAGES}"]
-    assert calls[stages][0] is False                  # the failed stage again, its momenta free
+    m = AD.MOMENTUM_STAGES
+    assert len(calls) == len(stages) + 1 + 2 * m and result.converged
+    pulled = [f"pulled back {i}/{m}" for i in range(1, m + 1)]
+    assert [d.momenta for d in done if d.stage == knots_only] == ["free"] + pulled
+    assert [d.momenta for d in done if d.stage == last] == ["held", "free"] + pulled
+    assert [held for held, _, is_last in calls if is_last] == [True, False] + [True] * m
     stride_momenta = AD.boundary_momenta(tr, tr.lower)
-    pulled = np.array([c[1] for c in calls[stages + 1:]])
-    gap = np.linalg.norm(pulled - stride_momenta, axis=1)
+    pulled_back = np.array([c[1] for c in calls[-m:]])
+    gap = np.linalg.norm(pulled_back - stride_momenta, axis=1)
     assert np.all(np.diff(gap) < 0) and gap[-1] == pytest.approx(0.0)
     np.testing.assert_array_equal(AD.boundary_momenta(tr, tr.upper), stride_momenta)
 

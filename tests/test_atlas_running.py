@@ -32,6 +32,8 @@ def test_schedule_of_the_paper_and_scaled():
     ({"between": -1}, "between must be an integer >= 0 or None, got -1"),
     ({"joint_acceleration": -1e-4}, "joint_acceleration must be a finite weight >= 0, got -0.0001"),
     ({"joint_acceleration": float("inf")}, "joint_acceleration must be a finite weight >= 0, got inf"),
+    ({"acceleration_limit": 0.0}, r"acceleration_limit must be > 0 rad/s\^2 or None, got 0.0"),
+    ({"acceleration_limit": float("nan")}, r"acceleration_limit must be > 0 rad/s\^2 or None, got nan"),
     ({"posture": "crouch"}, r"unknown posture 'crouch'; postures: \['arms_forward', 'standing'\]"),
 ])
 def test_bad_running_settings(kwargs, message):
@@ -46,7 +48,8 @@ def test_unknown_scene_lists_the_scenes(atlas):
 
 def test_problem_has_the_facts_of_the_scene(atlas):
     """Built without collision (fast): neck frozen, gaze set, half-periodic ties on q (not the
-    forward position) and v, forces zero at the touch-down knot, the COM's start and end."""
+    forward position) and v, forces zero at the touch-down knot, the COM's start and end, the
+    joints' acceleration limits (none with acceleration_limit=None)."""
     tr, x0 = AR.build(AR.Running(between=None), atlas)
     neck = tr.layout.idx["q"][:, atlas.dof_index("neck_ay")]
     assert np.all(tr.lower[neck] == 0) and np.all(tr.upper[neck] == 0)
@@ -57,6 +60,10 @@ def test_problem_has_the_facts_of_the_scene(atlas):
     assert ties.rows(x0).size == 2 * atlas.nq - 1
     assert tr.linear_set("half a stride ahead").rows(x0).size == 1
     assert tr.acc_factor.shape[0] == 0            # the paper's costs: no joint-acceleration term
+    limits = tr.linear_set("joint acceleration limits")     # this project's: accelerations bounded
+    assert limits.rows(x0).size == 2 * (tr.N - 1) * (atlas.nv - 6)
+    free, _ = AR.build(AR.Running(between=None, acceleration_limit=None), atlas)
+    assert "joint acceleration limits" not in free.linear_names()
 
 
 def test_joint_acceleration_cost_is_passed_on(atlas):

@@ -314,6 +314,50 @@ def test_joint_acceleration_cost_gradient_and_solvers(littledog):
         lift_one_foot(littledog, Q_joint_acc=-1.0)
 
 
+def test_distance_constraints_list_a_check_once(littledog):
+    """A collision constraint held at the knots and between them is one certificate row: the
+    rows between knots check the same pairs against the same d_min (judged there by
+    violation()); a constraint of another name is a row of its own."""
+    from wholebody.collision import CollisionModel
+    from wholebody.constraints import NearestDistances
+
+    tr, x0 = lift_one_foot(littledog, n=4)
+    legs = CollisionModel(littledog, only_between=(["front_left_lower_leg"], ["back_left_lower_leg"]))
+    at_knots = NearestDistances(legs, 0.01, slots=2, name="legs apart")
+    tr.add_constraint(at_knots, range(tr.N))
+    tr.add_interpolated_collision(NearestDistances(legs, 0.01, slots=1, name="legs apart"), per_interval=2)
+    other = NearestDistances(legs, 0.02, slots=1, name="legs far apart")
+    tr.add_constraint(other, range(tr.N))
+    assert tr.distance_constraints() == [at_knots, other]
+    assert {"legs apart", "legs apart (between knots)", "legs far apart"} <= set(tr.violation(x0))
+
+
+def test_joint_acceleration_limits_bound_the_backward_differences(littledog):
+    """add_joint_acceleration_limits: |v_{k+1,j} - v_{k,j}| <= a_j h_k for every joint and
+    interval (2 rows each), the base free; a plan at the limit passes, one a hair beyond fails;
+    SCP's plan keeps them; a bad limit names itself."""
+    tr, x0 = lift_one_foot(littledog, n=4)
+    joints = littledog.nv - littledog.base_dofs
+    limits = np.linspace(50.0, 80.0, joints)
+    rows = tr.add_joint_acceleration_limits(limits)
+    assert rows.rows(x0).size == 2 * (tr.N - 1) * joints
+    v, h = tr.layout.idx["v"], tr.layout.idx["h"][:, 0]
+    x = x0.copy()
+    x[h] = 0.05
+    x[v[2, littledog.base_dofs:]] = limits * 0.05           # knot 2 at the limit after knot 1 (at rest)
+    x[v[2, :littledog.base_dofs]] = 1e3                     # the base's own rates are not bounded
+    assert rows.violation(x) <= 1e-12
+    x[v[2, littledog.base_dofs + 3]] += 1e-3
+    assert rows.violation(x) == pytest.approx(1e-3)
+    result = trajopt.solve(tr, x0, method="scp", progress=False)
+    assert result.success and rows.violation(result.x) <= 1e-6
+    dv = np.diff(tr.layout.get(result.x, "v")[:, littledog.base_dofs:], axis=0)
+    assert np.all(np.abs(dv) <= limits * tr.layout.get(result.x, "h") + 1e-6)
+    for bad in (0.0, -1.0, np.inf, np.ones(joints + 1)):
+        with pytest.raises(TranscriptionError, match=f"one value or {joints} values"):
+            tr.add_joint_acceleration_limits(bad)
+
+
 def test_swing_clearance_per_knot_and_its_bad_input(littledog):
     """A (points x knots) clearance array sets the swing rows knot by knot; the gaits' profile
     ramps from 0 next to a stance to the full height (the same profile in time at 2N knots)."""

@@ -23,7 +23,7 @@ def joint_power(robot: Robot, traj) -> np.ndarray:
     """(N - 1,) the joints' absolute mechanical power sum_j |tau_j qdot_j| [W] at knots
     1..N-1 (the knots whose accelerations backward differences give)."""
     traj.check_robot(robot)
-    nb = 6 if robot.has_floating_base else 0
+    nb = robot.base_dofs
     power = np.zeros(traj.num_knots - 1)
     for k, result in knot_inverse_dynamics(robot, traj):
         power[k - 1] = float(np.abs(result.joint_torques * traj.v[k, nb:]).sum())

@@ -313,7 +313,7 @@ def random_seed(robot: Robot, rng: np.random.Generator, q_nominal, spread: float
     half range (within limits), the base shifted by up to 0.1 m and turned by up to 0.3 rad
     about the vertical."""
     q = np.array(q_nominal, dtype=float)
-    start = 6 if robot.has_floating_base else 0
+    start = robot.base_dofs
     lo, hi = robot.position_lower[start:], robot.position_upper[start:]
     half = np.where(np.isfinite(hi - lo), 0.5 * (hi - lo), np.pi)
     q[start:] = np.clip(q[start:] + spread * half * rng.uniform(-1, 1, size=half.size), lo, hi)

@@ -124,6 +124,8 @@ class Robot:
         skeleton.setGravity(GRAVITY)
         root = skeleton.getRootJoint()
         self.has_floating_base = root.getType() == "FreeJoint"
+        # the floating base's coordinates (the first 6, rotation then translation; 0 if fixed)
+        self.base_dofs = 6 if self.has_floating_base else 0
         if self.has_floating_base:
             root.setName("floating_base", True)
         self.nq = skeleton.getNumDofs()

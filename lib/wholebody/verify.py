@@ -91,7 +91,7 @@ def inverse_dynamics(robot: Robot, q, v, vdot,
         sk.clearExternalForces()
         sk.setVelocities(np.zeros(robot.nv))
         sk.setAccelerations(np.zeros(robot.nv))
-    nb = 6 if robot.has_floating_base else 0
+    nb = robot.base_dofs
     return InverseDynamicsResult(tau, tau[:nb].copy(), tau[nb:].copy(), robot.dof_names[nb:])
 
 
@@ -204,7 +204,7 @@ def verify_trajectory(robot: Robot, traj, mu: float | None = None, stance=None, 
     residual, torques = _whole_body(robot, traj)
     rows.append(CheckRow("inverse dynamics floating-base residual", residual, "m g", residual_threshold,
                          "vdot by backward difference"))
-    nb = 6 if robot.has_floating_base else 0
+    nb = robot.base_dofs
     names, limits = robot.dof_names[nb:], robot.effort_limits[nb:]
     rows.append(_torque_row(robot.name, names, limits, torques, tolerance))
     joint = {nm: (float(t), float(lim)) for nm, t, lim in zip(names, torques, limits, strict=True)}
@@ -435,7 +435,7 @@ def knot_inverse_dynamics(robot: Robot, traj):
 
 def _whole_body(robot, traj) -> tuple[float, np.ndarray]:
     """(largest floating-base residual [m g] at knots 1..N-1, largest |torque| per joint [N m])."""
-    nb = 6 if robot.has_floating_base else 0
+    nb = robot.base_dofs
     residual, torques = 0.0, np.zeros(robot.nv - nb)
     for _, result in knot_inverse_dynamics(robot, traj):
         residual = max(residual, float(np.abs(result.base_residual).max()))

@@ -12,7 +12,7 @@ from .base import Constraint, ConstraintError, SingleKnotConstraint
 
 def _indices(robot: Robot, joints) -> np.ndarray:
     if joints is None:
-        start = 6 if robot.has_floating_base else 0
+        start = robot.base_dofs
         return np.arange(start, robot.nq)
     return np.array([robot.dof_index(j) for j in joints], dtype=int)
 

@@ -88,8 +88,10 @@ LENGTHEN_STAGES = 1     # see stages()
 # [m], the seed's base and COM moved this much towards the beam's high end (+y), see solve()
 SEED_Y = 0.06
 # The boundary momenta pulled back from free to the stride's in this many equal steps when a
-# stage fails with them held (see solve)
-MOMENTUM_STAGES = 10
+# stage fails with them held (see solve). Measured on the knots-only doorway, side by side with
+# another solve: 10 steps took 260 s (30-45 iterations each), 5 steps 140 s (35-48 each), and
+# 1 step did not converge (300 iterations, 1.3e-4 off; docs/scenes/atlas_door.md)
+MOMENTUM_STAGES = 5
 MOMENTA = ("rd", "k", "kd")     # the boundary knots' COM velocity, centroidal angular momentum, its rate
 CORNERS = True          # corner rows for robot shapes near world shapes (see NearestDistances)
 SLOTS = 32              # collision rows per knot
@@ -108,7 +110,8 @@ class Doorway:
     floating-base residual within it (:class:`~wholebody.trajopt.torques.FloatingBaseResidual`,
     rows where they are needed: :func:`~wholebody.trajopt.torques.solve_with_selected_rows`;
     None: free); the runner is ``run`` (by default the
-    periodic half stride with collision at its knots only and the arms forward, POSTURE)."""
+    periodic half stride with collision at its knots only, the arms forward, POSTURE, and no
+    joint acceleration limit: the continuation of :func:`stages` was measured without it)."""
 
     start_x: float = -1.0
     end_x: float = END_X
@@ -116,7 +119,8 @@ class Doorway:
     between: int = BETWEEN
     velocity_limits: bool = True
     residual_bound: float | None = RESIDUAL_BOUND
-    run: AR.Running = field(default_factory=lambda: AR.Running(between=0, posture=POSTURE))
+    run: AR.Running = field(default_factory=lambda: AR.Running(between=0, posture=POSTURE,
+                                                               acceleration_limit=None))
     max_time: float = 5.0                   # [s], the original's tf_range = [0, 10 T]
 
     def __post_init__(self):
@@ -166,7 +170,7 @@ def build(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = No
     AR.add_collision(tr, door_model(robot, door), door.between, slots=SLOTS, corners=CORNERS)
     if door.velocity_limits:
         limits = robot.velocity_limits
-        joints = [i for i in range(6 if robot.has_floating_base else 0, robot.nv) if np.isfinite(limits[i])]
+        joints = [i for i in range(robot.base_dofs, robot.nv) if np.isfinite(limits[i])]
         tr.add_bound("v", "all", joints, -limits[joints], limits[joints])
     return tr
 
@@ -284,7 +288,8 @@ def solve(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = No
     steps, each from the solution of the one before: the continuation's plans lean and duck
     with more angular momentum in the flights than the stride has, and with the momenta held
     SCP stopped on the first flight's angular-momentum row, which only a move of every flight
-    knot at once can satisfy (docs/scenes/atlas_door.md). ``callback`` is called with the
+    knot at once can satisfy (docs/scenes/atlas_door.md). The stage where that always happened
+    starts with them free (:func:`held_first`). ``callback`` is called with the
     :class:`StageSolve` of each solve as it ends. Returns (transcription of the doorway, its
     last result, [StageSolve, ...] of every solve)."""
     from .. import trajopt
@@ -310,8 +315,8 @@ def solve(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = No
     for stage in stages(door):
         tr = build(stride, stride_x, stage, robot)
         x = lengthened(tr, x, stage.end_x)
-        result = step(stage, tr, x, "held")
-        if not result.converged:
+        result = step(stage, tr, x, "held") if held_first(stage, door) else None
+        if result is None or not result.converged:
             held = boundary_momenta(tr, tr.lower)
             hold_momenta(tr, None)
             result = step(stage, tr, x, "free")
@@ -325,6 +330,14 @@ def solve(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = No
             hold_momenta(tr, held)          # the stage's problem as stated, whatever the result
         x = result.x
     return tr, result, done
+
+
+def held_first(stage: Doorway, door: Doorway) -> bool:
+    """Whether :func:`solve` tries ``stage`` with the boundary momenta held before it frees
+    them: every stage but the first with the doorway's own obstacles at the knots only, where
+    with them held SCP never converged (300 iterations in each of three runs, 162 to 194 s;
+    free, 63 to 136 iterations; docs/scenes/atlas_door.md)."""
+    return not (stage.obstacles == door.obstacles and stage.between == 0)
 
 
 def describe(stage: Doorway, door: Doorway | None = None) -> str:

@@ -28,6 +28,10 @@ Adaptations from the original's Atlas v3 (34 DOF) to this project's Atlas v5 (36
 * the COM is r = com(q) and both momenta are integrated (this project's "momentum" scheme), so
   the half-periodicity on q and v ties the COM velocity, H and (in flight, where it is 0) H'
   too; the original tied those separately;
+* every joint's acceleration is held within ACCELERATION_LIMIT (500 rad/s^2) at every step,
+  which the original did not have: without it the landing foot slaps flat within one step
+  whatever N is, and the DART floating-base residual of the plan grows with N where it should
+  shrink (docs/scenes/atlas_running.md);
 * collision avoidance is stated as the nearest pairs' distances, each >= d_min
   (:class:`~wholebody.constraints.NearestDistances`, see :func:`add_collision`), where the
   original folded every pair into one hinge-penalty row: the same set, which SCP can
@@ -73,6 +77,8 @@ SWING_BASE = 0.08                       # [m], the swing sole's height at lift-o
 SWING_LIFT = 0.15                       # [m], the initial guess's swing-foot arc
 FORCE_WEIGHT = 1e-3                     # Q_force (see docs/scenes/atlas_running.md)
 BACK_WEIGHT = 100.0                     # Q on the back joints (see docs/scenes/atlas_running.md)
+# [rad/s^2], every joint's acceleration within it (Running.acceleration_limit): see running_problem
+ACCELERATION_LIMIT = 500.0
 # The runner's nominal postures (Running.posture): the model's standing posture with these
 # joints changed, the left arm's as given and the right arm's their mirror image. The posture
 # cost pulls towards it and the initial guess starts from it. "standing" spans 1.1 m across
@@ -106,7 +112,11 @@ class Running:
     3 took 87 (122 to 204 s, 26.8 mm); 7 took 110 (356 s, 30.0 mm). ``joint_acceleration``: the
     weight of the optional joint-acceleration cost (Transcription's Q_joint_acc; 0, the paper's
     costs, by default; measured in docs/scenes/atlas_running.md). ``posture``: the nominal
-    posture, a name of POSTURES."""
+    posture, a name of POSTURES. ``acceleration_limit`` [rad/s^2]: every joint's acceleration
+    within it at every step (:meth:`~wholebody.trajopt.transcription.Transcription.
+    add_joint_acceleration_limits`; None: free), ACCELERATION_LIMIT by default, this project's
+    addition: without it the landing foot slaps flat within one step, at any N, and the plan's
+    rigid-body residual does not shrink with N (docs/scenes/atlas_running.md)."""
 
     speed: float = 2.0
     stride: float = 2.0
@@ -114,6 +124,7 @@ class Running:
     between: int | None = 3
     joint_acceleration: float = 0.0
     posture: str = "standing"
+    acceleration_limit: float | None = ACCELERATION_LIMIT
 
     def __post_init__(self):
         for name in ("speed", "stride"):
@@ -131,6 +142,9 @@ class Running:
         if not (np.isfinite(self.joint_acceleration) and self.joint_acceleration >= 0):
             raise RunningError(f"joint_acceleration must be a finite weight >= 0, "
                                f"got {self.joint_acceleration}")
+        limit = self.acceleration_limit
+        if limit is not None and not (np.isfinite(limit) and limit > 0):
+            raise RunningError(f"acceleration_limit must be > 0 rad/s^2 or None, got {limit}")
         if self.posture not in POSTURES:
             raise RunningError(f"unknown posture {self.posture!r}; postures: {sorted(POSTURES)}")
 
@@ -193,7 +207,8 @@ def build(run: Running | str | None = None, robot: Robot | None = None):
 def running_problem(run: Running, robot: Robot, total_time) -> tuple[Transcription, PhaseTable]:
     """The parts every running scene shares: the heel-toe schedule with its clearance, the time
     steps of the original (T/2N to 2T/N) within ``total_time`` [s], the costs, forces from the
-    knot after touch-down, the neck frozen and the head's gaze."""
+    knot after touch-down, the neck frozen, the head's gaze and the joints' acceleration limit
+    (``run.acceleration_limit``)."""
     n, T = run.num_knots, run.period
     table = run.table()
     tr = Transcription(robot, n, table.schedule(), (T / (2 * n), 2 * T / n), total_time, mu=MU,
@@ -207,6 +222,8 @@ def running_problem(run: Running, robot: Robot, total_time) -> tuple[Transcripti
     tr.add_bound("q", "all", "neck_ay", 0.0, 0.0)
     tr.add_constraint(GazeDirection(robot, "head_camera", [0, 0, 1], [1, 0, 0], GAZE_HALF_ANGLE,
                                     name="head gaze"), range(n))
+    if run.acceleration_limit is not None:
+        tr.add_joint_acceleration_limits(run.acceleration_limit)
     return tr, table
 
 

@@ -131,7 +131,7 @@ class JointTorqueLimits(InverseDynamicsRows):
 
         if not (np.isfinite(fraction) and 0 < fraction):
             raise TranscriptionError(f"the torque limit fraction must be a finite number > 0, got {fraction}")
-        nb = 6 if robot.has_floating_base else 0
+        nb = robot.base_dofs
         limits = robot.effort_limits[nb:]
         joints = np.flatnonzero(np.isfinite(limits) & (limits > 0)) + nb
         if not joints.size:

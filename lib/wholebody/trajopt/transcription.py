@@ -25,8 +25,9 @@ ground, the level plane at ``terrain_height`` with friction ``mu``.
 
 Constraints. Linear ones (kept exact in the convex subproblem), in named linear sets
 (:meth:`Transcription.linear_set`): Newton's law m rdd_k = sum_j F_jk + m g at every knot,
-the total time, the grasp torques in their bars' bounds (bar frame), and whatever a scenario
-adds (periodicity, symmetry); bounds (joint limits, time steps, forces and torques zero out of
+the total time, the grasp torques in their bars' bounds (bar frame), the joints' acceleration
+limits (:meth:`Transcription.add_joint_acceleration_limits`), and whatever a scenario adds
+(periodicity, symmetry); bounds (joint limits, time steps, forces and torques zero out of
 stance, ``torque_limit`` [N m] per axis for ``torque_points``, :meth:`Transcription.add_bound`).
 Convex (:mod:`.cones`): the friction cone of every stance force on a plane, around its normal
 (second-order cones), or with ``friction="pyramid"`` the inscribed pyramid of
@@ -531,6 +532,31 @@ class Transcription:
         self._lin_rows.append((idx, coef, float(lower), float(upper), str(name)))
         return LinearSetHandle(self, str(name))
 
+    def add_joint_acceleration_limits(self, limit, name: str = "joint acceleration limits"
+                                      ) -> LinearSetHandle:
+        """Every joint's acceleration by backward differences within ``limit`` [rad/s^2 or
+        m/s^2; one value, or one per joint, the floating base left free]: -a_j h_k <= v_{k+1,j}
+        - v_{k,j} <= a_j h_k for every interval k, linear in v and h (kept exact in the convex
+        subproblem). Without it the centroidal transcription lets a limb's velocity jump within
+        one step (no force acts on a swinging foot), and such a jump does not shrink with the
+        step: the rigid-body residual of the plan then does not shrink with N
+        (``docs/scenes/atlas_running.md``). Returns the rows' handle."""
+        nb = self.robot.base_dofs
+        joints = self.robot.nv - nb
+        a = np.asarray(limit, float)
+        if a.ndim == 0:
+            a = np.full(joints, float(a))
+        if a.shape != (joints,) or not np.all(np.isfinite(a) & (a > 0)):
+            raise TranscriptionError(f"a joint acceleration limit is one value or {joints} values (one per "
+                                     f"joint), each finite and > 0; got {np.asarray(limit).tolist()}")
+        v, h = self.layout.idx["v"][:, nb:], self.layout.idx["h"][:, 0]
+        for k in range(self.N - 1):
+            for j in range(joints):
+                cols = [v[k + 1, j], v[k, j], h[k]]
+                self.add_linear(cols, [1.0, -1.0, -a[j]], -np.inf, 0.0, name)
+                self.add_linear(cols, [1.0, -1.0, a[j]], 0.0, np.inf, name)
+        return LinearSetHandle(self, name)
+
     def linear_set(self, name: str) -> LinearSetHandle:
         """The handle of the linear rows named ``name``."""
         names = self.linear_names()
@@ -591,7 +617,7 @@ class Transcription:
         the joint-acceleration term (no rows when the weight is 0)."""
         if not (np.isfinite(weight) and weight >= 0):
             raise TranscriptionError(f"Q_joint_acc must be a finite weight >= 0, got {weight}")
-        nb = 6 if self.robot.has_floating_base else 0
+        nb = self.robot.base_dofs
         v = self.layout.idx["v"][:, nb:]
         if weight == 0:
             return sp.csr_matrix((0, self.n))
@@ -760,8 +786,15 @@ class Transcription:
 
     def distance_constraints(self) -> list:
         """The minimum-distance constraints as the user gave them (judged in metres; the
-        transcription solves them with their blind band added)."""
-        return list(dict.fromkeys(c.judged for c in self.sets if getattr(c, "judged", None) is not None))
+        transcription solves them with their blind band added), one per name and d_min: the
+        rows between knots of a constraint held at the knots too are the same check at the
+        knots (they are judged between knots by :meth:`violation`)."""
+        out = {}
+        for c in self.sets:
+            judged = getattr(c, "judged", None)
+            if judged is not None:
+                out.setdefault((judged.name, judged.d_min), judged)
+        return list(out.values())
 
     def trajectory(self, x):
         """The motion of a solution x as a :class:`~wholebody.trajectory.Trajectory` (forces in
