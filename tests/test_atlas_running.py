@@ -48,8 +48,8 @@ def test_unknown_scene_lists_the_scenes(atlas):
 
 def test_problem_has_the_facts_of_the_scene(atlas):
     """Built without collision (fast): neck frozen, gaze set, half-periodic ties on q (not the
-    forward position) and v, forces zero at the touch-down knot, the COM's start and end, the
-    joints' acceleration limits (none with acceleration_limit=None)."""
+    forward position) and v, forces zero at the touch-down knot, the COM's start and end, no
+    joint acceleration limit but with acceleration_limit."""
     tr, x0 = AR.build(AR.Running(between=None), atlas)
     neck = tr.layout.idx["q"][:, atlas.dof_index("neck_ay")]
     assert np.all(tr.lower[neck] == 0) and np.all(tr.upper[neck] == 0)
@@ -60,10 +60,9 @@ def test_problem_has_the_facts_of_the_scene(atlas):
     assert ties.rows(x0).size == 2 * atlas.nq - 1
     assert tr.linear_set("half a stride ahead").rows(x0).size == 1
     assert tr.acc_factor.shape[0] == 0            # the paper's costs: no joint-acceleration term
-    limits = tr.linear_set("joint acceleration limits")     # this project's: accelerations bounded
-    assert limits.rows(x0).size == 2 * (tr.N - 1) * (atlas.nv - 6)
-    free, _ = AR.build(AR.Running(between=None, acceleration_limit=None), atlas)
-    assert "joint acceleration limits" not in free.linear_names()
+    assert "joint acceleration limits" not in tr.linear_names()     # the paper's: accelerations free
+    bounded, x0 = AR.build(AR.Running(between=None, acceleration_limit=AR.ACCELERATION_LIMIT), atlas)
+    assert bounded.linear_set("joint acceleration limits").rows(x0).size == 2 * (tr.N - 1) * (atlas.nv - 6)
 
 
 def test_joint_acceleration_cost_is_passed_on(atlas):

@@ -110,8 +110,7 @@ class Doorway:
     floating-base residual within it (:class:`~wholebody.trajopt.torques.FloatingBaseResidual`,
     rows where they are needed: :func:`~wholebody.trajopt.torques.solve_with_selected_rows`;
     None: free); the runner is ``run`` (by default the
-    periodic half stride with collision at its knots only, the arms forward, POSTURE, and no
-    joint acceleration limit: the continuation of :func:`stages` was measured without it)."""
+    periodic half stride with collision at its knots only and the arms forward, POSTURE)."""
 
     start_x: float = -1.0
     end_x: float = END_X
@@ -119,8 +118,7 @@ class Doorway:
     between: int = BETWEEN
     velocity_limits: bool = True
     residual_bound: float | None = RESIDUAL_BOUND
-    run: AR.Running = field(default_factory=lambda: AR.Running(between=0, posture=POSTURE,
-                                                               acceleration_limit=None))
+    run: AR.Running = field(default_factory=lambda: AR.Running(between=0, posture=POSTURE))
     max_time: float = 5.0                   # [s], the original's tf_range = [0, 10 T]
 
     def __post_init__(self):

@@ -28,10 +28,6 @@ Adaptations from the original's Atlas v3 (34 DOF) to this project's Atlas v5 (36
 * the COM is r = com(q) and both momenta are integrated (this project's "momentum" scheme), so
   the half-periodicity on q and v ties the COM velocity, H and (in flight, where it is 0) H'
   too; the original tied those separately;
-* every joint's acceleration is held within ACCELERATION_LIMIT (500 rad/s^2) at every step,
-  which the original did not have: without it the landing foot slaps flat within one step
-  whatever N is, and the DART floating-base residual of the plan grows with N where it should
-  shrink (docs/scenes/atlas_running.md);
 * collision avoidance is stated as the nearest pairs' distances, each >= d_min
   (:class:`~wholebody.constraints.NearestDistances`, see :func:`add_collision`), where the
   original folded every pair into one hinge-penalty row: the same set, which SCP can
@@ -77,7 +73,7 @@ SWING_BASE = 0.08                       # [m], the swing sole's height at lift-o
 SWING_LIFT = 0.15                       # [m], the initial guess's swing-foot arc
 FORCE_WEIGHT = 1e-3                     # Q_force (see docs/scenes/atlas_running.md)
 BACK_WEIGHT = 100.0                     # Q on the back joints (see docs/scenes/atlas_running.md)
-# [rad/s^2], every joint's acceleration within it (Running.acceleration_limit): see running_problem
+# [rad/s^2], the joints' acceleration limit measured on this scene (Running.acceleration_limit)
 ACCELERATION_LIMIT = 500.0
 # The runner's nominal postures (Running.posture): the model's standing posture with these
 # joints changed, the left arm's as given and the right arm's their mirror image. The posture
@@ -114,9 +110,11 @@ class Running:
     costs, by default; measured in docs/scenes/atlas_running.md). ``posture``: the nominal
     posture, a name of POSTURES. ``acceleration_limit`` [rad/s^2]: every joint's acceleration
     within it at every step (:meth:`~wholebody.trajopt.transcription.Transcription.
-    add_joint_acceleration_limits`; None: free), ACCELERATION_LIMIT by default, this project's
-    addition: without it the landing foot slaps flat within one step, at any N, and the plan's
-    rigid-body residual does not shrink with N (docs/scenes/atlas_running.md)."""
+    add_joint_acceleration_limits`), this project's option, None (free, as the paper) by
+    default. Without it the landing foot slaps flat within one step at any N, and the plan's
+    rigid-body residual does not shrink with N; with ACCELERATION_LIMIT the landing is smooth
+    (N = 20: 61 iterations where 80 without, residual 0.040 m g where 0.041) but each SCP
+    iteration takes 3 times as long, and N = 40 did not converge (docs/scenes/atlas_running.md)."""
 
     speed: float = 2.0
     stride: float = 2.0
@@ -124,7 +122,7 @@ class Running:
     between: int | None = 3
     joint_acceleration: float = 0.0
     posture: str = "standing"
-    acceleration_limit: float | None = ACCELERATION_LIMIT
+    acceleration_limit: float | None = None
 
     def __post_init__(self):
         for name in ("speed", "stride"):
