@@ -62,7 +62,8 @@ def test_problem_has_the_facts_of_the_scene(atlas):
     assert tr.acc_factor.shape[0] == 0            # the paper's costs: no joint-acceleration term
     assert "joint acceleration limits" not in tr.linear_names()     # the paper's: accelerations free
     bounded, x0 = AR.build(AR.Running(between=None, acceleration_limit=AR.ACCELERATION_LIMIT), atlas)
-    assert bounded.linear_set("joint acceleration limits").rows(x0).size == 2 * (tr.N - 1) * (atlas.nv - 6)
+    joints = atlas.nv - atlas.base_dofs
+    assert bounded.linear_set("joint acceleration limits").rows(x0).size == 2 * (tr.N - 1) * joints
 
 
 def test_joint_acceleration_cost_is_passed_on(atlas):

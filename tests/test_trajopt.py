@@ -317,7 +317,8 @@ def test_joint_acceleration_cost_gradient_and_solvers(littledog):
 def test_distance_constraints_list_a_check_once(littledog):
     """A collision constraint held at the knots and between them is one certificate row: the
     rows between knots check the same pairs against the same d_min (judged there by
-    violation()); a constraint of another name is a row of its own."""
+    violation()); a constraint of another name, or of the same name on another collision
+    model, is a row of its own."""
     from wholebody.collision import CollisionModel
     from wholebody.constraints import NearestDistances
 
@@ -328,7 +329,11 @@ def test_distance_constraints_list_a_check_once(littledog):
     tr.add_interpolated_collision(NearestDistances(legs, 0.01, slots=1, name="legs apart"), per_interval=2)
     other = NearestDistances(legs, 0.02, slots=1, name="legs far apart")
     tr.add_constraint(other, range(tr.N))
-    assert tr.distance_constraints() == [at_knots, other]
+    elsewhere = NearestDistances(CollisionModel(littledog, only_between=(["front_right_lower_leg"],
+                                                                         ["back_right_lower_leg"])),
+                                 0.01, slots=1, name="legs apart")      # same name, other pairs
+    tr.add_constraint(elsewhere, range(tr.N))
+    assert tr.distance_constraints() == [at_knots, other, elsewhere]
     assert {"legs apart", "legs apart (between knots)", "legs far apart"} <= set(tr.violation(x0))
 
 

@@ -786,14 +786,14 @@ class Transcription:
 
     def distance_constraints(self) -> list:
         """The minimum-distance constraints as the user gave them (judged in metres; the
-        transcription solves them with their blind band added), one per name and d_min: the
-        rows between knots of a constraint held at the knots too are the same check at the
-        knots (they are judged between knots by :meth:`violation`)."""
+        transcription solves them with their blind band added), one per name, collision model
+        and d_min: the rows between knots of a constraint held at the knots too are the same
+        check at the knots (they are judged between knots by :meth:`violation`)."""
         out = {}
         for c in self.sets:
             judged = getattr(c, "judged", None)
             if judged is not None:
-                out.setdefault((judged.name, judged.d_min), judged)
+                out.setdefault((judged.name, id(judged.model), judged.d_min), judged)
         return list(out.values())
 
     def trajectory(self, x):
