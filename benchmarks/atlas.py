@@ -1,13 +1,15 @@
 """Atlas scenes (Fig. 3, Fig. 4, Fig. 5): solve time, iterations, violation, cost, flight, residual
 and the closest collision pair; the running half stride by SCP and by IPOPT from the same
-initial guess, side by side; the doorway by SCP's continuation (``atlas_door.solve``, every
-stage's time and iterations added up; the periodic stride it starts from is not counted); the
+initial guess, side by side; the doorway by the continuation (``atlas_door.solve``, every
+stage's time and iterations added up; the periodic stride it starts from is not counted) of SCP
+and of IPOPT, each from the same stride; the
 monkey bars stage by stage (``atlas_monkey_bars.plan_stage``: the paper's problem, then within
 the joint-torque limits; SCP only), each stage a scene row, the landing with its
 complementarity figures, and the landing with the original's schedule beside it.
 
     python benchmarks/atlas.py [--scene running|door|monkey_bars|monkey_bars_landing|salmon_ladder]
-                               [--method scp|ipopt] [--knots N [N ...]] [--between K] [--save DIR]
+                               [--method scp|ipopt] [--knots N [N ...]] [--between K]
+                               [--acceleration-limit A] [--save DIR]
 
 The last line is one JSON object: {"scenes": {NAME: {"converged", "solve_s", "iterations",
 "max_violation", "cost", "flight_knots", "base_residual_mg", "min_distance_m",
@@ -26,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -54,39 +57,77 @@ def closest_pair(tr, x) -> float:
     return float(closest)
 
 
-def run(scene: AR.Running, method: str, robot, save: Path | None, ipopt_iterations: int) -> dict:
-    tr, x0 = AR.build(scene, robot)
+def run(scene: AR.Running, method: str, robot, save: Path | None, ipopt_iterations: int,
+        start=None) -> tuple[dict, object, np.ndarray]:
+    """The running scene by ``method``: with ``start`` = (source transcription, its plan, its
+    Running), from that plan resampled (``resampled_guess``); otherwise from its kinematic
+    guess, and with ``acceleration_energy`` from the plan of the scene without it (from the
+    guess, SCP stalled: 179 iterations, 3.9e-3 off), both solves counted. Returns (record,
+    transcription, solution)."""
     limit = ipopt_iterations if method == "ipopt" else 300
+    before = []
+    if start is not None:
+        tr = AR.problem(scene, robot)
+        x0 = AR.resampled_guess(tr, scene, *start)
+        began = f"N = {start[2].num_knots} plan resampled"
+    elif scene.acceleration_energy > 0:
+        plain, x0 = AR.build(replace(scene, acceleration_energy=0.0), robot)
+        before.append(trajopt.solve(plain, x0, method=method, progress=False, max_iterations=limit))
+        tr, x0 = AR.problem(scene, robot), before[0].x
+        began = (f"the plan without acceleration_energy ({before[0].iterations} it, "
+                 f"{before[0].time_s:.1f} s, {before[0].status()})")
+    else:
+        tr, x0 = AR.build(scene, robot)
+        began = "kinematic guess"
     result = trajopt.solve(tr, x0, method=method, progress=False, max_iterations=limit)
     traj = tr.trajectory(result.x)
     report = AR.certificate(tr, traj, scene)
     if save is not None:
         traj.save(save / f"running_N{scene.num_knots}_{method}.npz")
-    out = plan_record(robot, method, result, traj, report, min_distance_m=closest_pair(tr, result.x))
+    out = plan_record(robot, method, result, traj, report, min_distance_m=closest_pair(tr, result.x),
+                      start=began)
+    out["solve_s"] += sum(r.time_s for r in before)
+    out["iterations"] += sum(r.iterations for r in before)
     print_record(f"running N={scene.num_knots}", out, result, report,
-                 f"closest pair {out['min_distance_m']:.4f} m  ")
-    return out
+                 f"closest pair {out['min_distance_m']:.4f} m  (from {began})  ")
+    return out, tr, result.x
 
 
-def run_door(door: AD.Doorway, robot, save: Path | None) -> dict:
-    """The doorway by SCP's continuation, from the periodic stride (solved first, not timed)."""
+def _stage_line(done: AD.StageSolve) -> None:
+    """A line as each solve of the doorway's continuation ends."""
+    r = done.result
+    print(f"  {AD.describe(done.stage)}, momenta {done.momenta}: {r.status()}, {r.iterations} it, "
+          f"{r.time_s:.1f} s", flush=True)
+
+
+def run_door(door: AD.Doorway, robot, save: Path | None, methods=("scp", "ipopt"),
+             ipopt_iterations: int = 2000) -> dict:
+    """The doorway by the continuation (``atlas_door.solve``) of each of ``methods`` from the
+    same periodic stride (SCP's, solved first, not timed): the first method's record, with the
+    others' under their names."""
     stride, stride_result = AR.plan(door.run, robot)
-    tr, result, done = AD.solve(stride, stride_result.x, door, robot)
-    traj = tr.trajectory(result.x)
-    report = AD.certificate(tr, traj, door)
-    if save is not None:
-        traj.save(save / "door_scp.npz")
-    lowest, _ = AD.head_under_beam(robot, traj, door)
-    out = plan_record(robot, "scp", result, traj, report, min_distance_m=closest_pair(tr, result.x),
-                      head_lowest_under_beam_m=lowest,
-                      stages=[{"stage": AD.describe(d.stage, door), "momenta": d.momenta,
-                               "converged": d.result.converged, "solve_s": d.result.time_s,
-                               "iterations": d.result.iterations} for d in done])
-    out["solve_s"] = sum(d.result.time_s for d in done)
-    out["iterations"] = sum(d.result.iterations for d in done)
-    print_record("door", out, result, report, f"closest pair {out['min_distance_m']:.4f} m  "
-                 f"head under the beam {lowest:.3f} m  ")
-    return out
+    records = {}
+    for method in methods:
+        limit = ipopt_iterations if method == "ipopt" else 300
+        tr, result, done = AD.solve(stride, stride_result.x, door, robot, method=method, callback=_stage_line,
+                                    max_iterations=limit)
+        traj = tr.trajectory(result.x)
+        report = AD.certificate(tr, traj, door)
+        if save is not None:
+            traj.save(save / f"door_{method}.npz")
+        lowest, _ = AD.head_under_beam(robot, traj, door)
+        out = plan_record(robot, method, result, traj, report, min_distance_m=closest_pair(tr, result.x),
+                          head_lowest_under_beam_m=lowest,
+                          stages=[{"stage": AD.describe(d.stage, door), "momenta": d.momenta,
+                                   "converged": d.result.converged, "solve_s": d.result.time_s,
+                                   "iterations": d.result.iterations} for d in done])
+        out["solve_s"] = sum(d.result.time_s for d in done)
+        out["iterations"] = sum(d.result.iterations for d in done)
+        print_record("door", out, result, report, f"closest pair {out['min_distance_m']:.4f} m  "
+                     f"head under the beam {lowest:.3f} m  ")
+        records[method] = out
+    first, *others = methods
+    return records[first] | {m: records[m] for m in others}
 
 
 def run_monkey_bars(names, robot, save: Path | None) -> dict:
@@ -148,6 +189,16 @@ def main():
     parser.add_argument("--between", type=int,
                         help="collision configurations per interval (default: the scene's, "
                              f"running {AR.Running().between}, door {AD.Doorway().between})")
+    parser.add_argument("--acceleration-limit", type=float, metavar="A",
+                        help="the running scene's joints within A rad/s^2 (Running.acceleration_limit; "
+                             "default: none, as the paper)")
+    parser.add_argument("--joint-acceleration", type=float, default=0.0, metavar="W",
+                        help="the running scene's joint-acceleration weight (Running.joint_acceleration)")
+    parser.add_argument("--acceleration-energy", type=float, default=0.0, metavar="W",
+                        help="weight of vdot^T diag(M) vdot (Running.acceleration_energy)")
+    parser.add_argument("--resample", action="store_true",
+                        help="each N after the first from the plan before it resampled "
+                             "(atlas_running.resampled_guess), not from its kinematic guess")
     parser.add_argument("--save", type=Path, metavar="DIR")
     args = parser.parse_args()
     if args.save:
@@ -162,16 +213,23 @@ def main():
         return
     if args.scene == "door":
         door = AD.Doorway() if args.between is None else AD.Doorway(between=args.between)
-        print(json.dumps({"scenes": {"door": run_door(door, robot, args.save)}}))
+        methods = (args.method,) if args.method else ("scp", "ipopt")
+        record = run_door(door, robot, args.save, methods, args.ipopt_iterations)
+        print(json.dumps({"scenes": {"door": record}}))
         return
-    rows = {}
+    rows, start = {}, None
     for n in args.knots:
-        scene = AR.Running(num_knots=n, **({} if args.between is None else {"between": args.between}))
-        out = run(scene, args.method or AR.METHOD, robot, args.save, args.ipopt_iterations)
+        scene = AR.Running(num_knots=n, acceleration_limit=args.acceleration_limit,
+                           joint_acceleration=args.joint_acceleration,
+                           acceleration_energy=args.acceleration_energy,
+                           **({} if args.between is None else {"between": args.between}))
+        out, tr, x = run(scene, args.method or AR.METHOD, robot, args.save, args.ipopt_iterations, start)
         if args.method is None:
             other = "ipopt" if AR.METHOD == "scp" else "scp"
-            out[other] = run(scene, other, robot, args.save, args.ipopt_iterations)
+            out[other] = run(scene, other, robot, args.save, args.ipopt_iterations, start)[0]
         rows[args.scene if n == AR.REFERENCE_KNOTS else f"{args.scene}_N{n}"] = out
+        if args.resample and out["converged"]:
+            start = (tr, x, scene)
     print(json.dumps({"scenes": rows}))
 
 

@@ -20,6 +20,9 @@ def test_schedule_of_the_paper_and_scaled():
     fine = AR.Running(num_knots=39).table()
     assert fine.spans["l_foot_toe_in"] == (13, 29) and fine.spans["l_foot_heel_in"] == (13, 23)
     assert AR.Running().period == pytest.approx(0.5)
+    # 0-based: start, touch-down, heel-off, toe-off, end
+    assert AR.schedule_knots(AR.Running()) == [0, 6, 11, 14, 19]
+    assert AR.schedule_knots(AR.Running(num_knots=40)) == [0, 12, 23, 29, 39]
 
 
 @pytest.mark.parametrize("kwargs, message", [
@@ -32,6 +35,7 @@ def test_schedule_of_the_paper_and_scaled():
     ({"between": -1}, "between must be an integer >= 0 or None, got -1"),
     ({"joint_acceleration": -1e-4}, "joint_acceleration must be a finite weight >= 0, got -0.0001"),
     ({"joint_acceleration": float("inf")}, "joint_acceleration must be a finite weight >= 0, got inf"),
+    ({"acceleration_energy": -1.0}, "acceleration_energy must be a finite weight >= 0, got -1.0"),
     ({"acceleration_limit": 0.0}, r"acceleration_limit must be > 0 rad/s\^2 or None, got 0.0"),
     ({"acceleration_limit": float("nan")}, r"acceleration_limit must be > 0 rad/s\^2 or None, got nan"),
     ({"posture": "crouch"}, r"unknown posture 'crouch'; postures: \['arms_forward', 'standing'\]"),
@@ -77,6 +81,28 @@ def test_joint_acceleration_cost_is_passed_on(atlas):
     x[v[3, 6 + 2]] = 1.0                  # one joint's velocity at one knot: two differences of 1
     h0 = AR.Running().period / (tr.N - 1)
     assert 0.5 * np.sum((tr.acc_factor @ x) ** 2) == pytest.approx(2 * h0 * w / h0**2)
+
+
+def test_a_plan_resampled_at_twice_the_knots_keeps_its_stance(atlas):
+    """resampled_guess: the N = 20 guess carried to N = 40, the schedule's knots matched: at
+    every stance knot of the N = 40 guess the toe is within 5 mm of where the N = 20 guess
+    plants it, the total time is T, and the joint and base acceleration weights reach the
+    transcription as terms of their own."""
+    coarse = AR.Running(between=None)
+    fine = AR.Running(num_knots=40, between=None, acceleration_energy=1e-3)
+    source, x = AR.build(coarse, atlas)
+    tr = AR.problem(fine, atlas)
+    y = AR.resampled_guess(tr, fine, source, x, coarse)
+    assert {"joint acceleration", "base acceleration"} <= set(tr.cost_terms(y))
+    assert tr.layout.get(y, "h").sum() == pytest.approx(coarse.period)
+    q_s, q_t = source.layout.get(x, "q"), tr.layout.get(y, "q")
+    for i, j in zip(AR.schedule_knots(coarse), AR.schedule_knots(fine), strict=True):
+        np.testing.assert_array_equal(q_t[j], q_s[i])
+    toe = "l_foot_toe_in"
+    body, offset = atlas.point_on_body(toe)
+    planted = K.point_position(atlas, q_s[6], body, offset)
+    for k in range(12, 30):                                   # the toe's stance knots at N = 40
+        assert np.linalg.norm(K.point_position(atlas, q_t[k], body, offset) - planted) < 0.005
 
 
 def test_arms_forward_posture_is_symmetric_clear_and_narrow(atlas):

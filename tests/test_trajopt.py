@@ -363,6 +363,69 @@ def test_joint_acceleration_limits_bound_the_backward_differences(littledog):
             tr.add_joint_acceleration_limits(bad)
 
 
+def test_base_acceleration_cost_is_the_floating_bases_term(littledog):
+    """Q_base_acc adds sum_k h0 w |(v_{k+1} - v_k) / h0|^2 over the floating base's six
+    velocities only, as a term of its own beside the joints' (its gradient against central
+    differences); Q_joint_acc takes one weight per joint; a bad weight names itself."""
+    tr, x0 = lift_one_foot(littledog, n=4, Q_base_acc=0.3, Q_joint_acc=0.0)
+    assert "base acceleration" in tr.cost_terms(x0) and "joint acceleration" not in tr.cost_terms(x0)
+    v, h0 = tr.layout.idx["v"], 0.5 * (0.1 + 0.4) / 3          # h0: total time's middle / (N - 1)
+    x = np.zeros(tr.n)
+    x[v[1, 4]] = 1.0                          # one base rate at one knot: two differences of 1
+    assert tr.cost_terms(x)["base acceleration"] == pytest.approx(2 * h0 * 0.3 / h0**2)
+    x = np.zeros(tr.n)
+    x[v[1, littledog.base_dofs + 2]] = 1.0    # a joint's: not in the base term
+    assert tr.cost_terms(x)["base acceleration"] == 0.0
+    x = x0 + 0.1 * np.random.default_rng(5).standard_normal(tr.n)
+    eps = 1e-6
+    fd = np.array([(tr.cost(x + eps * e) - tr.cost(x - eps * e)) / (2 * eps) for e in np.eye(tr.n)])
+    np.testing.assert_allclose(tr.cost_gradient(x), fd, rtol=1e-6, atol=1e-6)
+    joints = littledog.nv - littledog.base_dofs
+    weights = np.zeros(joints)
+    weights[2] = 0.7                          # one weight per joint: only that joint's term
+    tr, _ = lift_one_foot(littledog, n=4, Q_joint_acc=weights)
+    x = np.zeros(tr.n)
+    x[v[1, littledog.base_dofs + 2]] = 1.0
+    assert tr.cost_terms(x)["joint acceleration"] == pytest.approx(2 * h0 * 0.7 / h0**2)
+    x[v[1, littledog.base_dofs + 2]], x[v[1, littledog.base_dofs + 3]] = 0.0, 1.0
+    assert tr.cost_terms(x)["joint acceleration"] == 0.0
+    for bad in (-1.0, np.inf, np.ones(5)):
+        with pytest.raises(TranscriptionError, match=r"Q_base_acc must be a finite weight >= 0 \(one, or 6"):
+            lift_one_foot(littledog, Q_base_acc=bad)
+    with pytest.raises(TranscriptionError, match=rf"Q_joint_acc must be .* or {joints}: one per velocity"):
+        lift_one_foot(littledog, Q_joint_acc=np.ones(joints + 1))
+
+
+def test_resampled_matches_knots_and_interpolates_between(littledog):
+    """initial_guess.resampled: the target's matched knots take the source's values, the knots
+    between them values on the line between their neighbours, the time steps add up to the
+    source's total time, in the source's proportions; bad knot lists name themselves."""
+    from wholebody.trajopt.initial_guess import resampled
+
+    source, x0 = lift_one_foot(littledog, n=6)
+    x = x0 + 0.01 * np.random.default_rng(6).standard_normal(source.n)
+    x[source.layout.idx["h"][:, 0]] = [0.02, 0.03, 0.04, 0.05, 0.06]
+    target, _ = lift_one_foot(littledog, n=11)
+    src, dst = [0, 2, 4, 5], [0, 4, 8, 10]
+    y = resampled(source, x, target, src, dst)
+    q_s, q_t = source.layout.get(x, "q"), target.layout.get(y, "q")
+    for i, j in zip(src, dst, strict=True):
+        np.testing.assert_array_equal(q_t[j], q_s[i])
+    np.testing.assert_allclose(q_t[1], 0.5 * q_s[0] + 0.5 * q_s[1])      # half way to the source's knot 1
+    np.testing.assert_array_equal(q_t[2], q_s[1])
+    np.testing.assert_allclose(q_t[9], 0.5 * q_s[4] + 0.5 * q_s[5])
+    np.testing.assert_allclose(target.layout.get(y, "F")[6], source.layout.get(x, "F")[3])
+    h = target.layout.get(y, "h")[:, 0]
+    np.testing.assert_allclose(h, [0.01, 0.01, 0.015, 0.015, 0.02, 0.02, 0.025, 0.025, 0.03, 0.03])
+    for bad, message in (([1, 2, 4, 5], "source_knots must rise strictly from 0 to 5"),
+                         ([0, 2, 2, 5], "source_knots must rise strictly from 0 to 5"),
+                         ([0, 5], "pair up, got 2 and 4")):
+        with pytest.raises(TranscriptionError, match=message):
+            resampled(source, x, target, bad, dst)
+    with pytest.raises(TranscriptionError, match="target_knots must rise strictly from 0 to 10"):
+        resampled(source, x, target, src, [0, 4, 8, 9])
+
+
 def test_swing_clearance_per_knot_and_its_bad_input(littledog):
     """A (points x knots) clearance array sets the swing rows knot by knot; the gaits' profile
     ramps from 0 next to a stance to the full height (the same profile in time at 2N knots)."""

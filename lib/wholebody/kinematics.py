@@ -153,6 +153,12 @@ def centroidal_momentum_matrix(robot: Robot, q) -> np.ndarray:
     return out
 
 
+def mass_matrix(robot: Robot, q) -> np.ndarray:
+    """The joint-space mass matrix M(q), (nv, nv) (DART's)."""
+    _set_q(robot, q)
+    return np.asarray(robot.skeleton.getMassMatrix(), dtype=float).copy()
+
+
 def centroidal_momentum(robot: Robot, q, v) -> np.ndarray:
     """H = A(q) v, (6,): [angular momentum about the COM; linear momentum]."""
     v = robot.check_velocity(v)

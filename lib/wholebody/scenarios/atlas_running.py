@@ -75,6 +75,7 @@ FORCE_WEIGHT = 1e-3                     # Q_force (see docs/scenes/atlas_running
 BACK_WEIGHT = 100.0                     # Q on the back joints (see docs/scenes/atlas_running.md)
 # [rad/s^2], the joints' acceleration limit measured on this scene (Running.acceleration_limit)
 ACCELERATION_LIMIT = 500.0
+ACCELERATION_ENERGY = 1e-3              # see Running: the fidelity options
 # The runner's nominal postures (Running.posture): the model's standing posture with these
 # joints changed, the left arm's as given and the right arm's their mirror image. The posture
 # cost pulls towards it and the initial guess starts from it. "standing" spans 1.1 m across
@@ -105,22 +106,28 @@ class Running:
     measured on this scene by SCP from the kinematic guess (the distance over 7 configurations
     per interval of each plan in brackets): 0 took 77 iterations (67-80 s) and let the swing
     foot touch the stance foot between knots 10 and 11 (1-based; -0.6 mm); 1 took 117 (145 s, 26.6 mm);
-    3 took 87 (122 to 204 s, 26.8 mm); 7 took 110 (356 s, 30.0 mm). ``joint_acceleration``: the
-    weight of the optional joint-acceleration cost (Transcription's Q_joint_acc; 0, the paper's
-    costs, by default; measured in docs/scenes/atlas_running.md). ``posture``: the nominal
-    posture, a name of POSTURES. ``acceleration_limit`` [rad/s^2]: every joint's acceleration
-    within it at every step (:meth:`~wholebody.trajopt.transcription.Transcription.
-    add_joint_acceleration_limits`), this project's option, None (free, as the paper) by
-    default. Without it the landing foot slaps flat within one step at any N, and the plan's
-    rigid-body residual does not shrink with N; with ACCELERATION_LIMIT the landing is smooth
-    (N = 20: 61 iterations where 80 without, residual 0.040 m g where 0.041) but each SCP
-    iteration takes 3 times as long, and N = 40 did not converge (docs/scenes/atlas_running.md)."""
+    3 took 87 (122 to 204 s, 26.8 mm); 7 took 110 (356 s, 30.0 mm). ``posture``: the nominal
+    posture, a name of POSTURES.
+
+    This project's options for the plan's fidelity, all off by default (the paper's problem):
+    ``joint_acceleration``, the weight of the joint-acceleration cost (Transcription's
+    Q_joint_acc); ``acceleration_energy``, the weight c of sum_k h0 vdot_k^T c diag(M) vdot_k
+    over every velocity, the base's included, M the mass matrix at the nominal posture (the
+    heavy links' accelerations weigh the most); ``acceleration_limit`` [rad/s^2], every joint's
+    acceleration within it at every step (:meth:`~wholebody.trajopt.transcription.Transcription.
+    add_joint_acceleration_limits`). Without them the landing foot slaps flat within one step at
+    any N and the rigid-body residual grows with N (0.041 m g at N = 20, 0.228 at N = 40); with
+    the limit alone N = 40 swings the pelvis back and forth at the touch-down (0.556 m g). With
+    ``acceleration_limit=ACCELERATION_LIMIT, acceleration_energy=ACCELERATION_ENERGY`` and N = 40
+    from the N = 20 plan (:func:`resampled_guess`) the residual is lower at N = 40 than at
+    N = 20, but each SCP iteration takes 3 to 4 times as long (docs/scenes/atlas_running.md)."""
 
     speed: float = 2.0
     stride: float = 2.0
     num_knots: int = REFERENCE_KNOTS
     between: int | None = 3
     joint_acceleration: float = 0.0
+    acceleration_energy: float = 0.0
     posture: str = "standing"
     acceleration_limit: float | None = None
 
@@ -137,9 +144,10 @@ class Running:
                                f"flight): at least 10 knots")
         if self.between is not None and (int(self.between) != self.between or self.between < 0):
             raise RunningError(f"between must be an integer >= 0 or None, got {self.between}")
-        if not (np.isfinite(self.joint_acceleration) and self.joint_acceleration >= 0):
-            raise RunningError(f"joint_acceleration must be a finite weight >= 0, "
-                               f"got {self.joint_acceleration}")
+        for name in ("joint_acceleration", "acceleration_energy"):
+            weight = getattr(self, name)
+            if not (np.isfinite(weight) and weight >= 0):
+                raise RunningError(f"{name} must be a finite weight >= 0, got {weight}")
         limit = self.acceleration_limit
         if limit is not None and not (np.isfinite(limit) and limit > 0):
             raise RunningError(f"acceleration_limit must be > 0 rad/s^2 or None, got {limit}")
@@ -190,8 +198,14 @@ def build(run: Running | str | None = None, robot: Robot | None = None):
     SCENES) and its initial guess."""
     run = _running(run)
     robot = robot or load_robot("atlas")
+    tr = problem(run, robot)
+    return tr, initial_guess(tr, run, run.table(), run.nominal(robot))
+
+
+def problem(run: Running, robot: Robot) -> Transcription:
+    """The transcription of the running half stride ``run``."""
     n, T = run.num_knots, run.period
-    tr, table = running_problem(run, robot, (T, T))
+    tr, _ = running_problem(run, robot, (T, T))
     tr.add_bound("r", 0, [0, 1], 0.0, 0.0)
     tr.add_bound("rd", 0, 2, 0.0, 0.0)
     x = tr.layout.idx["q"][:, robot.dof_index("floating_base_pos_x")]
@@ -199,7 +213,28 @@ def build(run: Running | str | None = None, robot: Robot | None = None):
     _half_periodicity(tr, robot)
     if run.between is not None:
         add_collision(tr, collision_model(robot), run.between)
-    return tr, initial_guess(tr, run, table, run.nominal(robot))
+    return tr
+
+
+def schedule_knots(run: Running) -> list[int]:
+    """The first knot, the knots (0-based) where the heel-toe schedule changes (touch-down,
+    heel-off, toe-off) and the last: where a plan at one N is matched to another
+    (:func:`resampled_guess`)."""
+    spans = run.table().spans
+    changes = {spans[p][0] - 1 for p in TOES + HEELS} | {spans[p][1] - 1 for p in TOES + HEELS}
+    return sorted({0, run.num_knots - 1} | changes)
+
+
+def resampled_guess(tr: Transcription, run: Running, source: Transcription, x: np.ndarray,
+                    source_run: Running) -> np.ndarray:
+    """The initial guess of ``tr`` (the scene ``run``) from a plan x of ``source`` (the scene
+    ``source_run``, at another N): its knots matched at :func:`schedule_knots` and interpolated
+    between them (:func:`~wholebody.trajopt.initial_guess.resampled`). Measured: with the
+    accelerations bounded, N = 40 from the N = 20 plan converged where from its kinematic guess
+    it did not (docs/scenes/atlas_running.md)."""
+    from ..trajopt.initial_guess import resampled
+
+    return resampled(source, x, tr, schedule_knots(source_run), schedule_knots(run))
 
 
 def running_problem(run: Running, robot: Robot, total_time) -> tuple[Transcription, PhaseTable]:
@@ -213,7 +248,7 @@ def running_problem(run: Running, robot: Robot, total_time) -> tuple[Transcripti
                        clearance=_clearance(run, table),
                        q_nominal=run.nominal(robot), Q=_posture_weights(robot),
                        Qv=_velocity_weights(robot), Q_comddot=1.0, Q_force=FORCE_WEIGHT,
-                       Q_joint_acc=run.joint_acceleration)
+                       **_acceleration_weights(run, robot))
     touchdown = {p: table.spans[p][0] - 1 for p in TOES + HEELS}
     for point, k in touchdown.items():              # forces from the knot after touch-down
         tr.add_bound("F", k, point, 0.0, 0.0)
@@ -223,6 +258,18 @@ def running_problem(run: Running, robot: Robot, total_time) -> tuple[Transcripti
     if run.acceleration_limit is not None:
         tr.add_joint_acceleration_limits(run.acceleration_limit)
     return tr, table
+
+
+def _acceleration_weights(run: Running, robot: Robot) -> dict:
+    """Q_joint_acc and Q_base_acc: ``run.joint_acceleration`` on every joint, plus
+    ``run.acceleration_energy`` times the diagonal of the mass matrix at the nominal posture
+    on every velocity, the base's included (sum_k h0 vdot_k^T diag(M) vdot_k: the heavy links'
+    accelerations weigh the most)."""
+    if run.acceleration_energy == 0:
+        return {"Q_joint_acc": run.joint_acceleration, "Q_base_acc": 0.0}
+    inertia = run.acceleration_energy * np.diag(K.mass_matrix(robot, run.nominal(robot)))
+    nb = robot.base_dofs
+    return {"Q_joint_acc": run.joint_acceleration + inertia[nb:], "Q_base_acc": inertia[:nb]}
 
 
 def _clearance(run: Running, table: PhaseTable) -> np.ndarray:

@@ -1,5 +1,6 @@
 """Initial guesses for a :class:`~wholebody.trajopt.transcription.Transcription` from a
-kinematic plan: where the floating base and the contact points should be at each knot.
+kinematic plan: where the floating base and the contact points should be at each knot; or
+from a solved plan at another number of knots (:func:`resampled`).
 
 Each knot's configuration comes from inverse kinematics (the base pinned to its planned pose,
 each contact point on its planned position, the posture cost toward the nominal posture,
@@ -108,3 +109,37 @@ def _backward_rate(values: np.ndarray, h) -> np.ndarray:
     first knot taking the second's."""
     diff = np.diff(values, axis=0) / (h if np.ndim(h) == 0 else np.asarray(h)[:, None])
     return np.vstack([diff[:1], diff])
+
+
+def resampled(source: Transcription, x: np.ndarray, target: Transcription, source_knots,
+              target_knots) -> np.ndarray:
+    """The decision vector of ``target`` from a solution x of ``source`` (the same robot and
+    blocks, another N): knot ``target_knots[i]`` takes the values of knot ``source_knots[i]``;
+    a knot between two such pairs sits as far between the two source knots, in knot index,
+    as it does between its own two, and takes the source's values interpolated linearly there
+    (every per-knot block, q included). The time steps follow from the knot times so
+    interpolated: the total time is the source's. Matching the knots where the contact
+    schedule changes puts every stance knot of the target on or between stance knots of the
+    source. Both lists start at 0, rise strictly and end at the last knot."""
+    src, dst = np.asarray(source_knots, float), np.asarray(target_knots, float)
+    for knots, tr, name in ((src, source, "source_knots"), (dst, target, "target_knots")):
+        if (knots.ndim != 1 or knots.size < 2 or knots[0] != 0 or knots[-1] != tr.N - 1
+                or np.any(np.diff(knots) <= 0)):
+            raise TranscriptionError(f"{name} must rise strictly from 0 to {tr.N - 1} (the last knot), "
+                                     f"got {knots.tolist()}")
+    if src.size != dst.size:
+        raise TranscriptionError(f"source_knots and target_knots pair up, got {src.size} and {dst.size}")
+    if source.robot is not target.robot or set(source.layout.idx) != set(target.layout.idx):
+        raise TranscriptionError("source and target must be transcriptions of one robot with the same blocks")
+    at = np.interp(np.arange(target.N), dst, src)            # each target knot's place among the source's
+    out = np.zeros(target.n)
+    for name, idx in target.layout.idx.items():
+        if idx.size == 0 or name == "h":
+            continue
+        values = source.layout.get(x, name)
+        if idx.shape[0] != target.N or values.shape[0] != source.N:
+            raise TranscriptionError(f"block {name!r} is not per knot; resampled takes per-knot blocks and h")
+        out[idx] = np.stack([np.interp(at, np.arange(source.N), column) for column in values.T], axis=1)
+    times = np.r_[0.0, np.cumsum(source.layout.get(x, "h")[:, 0])]
+    out[target.layout.idx["h"][:, 0]] = np.diff(np.interp(at, np.arange(source.N), times))
+    return out

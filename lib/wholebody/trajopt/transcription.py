@@ -60,10 +60,13 @@ rdd_k^T Qc rdd_k + F_k^T Q_F F_k] with forces in newtons and h0 the nominal time
 weight in time (the final 2014 planner weighted each knot by its own h_k; with h free that
 makes the cost non-convex), plus ``Q_joint_acc`` sum_k h0 |(v_{k+1} - v_k) / h0|^2 over the
 joints (this project's: without it, finer knots let the optimizer sharpen the landings, and a
-plan's rigid-body residual does not shrink with N; ``docs/scenes/littledog.md``). Each of these
-is a named term of ``self.costs`` ("posture", "velocity", "COM acceleration", "contact force",
-"joint acceleration"); ``add_cost`` adds others (:mod:`.costs`: a terminal posture, per-knot
-weights, any term given by its value and gradient), ``remove_cost`` drops one by name.
+plan's rigid-body residual does not shrink with N; ``docs/scenes/littledog.md``) and
+``Q_base_acc`` the same over the floating base's six velocities (Atlas's pelvis otherwise
+swings its angular velocity back and forth within two steps; ``docs/scenes/atlas_running.md``).
+Each of these is a named term of ``self.costs`` ("posture", "velocity", "COM acceleration",
+"contact force", "joint acceleration", "base acceleration"); ``add_cost`` adds others
+(:mod:`.costs`: a terminal posture, per-knot weights, any term given by its value and
+gradient), ``remove_cost`` drops one by name.
 
 Scaling (the units in which ``violation()`` reports each set, and in which the solvers'
 tolerance of 1e-6 applies), forces being in m g as in the original:
@@ -244,7 +247,7 @@ class Transcription:
                  mu: float = 1.0, clearance=0.01, terrain_height: float = 0.0, q_nominal=None,
                  Q=None, Qv=None, Q_comddot=None, Q_force: float = 0.0, scheme: str = "momentum",
                  friction: str = "cone", pyramid_edges: int = 8, torque_points=(), torque_limit=None,
-                 Q_joint_acc: float = 0.0):
+                 Q_joint_acc: float = 0.0, Q_base_acc: float = 0.0):
         if scheme not in SCHEMES:
             raise TranscriptionError(f"unknown integration scheme {scheme!r}; schemes: {sorted(SCHEMES)}")
         self.scheme = scheme
@@ -274,7 +277,7 @@ class Transcription:
         h0 = 0.5 * (t_min + t_max) / (n - 1) if t_max > 0 else h_min
         self.q_nominal = (robot.nominal_posture() if q_nominal is None
                           else robot.check_configuration(q_nominal))
-        self._default_costs(h0, Q, Qv, Q_comddot, Q_force, Q_joint_acc)
+        self._default_costs(h0, Q, Qv, Q_comddot, Q_force, Q_joint_acc, Q_base_acc)
         self.sets: list[ConstraintSet] = [make() for make in DEFAULT_SETS]
         if self.unscheduled:
             from .complementarity import Complementarity
@@ -419,7 +422,7 @@ class Transcription:
             sel = sid == i
             yield self.surfaces[i], ks[sel], js[sel]
 
-    def _default_costs(self, h0, Q, Qv, Q_comddot, Q_force, Q_joint_acc) -> None:
+    def _default_costs(self, h0, Q, Qv, Q_comddot, Q_force, Q_joint_acc, Q_base_acc) -> None:
         """The named terms of the module docstring's cost."""
         L, robot, n = self.layout, self.robot, self.N
         Q = np.zeros(robot.nq) if Q is None else np.broadcast_to(np.asarray(Q, float), (robot.nq,))
@@ -434,9 +437,11 @@ class Transcription:
                      QuadraticCost.tracking("COM acceleration", L, "rdd", every, Qc, scale=h0),
                      QuadraticCost("contact force", force, np.zeros(self.n))):
             self.costs.add(term)
-        acc_factor = self._joint_acceleration_factor(Q_joint_acc, h0)
-        if acc_factor.shape[0]:
-            self.costs.add(FactorCost("joint acceleration", acc_factor))
+        for name, weight, dofs in (("joint acceleration", Q_joint_acc, "joints"),
+                                   ("base acceleration", Q_base_acc, "base")):
+            factor = self._acceleration_factor(weight, h0, dofs)
+            if factor.shape[0]:
+                self.costs.add(FactorCost(name, factor))
 
     @property
     def mu(self) -> float:
@@ -612,19 +617,27 @@ class Transcription:
         verify_trajectory` takes them."""
         return {p.name: self.stance[j] for j, p in enumerate(self.points)}
 
-    def _joint_acceleration_factor(self, weight: float, h0: float) -> sp.csr_matrix:
-        """D with 1/2 |D x|^2 = sum_k h0 Q_joint_acc |(v_{k+1} - v_k) / h0|^2 over the joints:
-        the joint-acceleration term (no rows when the weight is 0)."""
-        if not (np.isfinite(weight) and weight >= 0):
-            raise TranscriptionError(f"Q_joint_acc must be a finite weight >= 0, got {weight}")
+    def _acceleration_factor(self, weight, h0: float, dofs: str) -> sp.csr_matrix:
+        """D with 1/2 |D x|^2 = sum_k h0 sum_j w_j ((v_{k+1,j} - v_{k,j}) / h0)^2 over the
+        velocities j of ``dofs``, "joints" (Q_joint_acc) or "base" (the floating base's,
+        Q_base_acc), ``weight`` one w for all or one per velocity: an acceleration term (no
+        rows when every weight is 0)."""
+        label = {"joints": "Q_joint_acc", "base": "Q_base_acc"}[dofs]
         nb = self.robot.base_dofs
-        v = self.layout.idx["v"][:, nb:]
-        if weight == 0:
+        v = self.layout.idx["v"][:, nb:] if dofs == "joints" else self.layout.idx["v"][:, :nb]
+        w = np.asarray(weight, float)
+        if w.ndim == 0:
+            w = np.full(v.shape[1], float(w))
+        if w.shape != (v.shape[1],) or not np.all(np.isfinite(w) & (w >= 0)):
+            raise TranscriptionError(f"{label} must be a finite weight >= 0 (one, or {v.shape[1]}: one per "
+                                     f"velocity), got {np.asarray(weight).tolist()}")
+        if not w.any():
             return sp.csr_matrix((0, self.n))
         count = v[1:].size
         rows = np.repeat(np.arange(count), 2)
         cols = np.stack([v[1:].ravel(), v[:-1].ravel()], axis=1).ravel()
-        vals = np.tile([1.0, -1.0], count) * np.sqrt(2 * weight * h0) / h0
+        scale = np.repeat(np.tile(np.sqrt(2 * w * h0) / h0, v.shape[0] - 1), 2)
+        vals = np.tile([1.0, -1.0], count) * scale
         return sp.csr_matrix((vals, (rows, cols)), shape=(count, self.n))
 
     # ------------------------------------------------------------------------ costs
