@@ -1,22 +1,29 @@
 """Atlas scenes (Fig. 3, Fig. 4, Fig. 5): solve time, iterations, violation, cost, flight, residual
 and the closest collision pair; the running half stride by SCP and by IPOPT from the same
 initial guess, side by side; the doorway by the continuation (``atlas_door.solve``, every
-stage's time and iterations added up; the periodic stride it starts from is not counted) of SCP
-and of IPOPT, each from the same stride; the
-monkey bars stage by stage (``atlas_monkey_bars.plan_stage``: the paper's problem, then within
-the joint-torque limits; SCP only), each stage a scene row, the landing with its
-complementarity figures, and the landing with the original's schedule beside it.
+stage's time and iterations added up; the periodic stride it starts from is not counted) of
+SCP and of IPOPT, each from the same stride, a line per solve as it ends; the monkey bars
+stage by stage (``atlas_monkey_bars.plan_stage``: the paper's problem, then within the
+joint-torque limits; SCP only), each stage a scene row, the landing with its complementarity
+figures, and the landing with the original's schedule beside it.
 
     python benchmarks/atlas.py [--scene running|door|monkey_bars|monkey_bars_landing|salmon_ladder]
                                [--method scp|ipopt] [--knots N [N ...]] [--between K]
-                               [--acceleration-limit A] [--save DIR]
+                               [--acceleration-limit A] [--joint-acceleration W]
+                               [--acceleration-energy W] [--resample] [--save DIR]
 
 The last line is one JSON object: {"scenes": {NAME: {"converged", "solve_s", "iterations",
 "max_violation", "cost", "flight_knots", "base_residual_mg", "min_distance_m",
 "certificate_passed", "method", "ipopt": {the same keys}}}}: the top-level figures are the
 scene's solver's (SCP, ``atlas_running.METHOD``), ``ipopt`` holds IPOPT's from the same guess.
-``--knots 20 40`` plans the running scene at both N (rows "running" and "running_N40"): the
-fidelity check, the floating-base residual at N = 40 below the one at N = 20.
+``--knots 20 40`` plans the running scene at both N (rows "running" and "running_N40"), each
+from its kinematic guess, or with ``--resample`` N = 40 from the N = 20 plan. The fidelity
+check, the floating-base residual at N = 40 below the one at N = 20, holds with the scene's
+fidelity options (docs/scenes/atlas_running.md):
+
+    python benchmarks/atlas.py --method scp --knots 20 40 --between 0 --acceleration-limit 500 \
+        --acceleration-energy 1e-3 --resample
+
 ``min_distance_m`` is the closest pair of the scene's collision models over the knots (and the
 interpolated configurations when the scene has them); ``base_residual_mg`` the plan
 certificate's whole-body floating-base residual.

@@ -119,8 +119,10 @@ class Running:
     any N and the rigid-body residual grows with N (0.041 m g at N = 20, 0.228 at N = 40); with
     the limit alone N = 40 swings the pelvis back and forth at the touch-down (0.556 m g). With
     ``acceleration_limit=ACCELERATION_LIMIT, acceleration_energy=ACCELERATION_ENERGY`` and N = 40
-    from the N = 20 plan (:func:`resampled_guess`) the residual is lower at N = 40 than at
-    N = 20, but each SCP iteration takes 3 to 4 times as long (docs/scenes/atlas_running.md)."""
+    from an N = 20 plan (:func:`resampled_guess`), one N = 40 plan had a lower residual than
+    N = 20's (0.030 against 0.033 m g) and another, the benchmark's, a higher one (0.087
+    against 0.035: the pelvis's yaw swings at touch-down); each SCP iteration takes 3 to 4 times
+    as long (docs/scenes/atlas_running.md)."""
 
     speed: float = 2.0
     stride: float = 2.0

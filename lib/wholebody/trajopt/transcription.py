@@ -62,7 +62,8 @@ makes the cost non-convex), plus ``Q_joint_acc`` sum_k h0 |(v_{k+1} - v_k) / h0|
 joints (this project's: without it, finer knots let the optimizer sharpen the landings, and a
 plan's rigid-body residual does not shrink with N; ``docs/scenes/littledog.md``) and
 ``Q_base_acc`` the same over the floating base's six velocities (Atlas's pelvis otherwise
-swings its angular velocity back and forth within two steps; ``docs/scenes/atlas_running.md``).
+swings its angular velocity back and forth within two steps; ``docs/scenes/atlas_running.md``),
+each one weight or one per velocity.
 Each of these is a named term of ``self.costs`` ("posture", "velocity", "COM acceleration",
 "contact force", "joint acceleration", "base acceleration"); ``add_cost`` adds others
 (:mod:`.costs`: a terminal posture, per-knot weights, any term given by its value and
