@@ -71,7 +71,7 @@ def run(scene: AR.Running, method: str, robot, save: Path | None, ipopt_iteratio
     guess, and with ``acceleration_energy`` from the plan of the scene without it (from the
     guess, SCP stalled: 179 iterations, 3.9e-3 off), both solves counted. Returns (record,
     transcription, solution)."""
-    limit = ipopt_iterations if method == "ipopt" else 300
+    limit = _iteration_limit(method, ipopt_iterations)
     before = []
     if start is not None:
         tr = AR.problem(scene, robot)
@@ -100,10 +100,15 @@ def run(scene: AR.Running, method: str, robot, save: Path | None, ipopt_iteratio
     return out, tr, result.x
 
 
-def _stage_line(done: AD.StageSolve) -> None:
+def _iteration_limit(method: str, ipopt_iterations: int) -> int:
+    """A solve's iteration limit: ``ipopt_iterations`` for IPOPT, SCP's 300."""
+    return ipopt_iterations if method == "ipopt" else 300
+
+
+def _stage_line(done: AD.StageSolve, door: AD.Doorway) -> None:
     """A line as each solve of the doorway's continuation ends."""
     r = done.result
-    print(f"  {AD.describe(done.stage)}, momenta {done.momenta}: {r.status()}, {r.iterations} it, "
+    print(f"  {AD.describe(done.stage, door)}, momenta {done.momenta}: {r.status()}, {r.iterations} it, "
           f"{r.time_s:.1f} s", flush=True)
 
 
@@ -115,9 +120,9 @@ def run_door(door: AD.Doorway, robot, save: Path | None, methods=("scp", "ipopt"
     stride, stride_result = AR.plan(door.run, robot)
     records = {}
     for method in methods:
-        limit = ipopt_iterations if method == "ipopt" else 300
-        tr, result, done = AD.solve(stride, stride_result.x, door, robot, method=method, callback=_stage_line,
-                                    max_iterations=limit)
+        limit = _iteration_limit(method, ipopt_iterations)
+        tr, result, done = AD.solve(stride, stride_result.x, door, robot, method=method,
+                                    callback=lambda d: _stage_line(d, door), max_iterations=limit)
         traj = tr.trajectory(result.x)
         report = AD.certificate(tr, traj, door)
         if save is not None:

@@ -132,6 +132,12 @@ def resampled(source: Transcription, x: np.ndarray, target: Transcription, sourc
     if source.robot is not target.robot or set(source.layout.idx) != set(target.layout.idx):
         raise TranscriptionError("source and target must be transcriptions of one robot with the same blocks")
     at = np.interp(np.arange(target.N), dst, src)            # each target knot's place among the source's
+    lo = np.minimum(at.astype(int), source.N - 2)
+    share = (at - lo)[:, None]
+
+    def between(values):                                     # (source N, width) -> (target N, width)
+        return (1 - share) * values[lo] + share * values[lo + 1]
+
     out = np.zeros(target.n)
     for name, idx in target.layout.idx.items():
         if idx.size == 0 or name == "h":
@@ -139,7 +145,7 @@ def resampled(source: Transcription, x: np.ndarray, target: Transcription, sourc
         values = source.layout.get(x, name)
         if idx.shape[0] != target.N or values.shape[0] != source.N:
             raise TranscriptionError(f"block {name!r} is not per knot; resampled takes per-knot blocks and h")
-        out[idx] = np.stack([np.interp(at, np.arange(source.N), column) for column in values.T], axis=1)
+        out[idx] = between(values)
     times = np.r_[0.0, np.cumsum(source.layout.get(x, "h")[:, 0])]
-    out[target.layout.idx["h"][:, 0]] = np.diff(np.interp(at, np.arange(source.N), times))
+    out[target.layout.idx["h"][:, 0]] = np.diff(between(times[:, None])[:, 0])
     return out
