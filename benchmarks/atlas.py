@@ -9,7 +9,8 @@ figures, and the landing with the original's schedule beside it.
 
     python benchmarks/atlas.py [--scene running|door|monkey_bars|monkey_bars_landing|salmon_ladder]
                                [--method scp|ipopt] [--knots N [N ...]] [--between K]
-                               [--acceleration-limit A] [--joint-acceleration W]
+                               [--fidelity] [--acceleration-limit A] [--base-acceleration-limit B]
+                               [--effort-acceleration] [--joint-acceleration W]
                                [--acceleration-energy W] [--resample] [--save DIR]
 
 The last line is one JSON object: {"scenes": {NAME: {"converged", "solve_s", "iterations",
@@ -19,10 +20,10 @@ scene's solver's (SCP, ``atlas_running.METHOD``), ``ipopt`` holds IPOPT's from t
 ``--knots 20 40`` plans the running scene at both N (rows "running" and "running_N40"), each
 from its kinematic guess, or with ``--resample`` N = 40 from the N = 20 plan. The fidelity
 check, the floating-base residual at N = 40 below the one at N = 20, holds with the scene's
-fidelity options (docs/scenes/atlas_running.md):
+fidelity options, every acceleration bounded (``atlas_running.FIDELITY``; 0.079 m g at N = 20,
+0.040 at N = 40, docs/scenes/atlas_running.md):
 
-    python benchmarks/atlas.py --method scp --knots 20 40 --between 0 --acceleration-limit 500 \
-        --acceleration-energy 1e-3 --resample
+    python benchmarks/atlas.py --method scp --knots 20 40 --between 0 --fidelity --resample
 
 ``min_distance_m`` is the closest pair of the scene's collision models over the knots (and the
 interpolated configurations when the scene has them); ``base_residual_mg`` the plan
@@ -204,9 +205,17 @@ def main():
     parser.add_argument("--acceleration-limit", type=float, metavar="A",
                         help="the running scene's joints within A rad/s^2 (Running.acceleration_limit; "
                              "default: none, as the paper)")
-    parser.add_argument("--joint-acceleration", type=float, default=0.0, metavar="W",
+    parser.add_argument("--base-acceleration-limit", type=float, metavar="B",
+                        help="the running scene's floating base within B rad/s^2 and m/s^2 "
+                             "(Running.base_acceleration_limit; default: none)")
+    parser.add_argument("--effort-acceleration", action="store_const", const=True,
+                        help="each joint's acceleration within its effort limit over its own inertia "
+                             "(Running.effort_acceleration)")
+    parser.add_argument("--fidelity", action="store_true",
+                        help="the running scene with atlas_running.FIDELITY (its options as the flags above)")
+    parser.add_argument("--joint-acceleration", type=float, metavar="W",
                         help="the running scene's joint-acceleration weight (Running.joint_acceleration)")
-    parser.add_argument("--acceleration-energy", type=float, default=0.0, metavar="W",
+    parser.add_argument("--acceleration-energy", type=float, metavar="W",
                         help="weight of vdot^T diag(M) vdot (Running.acceleration_energy)")
     parser.add_argument("--resample", action="store_true",
                         help="each N after the first from the plan before it resampled "
@@ -229,12 +238,14 @@ def main():
         record = run_door(door, robot, args.save, methods, args.ipopt_iterations)
         print(json.dumps({"scenes": {"door": record}}))
         return
+    options = dict(AR.FIDELITY) if args.fidelity else {}    # then each flag given
+    for name in ("acceleration_limit", "base_acceleration_limit", "effort_acceleration", "joint_acceleration",
+                 "acceleration_energy", "between"):
+        if getattr(args, name) is not None:
+            options[name] = getattr(args, name)
     rows, start = {}, None
     for n in args.knots:
-        scene = AR.Running(num_knots=n, acceleration_limit=args.acceleration_limit,
-                           joint_acceleration=args.joint_acceleration,
-                           acceleration_energy=args.acceleration_energy,
-                           **({} if args.between is None else {"between": args.between}))
+        scene = AR.Running(num_knots=n, **options)
         out, tr, x = run(scene, args.method or AR.METHOD, robot, args.save, args.ipopt_iterations, start)
         if args.method is None:
             other = "ipopt" if AR.METHOD == "scp" else "scp"

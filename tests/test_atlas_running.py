@@ -38,6 +38,9 @@ def test_schedule_of_the_paper_and_scaled():
     ({"acceleration_energy": -1.0}, "acceleration_energy must be a finite weight >= 0, got -1.0"),
     ({"acceleration_limit": 0.0}, r"acceleration_limit must be > 0 rad/s\^2 or None, got 0.0"),
     ({"acceleration_limit": float("nan")}, r"acceleration_limit must be > 0 rad/s\^2 or None, got nan"),
+    ({"base_acceleration_limit": -20.0},
+     r"base_acceleration_limit must be > 0 rad/s\^2 and m/s\^2 or None, got -20.0"),
+    ({"effort_acceleration": True}, "effort_acceleration caps acceleration_limit joint by joint"),
     ({"posture": "crouch"}, r"unknown posture 'crouch'; postures: \['arms_forward', 'standing'\]"),
 ])
 def test_bad_running_settings(kwargs, message):
@@ -53,7 +56,7 @@ def test_unknown_scene_lists_the_scenes(atlas):
 def test_problem_has_the_facts_of_the_scene(atlas):
     """Built without collision (fast): neck frozen, gaze set, half-periodic ties on q (not the
     forward position) and v, forces zero at the touch-down knot, the COM's start and end, no
-    joint acceleration limit but with acceleration_limit."""
+    joint acceleration limit but with acceleration_limit, the base's with base_acceleration_limit."""
     tr, x0 = AR.build(AR.Running(between=None), atlas)
     neck = tr.layout.idx["q"][:, atlas.dof_index("neck_ay")]
     assert np.all(tr.lower[neck] == 0) and np.all(tr.upper[neck] == 0)
@@ -68,6 +71,35 @@ def test_problem_has_the_facts_of_the_scene(atlas):
     bounded, x0 = AR.build(AR.Running(between=None, acceleration_limit=AR.ACCELERATION_LIMIT), atlas)
     joints = atlas.nv - atlas.base_dofs
     assert bounded.linear_set("joint acceleration limits").rows(x0).size == 2 * (tr.N - 1) * joints
+    assert "base acceleration limits" not in bounded.linear_names()
+    fidelity, x0 = AR.build(AR.Running(between=None, **AR.FIDELITY), atlas)
+    assert fidelity.linear_set("base acceleration limits").rows(x0).size == 2 * (tr.N - 1) * atlas.base_dofs
+    assert fidelity.linear_set("joint acceleration limits").rows(x0).size == 2 * (tr.N - 1) * joints
+
+
+def test_effort_acceleration_limits_each_joint_by_its_own_inertia(atlas):
+    """Running(effort_acceleration=True): each joint's acceleration limit is its effort limit
+    over its diagonal entry of the mass matrix at the nominal posture (computed here from DART's
+    mass matrix directly), capped by acceleration_limit; the rows hold a plan at those limits
+    and fail one a hair beyond."""
+    run = AR.Running(between=None, acceleration_limit=500.0, effort_acceleration=True)
+    tr, x0 = AR.build(run, atlas)
+    nb = atlas.base_dofs
+    sk = atlas.skeleton
+    sk.setPositions(run.nominal(atlas))
+    own = atlas.effort_limits[nb:] / np.diag(np.asarray(sk.getMassMatrix()))[nb:]
+    expected = np.minimum(500.0, own)
+    back = [atlas.dof_index(n) - nb for n in ("back_bkz", "back_bky", "back_bkx")]
+    assert np.all(expected[back] < 30.0)                # the torso's joints: its inertia is large
+    rows = tr.linear_set("joint acceleration limits")
+    v, h = tr.layout.idx["v"], tr.layout.idx["h"][:, 0]
+    x = x0.copy()
+    x[v] = 0.0
+    x[h] = 0.02
+    x[v[1, nb:]] = expected * 0.02
+    assert rows.violation(x) <= 1e-9
+    x[v[1, nb + back[1]]] += 1e-3
+    assert rows.violation(x) == pytest.approx(1e-3, rel=1e-6)
 
 
 def test_joint_acceleration_cost_is_passed_on(atlas):

@@ -363,6 +363,30 @@ def test_joint_acceleration_limits_bound_the_backward_differences(littledog):
             tr.add_joint_acceleration_limits(bad)
 
 
+def test_base_acceleration_limits_bound_the_floating_bases_differences(littledog):
+    """add_base_acceleration_limits: the same two rows per interval on the floating base's six
+    velocities only (the joints free); a plan at the limit passes, one a hair beyond fails by
+    that hair; a bad limit names itself and the count it wants."""
+    tr, x0 = lift_one_foot(littledog, n=4)
+    nb = littledog.base_dofs
+    limits = np.array([10.0, 20.0, 30.0, 5.0, 6.0, 7.0])
+    rows = tr.add_base_acceleration_limits(limits)
+    assert rows.rows(x0).size == 2 * (tr.N - 1) * nb
+    v, h = tr.layout.idx["v"], tr.layout.idx["h"][:, 0]
+    x = x0.copy()
+    x[v] = 0.0
+    x[h] = 0.05
+    x[v[2, :nb]] = -limits * 0.05                           # knot 2 at the limit after knot 1 (at rest)
+    x[v[2, nb:]] = 1e3                                      # the joints' rates are not bounded
+    assert rows.violation(x) <= 1e-12
+    x[v[3, :nb]] = x[v[2, :nb]]
+    x[v[3, 1]] += 20.0 * 0.05 + 1e-3                        # one hair beyond, in the next interval
+    assert rows.violation(x) == pytest.approx(1e-3)
+    for bad in (0.0, -1.0, np.nan, np.ones(nb - 1)):
+        with pytest.raises(TranscriptionError, match=f"base acceleration limit is one value or {nb} values"):
+            tr.add_base_acceleration_limits(bad)
+
+
 def test_base_acceleration_cost_is_the_floating_bases_term(littledog):
     """Q_base_acc adds sum_k h0 w |(v_{k+1} - v_k) / h0|^2 over the floating base's six
     velocities only, as a term of its own beside the joints' (its gradient against central

@@ -76,6 +76,10 @@ BACK_WEIGHT = 100.0                     # Q on the back joints (see docs/scenes/
 # [rad/s^2], the joints' acceleration limit measured on this scene (Running.acceleration_limit)
 ACCELERATION_LIMIT = 500.0
 ACCELERATION_ENERGY = 1e-3              # see Running: the fidelity options
+# The fidelity options with which the floating-base residual halves from N = 20 to N = 40:
+# Running(**FIDELITY), every joint within 100 rad/s^2 and within its effort limit over its own
+# inertia, the floating base within 10 rad/s^2 and m/s^2 (measured in docs/scenes/atlas_running.md)
+FIDELITY = {"acceleration_limit": 100.0, "effort_acceleration": True, "base_acceleration_limit": 10.0}
 # The runner's nominal postures (Running.posture): the model's standing posture with these
 # joints changed, the left arm's as given and the right arm's their mirror image. The posture
 # cost pulls towards it and the initial guess starts from it. "standing" spans 1.1 m across
@@ -115,14 +119,19 @@ class Running:
     over every velocity, the base's included, M the mass matrix at the nominal posture (the
     heavy links' accelerations weigh the most); ``acceleration_limit`` [rad/s^2], every joint's
     acceleration within it at every step (:meth:`~wholebody.trajopt.transcription.Transcription.
-    add_joint_acceleration_limits`). Without them the landing foot slaps flat within one step at
-    any N and the rigid-body residual grows with N (0.041 m g at N = 20, 0.228 at N = 40); with
-    the limit alone N = 40 swings the pelvis back and forth at the touch-down (0.556 m g). With
-    ``acceleration_limit=ACCELERATION_LIMIT, acceleration_energy=ACCELERATION_ENERGY`` and N = 40
-    from an N = 20 plan (:func:`resampled_guess`), one N = 40 plan had a lower residual than
-    N = 20's (0.030 against 0.033 m g) and another, the benchmark's, a higher one (0.087
-    against 0.035: the pelvis's yaw swings at touch-down); each SCP iteration takes 3 to 4 times
-    as long (docs/scenes/atlas_running.md)."""
+    add_joint_acceleration_limits`), and with ``effort_acceleration`` each joint's within its
+    effort limit over its own inertia too (L_j / M_jj at the nominal posture: 17 to 24 rad/s^2
+    for the back, 60 for the shoulders, 127 and 245 for the hips); ``base_acceleration_limit``
+    [rad/s^2 and m/s^2], the floating base's six (:meth:`~wholebody.trajopt.transcription.
+    Transcription.add_base_acceleration_limits`). Without them the landing foot slaps flat
+    within one step at any N and the rigid-body residual grows with N (0.041 m g at N = 20,
+    0.228 at N = 40): the residual at a knot is A'(q, v) (v_k - v_k-1) to 3 digits, and it
+    shrinks with the step only where every velocity's change does. With loose limits (500 for
+    the joints, with or without 20 for the base, with or without ``acceleration_energy``) N =
+    40 found other motions, the pelvis or the back whipped round in the step after touch-down,
+    and its residual came out above N = 20's in four of five runs; with :data:`FIDELITY` (every
+    acceleration bounded, the torso's by its motors) it halves (docs/scenes/atlas_running.md).
+    Each SCP iteration takes 3 to 4 times as long with a limit."""
 
     speed: float = 2.0
     stride: float = 2.0
@@ -132,6 +141,8 @@ class Running:
     acceleration_energy: float = 0.0
     posture: str = "standing"
     acceleration_limit: float | None = None
+    base_acceleration_limit: float | None = None
+    effort_acceleration: bool = False
 
     def __post_init__(self):
         for name in ("speed", "stride"):
@@ -150,9 +161,14 @@ class Running:
             weight = getattr(self, name)
             if not (np.isfinite(weight) and weight >= 0):
                 raise RunningError(f"{name} must be a finite weight >= 0, got {weight}")
-        limit = self.acceleration_limit
-        if limit is not None and not (np.isfinite(limit) and limit > 0):
-            raise RunningError(f"acceleration_limit must be > 0 rad/s^2 or None, got {limit}")
+        units = {"acceleration_limit": "rad/s^2", "base_acceleration_limit": "rad/s^2 and m/s^2"}
+        for name, unit in units.items():
+            limit = getattr(self, name)
+            if limit is not None and not (np.isfinite(limit) and limit > 0):
+                raise RunningError(f"{name} must be > 0 {unit} or None, got {limit}")
+        if self.effort_acceleration and self.acceleration_limit is None:
+            raise RunningError("effort_acceleration caps acceleration_limit joint by joint: give "
+                               "acceleration_limit too")
         if self.posture not in POSTURES:
             raise RunningError(f"unknown posture {self.posture!r}; postures: {sorted(POSTURES)}")
 
@@ -257,9 +273,28 @@ def running_problem(run: Running, robot: Robot, total_time) -> tuple[Transcripti
     tr.add_bound("q", "all", "neck_ay", 0.0, 0.0)
     tr.add_constraint(GazeDirection(robot, "head_camera", [0, 0, 1], [1, 0, 0], GAZE_HALF_ANGLE,
                                     name="head gaze"), range(n))
-    if run.acceleration_limit is not None:
-        tr.add_joint_acceleration_limits(run.acceleration_limit)
+    limits = _joint_acceleration_limits(run, robot)
+    if limits is not None:
+        tr.add_joint_acceleration_limits(limits)
+    if run.base_acceleration_limit is not None:
+        tr.add_base_acceleration_limits(run.base_acceleration_limit)
     return tr, table
+
+
+def _joint_acceleration_limits(run: Running, robot: Robot) -> np.ndarray | None:
+    """Each joint's acceleration limit [rad/s^2]: ``run.acceleration_limit``, and with
+    ``run.effort_acceleration`` no more than the joint's effort limit over its own inertia at
+    the nominal posture (L_j / M_jj: what its motor could give it alone); None for none."""
+    if run.acceleration_limit is None:
+        return None
+    nb = robot.base_dofs
+    limits = np.full(robot.nv - nb, float(run.acceleration_limit))
+    if run.effort_acceleration:
+        inertia = np.diag(K.mass_matrix(robot, run.nominal(robot)))[nb:]
+        effort = robot.effort_limits[nb:]
+        finite = np.isfinite(effort) & (effort > 0) & (inertia > 0)
+        limits[finite] = np.minimum(limits[finite], effort[finite] / inertia[finite])
+    return limits
 
 
 def _acceleration_weights(run: Running, robot: Robot) -> dict:

@@ -547,17 +547,32 @@ class Transcription:
         one step (no force acts on a swinging foot), and such a jump does not shrink with the
         step: the rigid-body residual of the plan then does not shrink with N
         (``docs/scenes/atlas_running.md``). Returns the rows' handle."""
+        return self._acceleration_limits(limit, "joints", name)
+
+    def add_base_acceleration_limits(self, limit, name: str = "base acceleration limits"
+                                     ) -> LinearSetHandle:
+        """The same rows as :meth:`add_joint_acceleration_limits` on the floating base's
+        velocities (one value, or one per base velocity in the robot's order: for a free joint
+        the angular ones [rad/s^2] first, then the linear ones [m/s^2]). The joints' limits
+        leave the pelvis free to whip round within one step where no force acts, which the
+        centroidal model does not see either. Returns the rows' handle."""
+        return self._acceleration_limits(limit, "base", name)
+
+    def _acceleration_limits(self, limit, dofs: str, name: str) -> LinearSetHandle:
         nb = self.robot.base_dofs
-        joints = self.robot.nv - nb
+        v = self.layout.idx["v"][:, nb:] if dofs == "joints" else self.layout.idx["v"][:, :nb]
+        count = v.shape[1]
+        what = {"joints": "joint", "base": "base"}[dofs]
         a = np.asarray(limit, float)
         if a.ndim == 0:
-            a = np.full(joints, float(a))
-        if a.shape != (joints,) or not np.all(np.isfinite(a) & (a > 0)):
-            raise TranscriptionError(f"a joint acceleration limit is one value or {joints} values (one per "
-                                     f"joint), each finite and > 0; got {np.asarray(limit).tolist()}")
-        v, h = self.layout.idx["v"][:, nb:], self.layout.idx["h"][:, 0]
+            a = np.full(count, float(a))
+        if count == 0 or a.shape != (count,) or not np.all(np.isfinite(a) & (a > 0)):
+            raise TranscriptionError(f"a {what} acceleration limit is one value or {count} values (one per "
+                                     f"{what} velocity), each finite and > 0; "
+                                     f"got {np.asarray(limit).tolist()}")
+        h = self.layout.idx["h"][:, 0]
         for k in range(self.N - 1):
-            for j in range(joints):
+            for j in range(count):
                 cols = [v[k + 1, j], v[k, j], h[k]]
                 self.add_linear(cols, [1.0, -1.0, -a[j]], -np.inf, 0.0, name)
                 self.add_linear(cols, [1.0, -1.0, a[j]], 0.0, np.inf, name)
