@@ -559,14 +559,15 @@ class Transcription:
         return self._acceleration_limits(limit, "base", name)
 
     def _acceleration_limits(self, limit, dofs: str, name: str) -> LinearSetHandle:
-        nb = self.robot.base_dofs
-        v = self.layout.idx["v"][:, nb:] if dofs == "joints" else self.layout.idx["v"][:, :nb]
+        v = self._velocity_columns(dofs)
         count = v.shape[1]
         what = {"joints": "joint", "base": "base"}[dofs]
+        if count == 0:
+            raise TranscriptionError(f"robot {self.robot.name!r} has no {what} velocities to bound")
         a = np.asarray(limit, float)
         if a.ndim == 0:
             a = np.full(count, float(a))
-        if count == 0 or a.shape != (count,) or not np.all(np.isfinite(a) & (a > 0)):
+        if a.shape != (count,) or not np.all(np.isfinite(a) & (a > 0)):
             raise TranscriptionError(f"a {what} acceleration limit is one value or {count} values (one per "
                                      f"{what} velocity), each finite and > 0; "
                                      f"got {np.asarray(limit).tolist()}")
@@ -633,14 +634,19 @@ class Transcription:
         verify_trajectory` takes them."""
         return {p.name: self.stance[j] for j, p in enumerate(self.points)}
 
+    def _velocity_columns(self, dofs: str) -> np.ndarray:
+        """(N, count) the variables of the velocities of ``dofs``: "joints" or "base" (the
+        floating base's)."""
+        nb = self.robot.base_dofs
+        return self.layout.idx["v"][:, nb:] if dofs == "joints" else self.layout.idx["v"][:, :nb]
+
     def _acceleration_factor(self, weight, h0: float, dofs: str) -> sp.csr_matrix:
         """D with 1/2 |D x|^2 = sum_k h0 sum_j w_j ((v_{k+1,j} - v_{k,j}) / h0)^2 over the
         velocities j of ``dofs``, "joints" (Q_joint_acc) or "base" (the floating base's,
         Q_base_acc), ``weight`` one w for all or one per velocity: an acceleration term (no
         rows when every weight is 0)."""
         label = {"joints": "Q_joint_acc", "base": "Q_base_acc"}[dofs]
-        nb = self.robot.base_dofs
-        v = self.layout.idx["v"][:, nb:] if dofs == "joints" else self.layout.idx["v"][:, :nb]
+        v = self._velocity_columns(dofs)
         w = np.asarray(weight, float)
         if w.ndim == 0:
             w = np.full(v.shape[1], float(w))
