@@ -290,11 +290,16 @@ def _joint_acceleration_limits(run: Running, robot: Robot) -> np.ndarray | None:
     nb = robot.base_dofs
     limits = np.full(robot.nv - nb, float(run.acceleration_limit))
     if run.effort_acceleration:
-        inertia = np.diag(K.mass_matrix(robot, run.nominal(robot)))[nb:]
+        inertia = _nominal_inertia(run, robot)[nb:]
         effort = robot.effort_limits[nb:]
         finite = np.isfinite(effort) & (effort > 0) & (inertia > 0)
         limits[finite] = np.minimum(limits[finite], effort[finite] / inertia[finite])
     return limits
+
+
+def _nominal_inertia(run: Running, robot: Robot) -> np.ndarray:
+    """(nv,) the diagonal of the mass matrix at the nominal posture: each velocity's own inertia."""
+    return np.diag(K.mass_matrix(robot, run.nominal(robot)))
 
 
 def _acceleration_weights(run: Running, robot: Robot) -> dict:
@@ -304,7 +309,7 @@ def _acceleration_weights(run: Running, robot: Robot) -> dict:
     accelerations weigh the most)."""
     if run.acceleration_energy == 0:
         return {"Q_joint_acc": run.joint_acceleration, "Q_base_acc": 0.0}
-    inertia = run.acceleration_energy * np.diag(K.mass_matrix(robot, run.nominal(robot)))
+    inertia = run.acceleration_energy * _nominal_inertia(run, robot)
     nb = robot.base_dofs
     return {"Q_joint_acc": run.joint_acceleration + inertia[nb:], "Q_base_acc": inertia[:nb]}
 
