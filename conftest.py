@@ -7,5 +7,35 @@ as committed (``./run figures`` is what regenerates figures/).
 import os
 import tempfile
 
+import pytest
+
 if "WHOLEBODY_FIGURES_DIR" not in os.environ:
     os.environ["WHOLEBODY_FIGURES_DIR"] = tempfile.mkdtemp(prefix="wholebody-figures-")
+
+# The files that take longest, longest first, with their seconds in a clean run of the suite on
+# 2 cores (`./run test --durations=40`, session 17). `./run test` hands whole files to the
+# workers in collection order (`--dist loadfile --no-loadscope-reorder`); pytest-xdist's own
+# order, the files with the most tests first, handed out the notebooks (a few cells each)
+# last: the doorway's 13 minutes started 13 minutes in and ran alone to the end.
+LONGEST_FIRST = (
+    "notebooks/06_atlas_door.ipynb",        # ~800 s: the doorway's continuation
+    "notebooks/07_monkey_bars.ipynb",       # ~350 s
+    "tests/test_homework.py",               # ~280 s
+    "tests/test_sweep.py",                  # ~150 s
+    "notebooks/09_sweeps.ipynb",            # ~150 s
+    "tests/test_trajopt.py",                # ~130 s
+    "notebooks/04_littledog_gaits.ipynb",   # ~120 s
+    "notebooks/05_atlas_running.ipynb",     # ~100 s
+    "tests/test_ik.py",                     # ~70 s
+    "notebooks/08_salmon_ladder.ipynb",     # ~60 s
+    "tests/test_atlas_running.py",          # ~60 s
+)
+
+
+@pytest.hookimpl(trylast=True)      # after pytest's own reordering by fixture
+def pytest_collection_modifyitems(config, items):
+    """The files of LONGEST_FIRST first, in its order; the others after, as collected (a stable
+    sort: the tests of a file keep their order)."""
+    rank = {path: i for i, path in enumerate(LONGEST_FIRST)}
+    root = config.rootpath
+    items.sort(key=lambda item: rank.get(item.path.relative_to(root).as_posix(), len(rank)))

@@ -129,7 +129,8 @@ def test_collision_at_many_knots_equals_one_at_a_time(littledog):
 
 def test_broadphase_bounds_never_exceed_the_distances(atlas):
     """CollisionModel's lower bounds (shape supports along the centres' line, bounding boxes
-    against world boxes and capsules) are at most DART's distance for every pair, at random
+    against world boxes, supports against a capsule's segment) are at most DART's distance for
+    every pair, and against the capsule within the shape's bounding radius of it, at random
     configurations of Atlas among walls, a tilted beam and the ground, penetrating ones too;
     and distances(q, within) finds every pair closer than within, after near() too (which
     keeps its bounds for them)."""
@@ -150,6 +151,12 @@ def test_broadphase_bounds_never_exceed_the_distances(atlas):
         every = model.distances(q)
         distance = np.array([p.distance for p in every])
         assert np.all(bounds <= distance + 1e-12)
+        # against a capsule the bound is within the shape's bounding radius R of the distance
+        # (the distance is at most its centre's): the tilted beam's bounding box is no bound
+        beam = len(model.self_pairs) + np.flatnonzero(model.world_pairs[:, 1] == 2)
+        radius = model.node_radius[model.world_pairs[model.world_pairs[:, 1] == 2, 0]]
+        far = distance[beam] > radius
+        assert far.sum() > 10 and np.all(bounds[beam][far] >= distance[beam][far] - radius[far] - 1e-12)
         close = {(p.shape1, p.shape2) for p in every if p.distance < 0.05}
         assert close <= {(p.shape1, p.shape2) for p in model.distances(q, within=0.05)}
         near += len(close)

@@ -315,6 +315,13 @@ class CollisionModel:
         self.world_pairs = np.array(wpairs, dtype=int).reshape(-1, 2)
         aabbs = np.array([np.asarray(b, float) for b in self.world_aabb]).reshape(-1, 2, 3)
         self._pair_aabb = aabbs[self.world_pairs[:, 1]]          # (world pairs, lo/hi, 3)
+        # the world capsules' segments and radii, and which world pairs have one (see _bounds)
+        capsules = [(n, self.world[w]) for n, (_, w) in enumerate(self.world_pairs)
+                    if isinstance(self.world[w], WorldCapsule)]
+        self._capsule_pairs = np.array([n for n, _ in capsules], int)
+        self._capsule_start = np.array([c.start for _, c in capsules], float).reshape(-1, 3)
+        self._capsule_span = np.array([np.subtract(c.end, c.start) for _, c in capsules]).reshape(-1, 3)
+        self._capsule_radius = np.array([c.radius for _, c in capsules], float)
         self._groups: dict[tuple, object] = {}
         self._cache: OrderedDict[bytes, tuple] = OrderedDict()
         self._near_bounds: dict[bytes, tuple] = {}      # the last near()'s bounds, see near()
@@ -397,8 +404,32 @@ class CollisionModel:
         boxes = np.linalg.norm(np.maximum(0, np.maximum(lo - (c + half), (c - half) - hi)), axis=-1)
         spheres = np.linalg.norm(np.maximum(0, np.maximum(lo - c, c - hi)), axis=-1) - self.node_radius[a]
         world_bound = np.maximum(boxes, spheres)
+        if self._capsule_pairs.size:
+            world_bound[..., self._capsule_pairs] = np.maximum(world_bound[..., self._capsule_pairs],
+                                                                 self._capsule_bounds(centers, axes))
         # where the volumes overlap, the shapes may penetrate to any depth: no bound
         return np.where(self_bound > 0, self_bound, -np.inf), np.where(world_bound > 0, world_bound, -np.inf)
+
+    def _capsule_bounds(self, centers, axes) -> np.ndarray:
+        """(..., capsule pairs) lower bounds on the distance of each robot shape from a world
+        capsule: the gap between the capsule and the shape's support (or bounding sphere)
+        along the line from the nearest point p of the capsule's segment to the shape's centre
+        c. For every point s of the segment (c - p) . (s - p) <= 0 (p is a projection on a
+        convex set), so the capsule reaches no farther than its radius past p along that line.
+        A tilted beam's bounding box holds most of a runner's shapes; this bound does not
+        (measured on the doorway's plan: 68 world pairs asked of DART at a knot, 15 of them
+        nearer than 8 cm)."""
+        a = self.world_pairs[self._capsule_pairs, 0]
+        c = centers[..., a, :]
+        start, span = self._capsule_start, self._capsule_span
+        t = np.einsum("...mi,mi->...m", c - start, span) / np.einsum("mi,mi->m", span, span)
+        t = np.clip(t, 0.0, 1.0)
+        gap = c - (start + t[..., None] * span)
+        length = np.linalg.norm(gap, axis=-1)
+        u = gap / np.maximum(length, 1e-12)[..., None]
+        support = np.abs(np.einsum("...mk,...mki->...mi", u, axes[..., a, :, :])).sum(axis=-1)
+        support = support + self.node_round[a]
+        return length - self._capsule_radius - np.minimum(support, self.node_radius[a])
 
     def distances(self, q, within: float = np.inf) -> list[PairDistance]:
         """Signed distances of the pairs whose bounding volumes are closer than ``within``
@@ -465,7 +496,8 @@ class CollisionModel:
         name1 = self._node_names[a]
         name2, kind2 = ((self._node_names[b], self._node_kinds[b]) if w is None
                         else (self._world_names[w], self._world_kinds[w]))
-        if self._result.shapeFrame1.getName() != name1:
+        first = self._result.shapeFrame1        # the same wrapper as f1 or f2 (getName costs 10 us)
+        if first is not f1 and (first is f2 or first.getName() != name1):
             p1, p2 = p2, p1
         names = self.robot.body_names
         kinds = (self._node_kinds[a], kind2)
@@ -483,27 +515,31 @@ class CollisionModel:
                             None if b is None else names[self.node_body[b]], float(d), p1, p2, kinds,
                             *centers, box_depth)
 
-    def corner_distances(self, p: PairDistance) -> list[PairDistance]:
+    def corner_distances(self, p: PairDistance, within: float = np.inf) -> list[PairDistance]:
         """The distances of the corners of one shape of the pair ``p`` (from :meth:`distances`,
         at the skeleton's configuration) from the other shape, each with its witness points:
         a robot box's 8 vertices and a robot capsule's 2 end spheres, for both shapes of a
-        robot pair and the robot's shape of a world pair. Where a face or an edge of a shape
-        lies parallel to the face it is nearest to (a hand flat above the ground, a forearm
-        along a wall), the pair's distance has a kink: which corner is nearest switches, and
-        the slope of the distance jumps with it. Each corner's distance is smooth there, and
-        the smallest of them is the pair's distance; elsewhere it is no smaller (an edge
-        nearest an edge is nearer than either edge's corners)."""
+        robot pair and the robot's shape of a world pair (those closer than ``within`` only).
+        Where a face or an edge of a shape lies parallel to the face it is nearest to (a hand
+        flat above the ground, a forearm along a wall), the pair's distance has a kink: which
+        corner is nearest switches, and the slope of the distance jumps with it. Each corner's
+        distance is smooth there, and the smallest of them is the pair's distance; elsewhere it
+        is no smaller (an edge nearest an edge is nearer than either edge's corners)."""
         frames = self._frames_of(p)
         pieces = [(frames[0], frames[1], p.shape1, p.shape2, p.body1, p.body2, p.kinds)]
         if p.body2 is not None:
             pieces.append((frames[1], frames[0], p.shape2, p.shape1, p.body2, p.body1, p.kinds[::-1]))
         out = []
         for mine, other, name, other_name, body, other_body, kinds in pieces:
+            corners, radii = _corners(mine)
+            if not len(radii):
+                continue
             pose = other.getWorldTransform().matrix()
-            for i, (corner, radius) in enumerate(_corners(mine)):
-                d, surface, normal = _nearest_on_shape(other.getShape(), pose, corner)
-                out.append(PairDistance(f"{name}#corner{i}", other_name, body, other_body, d - radius,
-                                        corner - radius * normal, surface, kinds))
+            d, surface, normal = _nearest_on_shape(other.getShape(), pose, corners)
+            d = d - radii
+            points = corners - radii[:, None] * normal
+            out += [PairDistance(f"{name}#corner{i}", other_name, body, other_body, float(d[i]), points[i],
+                                 surface[i], kinds) for i in np.flatnonzero(d < within)]
         return out
 
     def min_distance(self, q, within: float = np.inf) -> float:
@@ -587,52 +623,67 @@ class CollisionModel:
         return [self._frames_by_name[name] for name in (p.shape1, p.shape2)]
 
 
-def _corners(frame) -> list[tuple[np.ndarray, float]]:
-    """(world point, radius) of a shape frame's corners: a box's 8 vertices (radius 0), a
-    capsule's 2 end spheres; none for other shapes (a sphere is smooth already)."""
+# the signs of a box's 8 vertices, in the order its corners are numbered (#corner0 to #corner7)
+_BOX_SIGNS = np.array(np.meshgrid(*[[-1.0, 1.0]] * 3)).reshape(3, -1).T
+
+
+def _corners(frame) -> tuple[np.ndarray, np.ndarray]:
+    """(world points (M, 3), radii (M,)) of a shape frame's corners: a box's 8 vertices
+    (radius 0), a capsule's 2 end spheres; none for other shapes (a sphere is smooth
+    already)."""
     shape, pose = frame.getShape(), frame.getWorldTransform().matrix()
-    if shape.getType() == "BoxShape":
-        half = 0.5 * np.asarray(shape.getSize())
-        signs = np.array(np.meshgrid(*[[-1.0, 1.0]] * 3)).reshape(3, -1).T
-        return [(pose[:3, :3] @ (half * s) + pose[:3, 3], 0.0) for s in signs]
-    if shape.getType() == "CapsuleShape":
-        return [(pose[:3, :3] @ np.array([0.0, 0.0, z]) + pose[:3, 3], shape.getRadius())
-                for z in (0.5 * shape.getHeight(), -0.5 * shape.getHeight())]
-    return []
+    kind = shape.getType()
+    if kind == "BoxShape":
+        local, radii = 0.5 * np.asarray(shape.getSize()) * _BOX_SIGNS, np.zeros(8)
+    elif kind == "CapsuleShape":
+        local = np.array([[0.0, 0.0, 0.5 * shape.getHeight()], [0.0, 0.0, -0.5 * shape.getHeight()]])
+        radii = np.full(2, shape.getRadius())
+    else:
+        return np.zeros((0, 3)), np.zeros(0)
+    return local @ pose[:3, :3].T + pose[:3, 3], radii
 
 
-def _nearest_on_shape(shape, pose: np.ndarray, point) -> tuple[float, np.ndarray, np.ndarray]:
-    """(signed distance of ``point`` from the surface of a DART box, capsule or sphere at
-    ``pose`` (4, 4), the nearest surface point, the outward normal there): a box by clamping
-    in its frame (inside: its nearest face), a capsule by its axis segment."""
-    point = np.asarray(point, float)
+def _nearest_on_shape(shape, pose: np.ndarray, points):
+    """(signed distances of ``points`` (M, 3) from the surface of a DART box, capsule or sphere
+    at ``pose`` (4, 4) (M,), the nearest surface points (M, 3), the outward normals there
+    (M, 3)); for one point (3,), (distance, point, normal). A box by clamping in its frame
+    (inside: its nearest face), a capsule by its axis segment."""
+    points = np.asarray(points, float)
+    one = points.ndim == 1
+    points = np.atleast_2d(points)
     rotation, center = pose[:3, :3], pose[:3, 3]
     kind = shape.getType()
     if kind in ("CapsuleShape", "SphereShape"):
-        half = 0.5 * shape.getHeight() if kind == "CapsuleShape" else 0.0
+        half, radius = (0.5 * shape.getHeight() if kind == "CapsuleShape" else 0.0), shape.getRadius()
         a, b = center - half * rotation[:, 2], center + half * rotation[:, 2]
         span = b - a
-        t = np.clip(np.dot(point - a, span) / np.dot(span, span), 0.0, 1.0) if half > 0 else 0.0
-        axis_point = a + t * span
-        offset = point - axis_point
-        length = max(float(np.linalg.norm(offset)), 1e-12)
-        normal = offset / length
-        return length - shape.getRadius(), axis_point + shape.getRadius() * normal, normal
-    if kind != "BoxShape":
-        raise WholeBodyError(f"no corner distance to a {kind}: boxes, capsules and spheres only")
-    half = 0.5 * np.asarray(shape.getSize(), float)
-    local = rotation.T @ (point - center)
-    clamped = np.clip(local, -half, half)
-    if np.any(clamped != local):
+        t = np.clip((points - a) @ span / np.dot(span, span), 0.0, 1.0) if half > 0 else np.zeros(len(points))
+        axis_points = a + t[:, None] * span
+        offset = points - axis_points
+        length = np.maximum(np.linalg.norm(offset, axis=1), 1e-12)
+        normal = offset / length[:, None]
+        d, surface = length - radius, axis_points + radius * normal
+    elif kind == "BoxShape":
+        half = 0.5 * np.asarray(shape.getSize(), float)
+        local = (points - center) @ rotation
+        clamped = np.clip(local, -half, half)
         offset = local - clamped
-        d = float(np.linalg.norm(offset))
-        return d, rotation @ clamped + center, rotation @ (offset / d)
-    depth = half - np.abs(local)
-    axis = int(np.argmin(depth))
-    side = 1.0 if local[axis] >= 0 else -1.0
-    surface = local.copy()
-    surface[axis] = side * half[axis]
-    return -float(depth[axis]), rotation @ surface + center, rotation[:, axis] * side
+        outside = np.any(clamped != local, axis=1)
+        d = np.linalg.norm(offset, axis=1)
+        normal_local = offset / np.where(outside, d, 1.0)[:, None]
+        if not outside.all():       # inside: the nearest face
+            m = np.flatnonzero(~outside)
+            depth = half - np.abs(local[m])
+            axis = np.argmin(depth, axis=1)
+            side = np.where(local[m, axis] >= 0, 1.0, -1.0)
+            clamped[m, axis] = side * half[axis]
+            d[m] = -depth[np.arange(m.size), axis]
+            normal_local[m] = 0.0
+            normal_local[m, axis] = side
+        surface, normal = clamped @ rotation.T + center, normal_local @ rotation.T
+    else:
+        raise WholeBodyError(f"no corner distance to a {kind}: boxes, capsules and spheres only")
+    return (float(d[0]), surface[0], normal[0]) if one else (d, surface, normal)
 
 
 def colliding_pairs(model: CollisionModel, q, d_min: float = 0.0) -> list[PairDistance]:

@@ -146,7 +146,7 @@ class NearestDistances(MinDistance):
         # back (measured on the doorway: the model off by 1.3e-4 after a step of 1e-4; 4.8e-5).
         if self.corners:
             pairs += [c for p in pairs if p.body2 is None
-                      for c in self.model.corner_distances(p) if c.distance < self.cap]
+                      for c in self.model.corner_distances(p, within=self.cap)]
         pairs.sort(key=lambda p: p.distance)
         for s, p in enumerate(pairs[:self.slots]):
             g[s], jac[s] = p.distance, self.model.distance_gradient(p)
