@@ -13,22 +13,22 @@ if "WHOLEBODY_FIGURES_DIR" not in os.environ:
     os.environ["WHOLEBODY_FIGURES_DIR"] = tempfile.mkdtemp(prefix="wholebody-figures-")
 
 # The files that take longest, longest first, with their seconds in a clean run of the suite on
-# 2 cores (`./run test --durations=40`, session 17). `./run test` hands whole files to the
-# workers in collection order (`--dist loadfile --no-loadscope-reorder`); pytest-xdist's own
-# order, the files with the most tests first, handed out the notebooks (a few cells each)
-# last: the doorway's 13 minutes started 13 minutes in and ran alone to the end.
+# 2 cores (`./run test --durations=60`, session 18: 17 min 36 s). `./run test` hands whole files
+# to the workers in collection order (`--dist loadfile --no-loadscope-reorder`); pytest-xdist's
+# own order, the files with the most tests first, handed out the notebooks (a few cells each)
+# last: in session 17 the doorway's 13 minutes started 13 minutes in and ran alone to the end.
 LONGEST_FIRST = (
-    "notebooks/06_atlas_door.ipynb",        # ~800 s: the doorway's continuation
-    "notebooks/07_monkey_bars.ipynb",       # ~350 s
-    "tests/test_homework.py",               # ~280 s
+    "notebooks/06_atlas_door.ipynb",        # ~710 s: the stride and the doorway's continuation
+    "notebooks/07_monkey_bars.ipynb",       # ~285 s
+    "tests/test_homework.py",               # ~190 s
     "tests/test_sweep.py",                  # ~150 s
-    "notebooks/09_sweeps.ipynb",            # ~150 s
-    "tests/test_trajopt.py",                # ~130 s
-    "notebooks/04_littledog_gaits.ipynb",   # ~120 s
-    "notebooks/05_atlas_running.ipynb",     # ~100 s
-    "tests/test_ik.py",                     # ~70 s
-    "notebooks/08_salmon_ladder.ipynb",     # ~60 s
+    "notebooks/09_sweeps.ipynb",            # ~115 s
+    "notebooks/04_littledog_gaits.ipynb",   # ~115 s
+    "tests/test_trajopt.py",                # ~110 s
+    "notebooks/05_atlas_running.ipynb",     # ~90 s
+    "notebooks/08_salmon_ladder.ipynb",     # ~85 s
     "tests/test_atlas_running.py",          # ~60 s
+    "tests/test_ik.py",                     # ~25 s
 )
 
 

@@ -395,6 +395,13 @@ def test_distance_from_shapes():
     assert d == pytest.approx(0.4) and np.allclose(surface, [0.5, 0, 0.1]) and np.allclose(normal, [0, 0, 1])
     d, _, normal = _nearest_on_shape(beam.dart_shape(), beam.transform(), [1.5, 0.0, 0.0])   # its cap
     assert d == pytest.approx(0.4) and np.allclose(normal, [1, 0, 0])
+    # many points at once (a shape's corners): each as alone, inside the box and out
+    points = np.array([[0.0, 0.0, 1.5], [2.0, 2.0, 0.0], [0.0, 0.9, 0.2], [-0.5, 0.1, -0.95]])
+    for shape in (box, beam):
+        many = _nearest_on_shape(shape.dart_shape(), shape.transform(), points)
+        for i, point in enumerate(points):
+            one = _nearest_on_shape(shape.dart_shape(), shape.transform(), point)
+            assert [np.allclose(a[i], b, atol=1e-15) for a, b in zip(many, one, strict=True)] == [True] * 3
 
 
 def test_bad_nearest_distances_parameters(atlas):
