@@ -396,8 +396,7 @@ class CollisionModel:
         if at[-1].size:
             pair, prefix = at[-1], at[:-1]
             u = gap[at] / np.maximum(length[at], 1e-12)[:, None]
-            support = sum(np.abs(np.einsum("mk,mki->mi", u, axes[prefix + (nodes[pair],)])).sum(axis=-1)
-                          + self.node_round[nodes[pair]] for nodes in (i, j))
+            support = sum(self._support(u, axes[prefix + (nodes[pair],)], nodes[pair]) for nodes in (i, j))
             spheres = self.node_radius[i[pair]] + self.node_radius[j[pair]]
             self_bound[at] = length[at] - np.minimum(support, spheres)
         a = self.world_pairs[:, 0]
@@ -431,9 +430,14 @@ class CollisionModel:
         gap = c - (start + t[..., None] * span)
         length = np.linalg.norm(gap, axis=-1)
         u = gap / np.maximum(length, 1e-12)[..., None]
-        support = np.abs(np.einsum("...mk,...mki->...mi", u, axes[..., a, :, :])).sum(axis=-1)
-        support = support + self.node_round[a]
+        support = self._support(u, axes[..., a, :, :], a)
         return length - self._capsule_radius - np.minimum(support, self.node_radius[a])
+
+    def _support(self, u, axes, nodes) -> np.ndarray:
+        """How far the shapes ``nodes`` reach from their centres along the unit vectors u
+        (..., 3), their support axes (..., 3, 3) in world axes: sum_i |u . A_i| + r
+        (:func:`_support_axes`)."""
+        return np.abs(np.einsum("...k,...ki->...i", u, axes)).sum(axis=-1) + self.node_round[nodes]
 
     def distances(self, q, within: float = np.inf) -> list[PairDistance]:
         """Signed distances of the pairs whose bounding volumes are closer than ``within``
