@@ -109,7 +109,7 @@ def _iteration_limit(method: str, ipopt_iterations: int) -> int:
 def _stage_line(done: AD.StageSolve, door: AD.Doorway) -> None:
     """A line as each solve of the doorway's continuation ends."""
     r = done.result
-    print(f"  {AD.describe(done.stage, door)}, momenta {done.momenta}: {r.status()}, {r.iterations} it, "
+    print(f"  {AD.describe(done.stage, door)}, momenta {done.momenta}: {done.status()}, {r.iterations} it, "
           f"{r.time_s:.1f} s", flush=True)
 
 
@@ -132,7 +132,8 @@ def run_door(door: AD.Doorway, robot, save: Path | None, methods=("scp", "ipopt"
         out = plan_record(robot, method, result, traj, report, min_distance_m=closest_pair(tr, result.x),
                           head_lowest_under_beam_m=lowest,
                           stages=[{"stage": AD.describe(d.stage, door), "momenta": d.momenta,
-                                   "converged": d.result.converged, "solve_s": d.result.time_s,
+                                   "converged": d.result.converged, "seed_tolerance": d.seed_tolerance,
+                                   "solve_s": d.result.time_s,
                                    "iterations": d.result.iterations} for d in done])
         out["solve_s"] = sum(d.result.time_s for d in done)
         out["iterations"] = sum(d.result.iterations for d in done)

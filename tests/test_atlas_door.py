@@ -1,8 +1,6 @@
 """Atlas through the obstructed doorway (Fig. 4): the scene's geometry, its problem, its
 continuation's parts and its bad input. Nothing here solves it: notebook 06 does, under nbval
-(about 14 minutes, ``docs/scenes/atlas_door.md``)."""
-
-import dataclasses
+(about 4 minutes since session 19, ``docs/scenes/atlas_door.md``)."""
 
 import numpy as np
 import pytest
@@ -58,19 +56,17 @@ def test_problem_takes_the_stride_ends(atlas, stride):
 
 def test_continuation_stages(atlas, stride):
     """The step lengthened from the stride's own 1 m to END_X with no obstacle, then the
-    obstacles eased in from EASE_DISTANCE away, then the doorway: with collision at the knots
-    only and no velocity limit or residual bound (as every stage before), then with collision
-    between knots and the velocity limits, last the door itself; the first seed is the stride
-    moved to start at start_x, otherwise unchanged."""
+    obstacles eased in from EASE_DISTANCE away, then the doorway with collision at the knots
+    only and no velocity limit or residual bound (as every stage before), last the door
+    itself; the first seed is the stride moved to start at start_x, otherwise unchanged."""
     door = AD.Doorway()
     stages = AD.stages(door)
-    assert len(stages) == AD.LENGTHEN_STAGES + AD.EASE_STAGES + 3 and stages[-1] is door
-    assert all(s.between == 0 and not s.velocity_limits and s.residual_bound is None for s in stages[:-2])
-    assert stages[-2] == dataclasses.replace(door, residual_bound=None)
-    assert stages[-3].obstacles == door.obstacles and door.between == AD.BETWEEN and door.velocity_limits
-    assert AD.stages(stages[-3])[-1] is stages[-3]     # a knots-only doorway is its own last stage, once
-    assert stages[-3] not in AD.stages(stages[-3])[:-1]
-    stages = stages[:-2]
+    assert len(stages) == AD.LENGTHEN_STAGES + AD.EASE_STAGES + 2 and stages[-1] is door
+    assert all(s.between == 0 and not s.velocity_limits and s.residual_bound is None for s in stages[:-1])
+    assert stages[-2].obstacles == door.obstacles and door.between == AD.BETWEEN and door.velocity_limits
+    assert AD.stages(stages[-2])[-1] is stages[-2]     # a knots-only doorway is its own last stage, once
+    assert stages[-2] not in AD.stages(stages[-2])[:-1]
+    stages = stages[:-1]
     ends = [s.end_x for s in stages[:AD.LENGTHEN_STAGES]]
     assert ends[0] > door.start_x + 1.0 and ends[-1] == pytest.approx(AD.END_X) and np.all(np.diff(ends) > 0)
     assert all(s.obstacles == () for s in stages[:AD.LENGTHEN_STAGES])
@@ -101,7 +97,8 @@ def test_a_stage_that_fails_with_the_momenta_held_is_solved_free_then_pulled_bac
     again with them free, then MOMENTUM_STAGES times with them pulled back in equal steps from
     the free solution's to the stride's, each from the solution before; the knots-only doorway
     (held_first false) starts free and is pulled back alike; the returned problem holds the
-    stride's momenta again."""
+    stride's momenta again. Every solve before the last stage's is a seed, solved to
+    SEED_TOLERANCE with no optimality test; the last stage's solves get the caller's options."""
     from types import SimpleNamespace
 
     from wholebody import trajopt
@@ -118,19 +115,22 @@ def test_a_stage_that_fails_with_the_momenta_held_is_solved_free_then_pulled_bac
         lower = AD.boundary_momenta(tr, tr.lower)
         is_last = any(isinstance(c, InterpolatedCollision) for c in tr.sets)
         first_of_last = is_last and not any(c[2] for c in calls)
-        calls.append((bool(np.all(np.isfinite(lower))), lower.copy(), is_last))
+        calls.append((bool(np.all(np.isfinite(lower))), lower.copy(), is_last, options))
         solved = np.array(x, float)
         solved[tr.layout.idx["k"][0]] += 1.0            # a free solution moves the first knot's H
         return SimpleNamespace(converged=not first_of_last, x=solved)
 
     monkeypatch.setattr(trajopt, "solve", fake_solve)
-    tr, result, done = AD.solve(str_tr, str_x, door, atlas)
+    tr, result, done = AD.solve(str_tr, str_x, door, atlas, max_iterations=50)
     m = AD.MOMENTUM_STAGES
+    given = {"method": "scp", "progress": False, "max_iterations": 50}
+    seed = {**given, "tolerance": AD.SEED_TOLERANCE, "optimality": np.inf}
+    assert [c[3] for c in calls] == [seed] * (len(calls) - 2 - m) + [given] * (2 + m)
     assert len(calls) == len(stages) + 1 + 2 * m and result.converged
     pulled = [f"pulled back {i}/{m}" for i in range(1, m + 1)]
     assert [d.momenta for d in done if d.stage == knots_only] == ["free"] + pulled
     assert [d.momenta for d in done if d.stage == last] == ["held", "free"] + pulled
-    assert [held for held, _, is_last in calls if is_last] == [True, False] + [True] * m
+    assert [held for held, _, is_last, _ in calls if is_last] == [True, False] + [True] * m
     stride_momenta = AD.boundary_momenta(tr, tr.lower)
     pulled_back = np.array([c[1] for c in calls[-m:]])
     gap = np.linalg.norm(pulled_back - stride_momenta, axis=1)
@@ -201,3 +201,23 @@ def test_beam_reports_need_a_beam(atlas, stride):
 def test_plan_scene_refuses_an_unknown_scene():
     with pytest.raises(AD.DoorError, match=r"unknown scene 'window'; door scenes: \['door'\]"):
         AD.plan_scene("window")
+
+
+@pytest.mark.parametrize("bad", [0.0, -1e-3, float("nan")])
+def test_bad_seed_tolerance(atlas, stride, bad):
+    with pytest.raises(AD.DoorError, match=rf"seed_tolerance must be > 0 or None, got {bad}"):
+        AD.solve(*stride, AD.Doorway(), atlas, seed_tolerance=bad)
+
+
+def test_a_seeds_status_names_its_tolerance():
+    """A solve before the last stage's is a seed: its status gives the tolerance it ended within
+    (SCP tests no optimality there); the last stage's and a failed seed's are the result's."""
+    from types import SimpleNamespace
+
+    def result(ok):
+        return SimpleNamespace(converged=ok, success=ok, status=lambda: "the result's own status")
+
+    door = AD.Doorway()
+    assert AD.StageSolve(door, "held", result(True), 1e-4).status() == "seed, every set within 0.0001"
+    assert AD.StageSolve(door, "held", result(False), 1e-4).status() == "the result's own status"
+    assert AD.StageSolve(door, "held", result(True)).status() == "the result's own status"

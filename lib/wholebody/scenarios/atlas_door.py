@@ -26,7 +26,8 @@ Adaptations (besides those of :mod:`.atlas_running`, which this scene inherits):
   ends at 0) and SEED_Y towards the beam's high end, the step lengthened to END_X in
   LENGTHEN_STAGES stages with no obstacle, then the obstacles eased in from out of the way
   (:func:`eased`); a stage that fails with the boundary momenta held is solved with them free
-  and then pulled back to the stride's (:func:`solve`);
+  and then pulled back to the stride's (:func:`solve`); every solve before the last stage's
+  only seeds the next and ends within SEED_TOLERANCE;
 * the obstacles are checked against the start posture (base at start_x) and the end posture
   (base at end_x) before any solve: an obstacle within d_min of either is an error;
 * the periodic half stride it starts from is planned with collision at the knots only (the
@@ -89,9 +90,11 @@ LENGTHEN_STAGES = 1     # see stages()
 SEED_Y = 0.06
 # The boundary momenta pulled back from free to the stride's in this many equal steps when a
 # stage fails with them held (see solve). Measured on the knots-only doorway, side by side with
-# another solve: 10 steps took 260 s (30-45 iterations each), 5 steps 140 s (35-48 each), and
-# 1 step did not converge (300 iterations, 1.3e-4 off; docs/scenes/atlas_door.md)
-MOMENTUM_STAGES = 5
+# another solve, each step solved to 1e-6 (session 15): 10 steps took 260 s (30-45 iterations
+# each), 5 steps 140 s (35-48 each), and 1 step did not converge (300 iterations, 1.3e-4 off).
+# With the seeds' tolerance (SEED_OPTIONS), the whole continuation: 5 steps 21-26 iterations
+# each, 2 steps 25 + 31, 1 step 94 (docs/scenes/atlas_door.md)
+MOMENTUM_STAGES = 2
 MOMENTA = ("rd", "k", "kd")     # the boundary knots' COM velocity, centroidal angular momentum, its rate
 CORNERS = True          # corner rows for robot shapes near world shapes (see NearestDistances)
 SLOTS = 32              # collision rows per knot
@@ -99,6 +102,22 @@ POSTURE = "arms_forward"    # the runner's nominal posture (atlas_running.POSTUR
 # Collision configurations between knots in the doorway as stated (the running scene's
 # default); the continuation's stages before it have none, see stages()
 BETWEEN = 3
+# Every solve of the continuation but the last stage's only seeds the next one (see solve): it
+# ends at the first accepted step that leaves every constraint set within SEED_TOLERANCE, with no
+# optimality test (SCP; IPOPT and SLSQP take the tolerance only). The last stage (the doorway as
+# stated) is solved to the caller's tolerance. Measured on the whole continuation from one saved
+# stride, side by side in pairs (docs/scenes/atlas_door.md): every solve to 1e-6, 1,181 SCP
+# iterations (1,117 s); the seeds to 1e-4, the rest as it was, 535 (432 s). With today's other
+# settings, seeds to 1e-4 took 344 iterations (232 s), to 1e-3 279 (206 s) for a plan 2 %
+# costlier (in the benchmark from a fresh stride, 4 %).
+SEED_TOLERANCE = 1e-4
+SEED_OPTIONS = {"scp": {"optimality": np.inf}}
+# The last stage's floating-base residual rows at every knot from the start (a threshold of 0 of
+# the bound, see solve_with_selected_rows): one round of SCP. With 0.8 (rows where the residual
+# came within 80 % of its bound, added in rounds) it took 4 solves, 181 iterations (234 s),
+# where every row took one, 49 iterations (56 s), from the same seeds to a plan 3 % costlier;
+# session 18's benchmark with 0.8: 3 rounds, 386 iterations, 516 s (docs/scenes/atlas_door.md).
+RESIDUAL_THRESHOLD = 0.0
 
 
 @dataclass(frozen=True)
@@ -250,35 +269,43 @@ def stages(door: Doorway) -> list[Doorway]:
     the step lengthened in LENGTHEN_STAGES equal stages from the periodic half stride's own
     length to end_x with no obstacle, then the obstacles eased in from EASE_DISTANCE out of
     the way in EASE_STAGES stages (:func:`eased`), then the doorway itself: all of these with
-    collision at the knots only and no velocity limit, then the doorway with ``between`` and
-    ``velocity_limits``, and last with the residual bound too (the doorway as stated; stages
-    equal to the one after are left out). Measured: from the knots-only doorway, the doorway
-    with 3 configurations between knots and the velocity limits converged in 92 iterations
-    (without the limits SCP's trust region collapsed), and from it, with the residual held
-    within 0.2 m g, in 4 rounds of rows (162 iterations); the knots-only plan's residual was
-    6 m g (docs/scenes/atlas_door.md)."""
+    collision at the knots only and no velocity limit, and last the doorway as stated (with
+    ``between``, ``velocity_limits`` and the residual bound; a knots-only doorway is its own
+    last stage). Until session 19 a stage with ``between`` and the velocity limits but no
+    residual bound came between the two: measured without it, with the seeds' tolerance
+    (SEED_TOLERANCE), 320 iterations in 224 s against 356 in 249 s, side by side, the costs
+    within 0.3 % (docs/scenes/atlas_door.md)."""
     first = door.start_x + door.run.stride / 2
     ends = np.linspace(first, door.end_x, LENGTHEN_STAGES + 1)[1:]
     shares = np.linspace(1.0, 0.0, EASE_STAGES + 1)[:-1]
     knots_only = replace(door, between=0, velocity_limits=False, residual_bound=None)
-    doorways = [knots_only, replace(door, residual_bound=None), door]
     return ([replace(knots_only, end_x=float(e), obstacles=()) for e in ends]
             + [replace(knots_only, obstacles=eased(door.obstacles, s)) for s in shares]
-            + [d for i, d in enumerate(doorways) if d not in doorways[i + 1:]])
+            + ([door] if door == knots_only else [knots_only, door]))
 
 
 class StageSolve(NamedTuple):
     """One solve of the continuation: its stage (None for the periodic half stride), how the
     boundary momenta were bound ("held" at the stride's, "free", or "pulled back k/n" of the
-    way from free to the stride's; "" for the stride) and the solver's result."""
+    way from free to the stride's; "" for the stride), the solver's result, and the tolerance
+    of a seed (a solve before the last stage's, see :func:`solve`; None otherwise)."""
 
     stage: Doorway | None
     momenta: str
     result: object
+    seed_tolerance: float | None = None
+
+    def status(self) -> str:
+        """The result's status; a seed that ended within its tolerance says so (with SCP it
+        has no optimality test)."""
+        if self.seed_tolerance is not None and self.result.converged and self.result.success:
+            return f"seed, every set within {self.seed_tolerance:g}"
+        return self.result.status()
 
 
 def solve(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = None,
-          robot: Robot | None = None, method: str = AR.METHOD, callback=None, **options):
+          robot: Robot | None = None, method: str = AR.METHOD, callback=None,
+          seed_tolerance: float | None = SEED_TOLERANCE, **options):
     """The doorway step by the continuation of :func:`stages`, from the periodic half stride
     shifted to start_x and SEED_Y towards the beam's high end. A stage that fails with the
     boundary momenta held is solved again from the stage before with them free
@@ -287,25 +314,33 @@ def solve(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = No
     with more angular momentum in the flights than the stride has, and with the momenta held
     SCP stopped on the first flight's angular-momentum row, which only a move of every flight
     knot at once can satisfy (docs/scenes/atlas_door.md). The stage where that always happened
-    starts with them free (:func:`held_first`). ``callback`` is called with the
+    starts with them free (:func:`held_first`). Every solve before the last stage's ends within
+    ``seed_tolerance`` (SEED_TOLERANCE, SEED_OPTIONS; None: every solve to the caller's
+    tolerance): those only seed the next. ``callback`` is called with the
     :class:`StageSolve` of each solve as it ends. Returns (transcription of the doorway, its
     last result, [StageSolve, ...] of every solve)."""
     from .. import trajopt
 
     door = door or Doorway()
+    if seed_tolerance is not None and not (np.isfinite(seed_tolerance) and seed_tolerance > 0):
+        raise DoorError(f"seed_tolerance must be > 0 or None, got {seed_tolerance}")
+    seeding = {} if seed_tolerance is None else {**SEED_OPTIONS.get(method, {}), "tolerance": seed_tolerance}
     x = shifted_stride(stride, stride_x, door.start_x, SEED_Y)
+    last = stages(door)[-1]
     done = []
 
     def step(stage, tr, x, momenta):
+        opts = options if stage == last else {**options, **seeding}
         if stage.residual_bound is None:
-            results = [trajopt.solve(tr, x, method=method, progress=False, **options)]
+            results = [trajopt.solve(tr, x, method=method, progress=False, **opts)]
         else:                                   # the rows added where the residual comes near its bound
             for old in [c for c in tr.sets if isinstance(c, FloatingBaseResidual)]:
                 tr.remove_set(old)              # a solve of this stage before: its rows chosen afresh
             residual = FloatingBaseResidual(tr.robot, stage.residual_bound)
-            results = solve_with_selected_rows(tr, x, [residual], method=method, progress=False, **options)[1]
+            results = solve_with_selected_rows(tr, x, [residual], threshold=RESIDUAL_THRESHOLD, method=method,
+                                               progress=False, **opts)[1]
         for result in results:
-            done.append(StageSolve(stage, momenta, result))
+            done.append(StageSolve(stage, momenta, result, None if stage == last else seed_tolerance))
             if callback is not None:
                 callback(done[-1])
         return results[-1]
@@ -433,7 +468,7 @@ def plan_scene(name: str, method: str = AR.METHOD, report=None, **options):
         stage, result = solved.stage, solved.result
         what = "the periodic half stride" if stage is None else describe(stage, target)
         how = f" (boundary momenta {solved.momenta})" if solved.momenta else ""
-        say(f"  {what}{how}: {result.status()}, {result.iterations} iterations, {result.time_s:.0f} s, "
+        say(f"  {what}{how}: {solved.status()}, {result.iterations} iterations, {result.time_s:.0f} s, "
             f"largest violation {result.max_violation:.1e}")
 
     tr, result, _, _ = plan(method=method, callback=line, **options)
