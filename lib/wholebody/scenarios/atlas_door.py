@@ -333,7 +333,7 @@ def solve(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = No
         opts = options if stage == last else {**options, **seeding}
         if stage.residual_bound is None:
             results = [trajopt.solve(tr, x, method=method, progress=False, **opts)]
-        else:                                   # the rows added where the residual comes near its bound
+        else:                                   # the residual's rows, RESIDUAL_THRESHOLD
             for old in [c for c in tr.sets if isinstance(c, FloatingBaseResidual)]:
                 tr.remove_set(old)              # a solve of this stage before: its rows chosen afresh
             residual = FloatingBaseResidual(tr.robot, stage.residual_bound)
