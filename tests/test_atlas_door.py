@@ -221,3 +221,23 @@ def test_a_seeds_status_names_its_tolerance():
     assert AD.StageSolve(door, "held", result(True), 1e-4).status() == "seed, every set within 0.0001"
     assert AD.StageSolve(door, "held", result(False), 1e-4).status() == "the result's own status"
     assert AD.StageSolve(door, "held", result(True)).status() == "the result's own status"
+
+
+def test_without_seeds_every_solve_gets_the_callers_options(atlas, stride, monkeypatch):
+    """seed_tolerance=None: every stage solved as the caller asks, none as a seed."""
+    from types import SimpleNamespace
+
+    from wholebody import trajopt
+
+    options = []
+
+    def fake_solve(tr, x, **kwargs):
+        options.append(kwargs)
+        return SimpleNamespace(converged=True, x=np.array(x, float))
+
+    monkeypatch.setattr(trajopt, "solve", fake_solve)
+    door = AD.Doorway(residual_bound=None)
+    _, _, done = AD.solve(*stride, door, atlas, seed_tolerance=None, tolerance=1e-7)
+    assert options == [{"method": "scp", "progress": False, "tolerance": 1e-7}] * len(options)
+    assert len(options) == len(AD.stages(door)) + AD.MOMENTUM_STAGES     # the knots-only doorway pulled back
+    assert all(d.seed_tolerance is None for d in done)
