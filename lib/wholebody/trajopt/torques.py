@@ -109,11 +109,8 @@ class InverseDynamicsRows(ConstraintSet):
             e = np.zeros(robot.nq)
             e[i] = STEP
             dq[:, i] = (wrench.inverse_dynamics(q + e, v, vdot) - base) / STEP
-        dv = np.empty((robot.nv, robot.nv))
-        for i in range(robot.nv):
-            e = np.zeros(robot.nv)
-            e[i] = STEP
-            dv[:, i] = (wrench.inverse_dynamics(q, v + e, vdot) - base) / STEP
+        moved = v[:, None] + STEP * np.eye(robot.nv)        # column i: v with v_i moved by STEP
+        dv = (wrench.inverse_dynamics_of_velocities(q, moved, vdot) - base[:, None]) / STEP
         jf, jt = wrench.jacobians(q)
         return {"q": dq, "v": dv + mass / h, "v_prev": -mass / h, "h": -(mass @ vdot)[:, None] / h,
                 "F": -jf * problem.mg, "tau": -jt * problem.mg}
@@ -183,17 +180,25 @@ class _Wrenches:
             self.items.append((self.sk.getBodyNode(body), np.asarray(offset, float), forces[j], torque))
 
     def inverse_dynamics(self, q, v, vdot) -> np.ndarray:
+        return self.inverse_dynamics_of_velocities(q, np.asarray(v, float)[:, None], vdot)[:, 0]
+
+    def inverse_dynamics_of_velocities(self, q, velocities, vdot) -> np.ndarray:
+        """(nv, M) the generalized forces at each column of ``velocities`` (nv, M), the pose
+        and the wrenches set once: the pose first, since DART places world forces through it
+        (a force's local form depends on the pose only)."""
         sk = self.sk
         sk.clearExternalForces()
-        sk.setPositions(q)          # the pose first: DART places world forces through it
-        sk.setVelocities(v)
+        sk.setPositions(q)
         sk.setAccelerations(vdot)
         for body, offset, force, torque in self.items:
             body.addExtForce(force, offset, False, True)
             if torque is not None:
                 body.addExtTorque(torque, False)
-        sk.computeInverseDynamics(True, False, False)
-        out = np.asarray(sk.getForces(), float).copy()
+        out = np.empty((self.robot.nv, velocities.shape[1]))
+        for i in range(velocities.shape[1]):
+            sk.setVelocities(np.ascontiguousarray(velocities[:, i]))
+            sk.computeInverseDynamics(True, False, False)
+            out[:, i] = sk.getForces()
         sk.clearExternalForces()
         return out
 
