@@ -18,8 +18,8 @@ if "WHOLEBODY_FIGURES_DIR" not in os.environ:
 # own order, the files with the most tests first, handed out the notebooks (a few cells each)
 # last: in session 17 the doorway's 13 minutes started 13 minutes in and ran alone to the end.
 LONGEST_FIRST = (
-    "notebooks/06_atlas_door.ipynb",        # ~710 s: the stride and the doorway's continuation
-    "notebooks/07_monkey_bars.ipynb",       # ~285 s
+    "notebooks/06_atlas_door.ipynb",        # ~430 s: the stride and the doorway's continuation
+    "notebooks/07_monkey_bars.ipynb",       # ~390 s
     "tests/test_homework.py",               # ~190 s
     "tests/test_sweep.py",                  # ~150 s
     "notebooks/09_sweeps.ipynb",            # ~115 s
