@@ -324,13 +324,14 @@ def solve(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = No
     door = door or Doorway()
     if seed_tolerance is not None and not (np.isfinite(seed_tolerance) and seed_tolerance > 0):
         raise DoorError(f"seed_tolerance must be > 0 or None, got {seed_tolerance}")
-    seeding = {} if seed_tolerance is None else {**SEED_OPTIONS.get(method, {}), "tolerance": seed_tolerance}
+    seeding = {**SEED_OPTIONS.get(method, {}), "tolerance": seed_tolerance}     # a seed's options
     x = shifted_stride(stride, stride_x, door.start_x, SEED_Y)
     last = stages(door)[-1]
     done = []
 
     def step(stage, tr, x, momenta):
-        opts = options if stage == last else {**options, **seeding}
+        seed = None if stage == last else seed_tolerance        # None: solved as the caller asks
+        opts = options if seed is None else {**options, **seeding}
         if stage.residual_bound is None:
             results = [trajopt.solve(tr, x, method=method, progress=False, **opts)]
         else:                                   # the residual's rows, RESIDUAL_THRESHOLD
@@ -340,7 +341,7 @@ def solve(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = No
             results = solve_with_selected_rows(tr, x, [residual], threshold=RESIDUAL_THRESHOLD, method=method,
                                                progress=False, **opts)[1]
         for result in results:
-            done.append(StageSolve(stage, momenta, result, None if stage == last else seed_tolerance))
+            done.append(StageSolve(stage, momenta, result, seed))
             if callback is not None:
                 callback(done[-1])
         return results[-1]
