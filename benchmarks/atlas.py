@@ -11,7 +11,7 @@ figures, and the landing with the original's schedule beside it.
                                [--method scp|ipopt] [--knots N [N ...]] [--between K]
                                [--fidelity] [--acceleration-limit A] [--base-acceleration-limit B]
                                [--effort-acceleration] [--joint-acceleration W]
-                               [--acceleration-energy W] [--resample] [--save DIR]
+                               [--acceleration-energy W] [--resample] [--torques] [--save DIR]
 
 The last line is one JSON object: {"scenes": {NAME: {"converged", "solve_s", "iterations",
 "max_violation", "cost", "flight_knots", "base_residual_mg", "min_distance_m",
@@ -21,9 +21,11 @@ scene's solver's (SCP, ``atlas_running.METHOD``), ``ipopt`` holds IPOPT's from t
 from its kinematic guess, or with ``--resample`` N = 40 from the N = 20 plan. The fidelity
 check, the floating-base residual at N = 40 below the one at N = 20, holds with the scene's
 fidelity options, every acceleration bounded (``atlas_running.FIDELITY``; 0.079 m g at N = 20,
-0.040 at N = 40, docs/scenes/atlas_running.md):
+0.040 at N = 40, docs/scenes/atlas_running.md), and with ``--torques`` each plan is solved again
+within the joint-torque limits (``atlas_running.within_torque_limits``), so that its whole
+certificate passes (0.043 and 0.023 m g, session 20):
 
-    python benchmarks/atlas.py --method scp --knots 20 40 --between 0 --fidelity --resample
+    python benchmarks/atlas.py --method scp --knots 20 40 --between 0 --fidelity --resample --torques
 
 ``min_distance_m`` is the closest pair of the scene's collision models over the knots (and the
 interpolated configurations when the scene has them); ``base_residual_mg`` the plan
@@ -66,12 +68,14 @@ def closest_pair(tr, x) -> float:
 
 
 def run(scene: AR.Running, method: str, robot, save: Path | None, ipopt_iterations: int,
-        start=None) -> tuple[dict, object, np.ndarray]:
+        start=None, torques: bool = False) -> tuple[dict, object, np.ndarray]:
     """The running scene by ``method``: with ``start`` = (source transcription, its plan, its
     Running), from that plan resampled (``resampled_guess``); otherwise from its kinematic
     guess, and with ``acceleration_energy`` from the plan of the scene without it (from the
-    guess, SCP stalled: 179 iterations, 3.9e-3 off), both solves counted. Returns (record,
-    transcription, solution)."""
+    guess, SCP stalled: 179 iterations, 3.9e-3 off), both solves counted. With ``torques``, the
+    converged plan is solved again within the joint-torque limits (``within_torque_limits``),
+    and the record is that plan's, every solve counted. Returns (record, transcription, the
+    plan before the torques' solves)."""
     limit = _iteration_limit(method, ipopt_iterations)
     before = []
     if start is not None:
@@ -88,17 +92,28 @@ def run(scene: AR.Running, method: str, robot, save: Path | None, ipopt_iteratio
         tr, x0 = AR.build(scene, robot)
         began = "kinematic guess"
     result = trajopt.solve(tr, x0, method=method, progress=False, max_iterations=limit)
+    plan_x, extra = result.x, {}
+    if torques and result.converged:
+        before.append(result)
+        plain = AR.certificate(tr, tr.trajectory(result.x), scene)
+        residual = plain.value("inverse dynamics floating-base residual")
+        first = f"{result.iterations} it, {result.time_s:.1f} s, residual {residual:.3f} m g"
+        result, solves = AR.within_torque_limits(tr, result.x, method, max_iterations=limit)
+        extra["torque_solves"] = [{"iterations": r.iterations, "solve_s": r.time_s, "status": r.status()}
+                                  for r in solves]
+        began += f"; then within the torque limits from its plan ({first})"
+        before += solves[:-1]
     traj = tr.trajectory(result.x)
     report = AR.certificate(tr, traj, scene)
     if save is not None:
         traj.save(save / f"running_N{scene.num_knots}_{method}.npz")
     out = plan_record(robot, method, result, traj, report, min_distance_m=closest_pair(tr, result.x),
-                      start=began)
+                      start=began, **extra)
     out["solve_s"] += sum(r.time_s for r in before)
     out["iterations"] += sum(r.iterations for r in before)
     print_record(f"running N={scene.num_knots}", out, result, report,
                  f"closest pair {out['min_distance_m']:.4f} m  (from {began})  ")
-    return out, tr, result.x
+    return out, tr, plan_x
 
 
 def _iteration_limit(method: str, ipopt_iterations: int) -> int:
@@ -221,6 +236,9 @@ def main():
     parser.add_argument("--resample", action="store_true",
                         help="each N after the first from the plan before it resampled "
                              "(atlas_running.resampled_guess), not from its kinematic guess")
+    parser.add_argument("--torques", action="store_true",
+                        help="each running plan solved again within the joint-torque limits "
+                             "(atlas_running.within_torque_limits); its record is that plan's")
     parser.add_argument("--save", type=Path, metavar="DIR")
     args = parser.parse_args()
     if args.save:
@@ -247,10 +265,11 @@ def main():
     rows, start = {}, None
     for n in args.knots:
         scene = AR.Running(num_knots=n, **options)
-        out, tr, x = run(scene, args.method or AR.METHOD, robot, args.save, args.ipopt_iterations, start)
+        out, tr, x = run(scene, args.method or AR.METHOD, robot, args.save, args.ipopt_iterations, start,
+                         args.torques)
         if args.method is None:
             other = "ipopt" if AR.METHOD == "scp" else "scp"
-            out[other] = run(scene, other, robot, args.save, args.ipopt_iterations, start)[0]
+            out[other] = run(scene, other, robot, args.save, args.ipopt_iterations, start, args.torques)[0]
         rows[args.scene if n == AR.REFERENCE_KNOTS else f"{args.scene}_N{n}"] = out
         if args.resample and out["converged"]:
             start = (tr, x, scene)

@@ -102,6 +102,33 @@ def test_effort_acceleration_limits_each_joint_by_its_own_inertia(atlas):
     assert rows.violation(x) == pytest.approx(1e-3, rel=1e-6)
 
 
+def test_within_torque_limits_starts_with_the_torques_near_their_limits(atlas, monkeypatch):
+    """within_torque_limits adds the joint-torque set with rows, from the start, for the (knot,
+    joint) pairs whose torque is at least TORQUE_THRESHOLD of its limit, and hands the problem to
+    the solver (a stand-in here that returns the plan as it is: nothing is over its limit outside
+    the rows, so there is one solve)."""
+    from types import SimpleNamespace
+
+    from wholebody.trajopt import solvers
+    from wholebody.trajopt.torques import JointTorqueLimits
+
+    tr, x0 = AR.build(AR.Running(between=None, **AR.FIDELITY), atlas)
+    calls = []
+
+    def stand_in(problem, x, **options):
+        calls.append(options)
+        return SimpleNamespace(x=np.array(x, float), success=True, converged=True)
+
+    monkeypatch.setattr(solvers, "solve", stand_in)
+    result, results = AR.within_torque_limits(tr, x0, max_iterations=7)
+    torques = [c for c in tr.sets if isinstance(c, JointTorqueLimits)]
+    assert len(torques) == 1 and len(results) == 1 and results[0] is result
+    near = np.abs(torques[0].ratios(tr, x0)) >= AR.TORQUE_THRESHOLD
+    np.testing.assert_array_equal(torques[0].pairs, near)
+    assert 0 < near.sum() < near.size                   # some pairs near their limits, not all
+    assert calls == [{"method": AR.METHOD, "progress": False, "max_iterations": 7}]
+
+
 def test_joint_acceleration_cost_is_passed_on(atlas):
     """Running(joint_acceleration=w) adds sum_k h0 w |(v_{k+1} - v_k) / h0|^2 over the joints."""
     w = 1e-4

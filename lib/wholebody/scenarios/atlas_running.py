@@ -80,6 +80,12 @@ ACCELERATION_ENERGY = 1e-3              # see Running: the fidelity options
 # Running(**FIDELITY), every joint within 100 rad/s^2 and within its effort limit over its own
 # inertia, the floating base within 10 rad/s^2 and m/s^2 (measured in docs/scenes/atlas_running.md)
 FIDELITY = {"acceleration_limit": 100.0, "effort_acceleration": True, "base_acceleration_limit": 10.0}
+# within_torque_limits: a joint torque's rows join the problem from the start where the plan's
+# torque is at least this share of its limit. Measured on the FIDELITY plans (SCP, collision at
+# the knots only): 0.5 took one solve at N = 20 (22 iterations) [and at N = 40]; 0.8 (the default
+# of solve_within_limits) took two at N = 20, and at N = 40 was stopped unfinished in its fourth
+# after 19 minutes, each solve leaving other torques over their limits (docs/scenes/atlas_running.md).
+TORQUE_THRESHOLD = 0.5
 # The runner's nominal postures (Running.posture): the model's standing posture with these
 # joints changed, the left arm's as given and the right arm's their mirror image. The posture
 # cost pulls towards it and the initial guess starts from it. "standing" spans 1.1 m across
@@ -478,3 +484,16 @@ def plan(run: Running | str | None = None, robot: Robot | None = None, method: s
 
     tr, x0 = build(run, robot)
     return tr, trajopt.solve(tr, x0, method=method, progress=False, **options)
+
+
+def within_torque_limits(tr: Transcription, x: np.ndarray, method: str = METHOD, **options):
+    """A plan x of ``tr`` solved again with every joint torque within its effort limit (the
+    centroidal plan's torques come afterwards, from inverse dynamics, and the certificate checks
+    them): :func:`~wholebody.trajopt.torques.solve_within_limits` with the rows of the torques
+    at TORQUE_THRESHOLD of their limit or more from the start. The torque set stays in ``tr``.
+    Returns (the last result, every solve's result)."""
+    from ..trajopt.torques import solve_within_limits
+
+    result, _, results = solve_within_limits(tr, x, threshold=TORQUE_THRESHOLD, method=method, progress=False,
+                                             **options)
+    return result, results
