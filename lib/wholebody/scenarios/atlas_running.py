@@ -82,9 +82,10 @@ ACCELERATION_ENERGY = 1e-3              # see Running: the fidelity options
 FIDELITY = {"acceleration_limit": 100.0, "effort_acceleration": True, "base_acceleration_limit": 10.0}
 # within_torque_limits: a joint torque's rows join the problem from the start where the plan's
 # torque is at least this share of its limit. Measured on the FIDELITY plans (SCP, collision at
-# the knots only): 0.5 took one solve at N = 20 (22 iterations) [and at N = 40]; 0.8 (the default
-# of solve_within_limits) took two at N = 20, and at N = 40 was stopped unfinished in its fourth
-# after 19 minutes, each solve leaving other torques over their limits (docs/scenes/atlas_running.md).
+# the knots only): 0.5 took one solve at N = 20 (22 iterations) and at N = 40 (64), after which
+# both certificates pass; 0.8 (the default of solve_within_limits) took two at N = 20, and at
+# N = 40 was stopped unfinished in its fourth after 19 minutes, each solve leaving other torques
+# over their limits (docs/scenes/atlas_running.md).
 TORQUE_THRESHOLD = 0.5
 # The runner's nominal postures (Running.posture): the model's standing posture with these
 # joints changed, the left arm's as given and the right arm's their mirror image. The posture
