@@ -223,6 +223,38 @@ def test_a_seeds_status_names_its_tolerance():
     assert AD.StageSolve(door, "held", result(True)).status() == "the result's own status"
 
 
+def test_seeds_minimize_their_distance_from_their_start(atlas, stride, monkeypatch):
+    """A seed's problem has one cost term, its distance from the point it starts from
+    (SEED_DISTANCE x sum ((x - x0) / s)^2, s SCP's trust scale): zero there, the weighted sum of
+    squares at a point moved off it; the last stage's solves see the scene's costs; after the
+    continuation the problem has the scene's terms again."""
+    from types import SimpleNamespace
+
+    from wholebody import trajopt
+    from wholebody.trajopt.scp import trust_scale
+
+    seen = []
+
+    def fake_solve(tr, x, **options):
+        x = np.array(x, float)
+        step = np.linspace(-1e-3, 1e-3, tr.n)
+        seen.append((options.get("tolerance"), list(tr.costs.terms), tr.cost(x), tr.cost(x + step),
+                     AD.SEED_DISTANCE * np.sum((step / trust_scale(tr)) ** 2)))
+        return SimpleNamespace(converged=True, x=x)
+
+    monkeypatch.setattr(trajopt, "solve", fake_solve)
+    door = AD.Doorway(residual_bound=None)
+    tr, _, done = AD.solve(*stride, door, atlas)
+    scene_terms = list(AD.build(*stride, door, atlas).costs.terms)
+    assert "posture" in scene_terms and list(tr.costs.terms) == scene_terms
+    seeds = [s for s in seen if s[0] == AD.SEED_TOLERANCE]
+    assert seeds and len(seen) - len(seeds) == 1            # the last stage: one solve, held
+    for _, terms, at_start, moved, expected in seeds:
+        assert terms == [AD.SEED_START] and at_start == pytest.approx(0.0, abs=1e-9)
+        assert moved == pytest.approx(expected, rel=1e-9)
+    assert seen[-1][1] == scene_terms
+
+
 def test_without_seeds_every_solve_gets_the_callers_options(atlas, stride, monkeypatch):
     """seed_tolerance=None: every stage solved as the caller asks, none as a seed."""
     from types import SimpleNamespace
@@ -233,11 +265,14 @@ def test_without_seeds_every_solve_gets_the_callers_options(atlas, stride, monke
 
     def fake_solve(tr, x, **kwargs):
         options.append(kwargs)
+        terms.append(list(tr.costs.terms))
         return SimpleNamespace(converged=True, x=np.array(x, float))
 
+    terms = []
     monkeypatch.setattr(trajopt, "solve", fake_solve)
     door = AD.Doorway(residual_bound=None)
     _, _, done = AD.solve(*stride, door, atlas, seed_tolerance=None, tolerance=1e-7)
     assert options == [{"method": "scp", "progress": False, "tolerance": 1e-7}] * len(options)
+    assert AD.SEED_START not in {name for names in terms for name in names}     # the scene's costs
     assert len(options) == len(AD.stages(door)) + AD.MOMENTUM_STAGES     # the knots-only doorway pulled back
     assert all(d.seed_tolerance is None for d in done)

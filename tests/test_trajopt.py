@@ -715,6 +715,8 @@ def test_cost_terms_by_name_and_their_gradients(littledog):
     weights = np.linspace(1.0, 2.0, tr.N)[:, None] * np.ones(3)
     tr.add_cost(QuadraticCost.tracking("COM height", tr.layout, "r", range(tr.N), weights, scale=0.5))
     tr.add_cost(FactorCost("joint speed", sp.csr_matrix(np.eye(tr.n)[tr.layout.idx["v"][1]])))
+    scale = np.linspace(0.5, 2.0, tr.n)
+    tr.add_cost(QuadraticCost.distance("distance from x0", x0, scale, 0.7))
     z = tr.layout.idx["r"][:, 2]
     tr.add_cost(FunctionCost("soft height", lambda y: float(np.sum(np.cosh(y[z]))),
                              lambda y: np.bincount(z, np.sinh(y[z]), tr.n)))
@@ -725,6 +727,8 @@ def test_cost_terms_by_name_and_their_gradients(littledog):
     assert terms["terminal posture"] == pytest.approx(3.0 * np.sum((q_last - target) ** 2), rel=1e-12)
     r = x[tr.layout.idx["r"]]
     assert terms["COM height"] == pytest.approx(0.5 * np.sum(weights * r**2), rel=1e-12)
+    assert terms["distance from x0"] == pytest.approx(0.7 * np.sum(((x - x0) / scale) ** 2), rel=1e-9)
+    assert tr.costs.terms["distance from x0"].value(x0) == pytest.approx(0.0, abs=1e-9)
     for name, term in tr.costs.terms.items():
         e = np.zeros(tr.n)
         fd = np.empty(tr.n)
@@ -779,6 +783,10 @@ def test_a_function_cost_solves_like_its_quadratic_form(littledog):
     (lambda tr: costs.QuadraticCost.tracking("far", tr.layout, "q", [9], 1.0),
      r"knots \[9\] must be integers"),
     (lambda tr: "not a term", "a cost term is one of"),
+    (lambda tr: costs.QuadraticCost.distance("near", np.zeros(tr.n), np.ones(tr.n), 0.0),
+     "cost term 'near': the weight and every scale must be finite and > 0"),
+    (lambda tr: costs.QuadraticCost.distance("near", np.zeros(tr.n), np.r_[0.0, np.ones(tr.n - 1)]),
+     "cost term 'near': the weight and every scale must be finite and > 0"),
 ])
 def test_bad_cost_terms_name_the_problem(littledog, make, message):
     tr, x0 = lift_one_foot(littledog, n=4)

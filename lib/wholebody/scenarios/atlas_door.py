@@ -27,7 +27,8 @@ Adaptations (besides those of :mod:`.atlas_running`, which this scene inherits):
   LENGTHEN_STAGES stages with no obstacle, then the obstacles eased in from out of the way
   (:func:`eased`); a stage that fails with the boundary momenta held is solved with them free
   and then pulled back to the stride's (:func:`solve`); every solve before the last stage's
-  only seeds the next and ends within SEED_TOLERANCE;
+  only seeds the next: it minimizes its distance from where it starts, not the scene's costs
+  (SEED_DISTANCE), and ends within SEED_TOLERANCE;
 * the obstacles are checked against the start posture (base at start_x) and the end posture
   (base at end_x) before any solve: an obstacle within d_min of either is an error;
 * the periodic half stride it starts from is planned with collision at the knots only (the
@@ -44,6 +45,7 @@ Adaptations (besides those of :mod:`.atlas_running`, which this scene inherits):
 
 from __future__ import annotations
 
+from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
@@ -52,6 +54,7 @@ import numpy as np
 from .. import kinematics as K
 from ..collision import CollisionModel, WorldBox, WorldCapsule
 from ..robot import Robot, load_robot
+from ..trajopt.costs import QuadraticCost
 from ..trajopt.torques import RESIDUAL_BOUND, FloatingBaseResidual, solve_with_selected_rows
 from ..trajopt.transcription import Transcription
 from ..verify import verify_trajectory
@@ -112,6 +115,14 @@ BETWEEN = 3
 # costlier (in the benchmark from a fresh stride, 4 %).
 SEED_TOLERANCE = 1e-4
 SEED_OPTIONS = {"scp": {"optimality": np.inf}}
+# A seed minimizes only its distance from where it starts, SEED_DISTANCE x sum_i ((x_i - x0_i) /
+# s_i)^2 with s SCP's trust scale of each variable (trajopt.scp.trust_scale), in place of the
+# scene's costs, which the last stage then optimizes from the seeds. Measured on the whole
+# continuation from one saved stride, side by side in pairs (docs/scenes/atlas_door.md): with the
+# scene's costs the seeds took 257 SCP iterations and the whole 327 (150.3 s, cost 4,119.4); with
+# the distance at a weight of 1, 140 and 216 (111.1 s, 4,769.0); 0.1, 125 and 248 (149.9 s,
+# 5,555.8); 0.01, 129 and 187 (91.6 s, 4,378.4); 0.001, 136 and 191 (96.7 s, 4,380.9).
+SEED_DISTANCE = 0.01
 # The last stage's floating-base residual rows at every knot from the start (a threshold of 0 of
 # the bound, see solve_with_selected_rows): one round of SCP. With 0.8 (rows where the residual
 # came within 80 % of its bound, added in rounds) it took 4 solves, 181 iterations (234 s),
@@ -314,9 +325,10 @@ def solve(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = No
     with more angular momentum in the flights than the stride has, and with the momenta held
     SCP stopped on the first flight's angular-momentum row, which only a move of every flight
     knot at once can satisfy (docs/scenes/atlas_door.md). The stage where that always happened
-    starts with them free (:func:`held_first`). Every solve before the last stage's ends within
-    ``seed_tolerance`` (SEED_TOLERANCE, SEED_OPTIONS; None: every solve to the caller's
-    tolerance): those only seed the next. ``callback`` is called with the
+    starts with them free (:func:`held_first`). Every solve before the last stage's only seeds
+    the next: it minimizes its distance from where it starts in place of the scene's costs
+    (:func:`seed_costs`) and ends within ``seed_tolerance`` (SEED_TOLERANCE, SEED_OPTIONS; None:
+    every solve with the scene's costs to the caller's tolerance). ``callback`` is called with the
     :class:`StageSolve` of each solve as it ends. Returns (transcription of the doorway, its
     last result, [StageSolve, ...] of every solve)."""
     from .. import trajopt
@@ -332,14 +344,16 @@ def solve(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = No
     def step(stage, tr, x, momenta):
         seed = None if stage == last else seed_tolerance        # None: solved as the caller asks
         opts = options if seed is None else {**options, **seeding}
-        if stage.residual_bound is None:
-            results = [trajopt.solve(tr, x, method=method, progress=False, **opts)]
-        else:                                   # the residual's rows, RESIDUAL_THRESHOLD
-            for old in [c for c in tr.sets if isinstance(c, FloatingBaseResidual)]:
-                tr.remove_set(old)              # a solve of this stage before: its rows chosen afresh
-            residual = FloatingBaseResidual(tr.robot, stage.residual_bound)
-            results = solve_with_selected_rows(tr, x, [residual], threshold=RESIDUAL_THRESHOLD, method=method,
-                                               progress=False, **opts)[1]
+        costs = seed_costs(tr, x) if seed is not None else nullcontext()     # a seed: SEED_DISTANCE
+        with costs:
+            if stage.residual_bound is None:
+                results = [trajopt.solve(tr, x, method=method, progress=False, **opts)]
+            else:                               # the residual's rows, RESIDUAL_THRESHOLD
+                for old in [c for c in tr.sets if isinstance(c, FloatingBaseResidual)]:
+                    tr.remove_set(old)          # a solve of this stage before: its rows chosen afresh
+                residual = FloatingBaseResidual(tr.robot, stage.residual_bound)
+                results = solve_with_selected_rows(tr, x, [residual], threshold=RESIDUAL_THRESHOLD,
+                                                   method=method, progress=False, **opts)[1]
         for result in results:
             done.append(StageSolve(stage, momenta, result, seed))
             if callback is not None:
@@ -364,6 +378,28 @@ def solve(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = No
             hold_momenta(tr, held)          # the stage's problem as stated, whatever the result
         x = result.x
     return tr, result, done
+
+
+@contextmanager
+def seed_costs(tr: Transcription, x0):
+    """While a seed is solved, ``tr``'s costs are its distance from x0 alone (SEED_DISTANCE,
+    the term "distance from the seed's start"); the scene's terms come back afterwards, in
+    their order."""
+    from ..trajopt.scp import trust_scale
+
+    saved = list(tr.costs.terms.values())
+    for term in saved:
+        tr.remove_cost(term.name)
+    tr.add_cost(QuadraticCost.distance(SEED_START, x0, trust_scale(tr), SEED_DISTANCE))
+    try:
+        yield
+    finally:
+        tr.remove_cost(SEED_START)
+        for term in saved:
+            tr.add_cost(term)
+
+
+SEED_START = "distance from the seed's start"
 
 
 def held_first(stage: Doorway, door: Doorway) -> bool:

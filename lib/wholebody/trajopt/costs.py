@@ -90,6 +90,16 @@ class QuadraticCost:
                  else float(sum(scale * t @ (w[row] * t) for row in range(ks.size))))
         return cls(name, diag, lin, const)
 
+    @classmethod
+    def distance(cls, name: str, x0, scale, weight: float = 1.0):
+        """weight * Σ_i ((x_i - x0_i) / scale_i)² over every variable: the distance from a
+        point x0, each variable in units of its ``scale`` (> 0, one per variable)."""
+        x0, scale = np.asarray(x0, float), np.asarray(scale, float)
+        if not (np.isfinite(weight) and weight > 0) or not np.all(np.isfinite(scale) & (scale > 0)):
+            raise CostError(f"cost term {name!r}: the weight and every scale must be finite and > 0")
+        diag = 2.0 * weight / scale ** 2
+        return cls(name, diag, -diag * x0, float(0.5 * x0 @ (diag * x0)))
+
 
 @dataclass
 class FactorCost:
