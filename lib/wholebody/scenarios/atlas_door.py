@@ -123,6 +123,7 @@ SEED_OPTIONS = {"scp": {"optimality": np.inf}}
 # the distance at a weight of 1, 140 and 216 (111.1 s, 4,769.0); 0.1, 125 and 248 (149.9 s,
 # 5,555.8); 0.01, 129 and 187 (91.6 s, 4,378.4); 0.001, 136 and 191 (96.7 s, 4,380.9).
 SEED_DISTANCE = 0.01
+SEED_START = "distance from the seed's start"      # the name of that cost term
 # The last stage's floating-base residual rows at every knot from the start (a threshold of 0 of
 # the bound, see solve_with_selected_rows): one round of SCP. With 0.8 (rows where the residual
 # came within 80 % of its bound, added in rounds) it took 4 solves, 181 iterations (234 s),
@@ -397,9 +398,6 @@ def seed_costs(tr: Transcription, x0):
         tr.remove_cost(SEED_START)
         for term in saved:
             tr.add_cost(term)
-
-
-SEED_START = "distance from the seed's start"
 
 
 def held_first(stage: Doorway, door: Doorway) -> bool:
