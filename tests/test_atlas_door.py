@@ -244,7 +244,7 @@ def test_seeds_minimize_their_distance_from_their_start(atlas, stride, monkeypat
 
     monkeypatch.setattr(trajopt, "solve", fake_solve)
     door = AD.Doorway(residual_bound=None)
-    tr, _, done = AD.solve(*stride, door, atlas)
+    tr, _, _ = AD.solve(*stride, door, atlas)
     scene_terms = list(AD.build(*stride, door, atlas).costs.terms)
     assert "posture" in scene_terms and list(tr.costs.terms) == scene_terms
     seeds = [s for s in seen if s[0] == AD.SEED_TOLERANCE]

@@ -54,7 +54,7 @@ import numpy as np
 from .. import kinematics as K
 from ..collision import CollisionModel, WorldBox, WorldCapsule
 from ..robot import Robot, load_robot
-from ..trajopt.costs import QuadraticCost
+from ..trajopt.costs import Costs, QuadraticCost
 from ..trajopt.torques import RESIDUAL_BOUND, FloatingBaseResidual, solve_with_selected_rows
 from ..trajopt.transcription import Transcription
 from ..verify import verify_trajectory
@@ -384,20 +384,16 @@ def solve(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = No
 @contextmanager
 def seed_costs(tr: Transcription, x0):
     """While a seed is solved, ``tr``'s costs are its distance from x0 alone (SEED_DISTANCE,
-    the term "distance from the seed's start"); the scene's terms come back afterwards, in
-    their order."""
+    the term "distance from the seed's start"); the scene's costs come back afterwards."""
     from ..trajopt.scp import trust_scale
 
-    saved = list(tr.costs.terms.values())
-    for term in saved:
-        tr.remove_cost(term.name)
+    scene = tr.costs
+    tr.costs = Costs(tr.n)
     tr.add_cost(QuadraticCost.distance(SEED_START, x0, trust_scale(tr), SEED_DISTANCE))
     try:
         yield
     finally:
-        tr.remove_cost(SEED_START)
-        for term in saved:
-            tr.add_cost(term)
+        tr.costs = scene
 
 
 def held_first(stage: Doorway, door: Doorway) -> bool:
