@@ -22,13 +22,13 @@ import numpy as np
 
 import wholebody
 from wholebody import replay
-from wholebody.paths import REPO_ROOT
+from wholebody.paths import committed_figures_dir
 from wholebody.scenarios import littledog_gaits as G
 from wholebody.trajectory import Trajectory
 
 
 def measure(robot, gait: str, cycles: int) -> dict:
-    plan = Trajectory.load(REPO_ROOT / "figures" / f"04_{gait}.npz")
+    plan = Trajectory.load(committed_figures_dir() / f"04_{gait}.npz")
     reference = G.stride_cycles(plan, gait, cycles)
     span = reference.t[-1] - reference.t[0]
     out = {}
@@ -51,7 +51,7 @@ def measure(robot, gait: str, cycles: int) -> dict:
 
 def touchdown(robot) -> dict:
     """The QP at the running trot's first touchdown: every task, then the COM task alone."""
-    plan = Trajectory.load(REPO_ROOT / "figures" / "04_running_trot.npz")
+    plan = Trajectory.load(committed_figures_dir() / "04_running_trot.npz")
     first = min(int(np.argmax(flags)) for flags in plan.stance.values() if flags.any())
     t = float(plan.t[first]) + 1e-3
     run = replay.simulate(robot, plan, duration=t)

@@ -5,14 +5,14 @@ import sys
 
 import pytest
 
-from wholebody import cli, figures
+from wholebody import cli, figures, paths
 
 
 def test_figures_list(capsys):
     assert cli.main(["figures", "--list"]) == 0
     out = capsys.readouterr().out
     for nb in figures.NOTEBOOKS:
-        assert nb.notebook in out
+        assert nb.notebook.removesuffix(".ipynb") in out and nb.name in out
         for name in nb.outputs:
             assert name in out
 
@@ -42,13 +42,13 @@ def test_usage_errors(argv):
 
 def test_plan_refuses_unknown_robot_and_scene(capsys):
     assert cli.main(["plan", "nao", "--scene", "running"]) == 2
-    assert "no planner for robot 'nao'; robots: ['atlas', 'littledog']" in capsys.readouterr().err
+    assert "no scenes for robot 'nao'; robots with scenes: ['atlas', 'littledog']" in capsys.readouterr().err
     assert cli.main(["plan", "littledog", "--gait", "gallop"]) == 2
     err = capsys.readouterr().err
     assert "unknown scene 'gallop' for littledog" in err and "rotary_gallop" in err and "walking_trot" in err
     assert cli.main(["plan", "atlas", "--scene", "walking_trot"]) == 2
-    assert ("unknown scene 'walking_trot' for atlas; scenes: ['running', 'door', 'monkey_bars', "
-            "'monkey_bars_landing', 'salmon_ladder']") in capsys.readouterr().err
+    assert ("unknown scene 'walking_trot' for atlas; scenes: running, door, monkey_bars, "
+            "monkey_bars_landing, salmon_ladder") in capsys.readouterr().err
 
 
 def test_plan_help_lists_the_scenes_of_each_robot(capsys):
@@ -57,43 +57,106 @@ def test_plan_help_lists_the_scenes_of_each_robot(capsys):
     out = " ".join(capsys.readouterr().out.split())
     assert "atlas: running, door, monkey_bars, monkey_bars_landing, salmon_ladder" in out
     assert "littledog: walking_trot, running_trot" in out
+    assert "atlas door: one running step through a doorway" in out and "Ctrl-C" in out
 
 
-def test_plan_writes_a_verified_trajectory(tmp_path, capsys):
-    """`wholebody plan littledog --gait walking_trot` (about 20 s): the iteration log, the
-    violation per constraint set, the verification table, and a loadable .npz."""
+def test_version(capsys):
+    import wholebody
+
+    with pytest.raises(SystemExit) as exit_:
+        cli.main(["--version"])
+    assert exit_.value.code == 0 and capsys.readouterr().out.strip() == f"wholebody {wholebody.__version__}"
+
+
+def test_plan_writes_a_plan_that_knows_its_scene(tmp_path, capsys):
+    """`wholebody plan littledog --gait walking_trot` (about 5 s): the solve, the violation per
+    constraint set, the certificate, and a plan file that records its scene, how it repeats and
+    what made it; `show` plays it for two strides without being told the gait."""
     from wholebody.trajectory import Trajectory
 
     out = tmp_path / "walk.npz"
     assert cli.main(["plan", "littledog", "--gait", "walking_trot", "--out", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "converged (feasible and optimal):" in text and "VIOLATED" not in text
-    assert "integration q (backward Euler)" in text and "accepted" in text
+    assert "walking_trot: converged (feasible and optimal)" in text and "VIOLATED" not in text
+    assert "integration q (backward Euler)" in text
     assert "certificate" in text and "PASSED" in text and "periodic seam: jump in v" in text
     assert "floating-base residual" in text and "within the threshold of 0.25 m g" in text
-    assert "discretization" in text
     traj = Trajectory.load(out)
     assert traj.robot == "littledog" and traj.num_knots == 21
     assert traj.status == "converged (feasible and optimal)" and traj.mu == 1.0 and traj.stance
-    assert cli.main(["show", str(out), "--gait", "walking_trot", "--cycles", "2", "--slow", "4",
-                     "--html", str(tmp_path / "walk.html")]) == 0
+    assert traj.scene.name == "walking_trot" and traj.scene.parameters["speed"] == 0.4
+    assert traj.scene.repeat.mirror and traj.scene.repeat.advance == (0.125, 0.0, 0.0)
+    assert traj.provenance["method"] == "scp" and traj.provenance["kernels"].startswith("pinned")
+    assert cli.main(["show", str(out), "--cycles", "2", "--slow", "4", "--html", str(tmp_path / "walk.html")]) == 0
     text = capsys.readouterr().out
-    assert "PASSED" in text and "played 4x slower than real time" in text
+    assert "plan of littledog walking_trot" in text and "PASSED" in text
     assert "81 knots" in text, "two strides: four half strides of 21 knots joined at three seams"
+    assert "4 times slower than real time" in text
+    assert cli.main(["show", str(out), "--gait", "bound", "--html", str(tmp_path / "x.html")]) == 2
+    assert "is a plan of 'walking_trot', not of 'bound'" in capsys.readouterr().err
+    assert not (tmp_path / "x.html").exists()
 
 
-def test_plan_help_lists_the_gaits():
-    done = subprocess.run([sys.executable, "-m", "wholebody.cli", "plan", "--help"], capture_output=True,
-                          text=True, timeout=120)
-    assert done.returncode == 0
-    text = " ".join(done.stdout.split())
-    assert "littledog: walking_trot, running_trot, rotary_gallop, bound" in text and "Ctrl-C" in text
+def test_show_draws_the_world_of_a_plan_that_does_not_repeat(tmp_path, capsys):
+    """A plan whose file carries a world (obstacles) and no repeat: `show` draws the world and
+    refuses more than one cycle, saying why."""
+    import numpy as np
+
+    from wholebody.collision import WorldBox, WorldCapsule
+    from wholebody.trajectory import SceneInfo, Trajectory
+
+    committed = Trajectory.load(paths.committed_figures_dir() / "04_walking_trot.npz")
+    world = (WorldBox("wall", (0.5, 0.3, 0.2), (0.1, 0.05, 0.4)).describe(),
+             WorldCapsule("beam", (0.5, -0.3, 0.3), (0.5, 0.3, 0.35), 0.02).describe())
+    committed.scene = SceneInfo("obstacle course", {}, world, None)
+    plan = committed.save(tmp_path / "course.npz")
+    page = tmp_path / "course.html"
+    assert cli.main(["show", str(plan), "--html", str(page)]) == 0
+    assert "with 2 world shapes" in capsys.readouterr().out
+    from meshcat.servers.tree import find_node
+
+    from wholebody.viz.meshcat_view import animation_viewer
+
+    traj = Trajectory.load(plan)
+    view = animation_viewer(traj.load_robot(), traj, world=cli._world(traj))
+    assert [shape.name for shape in cli._world(traj)] == ["wall", "beam"]
+    for name in ("wall", "beam"):
+        assert find_node(view.window.tree, ["meshcat", "environment", name]).object is not None
+    assert cli.main(["show", str(plan), "--cycles", "2", "--html", str(page)]) == 2
+    assert "the plan of scene 'obstacle course' does not repeat" in capsys.readouterr().err
+    assert np.isfinite(Trajectory.load(plan).q).all()
+
+
+@pytest.mark.parametrize("target, message", [
+    ("DIR", "is a directory; give a file name"),
+    ("/proc/wholebody-test/x.npz", "cannot write"),
+    ("FILE/x.npz", "is a file, not a directory"),
+])
+def test_bad_output_paths_are_refused_before_any_solve(target, message, tmp_path):
+    """`plan --out` and `show --html` into a directory, a place that takes no files or under a
+    file: one line, exit 2, in about a second (no solve starts)."""
+    import time
+
+    (tmp_path / "FILE").write_text("a file")
+    (tmp_path / "DIR").mkdir()
+    target = target.replace("DIR", str(tmp_path / "DIR")).replace("FILE", str(tmp_path / "FILE"))
+    plan = paths.committed_figures_dir() / "04_walking_trot.npz"
+    for argv in (["plan", "atlas", "--scene", "door", "--out", target], ["show", str(plan), "--html", target]):
+        started = time.perf_counter()
+        done = subprocess.run([sys.executable, "-m", "wholebody.cli", *argv], capture_output=True, text=True,
+                              timeout=120)
+        assert done.returncode == 2, done.stderr
+        assert message in done.stderr and len(done.stderr.strip().splitlines()) == 1, done.stderr
+        assert "planning" not in done.stdout and time.perf_counter() - started < 30
+
+
+def test_figures_only_takes_a_notebook_number_and_stem():
+    assert figures.select("04") == figures.select("gaits") == figures.select("04_littledog_gaits")
+    assert figures.select("7")[0].notebook == "07_monkey_bars.ipynb"
 
 
 def test_run_help_exits_zero():
-    from wholebody import paths
-
-    done = subprocess.run(["bash", str(paths.REPO_ROOT / "run"), "--help"], capture_output=True, text=True,
+    done = subprocess.run(["bash", str(paths.SOURCE_ROOT / "run"), "--help"], capture_output=True, text=True,
                           timeout=60)
     assert done.returncode == 0 and "./run test" in done.stdout
 
@@ -111,30 +174,49 @@ def test_plan_refuses_bad_settings(argv, message, capsys, tmp_path):
     assert not (tmp_path / "x.npz").exists()
 
 
-def test_ctrl_c_saves_the_last_iterate_and_exits_130(tmp_path):
-    """SIGINT during `wholebody plan`: the solve stops at the end of its iteration, the last
-    accepted iterate is written, marked interrupted, and the command exits 130 with one line."""
+def _interrupted(argv, wait_for: str, delay: float = 0.0):
+    """Run the command, send SIGINT once a stdout line starts with ``wait_for`` (and ``delay``
+    seconds more): (exit status, stdout, stderr)."""
     import signal
     import time
 
+    proc = subprocess.Popen([sys.executable, "-m", "wholebody.cli", *argv], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    line = proc.stdout.readline()
+    while line and not line.startswith(wait_for):
+        line = proc.stdout.readline()
+    assert line.startswith(wait_for), f"no line starting with {wait_for!r}"
+    time.sleep(delay)
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=120)
+    return proc.returncode, line + stdout, stderr
+
+
+@pytest.mark.parametrize("delay", [0.0, 3.0])
+def test_ctrl_c_saves_the_last_iterate_and_exits_130(tmp_path, delay):
+    """SIGINT during `wholebody plan`, while the problem is built (0 s) or during the solve
+    (3 s): the solve stops at the end of its iteration (or does not start), the last accepted
+    iterate is written, marked interrupted, and the command exits 130 with one line."""
     from wholebody.trajectory import Trajectory
 
     out = tmp_path / "run.npz"
-    proc = subprocess.Popen([sys.executable, "-m", "wholebody.cli", "plan", "littledog", "--gait",
-                             "running_trot", "--out", str(out)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    first = proc.stdout.readline()          # "planning ..." once the problem is built
-    assert first.startswith("planning littledog running_trot"), first
-    deadline = time.time() + 120
-    while time.time() < deadline and "   3  cost" not in first:   # let three iterations pass
-        first = proc.stdout.readline()
-    proc.send_signal(signal.SIGINT)
-    stdout, stderr = proc.communicate(timeout=120)
-    assert proc.returncode == 130, (stdout[-500:], stderr[-2000:])
+    status, stdout, stderr = _interrupted(["plan", "littledog", "--gait", "running_trot", "--out", str(out)],
+                                          "planning littledog running_trot", delay)
+    assert status == 130, (stdout[-500:], stderr[-2000:])
     assert "Traceback" not in stderr
     assert stderr.strip().splitlines()[-1].startswith("interrupted: wrote the last accepted iterate"), stderr
     traj = Trajectory.load(out)
     assert traj.status.startswith("interrupted") and traj.num_knots == 21
+    assert traj.scene.name == "running_trot"
+
+
+@pytest.mark.parametrize("command", ["show", "replay"])
+def test_ctrl_c_in_show_and_replay_exits_130_with_one_line(tmp_path, command):
+    plan = paths.committed_figures_dir() / "04_walking_trot.npz"
+    status, stdout, stderr = _interrupted([command, str(plan), "--html", str(tmp_path / "page.html")],
+                                          "plan of" if command == "show" else "replaying",
+                                          0.0 if command == "show" else 0.5)
+    assert status == 130 and stderr.strip() == "interrupted", stderr
 
 
 def test_compare_outputs_reports_what_differs(tmp_path):
@@ -180,14 +262,12 @@ def test_compare_outputs_reports_what_differs(tmp_path):
 def test_no_tracked_file_refers_outside_the_repository():
     """Every fact the project uses is in the repository: no tracked file points a reader to
     the developers' shared folder."""
-    from wholebody import paths
-
-    listed = subprocess.run(["git", "ls-files"], cwd=paths.REPO_ROOT, capture_output=True, text=True)
+    listed = subprocess.run(["git", "ls-files"], cwd=paths.SOURCE_ROOT, capture_output=True, text=True)
     if listed.returncode != 0:
         pytest.skip("not a git checkout")
     offenders = []
     for name in listed.stdout.split():
-        path = paths.REPO_ROOT / name
+        path = paths.SOURCE_ROOT / name
         if path.suffix in {".png", ".npz", ".html"} or not path.is_file():
             continue
         if "../" + "shared" in path.read_text(errors="ignore"):

@@ -7,14 +7,14 @@ import pytest
 
 from wholebody import energetics
 from wholebody.errors import WholeBodyError
-from wholebody.paths import REPO_ROOT
+from wholebody.paths import committed_figures_dir
 from wholebody.testing import reference_inverse_dynamics
 from wholebody.trajectory import Trajectory
 
 
 @pytest.fixture(scope="module")
 def walk():
-    return Trajectory.load(REPO_ROOT / "figures" / "04_walking_trot.npz")      # the committed plan
+    return Trajectory.load(committed_figures_dir() / "04_walking_trot.npz")      # the committed plan
 
 
 def test_joint_power_and_cost_of_transport_against_the_equations_of_motion(littledog, walk):

@@ -60,7 +60,7 @@ def test_atlas_nominal_posture_stands(atlas):
 
 
 def _documented_dof_order(robot_name):
-    text = (paths.data_dir() / "README.md").read_text()
+    text = (paths.SOURCE_ROOT / "data" / "README.md").read_text()
     section = text.split(f"<!-- dof-order:{robot_name} -->")[1].split("<!-- /dof-order -->")[0]
     return re.findall(r"^\|\s*\d+\s*\|\s*`([^`]+)`", section, flags=re.M)
 

@@ -7,11 +7,11 @@ import pytest
 
 from wholebody import cli, replay
 from wholebody.errors import WholeBodyError
-from wholebody.paths import REPO_ROOT
+from wholebody.paths import committed_figures_dir
 from wholebody.scenarios import littledog_gaits as gaits
 from wholebody.trajectory import Trajectory
 
-COMMITTED = REPO_ROOT / "figures"    # the plans notebook 04 saved
+COMMITTED = committed_figures_dir()    # the plans notebook 04 saved
 
 
 @pytest.fixture(scope="module")
@@ -77,7 +77,7 @@ def test_cli_replay_writes_the_simulation_with_the_plan_as_ghost(tmp_path, capsy
     plan = tmp_path / "walk.npz"
     walking_plan.save(plan)
     html = tmp_path / "walk.html"
-    assert cli.main(["replay", str(plan), "--gait", "walking_trot", "--html", str(html)]) == 0
+    assert cli.main(["replay", str(plan), "--html", str(html)]) == 0
     out = capsys.readouterr().out
     assert "up to cycle 1: base position error" in out and f"wrote {html}" in out
     assert html.stat().st_size > 500_000

@@ -1,4 +1,5 @@
-"""The one place that imports dartpy, plus a helper that captures DART's C++ log lines.
+"""The one place that imports dartpy, plus a helper that captures DART's C++ log lines (and,
+as every computation passes here, the check that the numerical kernels are the pinned ones).
 
 DART (and urdfdom inside it) writes warnings and parse errors straight to file descriptor 2,
 bypassing ``sys.stderr``. :func:`native_stderr` redirects that descriptor for the duration of a
@@ -15,6 +16,10 @@ import sys
 import tempfile
 
 import dartpy as dart  # noqa: F401  (re-exported)
+
+from . import kernels
+
+kernels.check()     # numpy is loaded by now: warn once if its kernels are not the pinned ones
 
 _ANSI = re.compile(r"\x1b\[[0-9;]*m")
 

@@ -1,25 +1,32 @@
 """The ``wholebody`` command line.
 
-    wholebody figures [--only NAME] [--list] [--out DIR] [--save-notebooks]
     wholebody plan ROBOT --scene NAME [--out FILE] [--method scp|ipopt|slsqp] [--max-iterations K]
-                                     (--gait NAME is the same as --scene NAME)
-    wholebody show TRAJECTORY.npz [--html FILE] [--gait NAME --cycles K] [--slow S]
-    wholebody replay TRAJECTORY.npz [--gait NAME --cycles K] [--controller qp|pd] [--html FILE] [--slow S]
+    wholebody show PLAN.npz [--html FILE] [--cycles K] [--slow S]
+    wholebody replay PLAN.npz [--cycles K] [--controller qp|pd] [--html FILE] [--slow S]
+    wholebody figures [--only NAME] [--list] [--out DIR] [--check] [--save-notebooks]
     wholebody sweep SPEC.toml --out DIR [--scheduler ADDRESS | --workers K]
     wholebody sweep --scenes
     wholebody homework list | release [NAMES] [--out DIR] | check-lab [NAME]
     wholebody homework grade DIR [--assignment NAME] [--out CSV]
+    wholebody --version
+
+Every file a command will write is checked before it starts its work; Ctrl-C at any moment
+ends a command with one line and exit status 130 (``plan`` then saves the last accepted
+iterate, marked interrupted).
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+import textwrap
 import time
 from pathlib import Path
 
-from . import paths
+from . import paths, scenes
 from .errors import WholeBodyError
+
+INTERRUPTED = 130       # the shell's status for a command ended by SIGINT
 
 
 def _figures(args) -> int:
@@ -27,11 +34,12 @@ def _figures(args) -> int:
 
     if args.list:
         for nb in figures.NOTEBOOKS:
-            print(f"{nb.name:10s} notebooks/{nb.notebook}: {nb.about}")
+            print(f"{nb.name:8s} {Path(nb.notebook).stem:36s} {nb.about}")
             for out in nb.outputs:
-                print(f"{'':10s}   {out}")
+                print(f"{'':8s}   {out}")
         return 0
     selected = figures.select(args.only)
+    paths.notebooks_dir()           # a checkout is needed: say so before anything runs
     if args.check:
         import tempfile
 
@@ -39,7 +47,8 @@ def _figures(args) -> int:
             status = _run_figures(selected, Path(scratch), save=False)
             if status:
                 return status
-            return _report_differences(figures.compare_outputs(selected, Path(scratch), paths.figures_dir()))
+            return _report_differences(figures.compare_outputs(selected, Path(scratch),
+                                                               paths.committed_figures_dir()))
     out = Path(args.out).resolve() if args.out else paths.figures_dir()
     return _run_figures(selected, out, args.save_notebooks)
 
@@ -60,6 +69,8 @@ def _report_differences(rows) -> int:
 def _run_figures(selected, out: Path, save: bool) -> int:
     from . import figures
 
+    if out.exists() and not out.is_dir():
+        raise WholeBodyError(f"--out {out}: a file, not a directory")
     out.mkdir(parents=True, exist_ok=True)
     for i, nb in enumerate(selected, 1):
         print(f"[{i}/{len(selected)}] running notebooks/{nb.notebook} ...", flush=True)
@@ -75,93 +86,41 @@ def _run_figures(selected, out: Path, save: bool) -> int:
     return 0
 
 
-PLANNERS = {"littledog": ("wholebody.scenarios.littledog_gaits",),
-            "atlas": ("wholebody.scenarios.atlas_running", "wholebody.scenarios.atlas_door",
-                      "wholebody.scenarios.atlas_monkey_bars", "wholebody.scenarios.atlas_salmon_ladder")}
-
-
-def _modules(robot: str) -> list:
-    import importlib
-
-    if robot not in PLANNERS:
-        raise WholeBodyError(f"no planner for robot {robot!r}; robots: {sorted(PLANNERS)}")
-    return [importlib.import_module(name) for name in PLANNERS[robot]]
-
-
-def _planner(robot: str, scene: str | None = None):
-    """The scenario module of a robot (its first), or the one that has ``scene``."""
-    modules = _modules(robot)
-    if scene is None:
-        return modules[0]
-    for module in modules:
-        if scene in _module_scenes(module):
-            return module
-    raise WholeBodyError(f"unknown scene {scene!r} for {robot}; scenes: {_scenes(robot)}")
-
-
-def _module_scenes(module) -> list[str]:
-    return list(getattr(module, "SCENES", None) or module.GAITS)
-
-
-def _scenes(robot: str) -> list[str]:
-    """A robot's scenes (LittleDog's gaits, Atlas's scenes)."""
-    return [scene for module in _modules(robot) for scene in _module_scenes(module)]
-
-
-def _gait_list() -> str:
-    """Every robot's scenes, for --help."""
-    return "; ".join(f"{robot}: {', '.join(_scenes(robot))}" for robot in PLANNERS)
-
+# ------------------------------------------------------------------------------------ plan
 
 def _plan(args) -> int:
-    from . import trajopt
+    from .trajectory import check_writable
+    from .trajopt.interrupt import stop_on_interrupt
 
     if args.max_iterations is not None and args.max_iterations < 0:
         raise WholeBodyError(f"--max-iterations must be >= 0, got {args.max_iterations}")
-    scenario = _planner(args.robot, args.scene)
-    method = args.method or getattr(scenario, "METHOD", "scp")
+    scene = scenes.scene(args.robot, args.scene)
+    out = check_writable(args.out)
     options = {} if args.max_iterations is None else {"max_iterations": args.max_iterations}
-    if hasattr(scenario, "plan_trajectory"):    # several problems, one motion (the monkey bars)
-        return _plan_motion(args, scenario, method, options)
-    if hasattr(scenario, "plan_scene"):         # a scene solved in stages (the doorway)
-        print(f"planning {args.robot} {args.scene} in stages, method {method}", flush=True)
-        tr, result = scenario.plan_scene(args.scene, method, report=print, **options)
-    else:
-        tr, x0 = scenario.build(args.scene)
-        print(f"planning {args.robot} {args.scene}: {tr.N} knots, {tr.n} variables, method {method}",
-              flush=True)
-        result = trajopt.solve(tr, x0, method=method, verbose=True, progress=False, **options)
-    traj = tr.trajectory(result.x)
-    traj.status = result.status()
-    out = Path(args.out)
-    traj.save(out)
-    if result.interrupted:
-        print(f"\ninterrupted: wrote the last accepted iterate ({result.iterations} iterations, "
-              f"{result.status()}) to {out}", file=sys.stderr)
-        return 130
-    print(f"\n{result.status()}: {result.iterations} iterations, {result.time_s:.1f} s, "
-          f"cost {result.cost:.6g} ("
+    method = args.method or scene.method
+    with stop_on_interrupt():       # from here on a Ctrl-C ends the plan with its last accepted iterate
+        print(f"planning {args.robot} {args.scene}: {scene.about}; method {method}", flush=True)
+        planned = scene.plan(method, report=lambda line: print(line, flush=True), progress="auto", **options)
+        traj = planned.trajectory
+        traj.save(out)
+    if planned.interrupted:
+        print(f"\ninterrupted: wrote the last accepted iterate ({planned.iterations} iterations, "
+              f"{traj.status}) to {out}", file=sys.stderr)
+        return INTERRUPTED
+    result = planned.result
+    print(f"\n{'every stage feasible' if planned.success else 'NOT FEASIBLE'}: {len(planned.solves)} "
+          f"solve{'s' if len(planned.solves) != 1 else ''}, {planned.iterations} iterations, "
+          f"{planned.time_s:.1f} s; the last: {result.status()}, cost {result.cost:.6g} ("
           + ", ".join(f"{k} {v:.4g}" for k, v in result.cost_terms.items()) + ")")
     if result.message != "converged":
         print(f"solver: {result.message}")
-    print("\nconstraint set violation (transcription units, tolerance 1e-6):")
-    for name, value in result.violation.items():
-        print(f"  {name:32s} {value:9.2e}{'' if value <= 1e-6 else '  VIOLATED'}")
-    _print_certificate(scenario.certificate(tr, traj, args.scene))
+    if planned.problem is not None:
+        print("\nconstraint set violation (transcription units, tolerance 1e-6):")
+        for name, value in result.violation.items():
+            print(f"  {name:32s} {value:9.2e}{'' if value <= 1e-6 else '  VIOLATED'}")
+    _print_certificate(planned.certificate)
     print(f"\nwrote {out}")
-    return 0 if result.success else 1
-
-
-def _plan_motion(args, scenario, method: str, options: dict) -> int:
-    """A scene planned as several problems (each stage reported as it ends) and saved as one
-    stitched motion."""
-    print(f"planning {args.robot} {args.scene} in stages, method {method}", flush=True)
-    traj, success, report = scenario.plan_trajectory(args.scene, method, report=print, **options)
-    out = Path(args.out)
-    traj.save(out)
-    _print_certificate(report)
-    print(f"\n{'every stage converged' if success else 'a stage did not converge'}; wrote {out}")
-    return 0 if success else 1
+    return 0 if planned.success else 1
 
 
 def _print_certificate(report) -> None:
@@ -173,62 +132,89 @@ def _print_certificate(report) -> None:
     print(f"\nfloating-base residual {row.value:.2e} m g, {verdict}: " + RESIDUAL_MEANING + ".")
 
 
+# ---------------------------------------------------------------------------- show, replay
+
 def _load_played(args):
     """The plan of ``args.trajectory``, its robot, and the motion to play: ``args.cycles``
-    strides of ``args.gait``, or the plan itself."""
-    from .robot import load_robot
+    strides of a plan that repeats (as its file says), or the plan itself."""
     from .trajectory import Trajectory
+    from .trajopt.gait import repeated
 
     if args.slow <= 0:
         raise WholeBodyError(f"--slow must be > 0 (1 is real time, 4 four times slower), got {args.slow}")
     if args.cycles < 1:
         raise WholeBodyError(f"--cycles must be >= 1, got {args.cycles}")
     traj = Trajectory.load(args.trajectory)
-    robot = load_robot(traj.robot)
-    traj.check_robot(robot)
-    played = traj
-    if args.gait is not None:
-        played = _planner(traj.robot).stride_cycles(traj, args.gait, args.cycles)
-    elif args.cycles > 1:
-        raise WholeBodyError("--cycles needs --gait (how the plan repeats: mirrored half strides or strides)")
+    if args.scene is not None and args.scene != traj.scene.name:
+        recorded = repr(traj.scene.name) if traj.scene.name else "no scene (a file written without one)"
+        raise WholeBodyError(f"{args.trajectory} is a plan of {recorded}, not of {args.scene!r}; drop "
+                             f"--scene (the file says what it is)")
+    robot = traj.load_robot()
+    played = traj if args.cycles == 1 else repeated(traj, args.cycles, robot)
     return traj, robot, played
+
+
+def _speed(slow: float) -> str:
+    return "in real time" if slow == 1 else f"{slow:g} times slower than real time"
+
+
+def _world(traj) -> list:
+    from .collision import world_from_descriptions
+
+    return world_from_descriptions(traj.scene.world)
 
 
 def _replay(args) -> int:
     from .replay import simulate
+    from .trajectory import check_writable
     from .viz.meshcat_view import write_animation
 
+    out = check_writable(args.html or Path(args.trajectory).with_suffix(".replay.html"))
     traj, robot, played = _load_played(args)
     period = (played.t[-1] - played.t[0]) / args.cycles
-    print(f"replaying {played.t[-1] - played.t[0]:.3f} s of {traj.robot} in DART "
+    print(f"replaying {played.t[-1] - played.t[0]:.3f} s of {traj.robot} {traj.scene.name} in DART "
           f"({args.controller} controller, 1 kHz)", flush=True)
     result = simulate(robot, played, args.controller, period=period)
     print(result.summary())
-    out = Path(args.html) if args.html else Path(args.trajectory).with_suffix(".replay.html")
-    write_animation(robot, result.trajectory(), out, slow=args.slow, ghost=played)
+    write_animation(robot, result.trajectory(), out, slow=args.slow, ghost=played, world=_world(traj))
     print(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB): the simulation, "
-          f"with the plan as an orange ghost")
+          f"with the plan as an orange ghost, {_speed(args.slow)}")
     return 1 if result.stopped else 0
 
 
 def _show(args) -> int:
+    from .trajectory import check_writable
     from .verify import verify_trajectory
     from .viz.meshcat_view import write_animation
 
+    out = check_writable(args.html or Path(args.trajectory).with_suffix(".html"))
     traj, robot, played = _load_played(args)
-    if traj.status:
-        print(f"plan status: {traj.status}")
+    about = f"{traj.robot} {traj.scene.name}".strip()
+    print(f"plan of {about}" + (f", {traj.status}" if traj.status else ""))
     _print_certificate(verify_trajectory(robot, traj))
-    out = Path(args.html) if args.html else Path(args.trajectory).with_suffix(".html")
-    write_animation(robot, played, out, slow=args.slow)
+    world = _world(traj)
+    write_animation(robot, played, out, slow=args.slow, world=world)
+    shapes = f" with {len(world)} world shapes" if world else ""
     print(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB): {played.num_knots} knots over "
-          f"{played.t[-1] - played.t[0]:.3f} s of {traj.robot}, played {args.slow:g}x slower than real time")
+          f"{played.t[-1] - played.t[0]:.3f} s of {about}{shapes}, {_speed(args.slow)}")
     return 0
 
 
-def _sweep_scenes() -> str:
-    from . import sweep
+# ----------------------------------------------------------------------------------- sweep
 
+def _needs(extra: str, module: str):
+    """Import an optional dependency of a command, or say which extra installs it."""
+    import importlib
+
+    try:
+        return importlib.import_module(module, __package__)
+    except ModuleNotFoundError as err:
+        raise WholeBodyError(f"this command needs {err.name}, which the '{extra}' extra installs: "
+                             f"pip install 'wholebody[{extra}]'") from err
+
+
+def _sweep_scenes() -> str:
+    sweep = _needs("sweeps", ".sweep")
     lines = []
     for scene in sweep.SCENES.values():
         lines.append(f"{scene.name}: {scene.about}")
@@ -240,14 +226,13 @@ def _sweep_scenes() -> str:
 
 
 def _sweep(args) -> int:
-    from . import sweep
-
     if args.scenes:
         print(_sweep_scenes())
         return 0
     if args.spec is None or args.out is None:
         raise WholeBodyError("wholebody sweep needs a SPEC file and --out DIR (or --scenes to list "
                              "the scenes)")
+    sweep = _needs("sweeps", ".sweep")
     spec = sweep.Sweep.load(args.spec)
     try:
         result = sweep.run(spec, args.out, scheduler=args.scheduler, workers=args.workers)
@@ -255,7 +240,7 @@ def _sweep(args) -> int:
         kept = len(list((Path(args.out) / "records").glob("*.json")))
         print(f"\ninterrupted: {kept} records kept in {args.out}; the same command resumes the sweep",
               file=sys.stderr)
-        return 130
+        return INTERRUPTED
     frame = result.table
     print(f"{len(frame)} plans: {len(result.ran)} planned now, {len(result.skipped)} already in "
           f"{result.folder}; "
@@ -263,6 +248,8 @@ def _sweep(args) -> int:
     print(f"wrote {result.table_path}")
     return 0 if bool(frame["converged"].all()) else 1
 
+
+# -------------------------------------------------------------------------------- homework
 
 def _homework_parser(sub) -> None:
     hw = sub.add_parser("homework", help="classroom assignments: list, release, grade (nbgrader), check-lab",
@@ -277,7 +264,8 @@ def _homework_parser(sub) -> None:
     listing.set_defaults(run=_homework_list)
     rel = actions.add_parser("release", help="generate the student versions")
     rel.add_argument("names", nargs="*", help="assignments (default: all)")
-    rel.add_argument("--out", metavar="DIR", help="where to write them (default homework/release)")
+    rel.add_argument("--out", metavar="DIR", help="where to write them (default homework/release of the "
+                                                  "checkout, else ./homework-release)")
     rel.set_defaults(run=_homework_release)
     grd = actions.add_parser("grade", help="autograde a folder of submitted notebooks")
     grd.add_argument("folder", help="the submissions: DIR/STUDENT.ipynb or DIR/STUDENT/NOTEBOOK.ipynb")
@@ -291,8 +279,7 @@ def _homework_parser(sub) -> None:
 
 
 def _homework_list(args) -> int:
-    from . import homework
-
+    homework = _needs("homework", ".homework")
     for item in homework.assignments().values():
         questions = ", ".join(f"{q} ({p:g})" for q, p in item.points.items())
         print(f"{item.name}: {item.max_total:g} points: {questions}")
@@ -300,17 +287,17 @@ def _homework_list(args) -> int:
 
 
 def _homework_release(args) -> int:
-    from . import homework
-
+    homework = _needs("homework", ".homework")
     for path in homework.release(args.out, args.names):
         print(f"wrote {path}")
     return 0
 
 
 def _homework_grade(args) -> int:
-    from . import homework
+    from .trajectory import check_writable
 
-    out = Path(args.out) if args.out else Path(args.folder) / "grades.csv"
+    homework = _needs("homework", ".homework")
+    out = check_writable(args.out if args.out else Path(args.folder) / "grades.csv")
     table = homework.grade(args.folder, args.assignment, out, timeout=args.timeout,
                            progress=lambda student: print(f"grading {student}", file=sys.stderr, flush=True))
     for row in table.rows:
@@ -321,19 +308,68 @@ def _homework_grade(args) -> int:
 
 
 def _homework_check_lab(args) -> int:
-    from .homework import lab
-
+    lab = _needs("homework", ".homework.lab")
     report = lab.check_in_lab(args.name)
     print(report.summary())
     return 0 if report.passed else 1
 
 
-def main(argv=None) -> int:
+# ---------------------------------------------------------------------------------- parser
+
+def _scene_help() -> str:
+    return "; ".join(f"{robot}: {', '.join(scenes.names(robot))}" for robot in scenes.robots())
+
+
+def _parser() -> argparse.ArgumentParser:
+    from . import __version__
+    from .trajopt.solvers import SOLVERS
+
     parser = argparse.ArgumentParser(prog="wholebody", description="Whole-body motion planning "
                                      "with centroidal dynamics and full kinematics.")
+    parser.add_argument("--version", action="version", version=f"wholebody {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
-    fig = sub.add_parser("figures", help="regenerate the figures by executing their notebooks")
-    fig.add_argument("--only", metavar="NAME", help="one notebook (see --list) or one output file")
+    plan = sub.add_parser("plan", help="plan a scene; prints the solves and the certificate, writes the plan",
+                          formatter_class=argparse.RawDescriptionHelpFormatter,
+                          description=textwrap.fill(
+                              "Plan a scene and write it as a .npz file that records its scene, its world "
+                              "and how it repeats (wholebody show and replay read them). Ctrl-C stops the "
+                              "solve at the end of its iteration and saves the last accepted iterate, "
+                              "marked interrupted (exit 130).", 88) + "\n\nscenes:\n" + scenes.listing())
+    plan.add_argument("robot", help=f"robot with scenes ({', '.join(scenes.robots())})")
+    plan.add_argument("--scene", "--gait", dest="scene", required=True, help=f"the scene ({_scene_help()})")
+    plan.add_argument("--out", default="plan.npz", help="plan file to write (default plan.npz)")
+    plan.add_argument("--method", choices=list(SOLVERS),
+                      help="solver (default: scp): "
+                           + "; ".join(f"{s.name}: {s.about}" for s in SOLVERS.values()))
+    plan.add_argument("--max-iterations", type=int,
+                      help="solver iteration limit >= 0 (default: the solver's)")
+    plan.set_defaults(run=_plan)
+    for name, run, about, html in (
+            ("show", _show, "print a plan's certificate and write it as a meshcat HTML animation, with "
+                            "its world", ".html"),
+            ("replay", _replay, "simulate a plan in DART under a tracking controller; prints the tracking "
+                                "errors and writes a meshcat HTML with the plan as a ghost", ".replay.html")):
+        fell = " Exit status 1 when the simulated robot fell." if name == "replay" else ""
+        cmd = sub.add_parser(name, help=about, description=about + "." + fell)
+        cmd.add_argument("trajectory", metavar="PLAN", help="a .npz file written by wholebody plan or "
+                                                            "Trajectory.save")
+        cmd.add_argument("--html", metavar="FILE", help=f"output page (default: the plan's name with {html})")
+        cmd.add_argument("--cycles", type=int, default=1,
+                         help="strides to play, for a plan that repeats (a gait, the running stride; "
+                              "default 1)")
+        cmd.add_argument("--scene", "--gait", dest="scene",
+                         help="check that the plan is of this scene (the file says which it is)")
+        cmd.add_argument("--slow", type=float, default=1.0, help="slow-motion factor (default 1: real time)")
+        cmd.set_defaults(run=run)
+        if name == "replay":
+            from .replay import CONTROLLERS
+
+            cmd.add_argument("--controller", choices=CONTROLLERS, default="qp",
+                             help="qp: whole-body QP (default); pd: joint PD plus inverse-dynamics "
+                                  "feedforward")
+    fig = sub.add_parser("figures", help="regenerate the figures by executing their notebooks (a checkout)")
+    fig.add_argument("--only", metavar="NAME", help="one notebook (a name, a notebook stem or its number, "
+                                                    "see --list) or one output file")
     fig.add_argument("--list", action="store_true", help="list the notebooks and the files they write")
     fig.add_argument("--out", metavar="DIR", help="write the figures here instead of figures/")
     fig.add_argument("--check", action="store_true",
@@ -341,41 +377,6 @@ def main(argv=None) -> int:
     fig.add_argument("--save-notebooks", action="store_true",
                      help="store the executed notebooks, with outputs, back into notebooks/")
     fig.set_defaults(run=_figures)
-    from .trajopt.solvers import SOLVERS
-
-    plan = sub.add_parser("plan", help="plan a scene or gait; prints the iteration log and the certificate",
-                          description=f"Plan a scene. Scenes: {_gait_list()}. Ctrl-C stops the solve and "
-                                      f"saves the last accepted iterate, marked not converged (exit 130).")
-    plan.add_argument("robot", help=f"robot with scenes ({', '.join(sorted(PLANNERS))})")
-    plan.add_argument("--scene", "--gait", dest="scene", required=True,
-                      help=f"scene or gait name ({_gait_list()})")
-    plan.add_argument("--out", default="plan.npz", help="trajectory file to write (default plan.npz)")
-    plan.add_argument("--method", choices=list(SOLVERS),
-                      help="solver (default: scp): "
-                           + "; ".join(f"{s.name}: {s.about}" for s in SOLVERS.values()))
-    plan.add_argument("--max-iterations", type=int,
-                      help="solver iteration limit >= 0 (default: the solver's)")
-    plan.set_defaults(run=_plan)
-    show = sub.add_parser("show", help="print a plan's certificate and write it as a meshcat HTML animation")
-    show.add_argument("trajectory", help="a .npz file written by Trajectory.save")
-    show.add_argument("--html", metavar="FILE", help="output page (default: next to the .npz)")
-    show.add_argument("--gait", help=f"the plan's gait, to play full strides ({_gait_list()})")
-    show.add_argument("--cycles", type=int, default=1, help="strides to play (with --gait; default 1)")
-    show.add_argument("--slow", type=float, default=1.0, help="slow-motion factor (default 1: real time)")
-    show.set_defaults(run=_show)
-    from .replay import CONTROLLERS
-
-    rep = sub.add_parser("replay", help="simulate a plan in DART under a tracking controller; prints the "
-                                        "tracking errors and writes a meshcat HTML with the plan as a ghost",
-                         description="Exit status 1 when the simulated robot fell.")
-    rep.add_argument("trajectory", help="a .npz file written by Trajectory.save")
-    rep.add_argument("--gait", help=f"the plan's gait, to replay full strides ({_gait_list()})")
-    rep.add_argument("--cycles", type=int, default=1, help="strides to replay (with --gait; default 1)")
-    rep.add_argument("--controller", choices=CONTROLLERS, default="qp",
-                     help="qp: whole-body QP (default); pd: joint PD plus inverse-dynamics feedforward")
-    rep.add_argument("--html", metavar="FILE", help="output page (default: next to the .npz)")
-    rep.add_argument("--slow", type=float, default=1.0, help="slow-motion factor (default 1: real time)")
-    rep.set_defaults(run=_replay)
     swp = sub.add_parser("sweep", help="plan a grid of parameters on Dask, one task per plan, resumable",
                          description="Plan every parameter set of a sweep spec (TOML or JSON: scene, grid, "
                                      "points, fixed) on a Dask cluster: a local one sized to the machine, "
@@ -390,12 +391,19 @@ def main(argv=None) -> int:
     swp.add_argument("--scenes", action="store_true", help="list the sweep scenes and their parameters")
     swp.set_defaults(run=_sweep)
     _homework_parser(sub)
-    args = parser.parse_args(argv)
+    return parser
+
+
+def main(argv=None) -> int:
     try:
+        args = _parser().parse_args(argv)
         return args.run(args)
     except WholeBodyError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("\ninterrupted", file=sys.stderr)
+        return INTERRUPTED
 
 
 if __name__ == "__main__":

@@ -108,6 +108,11 @@ class WorldBox:
         t[:3, :3], t[:3, 3] = self.rotation, self.center
         return t
 
+    def describe(self) -> dict:
+        """The box as plain values (a plan file's world, :func:`world_from_descriptions`)."""
+        return {"kind": "box", "name": self.name, "center": [float(c) for c in self.center],
+                "size": [float(c) for c in self.size], "rotation": np.asarray(self.rotation, float).tolist()}
+
     def aabb(self) -> tuple[np.ndarray, np.ndarray]:
         corners = np.array([[sx, sy, sz] for sx in (-.5, .5) for sy in (-.5, .5) for sz in (-.5, .5)])
         pts = (corners * np.asarray(self.size)) @ np.asarray(self.rotation).T + np.asarray(self.center)
@@ -156,12 +161,32 @@ class WorldCapsule:
         t[:3, 3] = 0.5 * (a + b)
         return t
 
+    def describe(self) -> dict:
+        """The capsule as plain values (a plan file's world, :func:`world_from_descriptions`)."""
+        return {"kind": "capsule", "name": self.name, "start": [float(c) for c in self.start],
+                "end": [float(c) for c in self.end], "radius": float(self.radius)}
+
     def aabb(self) -> tuple[np.ndarray, np.ndarray]:
         pts = np.array([self.start, self.end], float)
         return pts.min(axis=0) - self.radius, pts.max(axis=0) + self.radius
 
 
 WORLD_SHAPES = (WorldBox, WorldCapsule)
+
+
+def world_from_descriptions(descriptions) -> list:
+    """The world shapes of their descriptions (``describe()``, a plan file's world)."""
+    kinds = {"box": lambda d: WorldBox(d["name"], tuple(d["center"]), tuple(d["size"]),
+                                       np.asarray(d["rotation"], float)),
+             "capsule": lambda d: WorldCapsule(d["name"], tuple(d["start"]), tuple(d["end"]),
+                                               float(d["radius"]))}
+    shapes = []
+    for d in descriptions:
+        if d.get("kind") not in kinds:
+            raise WholeBodyError(f"unknown world shape kind {d.get('kind')!r} in a plan's world; kinds: "
+                                 f"{sorted(kinds)}")
+        shapes.append(kinds[d["kind"]](d))
+    return shapes
 CACHE_SIZE = 512        # configurations whose pair distances CollisionModel keeps
 
 

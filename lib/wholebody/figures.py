@@ -65,13 +65,17 @@ NOTEBOOKS = (
 
 
 def select(only: str | None) -> list[FigureNotebook]:
-    """Notebooks to run: all, or the one whose name, notebook file or an output matches."""
+    """Notebooks to run: all, or the one whose name, notebook file or stem, number ("04" or
+    "4") or one of whose outputs matches ``only``."""
     if only is None:
         return list(NOTEBOOKS)
     for nb in NOTEBOOKS:
-        if only in (nb.name, nb.notebook, Path(nb.notebook).stem) or only in nb.outputs:
+        stem = Path(nb.notebook).stem
+        number = stem.split("_")[0]
+        if only in (nb.name, nb.notebook, stem, number, number.lstrip("0")) or only in nb.outputs:
             return [nb]
-    names = [nb.name for nb in NOTEBOOKS] + [o for nb in NOTEBOOKS for o in nb.outputs]
+    names = ([nb.name for nb in NOTEBOOKS] + [Path(nb.notebook).stem for nb in NOTEBOOKS]
+             + [o for nb in NOTEBOOKS for o in nb.outputs])
     raise UnknownNameError("figure", only, names)
 
 

@@ -72,16 +72,21 @@ def load_robot(name_or_path: str | Path) -> Robot:
         ModelLoadError: the file does not exist or DART cannot parse it (with DART's reason).
     """
     text = str(name_or_path)
-    looks_like_path = isinstance(name_or_path, Path) or "/" in text or text.endswith(".urdf")
-    if not looks_like_path:
-        sidecar = paths.robots_dir() / f"{text}.json"
-        if not sidecar.is_file():
-            raise UnknownNameError("robot", text, available_robots())
-        meta = json.loads(sidecar.read_text())
-        return _load_urdf(sidecar.parent / meta["urdf"], meta)
+    named = paths.robots_dir() / f"{text}.json"
+    if not isinstance(name_or_path, Path) and "/" not in text and named.is_file():
+        meta = json.loads(named.read_text())
+        return _load_urdf(named.parent / meta["urdf"], meta)
     path = Path(text).expanduser().resolve()
+    if path.is_dir():
+        raise ModelLoadError(f"'{path}' is a directory; give a URDF file or a robot name "
+                             f"({', '.join(available_robots())})")
     if not path.is_file():
-        raise ModelLoadError(f"robot model file '{path}' does not exist")
+        if isinstance(name_or_path, Path) or "/" in text or text.endswith(".urdf"):
+            raise ModelLoadError(f"robot model file '{path}' does not exist")
+        raise UnknownNameError("robot", text, available_robots())
+    if path.suffix.lower() != ".urdf":
+        raise ModelLoadError(f"'{path}' is not a URDF file (a robot model is a .urdf file, or one of the "
+                             f"robots {', '.join(available_robots())})")
     sidecar = path.with_suffix(".json")
     meta = json.loads(sidecar.read_text()) if sidecar.is_file() else {}
     return _load_urdf(path, meta)
@@ -157,6 +162,7 @@ class Robot:
         self.contact_points: dict[str, tuple[ContactPoint, ...]] = {
             sname: tuple(points[p] for p in members)
             for sname, members in meta.get("contact_sets", {}).items()}
+        self.added_contact_sets: dict[str, dict] = {}   # add_contact_set's, as plain values
         self._nominal = self._make_nominal(meta.get("nominal_posture", {}))
         self.collision_ignore: list[tuple[str, str]] = [tuple(p) for p in meta.get("collision_ignore", [])]
         for a, b in self.collision_ignore:
@@ -212,6 +218,7 @@ class Robot:
                 raise WholeBodyError(f"contact point {pname!r}: the radius must be >= 0, got {radius}")
             out.append(ContactPoint(pname, body, position, float(radius)))
         self.contact_points[name] = tuple(out)
+        self.added_contact_sets[name] = {p.name: [p.body, p.position.tolist(), p.radius] for p in out}
         return self.contact_points[name]
 
     def point_on_body(self, name: str) -> tuple[str, np.ndarray]:

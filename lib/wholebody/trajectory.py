@@ -27,11 +27,20 @@ array               shape       meaning
 ``surface/NAME``    (N,)        the surface of point NAME at each knot (-1: none, or the ground);
                                 at a knot where NAME is not in stance, the plane it may touch
                                 there (an unscheduled contact, decided by complementarity)
+``scene``           ()          optional: JSON of :class:`SceneInfo`: the scene's name, the
+                                parameters it was built with, its world (the obstacles, bars and
+                                stages to draw) and how the plan repeats
+``provenance``      ()          optional: JSON, what made the plan (package version, solver,
+                                numerical kernels)
+``contact_sets``    ()          optional: JSON, contact sets the plan's robot has beyond its
+                                model file (``Robot.add_contact_set``: {set: {point: [body,
+                                position, radius]}}), e.g. the ends of a bar in the hands
 ==================  ==========  ===============================================================
 """
 
 from __future__ import annotations
 
+import json
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -41,6 +50,50 @@ import numpy as np
 from .errors import DimensionError, ModelLoadError, NonFiniteError, WholeBodyError
 
 FORMAT = "wholebody-trajectory-1"
+
+
+@dataclass(frozen=True)
+class Repeat:
+    """How a periodic plan goes on: each piece moves the robot by ``advance`` [m] (world); with
+    ``mirror`` the plan is a half stride, and every other piece is its left/right mirror image."""
+
+    advance: tuple = (0.0, 0.0, 0.0)
+    mirror: bool = False
+
+    def __post_init__(self):
+        advance = np.asarray(self.advance, float)
+        if advance.shape != (3,) or not np.all(np.isfinite(advance)):
+            raise WholeBodyError(f"a plan's advance per piece must be a finite 3-vector [m], "
+                                 f"got {self.advance!r}")
+        object.__setattr__(self, "advance", tuple(float(a) for a in advance))
+        object.__setattr__(self, "mirror", bool(self.mirror))
+
+
+@dataclass(frozen=True)
+class SceneInfo:
+    """What a plan is of: the scene's ``name`` (e.g. "walking_trot", "door"), the
+    ``parameters`` it was built with (plain values), its ``world`` (descriptions of the shapes to
+    draw: :meth:`wholebody.collision.WorldBox.describe`), and how it ``repeat``s (None: it does
+    not). Scenes set it on their transcription; :meth:`Transcription.trajectory` copies it."""
+
+    name: str = ""
+    parameters: dict = field(default_factory=dict)
+    world: tuple = ()
+    repeat: Repeat | None = None
+
+    def to_json(self) -> str:
+        repeat = None if self.repeat is None else {"advance": list(self.repeat.advance),
+                                                   "mirror": self.repeat.mirror}
+        return json.dumps({"name": self.name, "parameters": self.parameters, "world": list(self.world),
+                           "repeat": repeat}, sort_keys=True)
+
+    @classmethod
+    def from_json(cls, text: str) -> SceneInfo:
+        data = json.loads(text)
+        repeat = data.get("repeat")
+        return cls(str(data.get("name", "")), dict(data.get("parameters") or {}),
+                   tuple(data.get("world") or ()),
+                   None if repeat is None else Repeat(tuple(repeat["advance"]), repeat["mirror"]))
 
 
 @dataclass
@@ -60,6 +113,9 @@ class Trajectory:
     terrain_height: float = 0.0
     status: str = ""
     surfaces: dict = field(default_factory=dict)   # {point: (N,) surface or None per knot}
+    scene: SceneInfo = field(default_factory=SceneInfo)
+    provenance: dict = field(default_factory=dict)  # what made it: package version, solver, kernels
+    contact_sets: dict = field(default_factory=dict)  # added to the model (Robot.add_contact_set)
 
     def __post_init__(self):
         self.t = np.asarray(self.t, float)
@@ -96,6 +152,11 @@ class Trajectory:
             if not np.all(np.isfinite(getattr(self, name))):
                 raise NonFiniteError(f"trajectory array {name!r} contains NaN or inf")
 
+    def metadata(self) -> dict:
+        """What the plan is of and what made it (scene, provenance, contact_sets), as keywords for
+        a Trajectory derived from this one."""
+        return {"scene": self.scene, "provenance": self.provenance, "contact_sets": self.contact_sets}
+
     @property
     def num_knots(self) -> int:
         return self.t.size
@@ -107,7 +168,6 @@ class Trajectory:
 
     def save(self, path: str | Path) -> Path:
         path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
         arrays = {"format": np.array(FORMAT), "robot": np.array(self.robot),
                   "dof_names": np.array(self.dof_names), "t": self.t, "q": self.q, "v": self.v,
                   "r": self.r, "rdot": self.rdot, "H": self.H}
@@ -119,7 +179,14 @@ class Trajectory:
             arrays["mu"] = np.array(self.mu)
         if self.status:
             arrays["status"] = np.array(self.status)
+        if self.scene != SceneInfo():
+            arrays["scene"] = np.array(self.scene.to_json())
+        if self.provenance:
+            arrays["provenance"] = np.array(json.dumps(self.provenance, sort_keys=True))
+        if self.contact_sets:
+            arrays["contact_sets"] = np.array(json.dumps(self.contact_sets, sort_keys=True))
         arrays.update(_surface_arrays(self.surfaces))
+        check_writable(path)
         with open(path, "wb") as f:
             np.savez(f, **arrays)
         return path
@@ -145,8 +212,11 @@ class Trajectory:
                        data["v"], data["r"], data["rdot"], data["H"], table("force"), table("torque"),
                        table("stance"), float(data["mu"]) if "mu" in data else None,
                        float(data["terrain_height"]) if "terrain_height" in data else 0.0,
-                       str(data["status"]) if "status" in data else "", _surfaces_of(data))
-        except (WholeBodyError, TypeError, ValueError) as err:
+                       str(data["status"]) if "status" in data else "", _surfaces_of(data),
+                       SceneInfo.from_json(str(data["scene"])) if "scene" in data else SceneInfo(),
+                       json.loads(str(data["provenance"])) if "provenance" in data else {},
+                       json.loads(str(data["contact_sets"])) if "contact_sets" in data else {})
+        except (WholeBodyError, TypeError, ValueError, KeyError) as err:
             raise ModelLoadError(f"trajectory file '{path}' holds inconsistent arrays: {err}") from err
 
     def check_robot(self, robot) -> None:
@@ -154,6 +224,42 @@ class Trajectory:
         if robot.name != self.robot or list(robot.dof_names) != list(self.dof_names):
             raise WholeBodyError(f"trajectory is for robot {self.robot!r} with {len(self.dof_names)} DOFs; "
                                  f"got robot {robot.name!r} with {robot.nq}")
+
+    def load_robot(self):
+        """The robot this plan was made for, with the contact sets its plan added to the model."""
+        from .robot import load_robot
+
+        robot = load_robot(self.robot)
+        self.check_robot(robot)
+        for name, points in self.contact_sets.items():
+            if name not in robot.contact_points:
+                robot.add_contact_set(name, {p: (body, np.asarray(xyz, float), float(radius))
+                                             for p, (body, xyz, radius) in points.items()})
+        return robot
+
+
+def check_writable(path: str | Path) -> Path:
+    """``path`` as a file that can be written, or a :class:`WholeBodyError` saying why not (a
+    directory, a parent that is a file, a place that takes no files): called before a long
+    solve, so that its plan is not lost at the end. Creates the missing parent folders."""
+    path = Path(path)
+    if path.is_dir():
+        raise WholeBodyError(f"'{path}' is a directory; give a file name, e.g. '{path / 'plan.npz'}'")
+    for ancestor in path.parents:
+        if ancestor.exists():
+            if not ancestor.is_dir():
+                raise WholeBodyError(f"cannot write '{path}': '{ancestor}' is a file, not a directory")
+            break
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        existed = path.exists()
+        with open(path, "ab"):
+            pass
+        if not existed:
+            path.unlink()
+    except OSError as err:
+        raise WholeBodyError(f"cannot write '{path}': {err.strerror or err}") from err
+    return path
 
 
 def stitch(pieces: list[Trajectory]) -> tuple[Trajectory, list[dict[str, float]]]:
@@ -207,7 +313,8 @@ def stitch(pieces: list[Trajectory]) -> tuple[Trajectory, list[dict[str, float]]
                      {k: np.concatenate(v) for k, v in torques.items()},
                      {k: np.concatenate(v) for k, v in stance.items()}, first.mu, first.terrain_height,
                      " / ".join(dict.fromkeys(p.status for p in pieces if p.status)),
-                     surfaces if any_surface else {})
+                     surfaces if any_surface else {}, first.scene, first.provenance,
+                     {k: v for p in pieces for k, v in p.contact_sets.items()})
     return out, jumps
 
 

@@ -105,7 +105,7 @@ RESIDUAL_MEANING = (
     "planned contact wrenches must need no force on the unactuated base; the planner's "
     "centroidal model holds exactly, so what is left is the discretization's error (for one "
     "motion it shrinks with the time step; a plan re-solved at more knots need not, see "
-    "docs/scenes/littledog.md)")
+    "docs/certificate.md)")
 
 
 @dataclass(frozen=True)

@@ -29,12 +29,16 @@ class HomeworkError(WholeBodyError, ValueError):
     """An unknown assignment, a bad submission folder, or a failed nbgrader step."""
 
 
-def homework_dir() -> Path:
-    return paths.REPO_ROOT / "homework"
-
-
 def source_dir() -> Path:
-    return homework_dir() / "source"
+    """The assignments' source notebooks (package data)."""
+    return paths.homework_source_dir()
+
+
+def default_release_dir() -> Path:
+    """Where ``release`` writes without ``--out``: ``homework/release`` of the checkout, else
+    ``homework-release`` in the working directory (an installed package)."""
+    root = paths.repository()
+    return root / "homework" / "release" if root is not None else Path.cwd() / "homework-release"
 
 
 @dataclass(frozen=True)
@@ -82,7 +86,7 @@ def _read_assignment(folder: Path) -> Assignment:
 
 def assignments() -> dict[str, Assignment]:
     """Every assignment under homework/source, by name (sorted)."""
-    folders = sorted(p for p in source_dir().iterdir() if p.is_dir() and not p.name.startswith("."))
+    folders = sorted(p for p in source_dir().iterdir() if p.is_dir() and not p.name.startswith((".", "_")))
     return {f.name: _read_assignment(f) for f in folders}
 
 

@@ -5,15 +5,15 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
-from .course import Course, assignment, assignments, homework_dir
+from .course import Course, assignment, assignments, default_release_dir
 
 
 def release(out: Path | str | None = None, names=None) -> list[Path]:
     """Generate the student version of each assignment (all, or those in ``names``) into
-    ``out/NAME/NAME.ipynb`` (default homework/release): solution regions replaced by
+    ``out/NAME/NAME.ipynb`` (default: :func:`~.course.default_release_dir`): solution regions replaced by
     ``raise NotImplementedError()``, hidden tests removed, outputs cleared, test and given cells
     locked. Returns the released notebooks."""
-    out = Path(out) if out is not None else homework_dir() / "release"
+    out = Path(out) if out is not None else default_release_dir()
     table = assignments()
     items = [assignment(n, table) for n in names] if names else list(table.values())
     written = []

@@ -46,7 +46,7 @@ Adaptations (besides those of :mod:`.atlas_running`, which this scene inherits):
 from __future__ import annotations
 
 from contextlib import contextmanager, nullcontext
-from dataclasses import dataclass, field, replace
+from dataclasses import asdict, dataclass, field, replace
 from typing import NamedTuple
 
 import numpy as np
@@ -54,6 +54,7 @@ import numpy as np
 from .. import kinematics as K
 from ..collision import CollisionModel, WorldBox, WorldCapsule
 from ..robot import Robot, load_robot
+from ..trajectory import SceneInfo
 from ..trajopt.costs import Costs, QuadraticCost
 from ..trajopt.torques import RESIDUAL_BOUND, FloatingBaseResidual, solve_with_selected_rows
 from ..trajopt.transcription import Transcription
@@ -169,6 +170,12 @@ class Doorway:
     def beam(self) -> WorldCapsule | None:
         return next((o for o in self.obstacles if o.name == "beam"), None)
 
+    def parameters(self) -> dict:
+        """The scene's settings as plain values (the obstacles are the plan's world)."""
+        return {"start_x": self.start_x, "end_x": self.end_x, "between": self.between,
+                "velocity_limits": self.velocity_limits, "residual_bound": self.residual_bound,
+                "max_time": self.max_time, "run": asdict(self.run)}
+
 
 SCENES = {"door": "one running step through a doorway under a tilted beam (Fig. 4)"}
 
@@ -201,6 +208,7 @@ def build(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = No
         limits = robot.velocity_limits
         joints = [i for i in range(robot.base_dofs, robot.nv) if np.isfinite(limits[i])]
         tr.add_bound("v", "all", joints, -limits[joints], limits[joints])
+    tr.scene = SceneInfo("door", door.parameters(), tuple(o.describe() for o in door.obstacles))
     return tr
 
 
@@ -365,19 +373,23 @@ def solve(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = No
         tr = build(stride, stride_x, stage, robot)
         x = lengthened(tr, x, stage.end_x)
         result = step(stage, tr, x, "held") if held_first(stage, door) else None
+        if result is not None and result.interrupted:
+            break
         if result is None or not result.converged:
             held = boundary_momenta(tr, tr.lower)
             hold_momenta(tr, None)
             result = step(stage, tr, x, "free")
             free = boundary_momenta(tr, result.x)
             for i in range(1, MOMENTUM_STAGES + 1):
-                if not result.converged:
+                if result.interrupted or not result.converged:
                     break
                 share = i / MOMENTUM_STAGES
                 hold_momenta(tr, (1 - share) * free + share * held)
                 result = step(stage, tr, result.x, f"pulled back {i}/{MOMENTUM_STAGES}")
             hold_momenta(tr, held)          # the stage's problem as stated, whatever the result
         x = result.x
+        if result.interrupted:
+            break
     return tr, result, done
 
 
@@ -482,6 +494,8 @@ def plan(door: Doorway | None = None, robot: Robot | None = None, method: str = 
     stride, stride_result = AR.plan(door.run, robot, method, **options)
     if callback is not None:
         callback(StageSolve(None, "", stride_result))
+    if stride_result.interrupted:
+        return stride, stride_result, stride, stride_result
     tr, result, _ = solve(stride, stride_result.x, door, robot, method, callback, **options)
     return tr, result, stride, stride_result
 

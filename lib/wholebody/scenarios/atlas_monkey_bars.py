@@ -44,7 +44,7 @@ Adaptations from the original's Atlas v3 (34 DOF) to this project's Atlas v5 (36
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -53,6 +53,7 @@ from ..constraints import ComBounds, GazeDirection, LinearPosture, PointInBox, P
 from ..errors import WholeBodyError
 from ..robot import Robot, load_robot
 from ..surfaces import Bar, GraspWrench, Plane
+from ..trajectory import SceneInfo
 from ..trajopt.gait import Mirror
 from ..trajopt.torques import RESIDUAL_BOUND, solve_within_limits
 from ..verify import verify_trajectory
@@ -469,10 +470,19 @@ def stage(name: str, fixed_point: statics.FixedPoint | None = None, robot: Robot
     robot = robot or load_robot("atlas")
     fp = fixed_point or hanging(0, robot)
     if name == "takeoff":
-        return takeoff(fp, robot)
-    if name == "landing":
-        return landing(fp, scheduled, robot)
-    return swing(int(name.split()[1]) - 1, fp, robot)
+        tr, x0 = takeoff(fp, robot)
+    elif name == "landing":
+        tr, x0 = landing(fp, scheduled, robot)
+    else:
+        tr, x0 = swing(int(name.split()[1]) - 1, fp, robot)
+    tr.scene = scene_info({"stage": name, "scheduled": scheduled})
+    return tr, x0
+
+
+def scene_info(parameters: dict, name: str = "monkey_bars") -> SceneInfo:
+    """What a plan of the monkey bars is (one stage, or a sequence), with the bars and the
+    stages as its world."""
+    return SceneInfo(name, parameters, tuple(shape.describe() for shape in world()))
 
 
 @dataclass
@@ -526,7 +536,7 @@ def plan_stage(name: str, fixed_point: statics.FixedPoint | None = None, robot: 
     else:
         plan.result = solve(tr, x0, method=method, **options)
         plan.solves.append(("the paper's problem", plan.result))
-    if torque_limits and plan.result.success:
+    if torque_limits and plan.result.success and not plan.result.interrupted:
         result, _, results = solve_within_limits(tr, plan.result.x, method=method,
                                                  residual_bound=RESIDUAL_BOUND, **options)
         plan.solves += [("within the torque limits", r) for r in results]
@@ -551,7 +561,10 @@ def plan_sequence(names=STAGES, robot: Robot | None = None, torque_limits: bool 
         if report is not None:
             report(f"  {name}: {plan.result.status()}, {plan.iterations} iterations, {plan.time_s:.0f} s, "
                    f"largest violation {plan.result.max_violation:.1e}")
+        if plan.result.interrupted:
+            break
     traj, jumps = stitch([p.trajectory() for p in plans])
+    traj.scene = scene_info({"stages": list(names), "torque_limits": torque_limits})
     return plans, traj, jumps
 
 
@@ -562,6 +575,7 @@ def plan_trajectory(scene: str, method: str = METHOD, report=None, **options):
         raise MonkeyBarsError(f"unknown scene {scene!r}; monkey-bar scenes: {sorted(SCENES)}")
     names = STAGES if scene == "monkey_bars" else ("landing",)
     plans, traj, _ = plan_sequence(names, report=report, method=method, **options)
+    traj.scene = replace(traj.scene, name=scene)
     success = all(p.result.success for p in plans)
     return traj, success, verify_trajectory(plans[0].problem.robot, traj)
 

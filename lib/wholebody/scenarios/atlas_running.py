@@ -41,7 +41,7 @@ Adaptations from the original's Atlas v3 (34 DOF) to this project's Atlas v5 (36
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
@@ -49,7 +49,16 @@ from .. import kinematics as K
 from ..collision import CollisionModel, WorldBox
 from ..constraints import GazeDirection, NearestDistances
 from ..robot import Robot, load_robot
-from ..trajopt.gait import Mirror, PhaseTable, cycles, other_side, periodic_ties, piece, vertical_profile
+from ..trajectory import Repeat, SceneInfo
+from ..trajopt.gait import (
+    Mirror,
+    PhaseTable,
+    following,
+    other_side,
+    periodic_ties,
+    repeated,
+    vertical_profile,
+)
 from ..trajopt.initial_guess import kinematic_guess
 from ..trajopt.transcription import Transcription, TranscriptionError
 from ..verify import verify_trajectory
@@ -238,6 +247,7 @@ def problem(run: Running, robot: Robot) -> Transcription:
     _half_periodicity(tr, robot)
     if run.between is not None:
         add_collision(tr, collision_model(robot), run.between)
+    tr.scene = SceneInfo("running", asdict(run), repeat=_repeat(run))
     return tr
 
 
@@ -456,18 +466,18 @@ def _sole_path(robot, home, run, t, side, t_down, t_off, t_heel_off, z0=0.0) -> 
     return out
 
 
+def _repeat(run: Running) -> Repeat:
+    return Repeat((run.stride / 2, 0.0, 0.0), mirror=True)
+
+
 def next_period(traj, run: Running | str | None = None):
     """The half stride that follows a planned one: its mirror image, half a stride ahead."""
-    run = _running(run)
-    robot = load_robot(traj.robot)
-    return piece(traj, 1, Mirror.from_robot(robot), (run.stride / 2, 0.0, 0.0), robot)
+    return following(traj, load_robot(traj.robot), _repeat(_running(run)))
 
 
 def stride_cycles(traj, run: Running | str | None = None, count: int = 1):
     """``count`` full strides: the half stride, its mirror image, and again."""
-    run = _running(run)
-    robot = load_robot(traj.robot)
-    return cycles(traj, count, Mirror.from_robot(robot), (run.stride / 2, 0.0, 0.0), robot)
+    return repeated(traj, count, load_robot(traj.robot), _repeat(_running(run)))
 
 
 def certificate(tr: Transcription, traj, run: Running | str | None = None):

@@ -49,6 +49,7 @@ from ..constraints import ComBounds, LinearPosture, PointDistance, PointInBox
 from ..errors import WholeBodyError
 from ..robot import Robot, load_robot
 from ..surfaces import Plane
+from ..trajectory import SceneInfo
 from ..trajopt import torques
 from ..trajopt.gait import Mirror
 from .atlas_monkey_bars import HANDS, SYMMETRY_TOLERANCE, hanging_posture, hanging_seed
@@ -233,6 +234,7 @@ def hop(fixed_point: statics.FixedPoint | None = None, robot: Robot | None = Non
     weights = np.full(robot.nq, TERMINAL_WEIGHT)
     weights[[robot.dof_index("floating_base_pos_x"), robot.dof_index("floating_base_pos_y")]] = 0.0
     tr.add_cost(QuadraticCost.tracking("terminal posture", tr.layout, "q", [n - 1], weights, q1))
+    tr.scene = SceneInfo("salmon_ladder", {"stage": "hop"}, tuple(shape.describe() for shape in world()))
     s = np.clip((np.arange(n) - ON_RUNG_1[-1]) / (ON_RUNG_2[0] - ON_RUNG_1[-1]), 0.0, 1.0)[:, None]
     s = 3 * s ** 2 - 2 * s ** 3
     q = (1 - s) * q0 + s * q1
@@ -253,11 +255,11 @@ def plan(fixed_point=None, robot: Robot | None = None, torque_limits: bool = Fal
     options.setdefault("progress", False)
     result = solve(tr, x0, method=method, **options)
     out = StagePlan("hop", tr, result, [("the paper's problem", result)])
-    if residual_bound is not None and result.success:
+    if residual_bound is not None and result.success and not result.interrupted:
         held = [torques.FloatingBaseResidual(tr.robot, residual_bound)]
         out.result, results = torques.solve_with_selected_rows(tr, result.x, held, method=method, **options)
         out.solves += [(f"the residual within {residual_bound:g} m g", r) for r in results]
-    if torque_limits and out.result.success:
+    if torque_limits and out.result.success and not out.result.interrupted:
         out.result, _, results = torques.solve_within_limits(tr, out.result.x, method=method, **options)
         out.solves += [("within the torque limits", r) for r in results]
     return out

@@ -11,14 +11,15 @@ from .. import kinematics as K
 from ..collision import CollisionModel
 from ..constraints import MinDistance
 from ..robot import Robot, load_robot
+from ..trajectory import Repeat, SceneInfo
 from ..trajopt.gait import (
     Mirror,
     PhaseTable,
-    cycles,
+    following,
     force_pairs,
     other_side,
     periodic_ties,
-    piece,
+    repeated,
     vertical_profile,
 )
 from ..trajopt.initial_guess import kinematic_guess
@@ -42,10 +43,18 @@ class Gait:
 
     def __post_init__(self):
         """Refuse a gait that cannot be planned, naming the bad field."""
-        for field_name in ("speed", "stride"):
+        for field_name, unit in (("speed", "m/s"), ("stride", "m")):
             value = getattr(self, field_name)
-            if not (np.isfinite(value) and value > 0):
-                raise TranscriptionError(f"gait {self.name!r}: {field_name} must be > 0, got {value}")
+            if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating) \
+                    or not (np.isfinite(value) and value > 0):
+                raise TranscriptionError(f"gait {self.name!r}: {field_name} must be a number > 0 [{unit}], "
+                                         f"got {value!r}")
+        if not isinstance(self.symmetric, bool | np.bool_):
+            raise TranscriptionError(f"gait {self.name!r}: symmetric must be True (a half stride, mirrored) or "
+                                     f"False (a full stride), got {self.symmetric!r}")
+        if not isinstance(self.stance, dict):
+            raise TranscriptionError(f"gait {self.name!r}: stance must be a dict of foot -> (first, last) "
+                                     f"1-based knots or None, got {type(self.stance).__name__}")
         self.table      # noqa: B018 (the phase table validates num_knots and the stance spans)
 
     @property
@@ -131,20 +140,20 @@ def _advance(gait: Gait) -> tuple[float, float, float]:
     return (gait.stride / 2 if gait.symmetric else gait.stride, 0.0, 0.0)
 
 
+def _repeat(gait: Gait) -> Repeat:
+    return Repeat(_advance(gait), mirror=gait.symmetric)
+
+
 def stride_cycles(traj, gait: str | Gait, count: int = 1):
     """``count`` full strides of a planned gait: a symmetric gait's half stride followed by
     its mirror image, each piece moved forward by the distance it covers."""
-    gait = _gait(gait)
-    robot = load_robot(traj.robot)
-    return cycles(traj, count, gait_mirror(robot) if gait.symmetric else None, _advance(gait), robot)
+    return repeated(traj, count, load_robot(traj.robot), _repeat(_gait(gait)))
 
 
 def next_period(traj, gait: str | Gait):
     """The piece of motion that follows a planned one: the mirror image of a half stride, or
     the same stride moved forward."""
-    gait = _gait(gait)
-    robot = load_robot(traj.robot)
-    return piece(traj, 1, gait_mirror(robot) if gait.symmetric else None, _advance(gait), robot)
+    return following(traj, load_robot(traj.robot), _repeat(_gait(gait)))
 
 
 def certificate(tr: Transcription, traj, gait: str | Gait):
@@ -174,6 +183,11 @@ def build(gait: str | Gait, robot: Robot | None = None, scheme: str = "momentum"
     tr = Transcription(robot, n, schedule(gait), (T / (2 * n), 2 * T / n), (0.9 * T, 1.1 * T), mu=mu,
                        clearance=clearance_profile(gait), q_nominal=home, Q=Q, Qv=1.0, Q_comddot=1.0,
                        Q_force=5.0, scheme=scheme, Q_joint_acc=joint_acceleration)
+    tr.scene = SceneInfo(gait.name, {"speed": gait.speed, "stride": gait.stride, "knots": n, "mu": mu,
+                                     "scheme": scheme, "joint_acceleration": joint_acceleration,
+                                     "stance": {foot: None if span is None else list(span)
+                                                for foot, span in gait.stance.items()}},
+                         repeat=_repeat(gait))
     # the base orientation fixed (the original's q(4:6) = 0), the COM at least MIN_COM_HEIGHT up
     tr.add_bound("q", "all", ["floating_base_rot_x", "floating_base_rot_y", "floating_base_rot_z"], 0.0, 0.0)
     tr.add_bound("r", "all", 2, lower=MIN_COM_HEIGHT)

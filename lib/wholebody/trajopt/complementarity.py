@@ -165,7 +165,7 @@ def solve_homotopy(problem, x0, epsilons=DEFAULT_EPSILONS, method: str = "scp", 
                            "iterations": result.iterations, "time_s": result.time_s,
                            "product": report.largest_product, "cost": result.cost})
         x = result.x
-        if not result.success:
+        if result.interrupted or not result.success:
             break
     return out
 

@@ -57,10 +57,13 @@ class PhaseTable:
         for point, span in self.spans.items():
             if span is None:
                 continue
+            rule = f"a span is (first, last) knots, 1-based, with 1 <= first <= last <= {n}, or None"
+            if (not isinstance(span, tuple | list) or len(span) != 2
+                    or not all(isinstance(k, int | np.integer) and not isinstance(k, bool) for k in span)):
+                raise GaitError(f"gait {self.name!r}: stance of {point} is {span!r}; {rule}")
             first, last = span
-            if not (1 <= first <= last <= n) or int(first) != first or int(last) != last:
-                raise GaitError(f"gait {self.name!r}: stance of {point} is {span}; a span is (first, last) "
-                                f"knots, 1-based, with 1 <= first <= last <= {n}")
+            if not (1 <= first <= last <= n):
+                raise GaitError(f"gait {self.name!r}: stance of {point} is {tuple(span)}; {rule}")
 
     def stance(self) -> np.ndarray:
         """(P, N) True where a point is down."""
@@ -266,7 +269,7 @@ def mirror_trajectory(traj: Trajectory, mirror: Mirror, shift=(0.0, 0.0, 0.0), d
                       {mirror.points[k]: f * VECTOR for k, f in traj.forces.items()},
                       {mirror.points[k]: m * PSEUDO for k, m in traj.torques.items()},
                       {mirror.points.get(k, k): flags for k, flags in traj.stance.items()},
-                      traj.mu, traj.terrain_height, traj.status)
+                      traj.mu, traj.terrain_height, traj.status, **traj.metadata())
 
 
 def shifted(traj: Trajectory, shift, delay: float, base_position=slice(3, 6)) -> Trajectory:
@@ -276,7 +279,7 @@ def shifted(traj: Trajectory, shift, delay: float, base_position=slice(3, 6)) ->
     q[:, base_position] += shift
     return Trajectory(traj.robot, traj.dof_names, traj.t + delay, q, traj.v, traj.r + shift, traj.rdot,
                       traj.H, dict(traj.forces), dict(traj.torques), dict(traj.stance), traj.mu,
-                      traj.terrain_height, traj.status)
+                      traj.terrain_height, traj.status, **traj.metadata())
 
 
 def join(first: Trajectory, second: Trajectory, tolerance: float = 1e-9) -> Trajectory:
@@ -301,7 +304,7 @@ def join(first: Trajectory, second: Trajectory, tolerance: float = 1e-9) -> Traj
                       cat(first.H, second.H), {k: cat(f, second.forces[k]) for k, f in first.forces.items()},
                       {k: cat(m, second.torques[k]) for k, m in first.torques.items()},
                       {k: cat(flags, second.stance[k]) for k, flags in first.stance.items()},
-                      first.mu, first.terrain_height, first.status)
+                      first.mu, first.terrain_height, first.status, **first.metadata())
 
 
 def seam_jumps(first: Trajectory, second: Trajectory) -> dict[str, float]:
@@ -325,6 +328,25 @@ def cycles(plan: Trajectory, count: int, mirror: Mirror | None = None, shift=(0.
         out = join(out, piece(plan, i, mirror, shift, robot),
                    tolerance=1e-9 * max(1.0, (plan.t[-1] - plan.t[0]) * pieces))
     return out
+
+
+def repeated(plan: Trajectory, count: int, robot, repeat=None) -> Trajectory:
+    """``count`` strides of a periodic plan, as its file says it repeats (``plan.scene.repeat``,
+    or ``repeat``: a :class:`~wholebody.trajectory.Repeat`); ``robot`` gives the mirror."""
+    repeat = repeat or plan.scene.repeat
+    if repeat is None:
+        what = f"of scene {plan.scene.name!r}" if plan.scene.name else "(its file says no scene)"
+        raise GaitError(f"the plan {what} does not repeat: it can be played only once")
+    return cycles(plan, count, Mirror.from_robot(robot) if repeat.mirror else None, repeat.advance, robot)
+
+
+def following(plan: Trajectory, robot, repeat=None) -> Trajectory:
+    """The piece of a periodic motion that follows ``plan``: its mirror image or the same plan,
+    moved on (as :func:`repeated` reads ``repeat``)."""
+    repeat = repeat or plan.scene.repeat
+    if repeat is None:
+        raise GaitError(f"the plan of scene {plan.scene.name!r} does not repeat: nothing follows it")
+    return piece(plan, 1, Mirror.from_robot(robot) if repeat.mirror else None, repeat.advance, robot)
 
 
 def piece(plan: Trajectory, i: int, mirror: Mirror | None = None, shift=(0.0, 0.0, 0.0), robot=None):

@@ -252,7 +252,7 @@ def solve_with_selected_rows(problem, x0, csets, threshold: float = 0.8, rounds:
         ratios = [np.abs(cset.ratios(problem, result.x)) for cset in csets]
         over = [(r > 1.0 + options.get("tolerance", 1e-6)) & ~cset.pairs
                 for r, cset in zip(ratios, csets, strict=True)]
-        if not result.success or not any(o.any() for o in over):
+        if result.interrupted or not result.success or not any(o.any() for o in over):
             break
         for cset, r in zip(csets, ratios, strict=True):
             cset.pairs = cset.pairs | (r >= threshold)

@@ -108,6 +108,7 @@ from ..contact import ContactModelError
 from ..errors import DimensionError, WholeBodyError
 from ..robot import GRAVITY, Robot
 from ..surfaces import Bar, Plane, check_surface, index_of
+from ..trajectory import SceneInfo, Trajectory
 from .cones import ConeGroup
 from .costs import Costs, FactorCost, QuadraticCost
 from .layout import Layout, knot_rows
@@ -256,6 +257,7 @@ class Transcription:
             raise TranscriptionError(f"a trajectory needs at least 2 knots, got {num_knots}")
         n = self.N = int(num_knots)
         self.robot = robot
+        self.scene = SceneInfo()        # set by the scene's builder, copied into its plans
         self.points = schedule.check(robot, n)
         self.stance = schedule.stance
         h_min, h_max, t_min, t_max = _time_bounds(n, h_bounds, total_time)
@@ -834,8 +836,6 @@ class Transcription:
     def trajectory(self, x):
         """The motion of a solution x as a :class:`~wholebody.trajectory.Trajectory` (forces in
         newtons, torques in N m, H = [k; m rd])."""
-        from ..trajectory import Trajectory
-
         L = self.layout
         t = np.r_[0.0, np.cumsum(L.get(x, "h").ravel())]
         forces = L.get(x, "F").reshape(self.N, self.P, 3) * self.mg
@@ -844,7 +844,8 @@ class Transcription:
                           L.get(x, "r"), L.get(x, "rd"), np.c_[L.get(x, "k"), self.m * L.get(x, "rd")],
                           {p.name: forces[:, j] for j, p in enumerate(self.points)},
                           {self.points[j].name: torques[:, i] for i, j in enumerate(self.torque_points)},
-                          self.stance_table(), self.mu, self.terrain, surfaces=self.surface_table())
+                          self.stance_table(), self.mu, self.terrain, surfaces=self.surface_table(),
+                          scene=self.scene, contact_sets=dict(self.robot.added_contact_sets))
 
     def surface_table(self) -> dict:
         """{point: (N,) its surface at each knot, None in swing}, or {} when every contact is on
@@ -865,7 +866,8 @@ class Transcription:
         of nonlinear rows, each linear set, the variable bounds and each cone group."""
         c, _, _, _, ineq = self.nonlinear(x) if nonlinear is None else nonlinear
         violation = row_violation(c, ineq)
-        out = {name: float(violation[self.row_sets == name].max()) for name in dict.fromkeys(self.row_sets)}
+        out = {str(name): float(violation[self.row_sets == name].max())
+               for name in dict.fromkeys(self.row_sets)}
         excess = self.linear_excess(x)
         names = np.array([r[4] for r in self._lin_rows])
         out.update({name: float(excess[names == name].max()) for name in self.linear_names()})

@@ -1,0 +1,1 @@
+"""The robot models (URDF and JSON sidecars), installed as package data (data/README.md)."""

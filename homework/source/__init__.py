@@ -1,0 +1,1 @@
+"""The assignments' source notebooks, installed as package data (homework/README.md)."""
