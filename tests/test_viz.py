@@ -188,3 +188,45 @@ def test_world_shapes_drawn_in_snapshots_and_animations(tmp_path, atlas):
     with Viewer() as view:
         view.add_world([WorldBox.ground(), wall, beam])
         assert view.window.counts["set_object"] == 2
+
+
+@pytest.mark.parametrize("name", ["atlas", "littledog"])
+def test_every_drawn_link_meets_its_parent(name):
+    """In the nominal posture each link's drawn shapes come within 3 mm of those of the nearest
+    ancestor that has any (DART's signed distance between the visual shapes, placed as drawn):
+    no shin ends above its foot, no part of the torso floats."""
+    import wholebody
+    from wholebody._dart import dart
+
+    robot = wholebody.load_robot(name)
+    robot.skeleton.setPositions(robot.nominal_posture())
+    drawn = {}
+    for body in robot.body_names:
+        for node in robot.skeleton.getBodyNode(body).getShapeNodes():
+            if node.hasVisualAspect():
+                frame = dart.dynamics.SimpleFrame(dart.dynamics.Frame.World(), f"{body}/{len(drawn)}")
+                frame.setShape(node.getShape())
+                iso = dart.math.Isometry3()
+                iso.set_matrix(node.getWorldTransform().matrix())
+                frame.setRelativeTransform(iso)
+                drawn.setdefault(body, []).append(frame)
+    detector = dart.collision.DARTCollisionDetector()
+    option = dart.collision.DistanceOption(True, -1.0)
+    gaps = {}
+    for body, frames in drawn.items():
+        parent = robot.skeleton.getBodyNode(body).getParentBodyNode()
+        while parent is not None and parent.getName() not in drawn:
+            parent = parent.getParentBodyNode()
+        if parent is None:
+            continue
+        gap = np.inf
+        for a in frames:
+            for b in drawn[parent.getName()]:
+                group = detector.createCollisionGroup()
+                group.addShapeFrame(a)
+                group.addShapeFrame(b)
+                gap = min(gap, group.distance(option, dart.collision.DistanceResult()))
+        gaps[body] = gap
+    assert len(gaps) == len(drawn) - 1, "every drawn link but the root has a drawn ancestor"
+    far = {body: round(1000 * gap, 1) for body, gap in gaps.items() if gap > 0.003}
+    assert far == {}, f"links drawn apart from their parents [mm]: {far}"

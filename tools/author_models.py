@@ -18,6 +18,12 @@ Choices made here (documented again in ``data/README.md``):
   a cylinder at least as long as its diameter becomes a capsule of the same radius and the
   same overall length; a flatter one becomes a box of the same thickness and cross-section
   area. Capsules go to ``atlas.json`` (DART's URDF parser rejects ``<capsule>``).
+* Drawing (visual-only) shapes for Atlas: the collision primitives leave gaps between links
+  (the shins end above the ankles, the torso's top bar floats above the backpack), so the
+  pictures add "bones", capsules from each link's origin to its child joints (and, for the
+  feet, hands and head, to their shapes), which meet at the joints by construction, and draw
+  the backpack box up to the top bar. They are visual shapes only: collision and dynamics do
+  not see them. Bones go to ``atlas.json`` as ``visual_capsules``.
 * LittleDog: sphere feet, capsule lower legs (capsules are added by the loader from
   ``littledog.json`` because DART's URDF parser rejects ``<capsule>``), a box for the body.
 
@@ -104,7 +110,9 @@ def geometry_xml(shape):
     raise ValueError(shape["type"])
 
 
-def link_xml(name, mass, com, inertia, shapes):
+def link_xml(name, mass, com, inertia, shapes, visuals=None):
+    """A link with its inertial, its collision ``shapes`` and its visual shapes (``visuals``,
+    default: the collision shapes)."""
     ixx, ixy, ixz, iyy, iyz, izz = inertia
     lines = [f'  <link name="{name}">',
              "    <inertial>",
@@ -113,8 +121,8 @@ def link_xml(name, mass, com, inertia, shapes):
              f'      <inertia ixx="{ixx:.10g}" ixy="{ixy:.10g}" ixz="{ixz:.10g}" '
              f'iyy="{iyy:.10g}" iyz="{iyz:.10g}" izz="{izz:.10g}"/>',
              "    </inertial>"]
-    for tag in ("visual", "collision"):
-        for s in shapes:
+    for tag, drawn in (("visual", shapes if visuals is None else visuals), ("collision", shapes)):
+        for s in drawn:
             lines += [f"    <{tag}>",
                       f'      <origin xyz="{fmt(s["xyz"])}" rpy="{fmt(s["rpy"])}"/>',
                       f"      <geometry>{geometry_xml(s)}</geometry>",
@@ -157,7 +165,62 @@ def lump(host, extras):
     return m, c, total
 
 
-def author_atlas(ref: Path) -> tuple[str, list]:
+# Drawing bones of Atlas (visual only, see the module docstring): the radius [m] of the capsules
+# from each link's origin to its child joints; LEAF_BONES: leaves' bones, to a point of their own.
+BONE_RADIUS = {"pelvis": 0.06, "ltorso": 0.07, "mtorso": 0.07, "utorso": 0.06, "head": 0.05,
+               "l_clav": 0.055, "l_scap": 0.055, "l_uarm": 0.05, "l_larm": 0.045, "l_ufarm": 0.045,
+               "l_lfarm": 0.04, "l_hand": 0.04, "l_uglut": 0.06, "l_lglut": 0.06, "l_uleg": 0.07,
+               "l_lleg": 0.055, "l_talus": 0.045, "l_foot": 0.045}
+BONE_RADIUS |= {"r_" + name[2:]: r for name, r in BONE_RADIUS.items() if name.startswith("l_")}
+LEAF_BONES = {"head": [-0.066, 0.0, 0.054], "l_hand": [0.0, -0.15, 0.0], "r_hand": [0.0, -0.15, 0.0],
+              "l_foot": [0.03, 0.0, -0.045], "r_foot": [0.03, 0.0, -0.045]}
+BACKPACK_TOP = 0.5665       # [m] in utorso: the bottom of the top bar, where the drawn backpack ends
+
+
+def bone(body, start, end, radius):
+    """A visual capsule from ``start`` to ``end`` (body frame) as atlas.json's capsules give it
+    (its axis is the frame's z, rotated by roll-pitch-yaw)."""
+    a, b = np.asarray(start, float), np.asarray(end, float)
+    d = b - a
+    length = float(np.linalg.norm(d))
+    z = d / length
+    pitch = float(np.arctan2(np.hypot(z[0], z[1]), z[2]))
+    yaw = float(np.arctan2(z[1], z[0]))
+    return {"body": body, "radius": radius, "length": round(length, 10),
+            "xyz": [round(float(v), 10) for v in (a + b) / 2], "rpy": [0.0, round(pitch, 10), round(yaw, 10)]}
+
+
+def drawing_bones(order, revolute, shapes) -> list:
+    """Atlas's visual capsules: from each link's origin to each of its child joints, for a leaf
+    to its LEAF_BONES point, and for a link whose children all sit at its origin (the wrist's
+    roll link) to the middle of its own ``shapes``."""
+    out = []
+    for name in order:
+        ends = [vec(j["origin_xyz"]) for j in revolute if j["parent"] == name]
+        ends += [LEAF_BONES[name]] if name in LEAF_BONES else []
+        if not any(np.linalg.norm(e) > 1e-6 for e in ends) and shapes[name]:
+            ends = [np.mean([s["xyz"] for s in shapes[name]], axis=0)]
+        out += [bone(name, [0.0, 0.0, 0.0], end, BONE_RADIUS[name]) for end in ends
+                if np.linalg.norm(end) > 1e-6]
+    return out
+
+
+def drawn_shapes(name, shapes):
+    """The visual shapes of a link: its collision shapes, the utorso's backpack drawn up to the
+    top bar (BACKPACK_TOP)."""
+    if name != "utorso":
+        return shapes
+    out = []
+    for s in shapes:
+        if s["type"] == "box" and s["size"] == [0.4, 0.35, 0.5]:      # the backpack
+            bottom = s["xyz"][2] - s["size"][2] / 2
+            s = dict(s, size=[0.4, 0.35, BACKPACK_TOP - bottom],
+                     xyz=[s["xyz"][0], s["xyz"][1], (bottom + BACKPACK_TOP) / 2])
+        out.append(s)
+    return out
+
+
+def author_atlas(ref: Path) -> tuple[str, list, list]:
     links = {r["link"]: r for r in read_csv(ref / "atlas_links.csv")}
     joints = read_csv(ref / "atlas_joints.csv")
     revolute = [j for j in joints if j["type"] == "revolute"]
@@ -201,7 +264,7 @@ def author_atlas(ref: Path) -> tuple[str, list]:
              "     Sensor placeholder links are lumped into their parent links. -->",
              '<robot name="atlas">']
     order = ["pelvis"] + [j["child"] for j in sorted(revolute, key=lambda j: int(j["dfs_index"]))]
-    capsules = []
+    capsules, all_shapes = [], {}
     for name in order:
         row = links[name]
         host = (float(row["mass_kg"]),
@@ -210,15 +273,17 @@ def author_atlas(ref: Path) -> tuple[str, list]:
         m, c, inertia = lump(host, extras[name])
         shapes = [replace_cylinder(s) for s in
                   parse_primitives(row["drcsim_v5_simple_shapes_collision_primitives"]) + boxes.get(name, [])]
+        all_shapes[name] = shapes
         capsules += [{"body": name, "radius": s["radius"], "length": round(s["length"], 10),
                       "xyz": s["xyz"], "rpy": s["rpy"]} for s in shapes if s["type"] == "capsule"]
         shapes = [s for s in shapes if s["type"] != "capsule"]
         parts.append(link_xml(name, m, c, [inertia[0, 0], inertia[0, 1], inertia[0, 2],
-                                           inertia[1, 1], inertia[1, 2], inertia[2, 2]], shapes))
+                                           inertia[1, 1], inertia[1, 2], inertia[2, 2]], shapes,
+                              drawn_shapes(name, shapes)))
     for j in sorted(revolute, key=lambda j: int(j["dfs_index"])):
         parts.append(joint_xml(j))
     parts.append("</robot>\n")
-    return "\n".join(parts), capsules
+    return "\n".join(parts), capsules, drawing_bones(order, revolute, all_shapes)
 
 
 def author_littledog(ref: Path) -> str:
@@ -250,22 +315,49 @@ def author_littledog(ref: Path) -> str:
     return "\n".join(parts)
 
 
+def littledog_bones(ref: Path) -> list:
+    """LittleDog's visual capsules: each hip link (between the hip roll and the hip pitch
+    joints, no shape of its own) drawn as a bone, so that the legs meet the body."""
+    joints = read_csv(ref / "littledog_joints.csv")
+    return [bone(j["parent"], [0.0, 0.0, 0.0], vec(j["origin_xyz"]), 0.012) for j in joints
+            if j["joint"].endswith("_hip_pitch")]
+
+
+def insert_entry(path: Path, key: str, items: list) -> None:
+    """Set the top-level list ``key`` of a hand-formatted JSON sidecar, one item a line, before
+    its last entry (the rest of the file kept as it is)."""
+    text = path.read_text()
+    block = f'  "{key}": [\n' + ",\n".join(f"    {json.dumps(item)}" for item in items) + "\n  ]"
+    pattern = re.compile(rf'  "{key}": \[\n.*?\n  \]', re.S)
+    if pattern.search(text):
+        text = pattern.sub(lambda m: block, text)
+    else:
+        last = text.rindex('\n  "')
+        text = text[:last] + "\n" + block + "," + text[last:]
+    json.loads(text)
+    path.write_text(text)
+
+
+def write_sidecar(path: Path, **entries) -> None:
+    """Set ``entries`` in a model's JSON sidecar, lists of numbers and names kept on one line."""
+    meta = json.loads(path.read_text())
+    meta.update(entries)
+    text = json.dumps(meta, indent=2)
+    text = re.sub(r"\[\s+([^\[\]{}]*?)\s+\]", lambda m: "[" + " ".join(m.group(1).split()) + "]", text)
+    path.write_text(text + "\n")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--reference", type=Path, required=True, metavar="DIR",
                         help="folder of the reference CSV tables (atlas_links.csv, atlas_joints.csv, ...)")
     args = parser.parse_args()
     out = ROOT / "data" / "robots"
-    urdf, capsules = author_atlas(args.reference)
+    urdf, capsules, bones = author_atlas(args.reference)
     (out / "atlas.urdf").write_text(urdf)
-    meta_path = out / "atlas.json"
-    meta = json.loads(meta_path.read_text())
-    meta["capsules"] = capsules
-    text = json.dumps(meta, indent=2)
-    # keep lists of numbers and names on one line
-    text = re.sub(r"\[\s+([^\[\]{}]*?)\s+\]", lambda m: "[" + " ".join(m.group(1).split()) + "]", text)
-    meta_path.write_text(text + "\n")
+    write_sidecar(out / "atlas.json", capsules=capsules, visual_capsules=bones)
     (out / "littledog.urdf").write_text(author_littledog(args.reference))
+    insert_entry(out / "littledog.json", "visual_capsules", littledog_bones(args.reference))
     print(f"wrote {out / 'atlas.urdf'} and {out / 'littledog.urdf'}")
 
 

@@ -73,8 +73,8 @@
       <inertia ixx="1.623893631" ixy="-0.03190032417" ixz="0.08166179765" iyy="1.655377241" iyz="0.0472153677" izz="0.5773621205"/>
     </inertial>
     <visual>
-      <origin xyz="-0.102 0 0.25" rpy="0 0 0"/>
-      <geometry><box size="0.4 0.35 0.5"/></geometry>
+      <origin xyz="-0.102 0 0.28325" rpy="0 0 0"/>
+      <geometry><box size="0.4 0.35 0.5665"/></geometry>
     </visual>
     <visual>
       <origin xyz="0.2 0 0.46" rpy="0 1.5707 0"/>

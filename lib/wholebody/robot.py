@@ -138,6 +138,7 @@ class Robot:
         self.dof_names = [skeleton.getDof(i).getName() for i in range(self.nq)]
         self.body_names = [skeleton.getBodyNode(i).getName() for i in range(skeleton.getNumBodyNodes())]
         self._add_capsules(meta.get("capsules", []))
+        self._add_capsules(meta.get("visual_capsules", []), collide=False)     # drawn only
         self.mass = float(skeleton.getMass())
         self._set_unknown_limits(meta.get("unknown_limits", []))
         self.position_lower = np.array(skeleton.getPositionLowerLimits(), dtype=float)
@@ -268,14 +269,17 @@ class Robot:
             raise UnknownNameError("body", body, self.body_names)
 
     # ----------------------------------------------------------------------------- set-up
-    def _add_capsules(self, capsules):
+    def _add_capsules(self, capsules, collide: bool = True):
+        """The sidecar's capsules (DART's URDF parser takes none): shapes that collide and are
+        drawn, or with ``collide=False`` drawn only (the pictures' bones)."""
         for spec in capsules:
             self._check_body(spec["body"])
             node = self.skeleton.getBodyNode(spec["body"]).createShapeNode(
                 dart.dynamics.CapsuleShape(spec["radius"], spec["length"]))
             node.createVisualAspect()
-            node.createCollisionAspect()
-            node.createDynamicsAspect()
+            if collide:
+                node.createCollisionAspect()
+                node.createDynamicsAspect()
             iso = dart.math.Isometry3()
             iso.set_matrix(transform(rpy_to_matrix(spec.get("rpy", [0, 0, 0])), spec["xyz"]))
             node.setRelativeTransform(iso)
