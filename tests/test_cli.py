@@ -87,7 +87,8 @@ def test_plan_writes_a_plan_that_knows_its_scene(tmp_path, capsys):
     assert traj.scene.name == "walking_trot" and traj.scene.parameters["speed"] == 0.4
     assert traj.scene.repeat.mirror and traj.scene.repeat.advance == (0.125, 0.0, 0.0)
     assert traj.provenance["method"] == "scp" and traj.provenance["kernels"].startswith("pinned")
-    assert cli.main(["show", str(out), "--cycles", "2", "--slow", "4", "--html", str(tmp_path / "walk.html")]) == 0
+    page = str(tmp_path / "walk.html")
+    assert cli.main(["show", str(out), "--cycles", "2", "--slow", "4", "--html", page]) == 0
     text = capsys.readouterr().out
     assert "plan of littledog walking_trot" in text and "PASSED" in text
     assert "81 knots" in text, "two strides: four half strides of 21 knots joined at three seams"
@@ -141,7 +142,8 @@ def test_bad_output_paths_are_refused_before_any_solve(target, message, tmp_path
     (tmp_path / "DIR").mkdir()
     target = target.replace("DIR", str(tmp_path / "DIR")).replace("FILE", str(tmp_path / "FILE"))
     plan = paths.committed_figures_dir() / "04_walking_trot.npz"
-    for argv in (["plan", "atlas", "--scene", "door", "--out", target], ["show", str(plan), "--html", target]):
+    for argv in (["plan", "atlas", "--scene", "door", "--out", target],
+                 ["show", str(plan), "--html", target]):
         started = time.perf_counter()
         done = subprocess.run([sys.executable, "-m", "wholebody.cli", *argv], capture_output=True, text=True,
                               timeout=120)

@@ -27,14 +27,14 @@ def _environment(extra: dict) -> dict:
 
 
 def _status(extra: dict, code: str = STATUS) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-c", code], env=_environment(extra), capture_output=True, text=True,
-                          timeout=120)
+    return subprocess.run([sys.executable, "-c", code], env=_environment(extra), capture_output=True,
+                          text=True, timeout=120)
 
 
 def test_run_script_exports_the_pinned_settings():
     script = paths.SOURCE_ROOT / "lib" / "wholebody" / "kernels.py"
-    done = subprocess.run([sys.executable, str(script), "--exports"], env=_environment({}), capture_output=True,
-                          text=True, timeout=60)
+    done = subprocess.run([sys.executable, str(script), "--exports"], env=_environment({}),
+                          capture_output=True, text=True, timeout=60)
     assert done.returncode == 0
     assert done.stdout.split("\n") == [f"export {k}='{v}'" for k, v in kernels.PINNED.items()] + [""]
     native = subprocess.run([sys.executable, str(script), "--exports"], capture_output=True, text=True,

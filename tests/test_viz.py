@@ -230,3 +230,51 @@ def test_every_drawn_link_meets_its_parent(name):
     assert len(gaps) == len(drawn) - 1, "every drawn link but the root has a drawn ancestor"
     far = {body: round(1000 * gap, 1) for body, gap in gaps.items() if gap > 0.003}
     assert far == {}, f"links drawn apart from their parents [mm]: {far}"
+
+
+def test_the_camera_frames_the_door_from_a_side_no_wall_hides(atlas):
+    """The page's camera sees the robot's COM at every framed knot past the walls, the lintel and
+    the beam, and is far enough for the whole motion to fit the view."""
+    import umsgpack
+    from meshcat.servers.tree import find_node
+
+    from wholebody.paths import committed_figures_dir
+    from wholebody.scenarios.atlas_door import Doorway
+    from wholebody.trajectory import Trajectory
+    from wholebody.viz import meshcat_view as M
+
+    obstacles = Doorway().obstacles
+    plan = Trajectory.load(committed_figures_dir() / "06_atlas_door.npz")
+    view = M.animation_viewer(atlas, plan, world=obstacles)
+    target = umsgpack.unpackb(find_node(view.window.tree, ["Cameras", "default"]).transform)["matrix"]
+    target = np.array(target, float).reshape(4, 4).T[:3, 3]
+    position = umsgpack.unpackb(find_node(view.window.tree, ["Cameras", "default", "rotated", "<object>"])
+                                .properties[-1])["value"]
+    eye = target + np.array([position[0], -position[2], position[1]])
+    knots = np.linspace(0, plan.num_knots - 1, 7).round().astype(int)
+    hidden = [k for k in knots if any(M.blocks(o, eye, plan.r[k]) for o in obstacles)]
+    assert hidden == [], f"the COM is behind an obstacle at knots {hidden}"
+    lower, upper = M._box(atlas, plan.q[knots])
+    corners = np.array([[x, y, z] for x in (lower[0], upper[0]) for y in (lower[1], upper[1])
+                        for z in (lower[2], upper[2])])
+    axis = (target - eye) / np.linalg.norm(target - eye)
+    angles = [np.degrees(np.arccos(np.clip((c - eye) @ axis / np.linalg.norm(c - eye), -1, 1)))
+              for c in corners]
+    assert max(angles) < M.FIELD_OF_VIEW / 2
+
+
+def test_a_sight_line_is_blocked_by_a_box_or_a_capsule_in_its_way():
+    from wholebody.collision import WorldBox, WorldCapsule
+    from wholebody.viz.meshcat_view import blocks
+
+    wall = WorldBox("wall", (0.0, 0.0, 1.0), (0.2, 2.0, 2.0))
+    beam = WorldCapsule("beam", (0.0, -1.0, 0.0), (0.0, 1.0, 2.0), 0.1)
+    a, b = np.array([-2.0, 0.0, 1.0]), np.array([2.0, 0.0, 1.0])
+    assert blocks(wall, a, b) and blocks(beam, a, b)
+    over = np.array([2.0, 0.0, 3.0])
+    assert not blocks(wall, np.array([-2.0, 0.0, 3.0]), over)
+    assert not blocks(beam, np.array([-2.0, 0.0, 2.5]), over)
+    upright = np.array([[1, 0, 0], [0, 0, -1], [0, 1, 0.0]])
+    tilted = WorldBox("tilted", (0.0, 0.0, 1.0), (0.2, 2.0, 0.2), upright)
+    assert blocks(tilted, np.array([-2.0, 0.0, 1.8]), np.array([2.0, 0.0, 1.8]))
+    assert not blocks(tilted, np.array([-2.0, 0.5, 1.8]), np.array([2.0, 0.5, 1.8]))

@@ -50,8 +50,8 @@ class Gait:
                 raise TranscriptionError(f"gait {self.name!r}: {field_name} must be a number > 0 [{unit}], "
                                          f"got {value!r}")
         if not isinstance(self.symmetric, bool | np.bool_):
-            raise TranscriptionError(f"gait {self.name!r}: symmetric must be True (a half stride, mirrored) or "
-                                     f"False (a full stride), got {self.symmetric!r}")
+            raise TranscriptionError(f"gait {self.name!r}: symmetric must be True (a half stride, mirrored) "
+                                     f"or False (a full stride), got {self.symmetric!r}")
         if not isinstance(self.stance, dict):
             raise TranscriptionError(f"gait {self.name!r}: stance must be a dict of foot -> (first, last) "
                                      f"1-based knots or None, got {type(self.stance).__name__}")

@@ -157,11 +157,8 @@ class Viewer:
         self._robots[name] = robot
         q = robot.nominal_posture()
         self.show(q, name)
-        if first:  # frame the first robot: look at its COM from the front right, slightly above
-            robot.skeleton.setPositions(q)
-            c = np.asarray(robot.skeleton.getCOM())
-            reach = 3.0 * max(c[2], 0.1)
-            self.set_camera(target=c, eye=c + reach * np.array([0.6, -0.75, 0.35]))
+        if first:  # frame the first robot as it stands until told what to frame (frame())
+            self.frame(*_box(robot, [q]))
         return name
 
     def set_camera(self, target, eye):
@@ -173,6 +170,25 @@ class Viewer:
         # three.js is y-up: meshcat's "rotated" camera frame maps world (x, y, z) to (x, z, -y).
         self.vis["/Cameras/default/rotated/<object>"].set_property("position", [d[0], d[2], -d[1]])
         self.vis["/Axes"].set_property("visible", False)
+
+    def frame(self, lower, upper, points=(), shapes=()):
+        """Point the camera at the box (``lower``, ``upper``) [m] from far enough to see all of
+        it, from the direction of VIEWS that sees the most of ``points`` (the robot along its
+        motion) past the world ``shapes`` (the first such in VIEWS' order)."""
+        lower, upper = np.asarray(lower, float), np.asarray(upper, float)
+        target = 0.5 * (lower + upper)
+        reach = max(0.5 * float(np.linalg.norm(upper - lower)), 0.3)
+        distance = 1.15 * reach / np.tan(np.radians(FIELD_OF_VIEW / 2))
+        eyes = [target + distance * np.asarray(v, float) / np.linalg.norm(v) for v in VIEWS]
+        hidden = [sum(any(blocks(shape, eye, np.asarray(p, float)) for shape in shapes) for p in points)
+                  for eye in eyes]
+        self.set_camera(target, eyes[int(np.argmin(hidden))])
+
+    def set_grid_height(self, height: float):
+        """meshcat's grid at ``height`` [m] (the ground of the scene)."""
+        t = np.eye(4)
+        t[2, 3] = height
+        self.vis["/Grid"].set_transform(t)
 
     def add_ground(self, center=(0.0, 0.0), size=(4.0, 4.0), height: float = 0.0, color=(0.86, 0.86, 0.82)):
         self.add_box("ground", [center[0], center[1], height - 0.005], [size[0], size[1], 0.01], color=color)
@@ -305,17 +321,97 @@ def _interpolated(robot, qs, times, t):
     return qs[k]
 
 
+# The camera's vertical field of view [deg] (meshcat's default camera) and the directions it
+# may look from (world, towards the camera), in order of preference: the front right, slightly
+# above; then the other quarters; then from behind.
+FIELD_OF_VIEW = 75.0
+WORLD_MARGIN = 0.5      # [m] how much of the world beyond the motion's box the camera frames
+VIEWS = ((0.6, -0.75, 0.35), (0.6, 0.75, 0.35), (-0.6, -0.75, 0.35), (-0.6, 0.75, 0.35), (1.0, 0.0, 0.3),
+         (-1.0, 0.0, 0.3))
+
+
+def _box(robot, qs) -> tuple[np.ndarray, np.ndarray]:
+    """World bounding box (lower, upper) of the robot's drawn shapes at the configurations qs."""
+    pts = np.concatenate([tris.reshape(-1, 3) for q in qs for _, tris in G.robot_triangles(robot, q)])
+    return pts.min(axis=0), pts.max(axis=0)
+
+
+def blocks(shape, a, b) -> bool:
+    """Whether a world shape (a box, a capsule) is in the way of the line of sight from a to b."""
+    if hasattr(shape, "radius"):        # a capsule: the sight line within its radius of its axis
+        axis = np.asarray(shape.start, float), np.asarray(shape.end, float)
+        return _segment_distance(a, b, *axis) < shape.radius
+    rotation = np.asarray(shape.rotation, float)
+    half = 0.5 * np.asarray(shape.size, float)
+    local = [rotation.T @ (p - np.asarray(shape.center, float)) for p in (a, b)]
+    return _segment_hits(local[0], local[1], -half, half)
+
+
+def _segment_hits(a, b, lower, upper) -> bool:
+    """Whether the segment from a to b passes through the box (lower, upper) (slab test)."""
+    d = b - a
+    t0, t1 = 0.0, 1.0
+    for i in range(3):
+        if abs(d[i]) < 1e-12:
+            if not lower[i] <= a[i] <= upper[i]:
+                return False
+            continue
+        lo, hi = sorted(((lower[i] - a[i]) / d[i], (upper[i] - a[i]) / d[i]))
+        t0, t1 = max(t0, lo), min(t1, hi)
+        if t0 > t1:
+            return False
+    return True
+
+
+def _segment_distance(p0, p1, q0, q1, samples: int = 200) -> float:
+    """The least distance between two segments (sampled along the first, exact along the second)."""
+    d = q1 - q0
+    s = np.linspace(0.0, 1.0, samples)[:, None]
+    pts = p0 + s * (p1 - p0)
+    t = np.clip((pts - q0) @ d / max(d @ d, 1e-12), 0.0, 1.0)[:, None]
+    return float(np.linalg.norm(pts - (q0 + t * d), axis=1).min())
+
+
+def flat_ground(traj) -> float | None:
+    """The height [m] of the flat ground a plan stands on: its terrain height when every contact
+    surface is one horizontal plane (or none is named), None otherwise (bars, stages at several
+    heights, walls: scenes whose supports are world shapes)."""
+    from ..surfaces import distinct
+
+    surfaces = distinct(s for row in traj.surfaces.values() for s in row)
+    heights = set()
+    for surface in surfaces:
+        normal = getattr(surface, "normal", None)
+        if normal is None or abs(float(normal[2])) < 1 - 1e-9:
+            return None
+        heights.add(round(float(surface.point[2]), 9))
+    if len(heights) > 1:
+        return None
+    return heights.pop() if heights else traj.terrain_height
+
+
 def animation_viewer(robot, traj, slow: float = 1.0, ghost=None, world=()) -> Viewer:
     """A recording viewer with the ground under a trajectory's whole path and the motion
-    animated (``slow``: slow-motion factor, 1 is real time). ``ghost``: a second trajectory
-    of the same robot, drawn translucent in the same clip (a plan beside its replay);
-    ``world``: world shapes to draw (:meth:`Viewer.add_world`)."""
+    animated (``slow``: slow-motion factor, 1 is real time; the ground of :func:`flat_ground`, if
+    any), the camera framing the whole
+    motion and its world from a side no world shape hides it from. ``ghost``: a second
+    trajectory of the same robot, drawn translucent in the same clip (a plan beside its
+    replay); ``world``: world shapes to draw (:meth:`Viewer.add_world`)."""
     view = Viewer()
-    span = np.ptp(traj.q[:, 3]) if robot.has_floating_base else 0.0
-    center = float(np.mean(traj.q[[0, -1], 3])) if robot.has_floating_base else 0.0
-    view.add_ground(center=(center, 0.0), size=(span + 1.5, 1.5), height=traj.terrain_height)
-    view.add_world(world)
+    knots = np.unique(np.linspace(0, traj.num_knots - 1, 7).round().astype(int))
+    lower, upper = _box(robot, traj.q[knots])
+    ground = flat_ground(traj)
+    if ground is not None:
+        view.add_ground(center=(0.5 * (lower[0] + upper[0]), 0.5 * (lower[1] + upper[1])),
+                        size=(upper[0] - lower[0] + 1.0, max(upper[1] - lower[1] + 1.0, 1.5)), height=ground)
+        view.set_grid_height(ground)
+    shapes = [shape for shape in world if shape.name != "ground"]
+    view.add_world(shapes)
     view.add_robot(robot)
+    near = [(np.maximum(lo, lower - WORLD_MARGIN), np.minimum(hi, upper + WORLD_MARGIN))
+            for lo, hi in (shape.aabb() for shape in shapes)]      # the world around the motion
+    view.frame(np.min([lower] + [lo for lo, _ in near], axis=0),
+               np.max([upper] + [hi for _, hi in near], axis=0), points=traj.r[knots], shapes=shapes)
     others = ()
     if ghost is not None:
         view.add_robot(robot, name=f"{robot.name}_ghost", color=(0.95, 0.6, 0.2), opacity=0.35)

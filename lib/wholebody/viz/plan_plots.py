@@ -133,7 +133,7 @@ def snapshot_strip(robot, traj, knots, labels, path: str | Path, camera: Camera 
         tile.canvas.draw()
         tiles.append(np.asarray(tile.canvas.buffer_rgba())[..., :3].copy())
         plt.close(tile)
-    tiles = _crop_together(tiles)
+    tiles = crop_together(tiles)
     height, width = tiles[0].shape[:2]
     fig, ax = plt.subplots(1, len(tiles), figsize=(len(tiles) * 3.6, 3.6 * height / width + 0.35))
     for a, tile, label in zip(np.atleast_1d(ax), tiles, labels, strict=True):
@@ -151,7 +151,7 @@ def _robot_box(robot, q) -> tuple[np.ndarray, np.ndarray]:
     return pts.min(axis=0), pts.max(axis=0)
 
 
-def _crop_together(tiles: list[np.ndarray], pad: int = 6) -> list[np.ndarray]:
+def crop_together(tiles: list[np.ndarray], pad: int = 6) -> list[np.ndarray]:
     """The tiles cut to the smallest common box holding everything drawn (non-white) in any."""
     drawn = np.any([np.any(tile < 250, axis=2) for tile in tiles], axis=0)
     rows, cols = np.flatnonzero(drawn.any(axis=1)), np.flatnonzero(drawn.any(axis=0))
