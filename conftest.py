@@ -12,25 +12,24 @@ import pytest
 if "WHOLEBODY_FIGURES_DIR" not in os.environ:
     os.environ["WHOLEBODY_FIGURES_DIR"] = tempfile.mkdtemp(prefix="wholebody-figures-")
 
-# The files that take longest, longest first, with their seconds in a clean run of the suite on
-# 2 cores (`./run test --durations=60`, session 18 on an AMD EPYC: 17 min 36 s; the two notebooks
-# on top as an Intel Xeon ran them in session 20, where the doorway's seeds had cut it from ~430 s
-# and the monkey bars took ~250 s, ~390 s on the AMD machine). `./run test` hands whole files
-# to the workers in collection order (`--dist loadfile --no-loadscope-reorder`); pytest-xdist's
-# own order, the files with the most tests first, handed out the notebooks (a few cells each)
-# last: in session 17 the doorway's 13 minutes started 13 minutes in and ran alone to the end.
+# The files that take longest, longest first (`./run test --durations=60` lists them). `./run
+# test` hands whole files to the workers in collection order (`--dist loadfile
+# --no-loadscope-reorder`); pytest-xdist's own order, the files with the most tests first, would
+# hand out the long notebooks (a few cells each) last, and the suite would end with one of them
+# running alone.
 LONGEST_FIRST = (
-    "notebooks/07_monkey_bars.ipynb",       # ~250 s
-    "notebooks/06_atlas_door.ipynb",        # ~200 s: the stride and the doorway's continuation
-    "tests/test_homework.py",               # ~190 s
-    "tests/test_sweep.py",                  # ~150 s
-    "notebooks/09_sweeps.ipynb",            # ~115 s
-    "notebooks/04_littledog_gaits.ipynb",   # ~115 s
-    "tests/test_trajopt.py",                # ~110 s
-    "notebooks/05_atlas_running.ipynb",     # ~90 s
-    "notebooks/08_salmon_ladder.ipynb",     # ~85 s
-    "tests/test_atlas_running.py",          # ~60 s
-    "tests/test_ik.py",                     # ~25 s
+    "notebooks/07_monkey_bars.ipynb",
+    "notebooks/06_atlas_door.ipynb",
+    "tests/test_homework.py",
+    "tests/test_sweep.py",
+    "notebooks/09_sweeps.ipynb",
+    "notebooks/04_littledog_gaits.ipynb",
+    "tests/test_trajopt.py",
+    "notebooks/05_atlas_running.ipynb",
+    "notebooks/08_salmon_ladder.ipynb",
+    "tests/test_atlas_running.py",
+    "tests/test_kernels.py",
+    "tests/test_ik.py",
 )
 
 

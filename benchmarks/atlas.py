@@ -20,10 +20,10 @@ scene's solver's (SCP, ``atlas_running.METHOD``), ``ipopt`` holds IPOPT's from t
 ``--knots 20 40`` plans the running scene at both N (rows "running" and "running_N40"), each
 from its kinematic guess, or with ``--resample`` N = 40 from the N = 20 plan. The fidelity
 check, the floating-base residual at N = 40 below the one at N = 20, holds with the scene's
-fidelity options, every acceleration bounded (``atlas_running.FIDELITY``; 0.079 m g at N = 20,
-0.040 at N = 40, docs/scenes/atlas_running.md), and with ``--torques`` each plan is solved again
-within the joint-torque limits (``atlas_running.within_torque_limits``), so that its whole
-certificate passes (0.043 and 0.023 m g, session 20):
+fidelity options, every acceleration bounded (``atlas_running.FIDELITY``,
+docs/scenes/atlas_running.md), and with ``--torques`` each plan is solved again within the
+joint-torque limits (``atlas_running.within_torque_limits``), so that its whole certificate
+passes:
 
     python benchmarks/atlas.py --method scp --knots 20 40 --between 0 --fidelity --resample --torques
 

@@ -13,10 +13,9 @@ figures of a gait are SCP's (or --method's), ``ipopt`` holds IPOPT's; ``converge
 feasible and optimal; ``flight_knots`` is the longest
 run of knots with every foot above the ground; ``base_residual_mg`` the plan certificate's
 whole-body floating-base residual (corrected inverse dynamics, vdot by backward difference).
-Reference: pydrake 1.51 with SNOPT on the Underactuated course's notebook. Measured beside
-this benchmark in one run (2 cores, Intel Xeon): walking_trot 10.0 s, running_trot 33.8 s,
-rotary_gallop 166 s, the bound fails. On other machines of this class: 6.6, 23.6 and 111 s.
-A time against SNOPT means something only side by side.
+The peer to compare with is pydrake with SNOPT on the Underactuated course's LittleDog
+notebook, run beside this benchmark on the same machine: a time against SNOPT means something
+only side by side.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Atlas through the obstructed doorway (Fig. 4): the scene's geometry, its problem, its
 continuation's parts and its bad input. Nothing here solves it: notebook 06 does, under nbval
-(about 4 minutes since session 19, ``docs/scenes/atlas_door.md``)."""
+(``docs/scenes/atlas_door.md``)."""
 
 import numpy as np
 import pytest

@@ -208,7 +208,7 @@ def test_running_plan_is_physical(atlas, plan):
     """The certificate (DART's inverse dynamics, the seam with the mirrored half stride, the
     collision pairs in metres at the knots), the head within 15 degrees of +x, the neck still.
     Every row passes but the joint-torque limits, which the centroidal planner does not model:
-    the back's roll joint needs about twice its 300 N m (issue 13's closing note)."""
+    the back's roll joint needs more than its 300 N m at the seam."""
     tr, result, traj = plan
     report = AR.certificate(tr, traj)
     assert set(report.failed()) <= {"joint torque / effort limit"}, report.table()

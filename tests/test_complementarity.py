@@ -128,3 +128,11 @@ def test_bad_epsilon_and_homotopy(littledog):
         C.complementarity_set(plain)
     with pytest.raises(TranscriptionError, match="the drop height must be > 0"):
         drop.build(height=0.0, robot=littledog)
+
+
+def test_the_rows_values_come_without_their_jacobian_too():
+    """IPOPT asks for the rows' values alone (``nonlinear(x, jacobian=False)``): the
+    complementarity rows give the same values as with their Jacobian."""
+    tr, x0 = drop.build()
+    values = tr.nonlinear(x0, jacobian=False)[0]
+    assert np.array_equal(values, tr.nonlinear(x0)[0])

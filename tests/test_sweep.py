@@ -61,6 +61,14 @@ def test_four_tasks_one_infeasible(swept):
     on_disk = sweep.read_table(swept.folder)
     assert list(on_disk["task_id"]) == list(frame["task_id"])
     assert set(sweep.RECORD_FIELDS) - {"params", "cost_terms"} <= set(on_disk.columns)
+    assert all(e == "" for e in on_disk["error"])       # no errors: empty text, not NaN
+    import pandas as pd
+
+    parquet = pd.read_parquet(swept.folder / "table.parquet")
+    assert list(parquet["task_id"]) == list(frame["task_id"]) and (parquet["stride"] > 0).all()
+    provenance = json.loads(frame["provenance"].iloc[0])
+    assert provenance["method"] == "scp" and provenance["kernels"].startswith("pinned")
+    assert provenance["wholebody"] and provenance["cpu"]
 
 
 SERIAL = """
@@ -163,7 +171,184 @@ def test_a_task_that_raises_still_yields_its_record():
     # a speed of 0 is planned as asked, and refused: not replaced by the gait's own
     task = sweep.Sweep("littledog", points=(WALK | {"speed": 0.0},)).tasks()[0]
     record, plan = sweep.run_task(task.index, task.id, task.scene, task.params)
-    assert plan is None and record["status"] == "failed" and "speed must be > 0, got 0.0" in record["error"]
+    assert plan is None and record["status"] == "failed" and "speed must be a number > 0" in record["error"]
+    assert "got 0.0" in record["error"]
+
+
+# ---- what happens after the unusual failures, with real processes
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def _scheduler(port: int) -> subprocess.Popen:
+    proc = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+                             "--port", str(port), "--no-dashboard"], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.time() + 60
+    import socket
+
+    while time.time() < deadline:
+        with socket.socket() as sock:
+            if sock.connect_ex(("127.0.0.1", port)) == 0:
+                return proc
+        time.sleep(0.2)
+    proc.kill()
+    raise AssertionError("the scheduler did not start")
+
+
+def _worker(port: int) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", f"tcp://127.0.0.1:{port}",
+                             "--nthreads", "1", "--nworkers", "1", "--no-dashboard"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+
+
+def _stop(*procs) -> None:
+    for proc in procs:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        proc.wait()
+
+
+def test_a_lost_scheduler_ends_the_sweep_in_one_line_and_the_rerun_resumes(tmp_path):
+    """A scheduler killed mid-sweep: the command exits 3 with one line (no traceback), every
+    record written before is kept, and the same command, with a new scheduler at the same
+    address, plans only what is left."""
+    spec_file = tmp_path / "walk.json"
+    spec_file.write_text(json.dumps({"scene": "littledog", "fixed": WALK,
+                                     "grid": {"speed": [0.35, 0.4, 0.45]}}))
+    out, port = tmp_path / "out", _free_port()
+    cli = [sys.executable, "-m", "wholebody.cli", "sweep", str(spec_file), "--out", str(out), "--scheduler",
+           f"tcp://127.0.0.1:{port}"]
+    scheduler, worker = _scheduler(port), _worker(port)
+    try:
+        proc = subprocess.Popen(cli, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        deadline = time.time() + 180
+        while time.time() < deadline and not list((out / "records").glob("*.json")):
+            assert proc.poll() is None, proc.communicate()
+            time.sleep(0.2)
+        _stop(scheduler)
+        stdout, stderr = proc.communicate(timeout=120)
+    finally:
+        _stop(scheduler, worker)
+    assert proc.returncode == 3, (stdout, stderr)
+    assert "Traceback" not in stderr and stderr.strip().splitlines()[-1].startswith(
+        "error: lost the Dask scheduler at tcp://127.0.0.1:"), stderr
+    assert "sweep [" in stderr, "the progress logs a line per finished plan"
+    first = {p.name: p.read_bytes() for p in (out / "records").glob("*.json")}
+    assert 1 <= len(first) < 3
+    scheduler, worker = _scheduler(port), _worker(port)
+    try:
+        again = subprocess.run(cli, capture_output=True, text=True, timeout=600)
+    finally:
+        _stop(scheduler, worker)
+    assert again.returncode == 0, again.stderr
+    assert f"{3 - len(first)} planned now, {len(first)} already in" in again.stdout
+    assert {p.name: p.read_bytes() for p in (out / "records").glob("*.json") if p.name in first} == first
+    assert len(list((out / "records").glob("*.json"))) == 3
+
+
+def test_a_scheduler_without_workers_is_an_error_that_says_so(tmp_path):
+    port = _free_port()
+    scheduler = _scheduler(port)
+    try:
+        started = time.perf_counter()
+        with pytest.raises(sweep.NoWorkers,
+                           match=r"no Dask worker joined the scheduler at tcp://127.0.0.1:\d+ within 3 s"):
+            sweep.run(four_tasks(), tmp_path, scheduler=f"tcp://127.0.0.1:{port}", progress=False,
+                      worker_wait=3)
+        assert time.perf_counter() - started < 30
+    finally:
+        _stop(scheduler)
+    assert not list((tmp_path / "records").glob("*.json"))
+
+
+def test_a_worker_killed_past_the_allowed_failures_then_retry_failed(tmp_path):
+    """With no failure allowed, a task whose worker dies gets a KilledWorker record (its
+    parameters' defaults resolved); --retry-failed plans it again, and the new record keeps the
+    failed one in its history."""
+    import dask
+
+    spec = sweep.Sweep("littledog", grid={"speed": [0.35, 0.4]}, fixed=WALK)
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}), \
+            distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                     dashboard_address=":0") as c, distributed.Client(c) as client:
+        outcome = {}
+        thread = threading.Thread(target=lambda: outcome.update(
+            result=sweep.run(spec, tmp_path, client=client, progress=False)))
+        thread.start()
+        deadline = time.time() + 60
+        while time.time() < deadline and not any(client.processing().values()):
+            time.sleep(0.2)
+        time.sleep(2.0)
+        os.kill(next(iter(_worker_pids(client).values())), signal.SIGKILL)
+        thread.join(timeout=300)
+        assert not thread.is_alive()
+        first = outcome["result"].table
+        failed = first[first["status"] == "failed"]
+        assert len(failed) >= 1 and failed["error"].str.startswith("KilledWorker").all()
+        assert (failed["stride"] == 0.25).all() and (failed["knots"] == 21).all(), "defaults resolved"
+        status = sweep.status(tmp_path)
+        assert len(status["failed"]) == len(failed) and not status["pending"]
+        again = sweep.run(spec, tmp_path, client=client, progress=False)
+        assert again.ran == [] and len(again.table[again.table["status"] == "failed"]) == len(failed)
+        retried = sweep.run(spec, tmp_path, client=client, progress=False, retry_failed=True)
+    assert sorted(retried.ran) == sorted(failed["task_id"]) and retried.table["converged"].all()
+    for task_id in failed["task_id"]:
+        record = json.loads((tmp_path / "records" / f"{task_id}.json").read_text())
+        assert [h["status"] for h in record["history"]] == ["failed"]
+        assert record["history"][0]["error"].startswith("KilledWorker")
+    assert "retried" in retried.summary()
+
+
+def test_a_task_over_its_time_limit_is_recorded_as_timed_out(cluster, tmp_path):
+    spec = sweep.Sweep("littledog", points=(WALK,))
+    timed = sweep.run(spec, tmp_path, client=cluster, progress=False, task_timeout=0.3)
+    row = timed.table.iloc[0]
+    assert row["status"] == "timed out" and "time limit reached (0.3 s)" in row["message"]
+    assert timed.counts()["failed"] == 1
+    done = sweep.run(spec, tmp_path, client=cluster, progress=False, retry_failed=True)
+    assert done.table.iloc[0]["converged"]
+    with pytest.raises(Exception, match="time_limit must be a number of seconds > 0"):
+        sweep.run(spec, tmp_path, client=cluster, progress=False, task_timeout=-1)
+
+
+def test_a_truncated_plan_is_planned_again_and_stray_files_removed(swept, cluster, tmp_path):
+    import shutil
+
+    out = tmp_path / "copy"
+    shutil.copytree(swept.folder, out)
+    victim = next(iter(swept.table["task_id"]))
+    plan = out / "plans" / f"{victim}.npz"
+    plan.write_bytes(plan.read_bytes()[:200])
+    stray = out / "records" / ".abc.json.0123.tmp"
+    stray.write_text("{")
+    assert sweep.status(out)["pending"] == [victim]
+    partial = sweep.read_table(out)
+    assert len(partial) == 3 and victim not in set(partial["task_id"])
+    again = sweep.run(four_tasks(), out, client=cluster, progress=False)
+    assert again.ran == [victim] and not stray.exists()
+    assert Trajectory.load(plan).num_knots == 21
+
+
+def test_a_local_cluster_listens_on_loopback():
+    with sweep.connect(workers=1) as client:
+        assert client.scheduler.address.startswith("tcp://127.0.0.1:")
+        link = client.dashboard_link
+        assert "127.0.0.1" in link
+        import psutil
+
+        port = int(link.split(":")[2].split("/")[0])
+        listening = [c.laddr for c in psutil.Process().net_connections(kind="tcp")
+                     if c.status == psutil.CONN_LISTEN and c.laddr.port == port]
+        assert listening and all(addr.ip == "127.0.0.1" for addr in listening), listening
 
 
 # ---- bad input

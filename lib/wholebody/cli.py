@@ -50,7 +50,7 @@ def _figures(args) -> int:
             return _report_differences(figures.compare_outputs(selected, Path(scratch),
                                                                paths.committed_figures_dir()))
     out = Path(args.out).resolve() if args.out else paths.figures_dir()
-    return _run_figures(selected, out, args.save_notebooks)
+    return _run_figures(selected, out, args.save_notebooks, args.record)
 
 
 def _report_differences(rows) -> int:
@@ -66,12 +66,13 @@ def _report_differences(rows) -> int:
     return 1 if differ else 0
 
 
-def _run_figures(selected, out: Path, save: bool) -> int:
+def _run_figures(selected, out: Path, save: bool, record: bool = False) -> int:
     from . import figures
 
     if out.exists() and not out.is_dir():
         raise WholeBodyError(f"--out {out}: a file, not a directory")
     out.mkdir(parents=True, exist_ok=True)
+    times = {}
     for i, nb in enumerate(selected, 1):
         print(f"[{i}/{len(selected)}] running notebooks/{nb.notebook} ...", flush=True)
         started = time.time()
@@ -83,6 +84,9 @@ def _run_figures(selected, out: Path, save: bool) -> int:
                 return 1
             print(f"      wrote {path} ({path.stat().st_size / 1024:.0f} KB)")
         print(f"      done in {seconds:.1f} s", flush=True)
+        times[nb.name] = seconds
+    if record:
+        print(f"wrote {figures.record_times(times)}")
     return 0
 
 
@@ -229,24 +233,35 @@ def _sweep(args) -> int:
     if args.scenes:
         print(_sweep_scenes())
         return 0
+    sweep = _needs("sweeps", ".sweep")
+    if args.spec == "status":
+        if args.folder is None:
+            raise WholeBodyError("wholebody sweep status needs the sweep's output folder: "
+                                 "wholebody sweep status DIR")
+        states = sweep.status(args.folder)
+        total = sum(len(ids) for ids in states.values())
+        print(f"{args.folder}: {total} plans; "
+              + ", ".join(f"{len(ids)} {state}" for state, ids in states.items()))
+        for state in ("failed", "running"):
+            for task in states[state]:
+                print(f"  {state:8s} {task}")
+        return 0
     if args.spec is None or args.out is None:
         raise WholeBodyError("wholebody sweep needs a SPEC file and --out DIR (or --scenes to list "
-                             "the scenes)")
-    sweep = _needs("sweeps", ".sweep")
+                             "the scenes, or status DIR)")
     spec = sweep.Sweep.load(args.spec)
     try:
-        result = sweep.run(spec, args.out, scheduler=args.scheduler, workers=args.workers)
+        result = sweep.run(spec, args.out, scheduler=args.scheduler, workers=args.workers,
+                           retry_failed=args.retry_failed, task_timeout=args.task_timeout,
+                           worker_wait=args.worker_wait)
     except KeyboardInterrupt:
         kept = len(list((Path(args.out) / "records").glob("*.json")))
         print(f"\ninterrupted: {kept} records kept in {args.out}; the same command resumes the sweep",
               file=sys.stderr)
         return INTERRUPTED
-    frame = result.table
-    print(f"{len(frame)} plans: {len(result.ran)} planned now, {len(result.skipped)} already in "
-          f"{result.folder}; "
-          f"{int(frame['converged'].sum())} converged, {int((frame['status'] == 'failed').sum())} failed")
+    print(result.summary())
     print(f"wrote {result.table_path}")
-    return 0 if bool(frame["converged"].all()) else 1
+    return 0 if bool(result.table["converged"].all()) else 1
 
 
 # -------------------------------------------------------------------------------- homework
@@ -376,15 +391,26 @@ def _parser() -> argparse.ArgumentParser:
                      help="regenerate into a scratch folder and compare each output with the committed one")
     fig.add_argument("--save-notebooks", action="store_true",
                      help="store the executed notebooks, with outputs, back into notebooks/")
+    fig.add_argument("--record", action="store_true",
+                     help="record each notebook's time in benchmarks/results/notebooks.json "
+                          "(for docs/benchmarks.md)")
     fig.set_defaults(run=_figures)
     swp = sub.add_parser("sweep", help="plan a grid of parameters on Dask, one task per plan, resumable",
                          description="Plan every parameter set of a sweep spec (TOML or JSON: scene, grid, "
                                      "points, fixed) on a Dask cluster: a local one sized to the machine, "
                                      "or the scheduler at --scheduler. Records and plans go to --out; "
                                      "running again with the same --out skips the plans already there. "
-                                     "Exit status 1 when a plan did not converge. Schema: docs/sweeps.md.")
-    swp.add_argument("spec", nargs="?", help="the sweep spec file (.toml or .json)")
+                                     "'wholebody sweep status DIR' says what is done, running and failed. "
+                                     "Exit status 1 when a plan did not converge, 3 when the cluster ended "
+                                     "the sweep (a lost scheduler, no worker). Schema: docs/sweeps.md.")
+    swp.add_argument("spec", nargs="?", help="the sweep spec file (.toml or .json), or 'status'")
+    swp.add_argument("folder", nargs="?", help="with 'status': the sweep's output folder")
     swp.add_argument("--out", metavar="DIR", help="the sweep's output folder")
+    swp.add_argument("--retry-failed", action="store_true",
+                     help="plan again the tasks whose records failed (an error, a dead worker, a time limit)")
+    swp.add_argument("--task-timeout", type=float, metavar="S", help="stop each plan's solve after S seconds")
+    swp.add_argument("--worker-wait", type=float, default=60.0, metavar="S",
+                     help="stop when the cluster has had no worker for S seconds (default 60)")
     swp.add_argument("--scheduler", metavar="ADDRESS",
                      help="a running Dask scheduler (default: a local cluster)")
     swp.add_argument("--workers", type=int, help="the local cluster's worker processes (default: the cores)")
@@ -400,7 +426,7 @@ def main(argv=None) -> int:
         return args.run(args)
     except WholeBodyError as err:
         print(f"error: {err}", file=sys.stderr)
-        return 2
+        return getattr(err, "exit_status", 2)
     except KeyboardInterrupt:
         print("\ninterrupted", file=sys.stderr)
         return INTERRUPTED

@@ -18,49 +18,54 @@ class FigureNotebook:
     name: str          # short name for --only
     notebook: str      # file in notebooks/
     outputs: tuple[str, ...]  # files it writes into figures/
-    about: str
+    about: str         # what it teaches
     timed: tuple[str, ...] = ()     # outputs that show wall-clock times: --check does not compare them
+    paper: str = ""    # the paper's figure it makes
 
 
 NOTEBOOKS = (
     FigureNotebook("robots", "01_robots_and_centroidal_momentum.ipynb",
                    ("01_atlas_nominal.png", "01_littledog_home.png", "01_littledog_momentum.png",
                     "01_littledog_motion.html", "01_atlas_static_stance.png"),
-                   "the robots, centroidal momentum, inverse dynamics on a static stance"),
+                   "the robots, the centroidal momentum matrix A(q) by hand, inverse dynamics of a stance"),
     FigureNotebook("fig2", "02_inverse_kinematics.ipynb", ("fig2_ik.png",),
-                   "Fig. 2: inverse kinematics with regions, a box, a gaze cone, an orientation, collisions"),
+                   "inverse kinematics: regions, a box, a gaze cone, an orientation, collision avoidance",
+                   paper="Fig. 2"),
     FigureNotebook("fig1", "03_contact_wrenches.ipynb", ("fig1_contact_wrenches.png",),
-                   "Fig. 1: contact wrenches and the rate of centroidal momentum, checked with DART"),
+                   "contact wrenches and the rate of centroidal momentum, checked with DART", paper="Fig. 1"),
     FigureNotebook("gaits", "04_littledog_gaits.ipynb",
                    ("04_walking_trot_plan.png", "04_walking_trot_snapshots.png", "04_running_trot_plan.png",
                     "fig7_running_trot.png", "04_rotary_gallop_plan.png", "04_rotary_gallop_snapshots.png",
                     "04_bound_plan.png", "04_bound_snapshots.png", "04_running_trot.html",
                     "04_walking_trot.npz",
                     "04_running_trot.npz", "04_rotary_gallop.npz", "04_bound.npz"),
-                   "Fig. 7: LittleDog's four gaits planned and verified with DART; running-trot snapshots"),
+                   "trajectory optimization step by step: SCP, IPOPT, the plan certificate, four gaits",
+                   paper="Fig. 7"),
     FigureNotebook("fig3", "05_atlas_running.ipynb",
-                   ("fig3_atlas_running.png", "05_atlas_running_plan.png", "05_atlas_running.html",
-                    "05_atlas_running.npz"),
-                   "Fig. 3: Atlas running at 2 m/s with heel-toe contact, flight, gaze, collision avoidance"),
+                   ("fig3_atlas_running.png", "05_atlas_running_panels.png", "05_atlas_running_plan.png",
+                    "05_atlas_running.html", "05_atlas_running.npz"),
+                   "a humanoid: heel-toe contact, flight, gaze, collision, joint torques within limits",
+                   paper="Fig. 3"),
     FigureNotebook("fig4", "06_atlas_door.ipynb",
                    ("fig4_atlas_door.png", "06_atlas_door_clearance.png", "06_atlas_door.html",
                     "06_atlas_door.npz"),
-                   "Fig. 4: Atlas running through a doorway under a tilted beam, the arms forward, "
-                   "collision between knots, the floating-base residual held"),
+                   "obstacles and a continuation: through a doorway under a beam, collision between knots",
+                   paper="Fig. 4"),
     FigureNotebook("fig5", "07_monkey_bars.ipynb",
-                   ("fig5_monkey_bars.png", "07_landing_contacts.png", "07_hand_wrenches.png",
-                    "07_monkey_bars.html", "07_monkey_bars.npz"),
-                   "Fig. 5: Atlas on the monkey bars: the hanging fixed point, the swings, a landing by "
-                   "complementarity (the whole sequence under ./run figures)"),
+                   ("fig5_monkey_bars.png", "07_monkey_bars_panels.png", "07_landing_contacts.png",
+                    "07_hand_wrenches.png", "07_monkey_bars.html", "07_monkey_bars.npz"),
+                   "grasp wrenches, a static fixed point, contacts decided by complementarity",
+                   paper="Fig. 5"),
     FigureNotebook("fig6", "08_salmon_ladder.ipynb",
-                   ("fig6_salmon_ladder.png", "08_bar_forces.png", "08_salmon_ladder.html"),
-                   "Fig. 6: Atlas on the salmon ladder: the bar thrown from rung 1 to rung 2"),
+                   ("fig6_salmon_ladder.png", "08_salmon_ladder_panels.png", "08_bar_forces.png",
+                    "08_salmon_ladder.html", "08_salmon_ladder.npz"),
+                   "a loose bar thrown between rungs: contact points carried by the hands", paper="Fig. 6"),
     FigureNotebook("sweeps", "09_sweeps.ipynb", ("09_sweep_running_trot.png",),
-                   "a sweep on Dask: the running trot at six speeds, cost of transport and solve time",
+                   "parameter sweeps on Dask: the running trot at six speeds, cost of transport",
                    timed=("09_sweep_running_trot.png",)),
     FigureNotebook("replay", "10_replay.ipynb",
                    ("10_replay_errors.png", "10_walking_trot_torques.png", "10_walking_trot_replay.html"),
-                   "the gaits replayed in DART under the whole-body QP controller and a joint-PD baseline"),
+                   "plans replayed in DART's simulator under a whole-body QP controller"),
 )
 
 
@@ -131,6 +136,21 @@ def run_notebook(nb: FigureNotebook, figures: Path, save_notebook: bool = False,
             cell.metadata.pop("execution", None)
         nbformat.write(book, path)
     return time.perf_counter() - start
+
+
+def record_times(times: dict[str, float]) -> Path:
+    """Merge notebooks' run times [s] (by name) into ``benchmarks/results/notebooks.json`` of the
+    checkout, with the machine they ran on; returns the file (``./run bench --report`` reads it)."""
+    import json
+
+    from .provenance import where
+
+    path = paths.repository("recording the notebooks' times") / "benchmarks" / "results" / "notebooks.json"
+    rows = json.loads(path.read_text())["rows"] if path.is_file() else {}
+    rows.update({name: {"seconds": round(seconds, 1), "machine": where()} for name, seconds in times.items()})
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps({"rows": rows}, indent=1, sort_keys=True) + "\n")
+    return path
 
 
 # --check: a regenerated figure counts as the same as the committed one within these

@@ -4,13 +4,12 @@ numpy's and SciPy's OpenBLAS (and IPOPT's, inside its wheel) pick their kernels 
 processor they run on, numpy picks its own SIMD loops the same way, and a BLAS with several
 threads splits its sums by thread. Each choice rounds sums differently, and a sequential
 solver's path through a problem with several local optima follows the last digit: the same
-bound planned on an Intel processor with AVX-512 and on an AMD one without it ended in
-different optima. So every entry point of this package (the ``wholebody`` command, ``./run
-figures``, ``./run test``, ``./run lab``, the sweeps' worker processes) runs with the kernels
-of :data:`PINNED`:
+bound, planned on a processor with AVX-512 and on one without, ends in different optima. So
+every entry point of this package (the ``wholebody`` command, ``./run figures``, ``./run
+test``, ``./run lab``, the sweeps' worker processes) runs with the kernels of :data:`PINNED`:
 
 * ``OPENBLAS_CORETYPE=Haswell``: the AVX2/FMA kernels, which every x86-64 processor of the
-  last decade can run (Intel since 2013, AMD since 2017);
+  last decade can run;
 * numpy's SIMD dispatch limited to AVX2 (its AVX-512 loops switched off);
 * one BLAS and OpenMP thread.
 

@@ -12,7 +12,7 @@ import importlib
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
-from . import kernels
+from . import provenance
 from .errors import WholeBodyError
 
 
@@ -78,14 +78,8 @@ class Scene:
                 self.name, method, report or (lambda line: None), **options)
         traj = planned.trajectory
         traj.status = traj.status or planned.result.status()
-        traj.provenance = {"wholebody": _version(), "method": method, "kernels": kernels.summary()}
+        traj.provenance = provenance.of_plan(method)
         return planned
-
-
-def _version() -> str:
-    from . import __version__
-
-    return __version__
 
 
 def _single(name: str, method: str, report, build, certificate, **options) -> Plan:
@@ -93,7 +87,6 @@ def _single(name: str, method: str, report, build, certificate, **options) -> Pl
     from . import trajopt
 
     tr, x0 = build()
-    options.setdefault("progress", False)
     result = trajopt.solve(tr, x0, method=method, **options)
     traj = tr.trajectory(result.x)
     traj.status = result.status()

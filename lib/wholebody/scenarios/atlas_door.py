@@ -32,13 +32,11 @@ Adaptations (besides those of :mod:`.atlas_running`, which this scene inherits):
 * the obstacles are checked against the start posture (base at start_x) and the end posture
   (base at end_x) before any solve: an obstacle within d_min of either is an error;
 * the periodic half stride it starts from is planned with collision at the knots only (the
-  runner ``Running(between=0)``, as the doorway itself): from it the continuation converges
-  further (docs/scenes/atlas_door.md), and it is planned in about half the time;
+  runner ``Running(between=0)``, as the doorway's stages before the last);
 * the runner holds its arms forward (``Running(posture="arms_forward")``, POSTURE), in the
   periodic half stride and so at both ends of the step, where the original's runner passed
   the door with the stride of Fig. 3: the v5 model's standing posture spans 1.235 m across in
-  the stride (the hands 0.62 m out), the opening is 0.83 m, and with it no stage with the
-  obstacles nearer than 0.083 m to their place converged (docs/scenes/atlas_door.md);
+  the stride (the hands 0.62 m out), and the opening is 0.83 m;
 * the collision rows have corner rows (CORNERS: a robot box flat above the ground or along a
   wall makes a pair's distance kink, which collapsed SCP's trust region).
 """
@@ -78,26 +76,20 @@ def paper_obstacles(x0: float = 0.0) -> tuple:
             WorldCapsule("beam", tuple(centre + half), tuple(centre - half), 0.1))
 
 
-# [m], where the beam crosses (the original's obstacle_x_position, 0 in its test). This
-# project's scene moves the door 0.3 m towards the start: the v5 model's backpack reaches 0.42 m
-# behind its base, so that the end posture clears the beam by d_min only from 0.55 m past the
-# door on (measured on the periodic plan of atlas_running), and with the door at 0 the step
-# through it is a leap of 1.6 m where the periodic step is 1 m (docs/scenes/atlas_door.md).
+# [m], where the beam crosses (the original's obstacle_x_position, 0 in its test). The v5
+# model's backpack reaches 0.42 m behind its base, so the end posture clears the beam by d_min
+# only well past the door; with the door at 0 the step through it would be a leap of 1.7 m
+# where the periodic step is 1 m (docs/scenes/atlas_door.md).
 DOOR_X = -0.3
 # [m], the least base x of the last knot: 0.7 m past the door (the original asked x >= 0 with
-# the door at 0). With the arms forward (POSTURE) the end posture's upper torso came within
-# 0.015 to 0.028 m of the beam at 0.6 m past the door, in plans of the periodic stride with
-# slightly different arm angles (docs/scenes/atlas_door.md).
+# the door at 0), where the arms-forward end posture clears the beam by d_min.
 END_X = DOOR_X + 0.7
 LENGTHEN_STAGES = 1     # see stages()
 # [m], the seed's base and COM moved this much towards the beam's high end (+y), see solve()
 SEED_Y = 0.06
 # The boundary momenta pulled back from free to the stride's in this many equal steps when a
-# stage fails with them held (see solve). Measured on the knots-only doorway, side by side with
-# another solve, each step solved to 1e-6 (session 15): 10 steps took 260 s (30-45 iterations
-# each), 5 steps 140 s (35-48 each), and 1 step did not converge (300 iterations, 1.3e-4 off).
-# With the seeds' tolerance (SEED_OPTIONS), the whole continuation: 5 steps 21-26 iterations
-# each, 2 steps 25 + 31, 1 step 94 (docs/scenes/atlas_door.md)
+# stage fails with them held (see solve): in one step SCP does not converge, and more steps
+# cost more solves.
 MOMENTUM_STAGES = 2
 MOMENTA = ("rd", "k", "kd")     # the boundary knots' COM velocity, centroidal angular momentum, its rate
 CORNERS = True          # corner rows for robot shapes near world shapes (see NearestDistances)
@@ -109,27 +101,18 @@ BETWEEN = 3
 # Every solve of the continuation but the last stage's only seeds the next one (see solve): it
 # ends at the first accepted step that leaves every constraint set within SEED_TOLERANCE, with no
 # optimality test (SCP; IPOPT and SLSQP take the tolerance only). The last stage (the doorway as
-# stated) is solved to the caller's tolerance. Measured on the whole continuation from one saved
-# stride, side by side in pairs (docs/scenes/atlas_door.md): every solve to 1e-6, 1,181 SCP
-# iterations (1,117 s); the seeds to 1e-4, the rest as it was, 535 (432 s). With today's other
-# settings, seeds to 1e-4 took 344 iterations (232 s), to 1e-3 279 (206 s) for a plan 2 %
-# costlier (in the benchmark from a fresh stride, 4 %).
+# stated) is solved to the caller's tolerance.
 SEED_TOLERANCE = 1e-4
 SEED_OPTIONS = {"scp": {"optimality": np.inf}}
 # A seed minimizes only its distance from where it starts, SEED_DISTANCE x sum_i ((x_i - x0_i) /
 # s_i)^2 with s SCP's trust scale of each variable (trajopt.scp.trust_scale), in place of the
-# scene's costs, which the last stage then optimizes from the seeds. Measured on the whole
-# continuation from one saved stride, side by side in pairs (docs/scenes/atlas_door.md): with the
-# scene's costs the seeds took 257 SCP iterations and the whole 327 (150.3 s, cost 4,119.4); with
-# the distance at a weight of 1, 140 and 216 (111.1 s, 4,769.0); 0.1, 125 and 248 (149.9 s,
-# 5,555.8); 0.01, 129 and 187 (91.6 s, 4,378.4); 0.001, 136 and 191 (96.7 s, 4,380.9).
+# scene's costs, which the last stage then optimizes from the seeds: the distance keeps a seed
+# from wandering, and a weight much larger moves the plan elsewhere.
 SEED_DISTANCE = 0.01
 SEED_START = "distance from the seed's start"      # the name of that cost term
 # The last stage's floating-base residual rows at every knot from the start (a threshold of 0 of
-# the bound, see solve_with_selected_rows): one round of SCP. With 0.8 (rows where the residual
-# came within 80 % of its bound, added in rounds) it took 4 solves, 181 iterations (234 s),
-# where every row took one, 49 iterations (56 s), from the same seeds to a plan 3 % costlier;
-# session 18's benchmark with 0.8: 3 rounds, 386 iterations, 516 s (docs/scenes/atlas_door.md).
+# the bound, see solve_with_selected_rows): one round of SCP, where rows added in rounds as the
+# residual comes near its bound take several solves.
 RESIDUAL_THRESHOLD = 0.0
 
 
@@ -291,10 +274,7 @@ def stages(door: Doorway) -> list[Doorway]:
     the way in EASE_STAGES stages (:func:`eased`), then the doorway itself: all of these with
     collision at the knots only and no velocity limit, and last the doorway as stated (with
     ``between``, ``velocity_limits`` and the residual bound; a knots-only doorway is its own
-    last stage). Until session 19 a stage with ``between`` and the velocity limits but no
-    residual bound came between the two: measured without it, with the seeds' tolerance
-    (SEED_TOLERANCE), 320 iterations in 224 s against 356 in 249 s, side by side, the costs
-    within 0.3 % (docs/scenes/atlas_door.md)."""
+    last stage)."""
     first = door.start_x + door.run.stride / 2
     ends = np.linspace(first, door.end_x, LENGTHEN_STAGES + 1)[1:]
     shares = np.linspace(1.0, 0.0, EASE_STAGES + 1)[:-1]
@@ -332,8 +312,8 @@ def solve(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = No
     (:func:`hold_momenta`), then with them pulled back to the stride's in MOMENTUM_STAGES equal
     steps, each from the solution of the one before: the continuation's plans lean and duck
     with more angular momentum in the flights than the stride has, and with the momenta held
-    SCP stopped on the first flight's angular-momentum row, which only a move of every flight
-    knot at once can satisfy (docs/scenes/atlas_door.md). The stage where that always happened
+    SCP stops on the first flight's angular-momentum row, which only a move of every flight
+    knot at once can satisfy (docs/scenes/atlas_door.md). The stage where that always happens
     starts with them free (:func:`held_first`). Every solve before the last stage's only seeds
     the next: it minimizes its distance from where it starts in place of the scene's costs
     (:func:`seed_costs`) and ends within ``seed_tolerance`` (SEED_TOLERANCE, SEED_OPTIONS; None:
@@ -356,13 +336,13 @@ def solve(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = No
         costs = seed_costs(tr, x) if seed is not None else nullcontext()     # a seed: SEED_DISTANCE
         with costs:
             if stage.residual_bound is None:
-                results = [trajopt.solve(tr, x, method=method, progress=False, **opts)]
+                results = [trajopt.solve(tr, x, method=method, **opts)]
             else:                               # the residual's rows, RESIDUAL_THRESHOLD
                 for old in [c for c in tr.sets if isinstance(c, FloatingBaseResidual)]:
                     tr.remove_set(old)          # a solve of this stage before: its rows chosen afresh
                 residual = FloatingBaseResidual(tr.robot, stage.residual_bound)
                 results = solve_with_selected_rows(tr, x, [residual], threshold=RESIDUAL_THRESHOLD,
-                                                   method=method, progress=False, **opts)[1]
+                                                   method=method, **opts)[1]
         for result in results:
             done.append(StageSolve(stage, momenta, result, seed))
             if callback is not None:
@@ -411,8 +391,7 @@ def seed_costs(tr: Transcription, x0):
 def held_first(stage: Doorway, door: Doorway) -> bool:
     """Whether :func:`solve` tries ``stage`` with the boundary momenta held before it frees
     them: every stage but the first with the doorway's own obstacles at the knots only, where
-    with them held SCP never converged (300 iterations in each of three runs, 162 to 194 s;
-    free, 63 to 136 iterations; docs/scenes/atlas_door.md)."""
+    with them held SCP does not converge."""
     return not (stage.obstacles == door.obstacles and stage.between == 0)
 
 

@@ -526,7 +526,6 @@ def plan_stage(name: str, fixed_point: statics.FixedPoint | None = None, robot: 
     from ..trajopt.complementarity import solve_homotopy
 
     tr, x0 = stage(name, fixed_point, robot, scheduled)
-    options.setdefault("progress", False)
     plan = StagePlan(name, tr, None)
     if tr.unscheduled:
         homotopy = solve_homotopy(tr, x0, method=method, **options)

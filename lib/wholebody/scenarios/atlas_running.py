@@ -494,7 +494,7 @@ def plan(run: Running | str | None = None, robot: Robot | None = None, method: s
     from .. import trajopt
 
     tr, x0 = build(run, robot)
-    return tr, trajopt.solve(tr, x0, method=method, progress=False, **options)
+    return tr, trajopt.solve(tr, x0, method=method, **options)
 
 
 def within_torque_limits(tr: Transcription, x: np.ndarray, method: str = METHOD, **options):
@@ -505,6 +505,5 @@ def within_torque_limits(tr: Transcription, x: np.ndarray, method: str = METHOD,
     Returns (the last result, every solve's result)."""
     from ..trajopt.torques import solve_within_limits
 
-    result, _, results = solve_within_limits(tr, x, threshold=TORQUE_THRESHOLD, method=method, progress=False,
-                                             **options)
+    result, _, results = solve_within_limits(tr, x, threshold=TORQUE_THRESHOLD, method=method, **options)
     return result, results

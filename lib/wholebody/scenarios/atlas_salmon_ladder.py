@@ -252,7 +252,6 @@ def plan(fixed_point=None, robot: Robot | None = None, torque_limits: bool = Fal
     from .atlas_monkey_bars import StagePlan
 
     tr, x0 = hop(fixed_point, robot)
-    options.setdefault("progress", False)
     result = solve(tr, x0, method=method, **options)
     out = StagePlan("hop", tr, result, [("the paper's problem", result)])
     if residual_bound is not None and result.success and not result.interrupted:

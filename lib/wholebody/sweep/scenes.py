@@ -59,10 +59,26 @@ class Outcome:
 
 @dataclass(frozen=True)
 class SweepScene:
+    """A scene a sweep plans: its parameters, the function that plans one set of them
+    (``plan(params, time_limit=None)``), and the one that says what a default of None stands
+    for (``defaults(params)``: the scene's own values, so that every record has them)."""
+
     name: str
     about: str
     parameters: tuple[Parameter, ...]
-    plan: Callable[[dict], Outcome]
+    planner: Callable[..., Outcome]
+    defaults: Callable[[dict], dict]
+
+    def plan(self, params: dict, time_limit: float | None = None) -> Outcome:
+        return self.planner(params, time_limit)
+
+    def resolve(self, params: dict) -> dict:
+        """Every parameter with the value it is planned with (None replaced by the scene's own);
+        ``params`` as given where that cannot be said (an invalid value)."""
+        try:
+            return dict(params) | self.defaults(params)
+        except Exception:       # noqa: BLE001 - a record keeps what was asked
+            return dict(params)
 
     def names(self) -> list[str]:
         return [p.name for p in self.parameters]
@@ -85,21 +101,20 @@ SOLVER_PARAMETERS = (
 )
 
 
-def _solved(params: dict, used: dict, robot, tr, x0, certify) -> Outcome:
-    """The Outcome of solving ``tr`` from x0 with the sweep's solver parameters;
-    ``certify(tr, traj)`` is the scene's certificate."""
+def _solved(params: dict, used: dict, robot, tr, x0, certify, time_limit) -> Outcome:
+    """The Outcome of solving ``tr`` from x0 with the sweep's solver parameters, the solve
+    stopped at ``time_limit`` [s]; ``certify(tr, traj)`` is the scene's certificate."""
     from .. import trajopt
 
     options = {} if params["max_iterations"] is None else {"max_iterations": params["max_iterations"]}
-    result = trajopt.solve(tr, x0, method=params["method"], progress=False, **options)
+    result = trajopt.solve(tr, x0, method=params["method"], progress=False, time_limit=time_limit,
+                           **options)
     traj = tr.trajectory(result.x)
     return Outcome(used, robot, tr, result, traj, certify(tr, traj))
 
 
-def plan_littledog(params: dict) -> Outcome:
-    """A LittleDog gait (:mod:`wholebody.scenarios.littledog_gaits`) at the sweep's speed,
-    stride, knots and friction."""
-    from ..robot import load_robot
+def _gait(params: dict):
+    """The LittleDog gait of the sweep's parameters."""
     from ..scenarios import littledog_gaits as LG
 
     gait = LG.GAITS[params["gait"]]
@@ -112,23 +127,49 @@ def plan_littledog(params: dict) -> Outcome:
             raise SweepError(f"knots = {knots}: the {gait.name} table refines by whole factors only; "
                              f"knots: {valid}, ...")
         gait = LG.refine(gait, int(factor))
+    return gait
+
+
+def littledog_defaults(params: dict) -> dict:
+    gait = _gait(params)
+    return {"speed": gait.speed, "stride": gait.stride, "knots": gait.num_knots}
+
+
+def plan_littledog(params: dict, time_limit: float | None = None) -> Outcome:
+    """A LittleDog gait (:mod:`wholebody.scenarios.littledog_gaits`) at the sweep's speed,
+    stride, knots and friction."""
+    from ..robot import load_robot
+    from ..scenarios import littledog_gaits as LG
+
+    gait = _gait(params)
     robot = load_robot("littledog")
     tr, x0 = LG.build(gait, robot, mu=params["mu"])
-    used = params | {"speed": gait.speed, "stride": gait.stride, "knots": gait.num_knots}
-    return _solved(params, used, robot, tr, x0, lambda tr, traj: LG.certificate(tr, traj, gait))
+    return _solved(params, params | littledog_defaults(params), robot, tr, x0,
+                   lambda tr, traj: LG.certificate(tr, traj, gait), time_limit)
 
 
-def plan_atlas_running(params: dict) -> Outcome:
+def _running(params: dict):
+    from ..scenarios import atlas_running as AR
+
+    return AR.Running(**{k: params[k] for k in ("speed", "stride", "between") if params[k] is not None}
+                      | ({} if params["knots"] is None else {"num_knots": params["knots"]}))
+
+
+def atlas_running_defaults(params: dict) -> dict:
+    run = _running(params)
+    return {"speed": run.speed, "stride": run.stride, "knots": run.num_knots, "between": run.between}
+
+
+def plan_atlas_running(params: dict, time_limit: float | None = None) -> Outcome:
     """Atlas's periodic running half stride (:mod:`wholebody.scenarios.atlas_running`)."""
     from ..robot import load_robot
     from ..scenarios import atlas_running as AR
 
-    run = AR.Running(**{k: params[k] for k in ("speed", "stride", "between") if params[k] is not None}
-                     | ({} if params["knots"] is None else {"num_knots": params["knots"]}))
+    run = _running(params)
     robot = load_robot("atlas")
     tr, x0 = AR.build(run, robot)
-    used = params | {"speed": run.speed, "stride": run.stride, "knots": run.num_knots, "between": run.between}
-    return _solved(params, used, robot, tr, x0, lambda tr, traj: AR.certificate(tr, traj, run))
+    return _solved(params, params | atlas_running_defaults(params), robot, tr, x0,
+                   lambda tr, traj: AR.certificate(tr, traj, run), time_limit)
 
 
 def _gait_names() -> tuple:
@@ -145,14 +186,14 @@ SCENES = {
          Parameter("stride", float, None, "stride length [m] (None: the gait's)"),
          Parameter("knots", int, None, "N, a whole refinement of the gait's table (None: the gait's)"),
          Parameter("mu", float, 1.0, "friction coefficient"))
-        + SOLVER_PARAMETERS, plan_littledog),
+        + SOLVER_PARAMETERS, plan_littledog, littledog_defaults),
     "atlas_running": SweepScene(
         "atlas_running", "Atlas's periodic running half stride of Fig. 3",
         (Parameter("speed", float, None, "forward speed [m/s] (None: 2)"),
          Parameter("stride", float, None, "full stride length [m] (None: 2)"),
          Parameter("knots", int, None, "N (None: the paper's 20)"),
          Parameter("between", int, None, "collision configurations per knot interval (None: 3)"))
-        + SOLVER_PARAMETERS, plan_atlas_running),
+        + SOLVER_PARAMETERS, plan_atlas_running, atlas_running_defaults),
 }
 
 

@@ -92,7 +92,7 @@ class Complementarity(ConstraintSet):
             fcols = ix["F"][:, 3 * j:3 * j + 3]
             phi = plane.gap(pos[ks, j], problem.radius[j])                   # (R,)
             lam = F[ks, j] @ n                                               # (R,)
-            dphi = np.einsum("i,rik->rk", n, jp[ks, j])                     # (R, nq)
+            dphi = None if jp is None else np.einsum("i,rik->rk", n, jp[ks, j])     # (R, nq), or no Jacobian
             rows.block("complementarity: gap", phi[:, None], lambda dphi=dphi, ks=ks: [
                 (ix["q"][ks], dphi[:, None])], inequality=True)
             rows.block("complementarity: gap x force", (eps - phi * lam)[:, None],
@@ -103,8 +103,8 @@ class Complementarity(ConstraintSet):
                 step = (pos[held + 1, j] - pos[held, j]) @ t.T               # (S, 2)
                 lam1 = F[held + 1, j] @ n                                    # (S,)
                 slide = lam1[:, None] * step                                 # (S, 2)
-                ja = np.einsum("ti,rik->rtk", t, jp[held + 1, j])            # (S, 2, nq)
-                jb = np.einsum("ti,rik->rtk", t, jp[held, j])
+                ja = None if jp is None else np.einsum("ti,rik->rtk", t, jp[held + 1, j])    # (S, 2, nq)
+                jb = None if jp is None else np.einsum("ti,rik->rtk", t, jp[held, j])
                 for sign in (1.0, -1.0):
                     rows.block("complementarity: sliding x force", eps - sign * slide,
                                lambda sign=sign, held=held, ja=ja, jb=jb, lam1=lam1, step=step: [
@@ -141,7 +141,7 @@ class HomotopyResult:
         return int(sum(stage["iterations"] for stage in self.stages))
 
 
-def solve_homotopy(problem, x0, epsilons=DEFAULT_EPSILONS, method: str = "scp", progress=False,
+def solve_homotopy(problem, x0, epsilons=DEFAULT_EPSILONS, method: str = "scp", progress="auto",
                    **options) -> HomotopyResult:
     """Solve ``problem`` with the complementarity tolerance set to each of ``epsilons`` in turn
     (decreasing, the last usually 0), each solve starting from the previous one's solution;

@@ -69,32 +69,57 @@ def check_options(options: dict) -> None:
         raise SolverError(f"max_iterations must be an integer >= 0, got {limit!r}")
 
 
-def solve(problem, x0, method: str = "scp", progress="auto", **options):
+def check_time_limit(time_limit) -> float | None:
+    """``time_limit`` [s] as a float > 0, or None (no limit)."""
+    if time_limit is None:
+        return None
+    if isinstance(time_limit, bool) or not isinstance(time_limit, int | float) or not time_limit > 0 \
+            or not np.isfinite(time_limit):
+        raise SolverError(f"time_limit must be a number of seconds > 0 or None, got {time_limit!r}")
+    return float(time_limit)
+
+
+TIMED_OUT = "time limit reached"
+
+
+def solve(problem, x0, method: str = "scp", progress="auto", time_limit: float | None = None, **options):
     """Solve a :class:`~wholebody.trajopt.transcription.Transcription` from x0 with a solver
     of :data:`SOLVERS` ("scp", the default; "ipopt"; "slsqp" for small problems).
 
     ``progress``: "auto" (a live line in a notebook, and a start and an end line on stderr
     elsewhere when it is a terminal), True (a live line), False, or a callable that receives each
-    iteration's history entry. ``options`` go to the solver. Ctrl-C stops the solve at the end
-    of the current iteration: the result then holds the last accepted iterate, with
-    ``interrupted`` set."""
+    iteration's history entry. ``time_limit`` [s]: the solve stops at the end of the iteration
+    that passes it, with the last accepted iterate (the message says "time limit reached").
+    ``options`` go to the solver. Ctrl-C stops the solve at the end of the current iteration:
+    the result then holds the last accepted iterate, with ``interrupted`` set."""
+    import time
+
     from .interrupt import stop_on_interrupt
     from .progress import make_progress
 
     solver = get_solver(method)
     x0 = check_start(problem, x0)
     check_options(options)
+    time_limit = check_time_limit(time_limit)
     if solver.max_variables is not None and problem.n > solver.max_variables:
         raise SolverError(f"solver {method!r} handles at most {solver.max_variables} variables in practical "
                           f"time (it is dense: about 40 s an iteration at 1,343); this problem has "
                           f"{problem.n}. Use 'scp' or 'ipopt'.")
     callback, line = make_progress(progress, method, problem)
+    deadline = None if time_limit is None else time.perf_counter() + time_limit
+
+    def over_time() -> bool:
+        return deadline is not None and time.perf_counter() > deadline
+
     with stop_on_interrupt() as stop:
-        result = solver.load()(problem, x0, callback=callback, should_stop=stop, **options)
+        result = solver.load()(problem, x0, callback=callback, should_stop=lambda: stop() or over_time(),
+                               **options)
     result.interrupted = stop.requested
     if result.interrupted:
         result.converged = False
         result.message = f"interrupted by the user after {result.iterations} iterations"
+    elif over_time() and not result.converged:
+        result.message = f"{TIMED_OUT} ({time_limit:g} s) after {result.iterations} iterations"
     result.cost_terms = problem.cost_terms(result.x)
     if not result.success:
         tolerance = options.get("tolerance", 1e-6)

@@ -1,0 +1,152 @@
+"""docs/benchmarks.md and the README's table of notebooks, written from the benchmarks'
+results (benchmarks/results/*.json):
+
+    python benchmarks/report.py            # write docs/benchmarks.md and the README's table
+    python benchmarks/report.py --check    # exit 1 when either is not what the results make
+
+Every measured number the project quotes lives on that page, with the machine it was
+measured on; tests/test_benchmarks_page.py checks that both are what this script writes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "benchmarks" / "results"
+PAGE = ROOT / "docs" / "benchmarks.md"
+README = ROOT / "README.md"
+TABLE_BEGIN, TABLE_END = "<!-- notebooks: written by benchmarks/report.py -->", "<!-- /notebooks -->"
+
+
+def load() -> dict:
+    """Every results file, by name (its stem)."""
+    return {path.stem: json.loads(path.read_text()) for path in sorted(RESULTS.glob("*.json"))}
+
+
+def _machine(m: dict) -> str:
+    return f"{m['cpu']}, {m['cores']} cores, {m['date']}; kernels {m['kernels']}"
+
+
+def _number(value, digits: int = 3) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, float):
+        return f"{value:.{digits}g}" if abs(value) < 1e4 else f"{value:,.0f}"
+    return f"{value:,}" if isinstance(value, int) else str(value)
+
+
+def _scenes(data: dict) -> list[str]:
+    rows = data["rows"]
+    machines = list(dict.fromkeys(_machine(r["machine"]) for r in rows))
+    lines = ["## Scenes", "",
+             "Each registered scene planned as `wholebody plan ROBOT --scene NAME` plans it, in a process "
+             "of its own (`python benchmarks/scenes.py --save`): the wall time of the whole command's work "
+             "(the problems built, every stage solved, the certificate), the solver's iterations summed "
+             "over every solve, the size of the last problem (a motion stitched from stages has none), "
+             "the certificate's whole-body floating-base residual (the largest over the knots), the "
+             "largest joint torque over its effort limit, the process's peak memory.", ""]
+    lines += [f"Measured on: {m}." for m in machines] + [""]
+    lines += ["| robot | scene | solver | knots | variables | constraints | solves | iterations | wall [s] | "
+              "feasible | converged | residual [m g] | torque / limit | certificate | peak memory [MB] |",
+              "|" + "---|" * 15]
+    for r in rows:
+        failed = "passes" if r["certificate_passed"] else "fails: " + ", ".join(r["failed_rows"])
+        lines.append(f"| {r['robot']} | {r['scene']} | {r['method']} | {r['knots']} | "
+                     f"{_number(r.get('variables'))} | {_number(r.get('constraints'))} | {r['solves']} | "
+                     f"{r['iterations']} | {r['wall_s']:.1f} | {'yes' if r['feasible'] else 'no'} | "
+                     f"{'yes' if r['converged'] else 'no'} | {r['residual_mg']:.3f} | "
+                     f"{_number(r.get('torque_ratio'), 3)} | {failed} | {r['peak_memory_mb']:.0f} |")
+    return lines + [""]
+
+
+def _commands(data: dict) -> list[str]:
+    lines = ["## Commands", "",
+             "Whole commands on a clean clone, timed by `python benchmarks/timed.py NAME -- COMMAND`.", "",
+             "| command | wall | machine | note |", "|---|---|---|---|"]
+    for r in data["rows"]:
+        minutes, seconds = divmod(round(r["wall_s"]), 60)
+        lines.append(f"| `{r['command']}` | {minutes} min {seconds:02d} s | {_machine(r['machine'])} | "
+                     f"{r.get('note', '')} |")
+    return lines + [""]
+
+
+def _duration(seconds) -> str:
+    if seconds is None:
+        return "-"
+    minutes = round(seconds / 60)
+    return f"{seconds:.0f} s" if seconds < 90 else f"{minutes} min"
+
+
+def _notebooks(data: dict) -> list[str]:
+    from wholebody.figures import NOTEBOOKS
+
+    rows = data["rows"]
+    machines = list(dict.fromkeys(_machine(r["machine"]) for r in rows.values()))
+    lines = ["## Notebooks", "",
+             "Each notebook as `./run figures --record` runs it (the monkey bars: the whole sequence).",
+             ""] + [f"Measured on: {m}." for m in machines] + [""]
+    lines += ["| notebook | wall |", "|---|---|"]
+    lines += [f"| `{nb.notebook}` | {_duration(rows.get(nb.name, {}).get('seconds'))} |" for nb in NOTEBOOKS]
+    return lines + [""]
+
+
+def notebook_table(results: dict) -> str:
+    """The README's table: each notebook, what it teaches, the paper's figure, how long it runs."""
+    from wholebody.figures import NOTEBOOKS
+
+    times = results.get("notebooks", {}).get("rows", {})
+    lines = [TABLE_BEGIN, "| notebook | what it teaches | paper | runs in |", "|---|---|---|---|"]
+    for nb in NOTEBOOKS:
+        seconds = times.get(nb.name, {}).get("seconds")
+        lines.append(f"| [{nb.notebook.removesuffix('.ipynb')}](notebooks/{nb.notebook}) | {nb.about} | "
+                     f"{nb.paper or '-'} | {_duration(seconds)} |")
+    return "\n".join(lines + [TABLE_END])
+
+
+def readme(text: str, results: dict) -> str:
+    """The README with its table of notebooks rewritten from the results."""
+    if TABLE_BEGIN not in text or TABLE_END not in text:
+        raise SystemExit(f"README.md has no table markers ({TABLE_BEGIN} ... {TABLE_END})")
+    head, rest = text.split(TABLE_BEGIN, 1)
+    return head + notebook_table(results) + rest.split(TABLE_END, 1)[1]
+
+
+SECTIONS = {"scenes": _scenes, "notebooks": _notebooks, "commands": _commands}
+
+
+def render(results: dict) -> str:
+    """The page's text from the results."""
+    lines = ["# Benchmarks", "",
+             "Measured numbers of the planner, written by `./run bench --report` (`benchmarks/report.py`) "
+             "from `benchmarks/results/*.json`; do not edit by hand. Times are wall-clock seconds on the "
+             "machine named with each table: compare them only side by side, in one run on one machine.",
+             ""]
+    for name, section in SECTIONS.items():
+        if name in results:
+            lines += section(results[name])
+    return "\n".join(lines).rstrip() + "\n"
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--check", action="store_true", help="compare the page with what the results make")
+    args = parser.parse_args()
+    results = load()
+    wanted = {PAGE: render(results), README: readme(README.read_text(), results)}
+    if args.check:
+        stale = [path.name for path, text in wanted.items() if not path.is_file() or path.read_text() != text]
+        print(f"{', '.join(stale)} not what the results make: run ./run bench --report" if stale else
+              "docs/benchmarks.md and the README's table are up to date")
+        return 1 if stale else 0
+    for path, text in wanted.items():
+        path.write_text(text)
+        print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
