@@ -45,12 +45,14 @@ import numpy as np
 from plan_record import plan_record, print_record
 
 import wholebody
-from wholebody import trajopt
+from wholebody import scenes, trajopt
 from wholebody.scenarios import atlas_door as AD
 from wholebody.scenarios import atlas_monkey_bars as MB
 from wholebody.scenarios import atlas_running as AR
 from wholebody.scenarios import atlas_salmon_ladder as SL
 from wholebody.trajopt import complementarity as C
+from wholebody.trajopt.solvers import SOLVERS
+from wholebody.trajopt.torques import WITHIN_LIMITS
 
 
 def closest_pair(tr, x) -> float:
@@ -98,7 +100,8 @@ def run(scene: AR.Running, method: str, robot, save: Path | None, ipopt_iteratio
         plain = AR.certificate(tr, tr.trajectory(result.x), scene)
         residual = plain.value("inverse dynamics floating-base residual")
         first = f"{result.iterations} it, {result.time_s:.1f} s, residual {residual:.3f} m g"
-        result, solves = AR.within_torque_limits(tr, result.x, method, max_iterations=limit)
+        log = AR.within_torque_limits(tr, result.x, method, max_iterations=limit)
+        result, solves = log.result, log.results
         extra["torque_solves"] = [{"iterations": r.iterations, "solve_s": r.time_s, "status": r.status()}
                                   for r in solves]
         began += f"; then within the torque limits from its plan ({first})"
@@ -121,13 +124,6 @@ def _iteration_limit(method: str, ipopt_iterations: int) -> int:
     return ipopt_iterations if method == "ipopt" else 300
 
 
-def _stage_line(done: AD.StageSolve, door: AD.Doorway) -> None:
-    """A line as each solve of the doorway's continuation ends."""
-    r = done.result
-    print(f"  {AD.describe(done.stage, door)}, momenta {done.momenta}: {done.status()}, {r.iterations} it, "
-          f"{r.time_s:.1f} s", flush=True)
-
-
 def run_door(door: AD.Doorway, robot, save: Path | None, methods=("scp", "ipopt"),
              ipopt_iterations: int = 2000) -> dict:
     """The doorway by the continuation (``atlas_door.solve``) of each of ``methods`` from the
@@ -137,8 +133,9 @@ def run_door(door: AD.Doorway, robot, save: Path | None, methods=("scp", "ipopt"
     records = {}
     for method in methods:
         limit = _iteration_limit(method, ipopt_iterations)
-        tr, result, done = AD.solve(stride, stride_result.x, door, robot, method=method,
-                                    callback=lambda d: _stage_line(d, door), max_iterations=limit)
+        done = AD.solve(stride, stride_result.x, door, robot, method=method,
+                        callback=lambda record: print("  " + record.line(), flush=True), max_iterations=limit)
+        tr, result = done.problem, done.result
         traj = tr.trajectory(result.x)
         report = AD.certificate(tr, traj, door)
         if save is not None:
@@ -146,12 +143,11 @@ def run_door(door: AD.Doorway, robot, save: Path | None, methods=("scp", "ipopt"
         lowest, _ = AD.head_under_beam(robot, traj, door)
         out = plan_record(robot, method, result, traj, report, min_distance_m=closest_pair(tr, result.x),
                           head_lowest_under_beam_m=lowest,
-                          stages=[{"stage": AD.describe(d.stage, door), "momenta": d.momenta,
-                                   "converged": d.result.converged, "seed_tolerance": d.seed_tolerance,
-                                   "solve_s": d.result.time_s,
+                          stages=[{"stage": AD.describe(d.notes["stage"], door),
+                                   "momenta": d.notes["momenta"], "converged": d.result.converged,
+                                   "seed_tolerance": d.notes["seed_tolerance"], "solve_s": d.result.time_s,
                                    "iterations": d.result.iterations} for d in done])
-        out["solve_s"] = sum(d.result.time_s for d in done)
-        out["iterations"] = sum(d.result.iterations for d in done)
+        out["solve_s"], out["iterations"] = done.time_s, done.iterations
         print_record("door", out, result, report, f"closest pair {out['min_distance_m']:.4f} m  "
                      f"head under the beam {lowest:.3f} m  ")
         records[method] = out
@@ -172,7 +168,7 @@ def run_monkey_bars(names, robot, save: Path | None) -> dict:
     for label, name, scheduled in runs:
         plan = MB.plan_stage(name, fp, robot, scheduled=scheduled)
         traj, report = plan.trajectory(), plan.certificate()
-        paper = [r for what, r in plan.solves if what != "within the torque limits"]
+        paper = [r.result for r in plan if r.name != WITHIN_LIMITS]
         extra = {"paper_s": sum(r.time_s for r in paper),
                  "paper_iterations": sum(r.iterations for r in paper),
                  "paper_converged": bool(paper[-1].success and paper[-1].converged)}
@@ -209,9 +205,9 @@ def run_salmon_ladder(robot, save: Path | None) -> dict:
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--scene", choices=sorted(AR.SCENES | AD.SCENES | MB.SCENES | SL.SCENES),
-                        default="running")
-    parser.add_argument("--method", choices=["scp", "ipopt"], help="only this solver (default: both)")
+    parser.add_argument("--scene", choices=scenes.names("atlas"), default="running")
+    parser.add_argument("--method", choices=[m for m in SOLVERS if m != "slsqp"],
+                        help="only this solver (default: both; SLSQP is for small problems)")
     parser.add_argument("--ipopt-iterations", type=int, default=2000, help="IPOPT's iteration limit")
     parser.add_argument("--knots", type=int, nargs="+", default=[AR.REFERENCE_KNOTS],
                         help="the running scene at each of these N (a row each: running, running_N40, ...)")
@@ -244,10 +240,10 @@ def main():
     if args.save:
         args.save.mkdir(parents=True, exist_ok=True)
     robot = wholebody.load_robot("atlas")
-    if args.scene in SL.SCENES:
+    if args.scene == "salmon_ladder":
         print(json.dumps({"scenes": run_salmon_ladder(robot, args.save)}))
         return
-    if args.scene in MB.SCENES:
+    if args.scene in ("monkey_bars", "monkey_bars_landing"):
         names = MB.STAGES if args.scene == "monkey_bars" else ("landing",)
         print(json.dumps({"scenes": run_monkey_bars(names, robot, args.save)}))
         return

@@ -20,14 +20,15 @@ from machine import RESULTS, save, where  # noqa: E402
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0],
+                                     usage="timed.py NAME [--note TEXT] -- COMMAND [ARGS...]")
     parser.add_argument("name", help="the row's name")
     parser.add_argument("--note", default="", help="what to say beside the time")
-    parser.add_argument("command", nargs=argparse.REMAINDER, help="-- COMMAND [ARGS...]")
-    args = parser.parse_args()
-    command = args.command[1:] if args.command[:1] == ["--"] else args.command
-    if not command:
+    argv = sys.argv[1:]
+    if "--" not in argv or argv.index("--") == len(argv) - 1:
         parser.error("give the command after --")
+    split = argv.index("--")
+    args, command = parser.parse_args(argv[:split]), argv[split + 1:]
     started = time.perf_counter()
     status = subprocess.call(command)
     wall = time.perf_counter() - started

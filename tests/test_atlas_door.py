@@ -8,6 +8,8 @@ import pytest
 from wholebody.collision import CollisionModel, WorldBox
 from wholebody.scenarios import atlas_door as AD
 from wholebody.scenarios import atlas_running as AR
+from wholebody.trajopt import solvers
+from wholebody.trajopt.stages import StageRecord
 
 
 @pytest.fixture(scope="module")
@@ -101,7 +103,6 @@ def test_a_stage_that_fails_with_the_momenta_held_is_solved_free_then_pulled_bac
     SEED_TOLERANCE with no optimality test; the last stage's solves get the caller's options."""
     from types import SimpleNamespace
 
-    from wholebody import trajopt
     from wholebody.trajopt.sets import InterpolatedCollision
 
     str_tr, str_x = stride
@@ -118,18 +119,20 @@ def test_a_stage_that_fails_with_the_momenta_held_is_solved_free_then_pulled_bac
         calls.append((bool(np.all(np.isfinite(lower))), lower.copy(), is_last, options))
         solved = np.array(x, float)
         solved[tr.layout.idx["k"][0]] += 1.0            # a free solution moves the first knot's H
-        return SimpleNamespace(converged=not first_of_last, x=solved)
+        return SimpleNamespace(converged=not first_of_last, x=solved, interrupted=False)
 
-    monkeypatch.setattr(trajopt, "solve", fake_solve)
-    tr, result, done = AD.solve(str_tr, str_x, door, atlas, max_iterations=50)
+    monkeypatch.setattr(solvers, "solve", fake_solve)
+    done = AD.solve(str_tr, str_x, door, atlas, max_iterations=50)
+    tr, result = done.problem, done.result
     m = AD.MOMENTUM_STAGES
-    given = {"method": "scp", "progress": False, "max_iterations": 50}
+    given = {"method": "scp", "max_iterations": 50}
     seed = {**given, "tolerance": AD.SEED_TOLERANCE, "optimality": np.inf}
     assert [c[3] for c in calls] == [seed] * (len(calls) - 2 - m) + [given] * (2 + m)
     assert len(calls) == len(stages) + 1 + 2 * m and result.converged
     pulled = [f"pulled back {i}/{m}" for i in range(1, m + 1)]
-    assert [d.momenta for d in done if d.stage == knots_only] == ["free"] + pulled
-    assert [d.momenta for d in done if d.stage == last] == ["held", "free"] + pulled
+    assert [d.notes["momenta"] for d in done if d.notes["stage"] == knots_only] == ["free"] + pulled
+    assert [d.notes["momenta"] for d in done if d.notes["stage"] == last] == ["held", "free"] + pulled
+    assert done[-1].name == AD.describe(last, door) + f" (boundary momenta {pulled[-1]})"
     assert [held for held, _, is_last, _ in calls if is_last] == [True, False] + [True] * m
     stride_momenta = AD.boundary_momenta(tr, tr.lower)
     pulled_back = np.array([c[1] for c in calls[-m:]])
@@ -198,11 +201,6 @@ def test_beam_reports_need_a_beam(atlas, stride):
         AD.head_under_beam(atlas, traj, walls_only)
 
 
-def test_plan_scene_refuses_an_unknown_scene():
-    with pytest.raises(AD.DoorError, match=r"unknown scene 'window'; door scenes: \['door'\]"):
-        AD.plan_scene("window")
-
-
 @pytest.mark.parametrize("bad", [0.0, -1e-3, float("nan")])
 def test_bad_seed_tolerance(atlas, stride, bad):
     with pytest.raises(AD.DoorError, match=rf"seed_tolerance must be > 0 or None, got {bad}"):
@@ -217,10 +215,13 @@ def test_a_seeds_status_names_its_tolerance():
     def result(ok):
         return SimpleNamespace(converged=ok, success=ok, status=lambda: "the result's own status")
 
-    door = AD.Doorway()
-    assert AD.StageSolve(door, "held", result(True), 1e-4).status() == "seed, every set within 0.0001"
-    assert AD.StageSolve(door, "held", result(False), 1e-4).status() == "the result's own status"
-    assert AD.StageSolve(door, "held", result(True)).status() == "the result's own status"
+    def record(ok, tolerance=None):
+        notes = {"stage": AD.Doorway(), "momenta": "held", "seed_tolerance": tolerance}
+        return StageRecord("a stage", None, result(ok), notes)
+
+    assert record(True, 1e-4).status() == "seed, every set within 0.0001"
+    assert record(False, 1e-4).status() == "the result's own status"
+    assert record(True).status() == "the result's own status"
 
 
 def test_seeds_minimize_their_distance_from_their_start(atlas, stride, monkeypatch):
@@ -230,7 +231,6 @@ def test_seeds_minimize_their_distance_from_their_start(atlas, stride, monkeypat
     continuation the problem has the scene's terms again."""
     from types import SimpleNamespace
 
-    from wholebody import trajopt
     from wholebody.trajopt.scp import trust_scale
 
     seen = []
@@ -240,11 +240,11 @@ def test_seeds_minimize_their_distance_from_their_start(atlas, stride, monkeypat
         step = np.linspace(-1e-3, 1e-3, tr.n)
         seen.append((options.get("tolerance"), list(tr.costs.terms), tr.cost(x), tr.cost(x + step),
                      AD.SEED_DISTANCE * np.sum((step / trust_scale(tr)) ** 2)))
-        return SimpleNamespace(converged=True, x=x)
+        return SimpleNamespace(converged=True, x=x, interrupted=False)
 
-    monkeypatch.setattr(trajopt, "solve", fake_solve)
+    monkeypatch.setattr(solvers, "solve", fake_solve)
     door = AD.Doorway(residual_bound=None)
-    tr, _, _ = AD.solve(*stride, door, atlas)
+    tr = AD.solve(*stride, door, atlas).problem
     scene_terms = list(AD.build(*stride, door, atlas).costs.terms)
     assert "posture" in scene_terms and list(tr.costs.terms) == scene_terms
     seeds = [s for s in seen if s[0] == AD.SEED_TOLERANCE]
@@ -259,20 +259,19 @@ def test_without_seeds_every_solve_gets_the_callers_options(atlas, stride, monke
     """seed_tolerance=None: every stage solved as the caller asks, none as a seed."""
     from types import SimpleNamespace
 
-    from wholebody import trajopt
 
     options = []
 
     def fake_solve(tr, x, **kwargs):
         options.append(kwargs)
         terms.append(list(tr.costs.terms))
-        return SimpleNamespace(converged=True, x=np.array(x, float))
+        return SimpleNamespace(converged=True, x=np.array(x, float), interrupted=False)
 
     terms = []
-    monkeypatch.setattr(trajopt, "solve", fake_solve)
+    monkeypatch.setattr(solvers, "solve", fake_solve)
     door = AD.Doorway(residual_bound=None)
-    _, _, done = AD.solve(*stride, door, atlas, seed_tolerance=None, tolerance=1e-7)
-    assert options == [{"method": "scp", "progress": False, "tolerance": 1e-7}] * len(options)
+    done = AD.solve(*stride, door, atlas, seed_tolerance=None, tolerance=1e-7)
+    assert options == [{"method": "scp", "tolerance": 1e-7}] * len(options)
     assert AD.SEED_START not in {name for names in terms for name in names}     # the scene's costs
     assert len(options) == len(AD.stages(door)) + AD.MOMENTUM_STAGES     # the knots-only doorway pulled back
-    assert all(d.seed_tolerance is None for d in done)
+    assert all(d.notes["seed_tolerance"] is None for d in done)

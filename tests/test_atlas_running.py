@@ -117,16 +117,17 @@ def test_within_torque_limits_starts_with_the_torques_near_their_limits(atlas, m
 
     def stand_in(problem, x, **options):
         calls.append(options)
-        return SimpleNamespace(x=np.array(x, float), success=True, converged=True)
+        return SimpleNamespace(x=np.array(x, float), success=True, converged=True, interrupted=False)
 
     monkeypatch.setattr(solvers, "solve", stand_in)
-    result, results = AR.within_torque_limits(tr, x0, max_iterations=7)
+    log = AR.within_torque_limits(tr, x0, max_iterations=7)
     torques = [c for c in tr.sets if isinstance(c, JointTorqueLimits)]
-    assert len(torques) == 1 and len(results) == 1 and results[0] is result
+    assert len(torques) == 1 and len(log) == 1 and log.results == [log.result]
+    assert log[0].name == "within the torque limits" and log[0].notes["pairs"] == torques[0].pairs.sum()
     near = np.abs(torques[0].ratios(tr, x0)) >= AR.TORQUE_THRESHOLD
     np.testing.assert_array_equal(torques[0].pairs, near)
     assert 0 < near.sum() < near.size                   # some pairs near their limits, not all
-    assert calls == [{"method": AR.METHOD, "progress": False, "max_iterations": 7}]
+    assert calls == [{"method": AR.METHOD, "max_iterations": 7}]
 
 
 def test_joint_acceleration_cost_is_passed_on(atlas):

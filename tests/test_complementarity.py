@@ -53,8 +53,10 @@ def test_drop_landing_decides_its_contacts(littledog, landing):
     tr, homotopy = landing
     result = homotopy.result
     assert result.success and result.converged, result.message
-    assert [s["epsilon"] for s in homotopy.stages] == list(C.DEFAULT_EPSILONS)
-    assert all(s["success"] for s in homotopy.stages)
+    assert [r.notes["epsilon"] for r in homotopy] == list(C.DEFAULT_EPSILONS)
+    assert [r.name for r in homotopy] == [f"eps = {e:g}" for e in C.DEFAULT_EPSILONS]
+    assert all(r.result.success for r in homotopy)
+    assert homotopy[-1].notes["product"] == C.contact_report(tr, result.x).largest_product
     report = C.contact_report(tr, result.x)
     assert report.largest_product <= 1e-6                     # m x m g
     assert report.largest_sliding_product <= 1e-6
@@ -99,7 +101,8 @@ def test_scheduling_what_the_solver_chose_lands_in_the_same_place(littledog, lan
 @pytest.mark.parametrize("unscheduled, message", [
     ({"front_left_foot": (None, [1, 2])}, "unscheduled contact of 'front_left_foot' has no surface"),
     ({"front_left_foot": (Bar((0, 0, 0), (1, 0, 0), 0.01, GraspWrench(1.0, 1.0, 1.0)), [1])},
-     "an unscheduled contact is with a plane; 'front_left_foot' was given Bar 'bar'"),
+     "an unscheduled contact is with a surface a point may touch and leave \\(a plane\\); "
+     "'front_left_foot' was given the bar 'bar'"),
     ({"front_left_foot": (Plane(), [0, 1])}, r"scheduled in stance at knots \[0\]"),
     ({"front_left_foot": (Plane(), [])}, "must be a non-empty list of integers in 0..3"),
     ({"front_left_foot": (Plane(), [7])}, "must be a non-empty list of integers in 0..3"),

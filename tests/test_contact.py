@@ -29,7 +29,7 @@ def test_friction_cone():
     for e in cone.edges(4):
         assert cone.violation(e) < 1e-12 and e[2] > 0
     for bad in (0.0, -1.0, np.nan):
-        with pytest.raises(ContactModelError, match="friction coefficient mu must be > 0"):
+        with pytest.raises(ContactModelError, match="friction coefficient mu must be a finite number > 0"):
             FrictionCone((0, 0, 1), bad)
     with pytest.raises(ContactModelError, match="contact normal must be a finite non-zero"):
         FrictionCone((0, 0, 0), 1.0)

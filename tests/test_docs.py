@@ -41,7 +41,7 @@ def test_no_tracked_text_narrates_development_or_machines():
     for name in tracked():
         path = ROOT / name
         if (name in GENERATED or name.startswith("benchmarks/results/") or path.suffix not in TEXT
-                or not path.is_file()):
+                or not path.is_file() or name == "tests/test_docs.py"):     # its examples below
             continue
         for i, line in enumerate(readable(name).splitlines(), 1):
             if NARRATION.search(line):

@@ -11,10 +11,12 @@ import pytest
 from wholebody import kernels, paths
 
 # Two kernel choices this machine can run, both unlike the pinned ones: OpenBLAS's Sandybridge
-# kernels (AVX, no FMA) on two threads with numpy's SIMD loops cut to SSE4.2, and the processor's
-# own choice on two threads.
+# kernels (AVX, no FMA) on two threads with numpy's SIMD loops cut to SSE4.2 (every dispatch
+# target above it switched off: on a processor with AVX-512, X86_V4 stays on when only X86_V3 is
+# switched off), and the processor's own choice on two threads.
 OTHER_KERNELS = {
-    "sandybridge": {"OPENBLAS_CORETYPE": "Sandybridge", "NPY_DISABLE_CPU_FEATURES": "X86_V3 AVX2",
+    "sandybridge": {"OPENBLAS_CORETYPE": "Sandybridge",
+                    "NPY_DISABLE_CPU_FEATURES": "X86_V3 X86_V4 AVX512_ICL AVX512_SPR",
                     "OPENBLAS_NUM_THREADS": "2", "OMP_NUM_THREADS": "2"},
     "own": {"OPENBLAS_NUM_THREADS": "2", "OMP_NUM_THREADS": "2"},
 }
@@ -88,3 +90,14 @@ def test_the_bound_plans_the_same_under_two_kernel_choices(tmp_path):
     largest = max([np.abs(a.t - b.t).max(), np.abs(a.q - b.q).max(), np.abs(a.v - b.v).max()]
                   + [np.abs(a.forces[k] - b.forces[k]).max() for k in a.forces])
     assert largest <= 1e-6, largest
+
+
+def test_simd_level_reads_the_dispatch_targets_not_the_single_features():
+    """An AVX-512 processor with numpy's AVX-512 targets switched off: its single features
+    (AVX512F, AVX512_CLX, ...) still read True, and the loops in use are AVX2's."""
+    features = {"X86_V2": True, "X86_V3": True, "X86_V4": False, "AVX512F": True, "AVX512_CLX": True,
+                "AVX512_ICL": False, "AVX512_SPR": False}
+    targets = ["X86_V3", "X86_V4", "AVX512_ICL", "AVX512_SPR"]
+    assert kernels._simd_level(features, targets) == "AVX2"
+    assert kernels._simd_level(features | {"X86_V4": True}, targets) == "AVX-512"
+    assert kernels._simd_level({"SSE42": True, "X86_V3": False}, ["X86_V3"]) == "SSE4.2"

@@ -104,7 +104,7 @@ def test_animation_with_a_ghost_animates_both_robots(littledog, walking_plan):
     ({"controller": "lqr"}, "unknown controller 'lqr'; available: qp, pd"),
     ({"dt": 0.0}, "control step dt must be in (0, 0.01] s"),
     ({"dt": 0.05}, "control step dt must be in (0, 0.01] s"),
-    ({"mu": -1.0}, "friction coefficient mu must be > 0"),
+    ({"mu": -1.0}, "friction coefficient mu must be a finite number > 0"),
     ({"substeps": 0}, "substeps must be an integer >= 1"),
 ])
 def test_bad_replay_options(littledog, walking_plan, kwargs, message):

@@ -221,7 +221,7 @@ def test_transcription_bad_input(littledog):
         Transcription(littledog, 5, sched, (0.05, 0.01), (0.1, 0.2))
     with pytest.raises(TranscriptionError, match=r"cannot be reached with 4 steps"):
         Transcription(littledog, 5, sched, (0.01, 0.02), (1.0, 2.0))
-    with pytest.raises(ContactModelError, match="mu must be > 0"):
+    with pytest.raises(ContactModelError, match="mu must be a finite number > 0"):
         Transcription(littledog, 5, sched, (0.01, 0.05), (0.1, 0.2), mu=0.0)
     with pytest.raises(TranscriptionError, match="unknown contact point 'paw'"):
         Transcription(littledog, 5, ContactSchedule(["paw"] + FEET[1:], np.ones((4, 5), bool)),
@@ -536,7 +536,8 @@ def test_mirror_map_and_full_strides(littledog):
     posture stands on the mirrored footholds; two strides of a planned-looking half stride are
     four pieces joined at three seams."""
     from wholebody.scenarios import littledog_gaits as gaits
-    from wholebody.trajopt.gait import GaitError, Mirror, seam_jumps
+    from wholebody.trajectory import seam_jumps
+    from wholebody.trajopt.gait import GaitError, Mirror
 
     mirror = gaits.gait_mirror(littledog)
     rng = np.random.default_rng(3)
@@ -594,8 +595,8 @@ def test_trajectory_collision_sets_are_judged_in_metres(littledog):
     ({"num_knots": 1}, "num_knots must be >= 3"),
     ({"num_knots": 0}, "num_knots must be >= 3"),
     ({"num_knots": 21.5}, "num_knots must be an integer"),
-    ({"speed": 0.0}, "speed must be > 0"),
-    ({"stride": float("nan")}, "stride must be > 0"),
+    ({"speed": 0.0}, "speed must be a number > 0"),
+    ({"stride": float("nan")}, "stride must be a number > 0"),
     ({"stance": {"front_left_foot": (1, 11)}}, r"missing \['front_right_foot'"),
     ({"stance": {**{f: None for f in FEET}, "paw": (1, 2)}}, r"unknown \['paw'\]"),
     ({"stance": {**{f: None for f in FEET}, "front_left_foot": (11, 1)}}, "1 <= first <= last <= 21"),
@@ -620,7 +621,7 @@ def test_bad_start_and_friction_after_the_build(littledog):
     bad[tr.layout.idx["h"][0]] = np.inf
     with pytest.raises(NonFiniteError, match=r"x0 contains NaN or inf in the blocks \['F', 'h'\]"):
         trajopt.solve(tr, bad, method="ipopt")
-    with pytest.raises(ContactModelError, match="mu must be > 0, got -1"):
+    with pytest.raises(ContactModelError, match="mu must be a finite number > 0, got -1.0"):
         tr.mu = -1.0
     with pytest.raises(SolverError, match="max_iterations must be an integer >= 0"):
         trajopt.solve(tr, x0, max_iterations=-3)

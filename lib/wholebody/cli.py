@@ -18,20 +18,28 @@ iterate, marked interrupted).
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
+import tempfile
 import textwrap
 import time
 from pathlib import Path
 
-from . import paths, scenes
+from . import __version__, figures, paths, scenes
+from .collision import world_from_descriptions
 from .errors import WholeBodyError
+from .replay import CONTROLLERS, simulate
+from .trajectory import Trajectory, check_writable
+from .trajopt.gait import repeated
+from .trajopt.interrupt import stop_on_interrupt
+from .trajopt.solvers import SOLVERS
+from .verify import RESIDUAL_MEANING, verify_trajectory
+from .viz.meshcat_view import write_animation
 
 INTERRUPTED = 130       # the shell's status for a command ended by SIGINT
 
 
 def _figures(args) -> int:
-    from . import figures
-
     if args.list:
         for nb in figures.NOTEBOOKS:
             print(f"{nb.name:8s} {Path(nb.notebook).stem:36s} {nb.about}")
@@ -41,8 +49,6 @@ def _figures(args) -> int:
     selected = figures.select(args.only)
     paths.notebooks_dir()           # a checkout is needed: say so before anything runs
     if args.check:
-        import tempfile
-
         with tempfile.TemporaryDirectory(prefix="wholebody-check-") as scratch:
             status = _run_figures(selected, Path(scratch), save=False)
             if status:
@@ -54,8 +60,6 @@ def _figures(args) -> int:
 
 
 def _report_differences(rows) -> int:
-    from . import figures
-
     print(f"\nregenerated against committed (same: at most {100 * figures.PIXEL_FRACTION:g} % of pixels "
           f"moved by more than {figures.PIXEL_DIFFERENCE}, plans within {figures.PLAN_DIFFERENCE:g}):")
     for row in rows:
@@ -67,8 +71,6 @@ def _report_differences(rows) -> int:
 
 
 def _run_figures(selected, out: Path, save: bool, record: bool = False) -> int:
-    from . import figures
-
     if out.exists() and not out.is_dir():
         raise WholeBodyError(f"--out {out}: a file, not a directory")
     out.mkdir(parents=True, exist_ok=True)
@@ -93,9 +95,6 @@ def _run_figures(selected, out: Path, save: bool, record: bool = False) -> int:
 # ------------------------------------------------------------------------------------ plan
 
 def _plan(args) -> int:
-    from .trajectory import check_writable
-    from .trajopt.interrupt import stop_on_interrupt
-
     if args.max_iterations is not None and args.max_iterations < 0:
         raise WholeBodyError(f"--max-iterations must be >= 0, got {args.max_iterations}")
     scene = scenes.scene(args.robot, args.scene)
@@ -128,8 +127,6 @@ def _plan(args) -> int:
 
 
 def _print_certificate(report) -> None:
-    from .verify import RESIDUAL_MEANING
-
     print("\nplan certificate (recomputed from the saved trajectory):\n" + report.table())
     row = report.row("inverse dynamics floating-base residual")
     verdict = ("within" if row.passed else "ABOVE") + f" the threshold of {row.threshold:g} m g"
@@ -141,9 +138,6 @@ def _print_certificate(report) -> None:
 def _load_played(args):
     """The plan of ``args.trajectory``, its robot, and the motion to play: ``args.cycles``
     strides of a plan that repeats (as its file says), or the plan itself."""
-    from .trajectory import Trajectory
-    from .trajopt.gait import repeated
-
     if args.slow <= 0:
         raise WholeBodyError(f"--slow must be > 0 (1 is real time, 4 four times slower), got {args.slow}")
     if args.cycles < 1:
@@ -163,16 +157,10 @@ def _speed(slow: float) -> str:
 
 
 def _world(traj) -> list:
-    from .collision import world_from_descriptions
-
     return world_from_descriptions(traj.scene.world)
 
 
 def _replay(args) -> int:
-    from .replay import simulate
-    from .trajectory import check_writable
-    from .viz.meshcat_view import write_animation
-
     out = check_writable(args.html or Path(args.trajectory).with_suffix(".replay.html"))
     traj, robot, played = _load_played(args)
     period = (played.t[-1] - played.t[0]) / args.cycles
@@ -187,10 +175,6 @@ def _replay(args) -> int:
 
 
 def _show(args) -> int:
-    from .trajectory import check_writable
-    from .verify import verify_trajectory
-    from .viz.meshcat_view import write_animation
-
     out = check_writable(args.html or Path(args.trajectory).with_suffix(".html"))
     traj, robot, played = _load_played(args)
     about = f"{traj.robot} {traj.scene.name}".strip()
@@ -208,8 +192,6 @@ def _show(args) -> int:
 
 def _needs(extra: str, module: str):
     """Import an optional dependency of a command, or say which extra installs it."""
-    import importlib
-
     try:
         return importlib.import_module(module, __package__)
     except ModuleNotFoundError as err:
@@ -309,8 +291,6 @@ def _homework_release(args) -> int:
 
 
 def _homework_grade(args) -> int:
-    from .trajectory import check_writable
-
     homework = _needs("homework", ".homework")
     out = check_writable(args.out if args.out else Path(args.folder) / "grades.csv")
     table = homework.grade(args.folder, args.assignment, out, timeout=args.timeout,
@@ -336,13 +316,19 @@ def _scene_help() -> str:
 
 
 def _parser() -> argparse.ArgumentParser:
-    from . import __version__
-    from .trajopt.solvers import SOLVERS
-
     parser = argparse.ArgumentParser(prog="wholebody", description="Whole-body motion planning "
                                      "with centroidal dynamics and full kinematics.")
     parser.add_argument("--version", action="version", version=f"wholebody {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
+    _plan_parser(sub)
+    _show_and_replay_parsers(sub)
+    _figures_parser(sub)
+    _sweep_parser(sub)
+    _homework_parser(sub)
+    return parser
+
+
+def _plan_parser(sub) -> None:
     plan = sub.add_parser("plan", help="plan a scene; prints the solves and the certificate, writes the plan",
                           formatter_class=argparse.RawDescriptionHelpFormatter,
                           description=textwrap.fill(
@@ -359,6 +345,9 @@ def _parser() -> argparse.ArgumentParser:
     plan.add_argument("--max-iterations", type=int,
                       help="solver iteration limit >= 0 (default: the solver's)")
     plan.set_defaults(run=_plan)
+
+
+def _show_and_replay_parsers(sub) -> None:
     for name, run, about, html in (
             ("show", _show, "print a plan's certificate and write it as a meshcat HTML animation, with "
                             "its world", ".html"),
@@ -377,11 +366,12 @@ def _parser() -> argparse.ArgumentParser:
         cmd.add_argument("--slow", type=float, default=1.0, help="slow-motion factor (default 1: real time)")
         cmd.set_defaults(run=run)
         if name == "replay":
-            from .replay import CONTROLLERS
-
             cmd.add_argument("--controller", choices=CONTROLLERS, default="qp",
                              help="qp: whole-body QP (default); pd: joint PD plus inverse-dynamics "
                                   "feedforward")
+
+
+def _figures_parser(sub) -> None:
     fig = sub.add_parser("figures", help="regenerate the figures by executing their notebooks (a checkout)")
     fig.add_argument("--only", metavar="NAME", help="one notebook (a name, a notebook stem or its number, "
                                                     "see --list) or one output file")
@@ -395,6 +385,9 @@ def _parser() -> argparse.ArgumentParser:
                      help="record each notebook's time in benchmarks/results/notebooks.json "
                           "(for docs/benchmarks.md)")
     fig.set_defaults(run=_figures)
+
+
+def _sweep_parser(sub) -> None:
     swp = sub.add_parser("sweep", help="plan a grid of parameters on Dask, one task per plan, resumable",
                          description="Plan every parameter set of a sweep spec (TOML or JSON: scene, grid, "
                                      "points, fixed) on a Dask cluster: a local one sized to the machine, "
@@ -416,8 +409,6 @@ def _parser() -> argparse.ArgumentParser:
     swp.add_argument("--workers", type=int, help="the local cluster's worker processes (default: the cores)")
     swp.add_argument("--scenes", action="store_true", help="list the sweep scenes and their parameters")
     swp.set_defaults(run=_sweep)
-    _homework_parser(sub)
-    return parser
 
 
 def main(argv=None) -> int:

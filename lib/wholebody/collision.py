@@ -44,6 +44,7 @@ from itertools import combinations
 
 import numpy as np
 
+from . import knot_kinematics
 from ._dart import dart
 from .errors import UnknownNameError, WholeBodyError
 from .robot import Robot
@@ -263,33 +264,52 @@ class CollisionModel:
                  only_between=None):
         self.robot = robot
         self.world = list(world)
-        sk = robot.skeleton
         self._detector = dart.collision.DARTCollisionDetector()
         self._option = dart.collision.DistanceOption(True, -1e3)
         self._result = dart.collision.DistanceResult()
+        ignored = self._ignored_pairs(ignore_pairs, touching or {}, only_between)
+        self._robot_shapes()
+        self._world_shapes()
+        self._frames_by_name = {}       # the first frame of each name, robot shapes first
+        for frame in list(self.nodes) + self.world_frames:
+            self._frames_by_name.setdefault(frame.getName(), frame)
+        self._pairs(self._nearby_bodies(adjacent_depth), ignored, only_between)
+        self._groups: dict[tuple, object] = {}
+        self._cache: OrderedDict[bytes, tuple] = OrderedDict()
+        self._near_bounds: dict[bytes, tuple] = {}      # the last near()'s bounds, see near()
+        # the shapes' names and kinds, asked of DART once (each call costs microseconds)
+        self._node_names = [n.getName() for n in self.nodes]
+        self._node_kinds = [n.getShape().getType() for n in self.nodes]
+        self._world_names = [f.getName() for f in self.world_frames]
+        self._world_kinds = [f.getShape().getType() for f in self.world_frames]
+
+    def _ignored_pairs(self, ignore_pairs, touching: dict, only_between) -> set[frozenset]:
+        """The pairs of names never checked (the model's, ``ignore_pairs``, each world shape with
+        the bodies ``touching`` it), every name checked first."""
+        robot = self.robot
         names = set(robot.body_names) | {w.name for w in self.world}
         ignore_pairs = list(robot.collision_ignore) + list(ignore_pairs)
         for a, b in ignore_pairs:
             for n in (a, b):
                 if n not in names:
                     raise UnknownNameError("body or world box", n, names)
-        touching = touching or {}
         for wname, bodies in touching.items():
             if wname not in {w.name for w in self.world}:
                 raise UnknownNameError("world box", wname, [w.name for w in self.world])
             for b in bodies:
                 robot.body(b)
         if only_between is not None:
-            group_a, group_b = (set(g) for g in only_between)
-            for b in group_a | group_b:
+            for b in set(only_between[0]) | set(only_between[1]):
                 robot.body(b)
         ignored = {frozenset(p) for p in ignore_pairs}
-        ignored |= {frozenset((w, b)) for w, bodies in touching.items() for b in bodies}
+        return ignored | {frozenset((w, b)) for w, bodies in touching.items() for b in bodies}
 
-        # Robot shapes: body index, relative transform, bounding radius.
+    def _robot_shapes(self) -> None:
+        """The robot's collision shapes: body index, relative transform, bounding radius and
+        support axes of each."""
         self.nodes, self.node_body, self.node_rel, self.node_radius, self.node_support = [], [], [], [], []
-        for bi, bname in enumerate(robot.body_names):
-            for node in sk.getBodyNode(bname).getShapeNodes():
+        for bi, bname in enumerate(self.robot.body_names):
+            for node in self.robot.skeleton.getBodyNode(bname).getShapeNodes():
                 if node.hasCollisionAspect():
                     self.nodes.append(node)
                     self.node_body.append(bi)
@@ -303,7 +323,9 @@ class CollisionModel:
         self.node_round = np.array([r for _, r in self.node_support])
         self.node_rel = np.array(self.node_rel)
         self.node_radius = np.array(self.node_radius)
-        # World shapes as DART SimpleFrames, with their world AABB.
+
+    def _world_shapes(self) -> None:
+        """The world shapes as DART SimpleFrames, with their world AABB."""
         self.world_frames, self.world_aabb = [], []
         for w in self.world:
             if not isinstance(w, WORLD_SHAPES):
@@ -315,28 +337,27 @@ class CollisionModel:
             frame.setRelativeTransform(iso)
             self.world_frames.append(frame)
             self.world_aabb.append(w.aabb())
-        self._frames_by_name = {}       # the first frame of each name, robot shapes first
-        for frame in list(self.nodes) + self.world_frames:
-            self._frames_by_name.setdefault(frame.getName(), frame)
 
-        near = self._nearby_bodies(adjacent_depth)
+    def _pairs(self, near: set, ignored: set, only_between) -> None:
+        """The pairs checked: robot shapes on bodies neither the same, ``near`` nor ``ignored``
+        (and, with ``only_between``, one in each group), and each robot shape with each world
+        shape not ignored; the world pairs' AABBs and capsules."""
+        robot = self.robot
+        groups = None if only_between is None else [set(g) for g in only_between]
         pairs = []
         for i, j in combinations(range(len(self.nodes)), 2):
             bi, bj = self.node_body[i], self.node_body[j]
             names_ij = frozenset((robot.body_names[bi], robot.body_names[bj]))
             if bi == bj or (bi, bj) in near or names_ij in ignored:
                 continue
-            if only_between is not None and not any(
-                    robot.body_names[x] in group_a and robot.body_names[y] in group_b
+            if groups is not None and not any(
+                    robot.body_names[x] in groups[0] and robot.body_names[y] in groups[1]
                     for x, y in ((bi, bj), (bj, bi))):
                 continue
             pairs.append((i, j))
         self.self_pairs = np.array(pairs, dtype=int).reshape(-1, 2)
-        wpairs = []
-        for w, wbox in enumerate(self.world):
-            for i in range(len(self.nodes)):
-                if frozenset((wbox.name, robot.body_names[self.node_body[i]])) not in ignored:
-                    wpairs.append((i, w))
+        wpairs = [(i, w) for w, wbox in enumerate(self.world) for i in range(len(self.nodes))
+                  if frozenset((wbox.name, robot.body_names[self.node_body[i]])) not in ignored]
         self.world_pairs = np.array(wpairs, dtype=int).reshape(-1, 2)
         aabbs = np.array([np.asarray(b, float) for b in self.world_aabb]).reshape(-1, 2, 3)
         self._pair_aabb = aabbs[self.world_pairs[:, 1]]          # (world pairs, lo/hi, 3)
@@ -347,14 +368,6 @@ class CollisionModel:
         self._capsule_start = np.array([c.start for _, c in capsules], float).reshape(-1, 3)
         self._capsule_span = np.array([np.subtract(c.end, c.start) for _, c in capsules]).reshape(-1, 3)
         self._capsule_radius = np.array([c.radius for _, c in capsules], float)
-        self._groups: dict[tuple, object] = {}
-        self._cache: OrderedDict[bytes, tuple] = OrderedDict()
-        self._near_bounds: dict[bytes, tuple] = {}      # the last near()'s bounds, see near()
-        # the shapes' names and kinds, asked of DART once (each call costs microseconds)
-        self._node_names = [n.getName() for n in self.nodes]
-        self._node_kinds = [n.getShape().getType() for n in self.nodes]
-        self._world_names = [f.getName() for f in self.world_frames]
-        self._world_kinds = [f.getShape().getType() for f in self.world_frames]
 
     def _nearby_bodies(self, depth: int) -> set[tuple[int, int]]:
         sk = self.robot.skeleton
@@ -509,7 +522,6 @@ class CollisionModel:
         configurations are kept for the :meth:`distances` of those configurations that follow
         (they were computed twice: with that and the shapes' names and kinds read from DART
         once, the Atlas running stride's rows took 0.08 s instead of 0.15-0.17 s)."""
-        from . import knot_kinematics
 
         qs = np.asarray(qs, float)
         poses = knot_kinematics.world_transforms(knot_kinematics.tree(self.robot), qs)

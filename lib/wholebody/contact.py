@@ -6,10 +6,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import cvxpy as cp
 import numpy as np
 
 from . import kinematics as K
-from .errors import WholeBodyError
+from .friction import ContactModelError, coulomb_cone, friction_coefficient, tangents
 from .robot import GRAVITY, Robot
 from .spatial import skew
 
@@ -35,10 +36,6 @@ def static_vertical_forces(robot: Robot, q, sets) -> dict[str, np.ndarray]:
 # ----------------------------------------------------------------------------- contact models
 
 
-class ContactModelError(WholeBodyError, ValueError):
-    """A contact model with invalid parameters."""
-
-
 def _unit(v, what: str) -> np.ndarray:
     v = np.asarray(v, dtype=float)
     if v.shape != (3,) or not np.all(np.isfinite(v)) or np.linalg.norm(v) < 1e-12:
@@ -48,43 +45,39 @@ def _unit(v, what: str) -> np.ndarray:
 
 @dataclass(frozen=True)
 class FrictionCone:
-    """Coulomb friction: ||f - (n.f) n|| <= mu (n.f), n the unit contact normal (world)."""
+    """Coulomb friction: ||f - (n.f) n|| <= mu (n.f), n the unit contact normal (world); its
+    matrix form is :func:`~wholebody.friction.coulomb_cone`."""
 
     normal: np.ndarray
     mu: float
 
     def __init__(self, normal=(0.0, 0.0, 1.0), mu: float = 1.0):
-        mu = float(mu)
-        if not (np.isfinite(mu) and mu > 0):
-            raise ContactModelError(f"friction coefficient mu must be > 0, got {mu}")
         object.__setattr__(self, "normal", _unit(normal, "contact normal"))
-        object.__setattr__(self, "mu", mu)
+        object.__setattr__(self, "mu", friction_coefficient(mu))
+
+    @property
+    def matrix(self) -> np.ndarray:
+        """(3, 3) M: f is in the cone when ||(M f)[1:]|| <= (M f)[0]."""
+        return coulomb_cone(self.normal, self.mu)
 
     def violation(self, force) -> float:
         """How far a force [N] is outside the cone (0 inside): max(0, ||f_t|| - mu f_n)."""
-        f = np.asarray(force, float)
-        fn = f @ self.normal
-        return float(max(0.0, np.linalg.norm(f - fn * self.normal) - self.mu * fn, -fn))
+        s = self.matrix @ np.asarray(force, float)
+        return float(max(0.0, np.linalg.norm(s[1:]) - s[0], -s[0] / self.mu))
 
     def edges(self, k: int = 4) -> np.ndarray:
         """(k, 3) unit edges of the inscribed k-sided pyramid (the linearized cone)."""
         if int(k) < 3:
             raise ContactModelError(f"a friction pyramid needs at least 3 edges, got {k}")
-        helper = np.array([1.0, 0, 0]) if abs(self.normal[0]) < 0.9 else np.array([0, 1.0, 0])
-        t1 = np.cross(self.normal, helper)
-        t1 /= np.linalg.norm(t1)
-        t2 = np.cross(self.normal, t1)
+        t1, t2 = tangents(self.normal)
         ang = 2 * np.pi * np.arange(int(k)) / int(k)
         e = self.normal + self.mu * (np.cos(ang)[:, None] * t1 + np.sin(ang)[:, None] * t2)
         return e / np.linalg.norm(e, axis=1, keepdims=True)
 
     def cvxpy_constraints(self, force) -> list:
         """Exact second-order cone constraints on a cvxpy 3-vector."""
-        import cvxpy as cp
-
-        n = self.normal
-        tangential = (np.eye(3) - np.outer(n, n)) @ force
-        return [cp.SOC(self.mu * (n @ force), tangential)]
+        m = self.matrix
+        return [cp.SOC(m[0] @ force, m[1:] @ force)]
 
 
 @dataclass(frozen=True)
@@ -141,7 +134,6 @@ def solve_contact_wrenches(robot: Robot, q, contacts, com_acceleration=(0, 0, 0)
     with every point force in its friction cone (exact second-order cones) and every grasp
     force and torque within its bounds, minimizing sum ||f||^2 + torque_weight sum ||tau||^2
     (forces scaled by m g). Solved with CVXPY (Clarabel)."""
-    import cvxpy as cp
 
     q = robot.check_configuration(q)
     contacts = list(contacts)

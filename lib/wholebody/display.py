@@ -6,13 +6,12 @@ from __future__ import annotations
 
 import sys
 
+from IPython import get_ipython
+from IPython.display import Pretty, display
+
 
 def in_notebook() -> bool:
     """True inside a Jupyter kernel (where an output line can be updated in place)."""
-    try:
-        from IPython import get_ipython
-    except ImportError:        # pragma: no cover - IPython comes with jupyter
-        return False
     shell = get_ipython()
     return shell is not None and type(shell).__name__ == "ZMQInteractiveShell"
 
@@ -24,8 +23,6 @@ class UpdatingLine:
         self.live = live
         self._handle = None
         if in_notebook() if notebook is None else notebook:
-            from IPython.display import Pretty, display
-
             self._pretty = Pretty
             self._handle = display(Pretty(first), display_id=True)
         elif not live:

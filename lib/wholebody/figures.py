@@ -3,14 +3,21 @@ source. This module lists the notebooks and what they write, and executes them."
 
 from __future__ import annotations
 
+import json
 import os
 import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import matplotlib.image as mpimg
+import nbformat
+from nbclient import NotebookClient
+
 from . import paths
 from .errors import UnknownNameError
+from .provenance import where
+from .trajectory import Trajectory
 
 
 @dataclass(frozen=True)
@@ -108,8 +115,6 @@ def run_notebook(nb: FigureNotebook, figures: Path, save_notebook: bool = False,
     """Execute one notebook top to bottom with figures going to ``figures``; returns seconds.
     With ``save_notebook`` the executed notebook (with outputs) replaces the source file;
     with ``progress`` a line per code cell is printed as it finishes."""
-    import nbformat
-    from nbclient import NotebookClient
 
     path = paths.notebooks_dir() / nb.notebook
     book = nbformat.read(path, as_version=4)
@@ -141,9 +146,7 @@ def run_notebook(nb: FigureNotebook, figures: Path, save_notebook: bool = False,
 def record_times(times: dict[str, float]) -> Path:
     """Merge notebooks' run times [s] (by name) into ``benchmarks/results/notebooks.json`` of the
     checkout, with the machine they ran on; returns the file (``./run bench --report`` reads it)."""
-    import json
 
-    from .provenance import where
 
     path = paths.repository("recording the notebooks' times") / "benchmarks" / "results" / "notebooks.json"
     rows = json.loads(path.read_text())["rows"] if path.is_file() else {}
@@ -171,8 +174,6 @@ def compare_output(new: Path, old: Path) -> Difference:
     if not old.is_file():
         return Difference(new.name, False, "no committed file to compare with")
     if new.suffix == ".png":
-        import matplotlib.image as mpimg
-
         a, b = mpimg.imread(new)[..., :3], mpimg.imread(old)[..., :3]
         if a.shape != b.shape:
             return Difference(new.name, False,
@@ -182,8 +183,6 @@ def compare_output(new: Path, old: Path) -> Difference:
                           f"{100 * moved:.3f} % of pixels differ by > {PIXEL_DIFFERENCE} "
                           f"(largest {abs(a - b).max():.2f})")
     if new.suffix == ".npz":
-        from .trajectory import Trajectory
-
         a, b = Trajectory.load(new), Trajectory.load(old)
         if a.q.shape != b.q.shape or set(a.forces) != set(b.forces):
             return Difference(new.name, False,

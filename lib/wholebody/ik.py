@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import minimize
 
+from . import kinematics as K
 from .constraints.base import Constraint, ConstraintError
 from .constraints.collision import MinDistance
 from .robot import Robot
@@ -318,8 +319,6 @@ def random_seed(robot: Robot, rng: np.random.Generator, q_nominal, spread: float
     half = np.where(np.isfinite(hi - lo), 0.5 * (hi - lo), np.pi)
     q[start:] = np.clip(q[start:] + spread * half * rng.uniform(-1, 1, size=half.size), lo, hi)
     if robot.has_floating_base:
-        from . import kinematics as K
-
         turn = np.zeros(robot.nv)
         turn[2] = rng.uniform(-0.3, 0.3)
         turn[3:5] = rng.uniform(-0.1, 0.1, size=2)

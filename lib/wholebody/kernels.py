@@ -132,17 +132,23 @@ def status() -> dict[str, str]:
         if state is not None:
             out[os.path.basename(path)] = f"{state[0]}, {state[1]} thread{'s' if state[1] != 1 else ''}"
     try:
+        from numpy._core._multiarray_umath import __cpu_dispatch__ as targets
         from numpy._core._multiarray_umath import __cpu_features__ as features
     except ImportError:           # numpy < 2
+        from numpy.core._multiarray_umath import __cpu_dispatch__ as targets
         from numpy.core._multiarray_umath import __cpu_features__ as features
-    out["numpy SIMD"] = "up to " + _simd_level(features)
+    out["numpy SIMD"] = "up to " + _simd_level(features, targets)
     out["numpy"] = np.__version__
     return out
 
 
-def _simd_level(features: dict) -> str:
-    """The widest x86 SIMD group numpy's dispatch uses (its switched-off groups read False)."""
-    if any(on and ("AVX512" in name or name == "X86_V4") for name, on in features.items()):
+def _simd_level(features: dict, targets=None) -> str:
+    """The widest x86 SIMD group numpy's dispatch uses: of its dispatch ``targets`` (all of
+    ``features`` when None), the widest that reads True; a switched-off target reads False,
+    though the single features it groups (AVX512F, ...) still read True on a processor that
+    has them."""
+    names = list(features) if targets is None else [name for name in targets if name in features]
+    if any(features[name] and ("AVX512" in name or name == "X86_V4") for name in names):
         return "AVX-512"
     if features.get("X86_V3", features.get("AVX2", False)):
         return "AVX2"

@@ -22,6 +22,7 @@ this module; the tests compare it with DART's own poses, COM, Jacobians and mass
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -82,12 +83,14 @@ class Tree:
         self.local_inertia = np.array([b.getInertia().getMoment() for b in self.bodies])
 
 
+_TREES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()     # robot -> its Tree
+
+
 def tree(robot: Robot) -> Tree:
     """The robot's :class:`Tree`, built once."""
-    t = getattr(robot, "_knot_tree", None)
-    if t is None:
-        t = robot._knot_tree = Tree(robot)
-    return t
+    if robot not in _TREES:
+        _TREES[robot] = Tree(robot)
+    return _TREES[robot]
 
 
 @dataclass
@@ -152,7 +155,7 @@ def evaluate(robot: Robot, q, points=(), v=None, derivatives: bool = True,
     Jacobians that map v); with velocities v (N, nv) besides, d(A v)/dq."""
     t_ = tree(robot)
     q = _check(robot, q, robot.nq, "q")
-    n, nv, nb = q.shape[0], robot.nv, len(t_.bodies)
+    n, nv = q.shape[0], robot.nv
     transforms = world_transforms(t_, q)
     rot, pos = transforms[:, :, :3, :3], transforms[:, :, :3, 3]
     body_com = np.einsum("nbij,bj->nbi", rot, t_.local_com) + pos
@@ -160,28 +163,9 @@ def evaluate(robot: Robot, q, points=(), v=None, derivatives: bool = True,
     body_of = np.array([t_.index[p.body] for p in points], int)
     offsets = np.array([p.position for p in points], float).reshape(-1, 3)
     point_pos = np.einsum("npij,pj->npi", rot[:, body_of], offsets) + pos[:, body_of]
-    # Spatial inertias about the world origin, then composite inertias (leaves first).
-    cx = skews(body_com)
-    m = t_.mass[None, :, None, None]
-    inertia = np.empty((n, nb, 6, 6))
-    inertia[..., :3, :3] = rot @ t_.local_inertia @ rot.transpose(0, 1, 3, 2) - m * cx @ cx
-    inertia[..., :3, 3:] = m * cx
-    inertia[..., 3:, :3] = -m * cx
-    inertia[..., 3:, 3:] = m * np.eye(3)
-    composite = inertia.copy()
-    for i in range(nb - 1, 0, -1):
-        composite[:, t_.parent[i]] += composite[:, i]
-    # Motion subspaces S (N, 6, nv): the base (world-aligned), then one column per 1-DOF joint.
-    S = np.zeros((n, 6, nv))
-    S[:, :3, :3] = np.eye(3)
-    S[:, 3:, :3] = skews(pos[:, 0])
-    S[:, 3:, 3:6] = np.eye(3)
+    inertia, composite = _spatial_inertias(t_, rot, body_com)
+    S = _motion_subspaces(t_, rot, pos, nv)
     mv, dofs = t_.moving, t_.dof[t_.moving]
-    axis = np.einsum("nbij,bj->nbi", rot[:, mv], t_.axis[mv])
-    origin = np.einsum("nbij,bj->nbi", rot[:, mv], t_.origin[mv]) + pos[:, mv]
-    rev = t_.revolute[mv][None, :, None]
-    S[:, :3, dofs] = (axis * rev).transpose(0, 2, 1)
-    S[:, 3:, dofs] = np.where(rev, np.cross(origin, axis), axis).transpose(0, 2, 1)
     a0 = np.empty((n, 6, nv))
     a0[:, :, :6] = composite[:, 0] @ S[:, :, :6]
     a0[:, :, dofs] = np.einsum("nbij,njb->nib", composite[:, mv], S[:, :, dofs])
@@ -211,6 +195,40 @@ def evaluate(robot: Robot, q, points=(), v=None, derivatives: bool = True,
             raise DimensionError(f"v has {v.shape[0]} rows, q has {n}")
         out.momentum_dq = coordinates(_momentum_dq(t_, S, inertia, composite, com, com_tangent, v))
     return out
+
+
+def _spatial_inertias(t_: Tree, rot, body_com):
+    """The bodies' spatial inertias about the world origin (N, bodies, 6, 6), and their
+    composite inertias (each body with everything below it, leaves first)."""
+    n, nb = rot.shape[:2]
+    cx = skews(body_com)
+    m = t_.mass[None, :, None, None]
+    inertia = np.empty((n, nb, 6, 6))
+    inertia[..., :3, :3] = rot @ t_.local_inertia @ rot.transpose(0, 1, 3, 2) - m * cx @ cx
+    inertia[..., :3, 3:] = m * cx
+    inertia[..., 3:, :3] = -m * cx
+    inertia[..., 3:, 3:] = m * np.eye(3)
+    composite = inertia.copy()
+    for i in range(nb - 1, 0, -1):
+        composite[:, t_.parent[i]] += composite[:, i]
+    return inertia, composite
+
+
+def _motion_subspaces(t_: Tree, rot, pos, nv: int):
+    """The motion subspaces S (N, 6, nv) in the world: the base (world-aligned), then one column
+    per 1-DOF joint."""
+    n = rot.shape[0]
+    S = np.zeros((n, 6, nv))
+    S[:, :3, :3] = np.eye(3)
+    S[:, 3:, :3] = skews(pos[:, 0])
+    S[:, 3:, 3:6] = np.eye(3)
+    mv, dofs = t_.moving, t_.dof[t_.moving]
+    axis = np.einsum("nbij,bj->nbi", rot[:, mv], t_.axis[mv])
+    origin = np.einsum("nbij,bj->nbi", rot[:, mv], t_.origin[mv]) + pos[:, mv]
+    rev = t_.revolute[mv][None, :, None]
+    S[:, :3, dofs] = (axis * rev).transpose(0, 2, 1)
+    S[:, 3:, dofs] = np.where(rev, np.cross(origin, axis), axis).transpose(0, 2, 1)
+    return S
 
 
 def _momentum_dq(t_: Tree, S, inertia, composite, com, com_tangent, v):

@@ -7,6 +7,10 @@ import os
 import platform
 import time
 
+import numpy as np
+
+from . import __version__, kernels
+
 
 def cpu_model() -> str:
     """The processor's model name (Linux: /proc/cpuinfo), else what the platform says."""
@@ -20,9 +24,7 @@ def cpu_model() -> str:
 def machine() -> dict:
     """The processor model, the cores this process may use, memory [GB], the date, Python,
     numpy and wholebody versions, and the numerical kernels (:func:`wholebody.kernels.summary`)."""
-    import numpy as np
 
-    from . import __version__, kernels
 
     try:
         memory_gb = round(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 2 ** 30, 1)

@@ -42,8 +42,10 @@ import scipy.sparse as sp
 
 from . import kinematics as K
 from .errors import WholeBodyError
+from .friction import friction_coefficient
 from .robot import GRAVITY, Robot
 from .spatial import so3_exp, so3_log
+from .surfaces import Plane
 from .trajectory import Trajectory
 from .verify import inverse_dynamics
 
@@ -188,9 +190,9 @@ def _check(robot: Robot, plan: Trajectory, controller: str, dt: float, mu):
     if not robot.has_floating_base:
         raise ReplayError(f"robot {robot.name!r} has no floating base: there is nothing to replay")
     mu = plan.mu if mu is None else mu
-    if mu is None or not (np.isfinite(mu) and mu > 0):
-        raise ReplayError(f"friction coefficient mu must be > 0 (the plan has none saved: pass mu=), "
-                          f"got {mu}")
+    if mu is None:
+        raise ReplayError("the plan has no friction coefficient saved: pass mu=")
+    mu = friction_coefficient(mu, error=ReplayError)
     points = {p.name for p in robot.all_contact_points()}
     missing = [n for n in plan.stance if n not in points]
     if missing:
@@ -279,16 +281,13 @@ def _servo(gains, error, rate_error, feedforward):
     return feedforward + kp * error + kd * rate_error
 
 
-def _friction_pyramid(mu: float, fmax: float, column: int, n: int):
-    """Rows A and bounds b (A f <= b) of |f_x|, |f_y| <= mu f_z, 0 <= f_z <= fmax for the force
-    at x[column:column + 3] of an n-vector."""
+def _friction_pyramid(ground: Plane, fmax: float, column: int, n: int):
+    """Rows A and bounds b (A f <= b) of the four-sided pyramid around the ground's friction
+    cone (|f_x|, |f_y| <= mu f_z on level ground) and 0 <= n . f <= fmax, for the force at
+    x[column:column + 3] of an n-vector."""
+    facets = np.vstack([ground.pyramid(4, inscribed=False), -ground.normal, ground.normal])
     rows = np.zeros((6, n))
-    x, y, z = column, column + 1, column + 2
-    rows[0, [x, z]] = [1, -mu]
-    rows[1, [x, z]] = [-1, -mu]
-    rows[2, [y, z]] = [1, -mu]
-    rows[3, [y, z]] = [-1, -mu]
-    rows[4, z], rows[5, z] = -1, 1
+    rows[:, column:column + 3] = facets
     return rows, np.array([0.0] * 5 + [fmax])
 
 
@@ -296,7 +295,8 @@ class QPController:
     """The whole-body QP of the module docstring, one solve per control step."""
 
     def __init__(self, robot: Robot, sk, reference: Reference, mu: float, gains: Gains):
-        self.robot, self.reference, self.mu, self.gains = robot, reference, mu, gains
+        self.robot, self.reference, self.gains = robot, reference, gains
+        self.ground = Plane.ground(reference.plan.terrain_height, mu)
         self.names = list(reference.plan.stance)
         self.sim = _Kinematics(robot, sk, self.names)
         self.plan = _Kinematics(robot, robot.skeleton, self.names)
@@ -367,7 +367,7 @@ class QPController:
             ineq += [dyn[6:][finite], -dyn[6:][finite]]
             bound += [self.limits[finite] - bias[6:][finite], self.limits[finite] + bias[6:][finite]]
         for j in range(len(held)):
-            rows, b = _friction_pyramid(self.mu, FORCE_LIMIT * self.robot.mass * 9.81, nv + 3 * j, n)
+            rows, b = _friction_pyramid(self.ground, FORCE_LIMIT * self.robot.mass * 9.81, nv + 3 * j, n)
             ineq.append(rows)
             bound.append(b)
         a = np.vstack(eq + ineq)

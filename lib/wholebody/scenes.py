@@ -8,12 +8,20 @@ lists it.
 
 from __future__ import annotations
 
-import importlib
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 from . import provenance
 from .errors import WholeBodyError
+from .scenarios import atlas_door as door
+from .scenarios import atlas_monkey_bars as bars
+from .scenarios import atlas_running as running
+from .scenarios import atlas_salmon_ladder as ladder
+from .scenarios import littledog_gaits as gaits
+from .trajopt.interrupt import stop_on_interrupt
+from .trajopt.solvers import get_solver
+from .trajopt.stages import StageLog, continuation, single
+from .verify import verify_trajectory
 
 
 class SceneError(WholeBodyError, ValueError):
@@ -22,44 +30,45 @@ class SceneError(WholeBodyError, ValueError):
 
 @dataclass
 class Plan:
-    """A planned scene: the ``trajectory``, its ``certificate``, ``solves`` as (what, result)
-    in the order they ran, ``success`` (every stage's plan feasible) and the ``problem`` of the
-    last solve (None for a motion stitched from several problems)."""
+    """A planned scene: the ``trajectory``, its ``certificate``, ``solves`` (every solve in the
+    order it ran, a :class:`~wholebody.trajopt.stages.StageLog`), ``success`` (every stage's
+    plan feasible) and the ``problem`` of the last solve (None for a motion stitched from
+    several problems)."""
 
     trajectory: object
     certificate: object
-    solves: list = field(default_factory=list)
+    solves: StageLog = field(default_factory=StageLog)
     success: bool = False
     problem: object = None
 
     @property
     def result(self):
         """The last solve's result."""
-        return self.solves[-1][1]
+        return self.solves.result
 
     @property
     def interrupted(self) -> bool:
-        return any(result.interrupted for _, result in self.solves)
+        return self.solves.interrupted
 
     @property
     def iterations(self) -> int:
-        return int(sum(result.iterations for _, result in self.solves))
+        return self.solves.iterations
 
     @property
     def time_s(self) -> float:
-        return float(sum(result.time_s for _, result in self.solves))
+        return self.solves.time_s
 
 
 @dataclass(frozen=True)
 class Scene:
     """A scene: its ``robot`` and ``name``, what it is (``about``), the function that plans it
-    (``planner(name, method, report, **options) -> Plan``, "module:function", imported when
-    used) and the solver it is planned with by default."""
+    (``planner(name, method, report, **options) -> Plan``; :func:`one_problem` makes one for a
+    scene that is one problem) and the solver it is planned with by default."""
 
     robot: str
     name: str
     about: str
-    planner: str
+    planner: Callable[..., Plan]
     method: str = "scp"
 
     def plan(self, method: str | None = None, report: Callable[[str], None] | None = None, **options) -> Plan:
@@ -67,94 +76,64 @@ class Scene:
         receives a line as each stage ends; ``options`` go to every solve). A Ctrl-C stops the
         solve under way at the end of its iteration and the stages after it at once: the plan
         is then the last accepted iterate, marked interrupted."""
-        from .trajopt.interrupt import stop_on_interrupt
-        from .trajopt.solvers import get_solver
 
         method = method or self.method
         get_solver(method)
-        module, function = self.planner.split(":")
         with stop_on_interrupt():
-            planned = getattr(importlib.import_module(module, __package__), function)(
-                self.name, method, report or (lambda line: None), **options)
+            planned = self.planner(self.name, method, report or (lambda line: None), **options)
         traj = planned.trajectory
         traj.status = traj.status or planned.result.status()
         traj.provenance = provenance.of_plan(method)
         return planned
 
 
-def _single(name: str, method: str, report, build, certificate, **options) -> Plan:
-    """A scene that is one problem: ``build()`` gives (transcription, initial guess)."""
-    from . import trajopt
-
-    tr, x0 = build()
-    result = trajopt.solve(tr, x0, method=method, **options)
-    traj = tr.trajectory(result.x)
-    traj.status = result.status()
-    report(f"  {name}: {result.status()}, {result.iterations} iterations, {result.time_s:.1f} s, "
-           f"largest violation {result.max_violation:.1e}")
-    return Plan(traj, certificate(tr, traj), [(name, result)], result.success, tr)
+def _lines(report):
+    """A continuation's callback: each record in one line through ``report``."""
+    return lambda record: report("  " + record.line())
 
 
-def plan_gait(name: str, method: str, report, **options) -> Plan:
-    """A LittleDog gait of Fig. 7 (:mod:`.scenarios.littledog_gaits`)."""
-    from .scenarios import littledog_gaits as gaits
+def one_problem(build: Callable, certificate: Callable | None = None) -> Callable[..., Plan]:
+    """The planner of a scene that is one problem: ``build(name)`` gives (transcription, initial
+    guess), solved once; ``certificate(tr, traj, name)`` is its certificate (default:
+    :func:`~wholebody.verify.verify_trajectory` with the problem's collision constraints)."""
 
-    return _single(name, method, report, lambda: gaits.build(name),
-                   lambda tr, traj: gaits.certificate(tr, traj, name), **options)
+    def planner(name: str, method: str, report, **options) -> Plan:
+        tr, x0 = build(name)
+        log = continuation(single(name, tr, x0, {"method": method, **options}), _lines(report))
+        traj = log.trajectory()
+        report_ = (certificate(tr, traj, name) if certificate is not None
+                   else verify_trajectory(tr.robot, traj, distances=tr.distance_constraints()))
+        return Plan(traj, report_, log, log.success, tr)
 
-
-def plan_running(name: str, method: str, report, **options) -> Plan:
-    """Atlas's running half stride of Fig. 3 (:mod:`.scenarios.atlas_running`)."""
-    from .scenarios import atlas_running as running
-
-    return _single(name, method, report, lambda: running.build(name),
-                   lambda tr, traj: running.certificate(tr, traj, name), **options)
+    return planner
 
 
 def plan_door(name: str, method: str, report, **options) -> Plan:
-    """The doorway of Fig. 4, in stages (:mod:`.scenarios.atlas_door`)."""
-    from .scenarios import atlas_door as door
+    """The doorway of Fig. 4: the periodic half stride, then the continuation's stages
+    (:mod:`.scenarios.atlas_door`)."""
 
-    solves = []
-    target = door.Doorway()
-
-    def line(solved):
-        what = "the periodic half stride" if solved.stage is None else door.describe(solved.stage, target)
-        how = f" (boundary momenta {solved.momenta})" if solved.momenta else ""
-        result = solved.result
-        solves.append((what + how, result))
-        report(f"  {what}{how}: {solved.status()}, {result.iterations} iterations, {result.time_s:.0f} s, "
-               f"largest violation {result.max_violation:.1e}")
-
-    tr, result, _, _ = door.plan(target, method=method, callback=line, **options)
-    traj = tr.trajectory(result.x)
-    traj.status = result.status()
-    return Plan(traj, door.certificate(tr, traj), solves, result.success, tr)
+    log = door.plan(door.Doorway(), method=method, callback=_lines(report), **options)
+    traj = log.trajectory()
+    return Plan(traj, door.certificate(log.problem, traj), log, log.success, log.problem)
 
 
 def plan_monkey_bars(name: str, method: str, report, **options) -> Plan:
     """The monkey-bar sequence of Fig. 5, or its landing alone (:mod:`.scenarios.atlas_monkey_bars`)."""
-    from .scenarios import atlas_monkey_bars as bars
-    from .verify import verify_trajectory
 
     names = bars.STAGES if name == "monkey_bars" else ("landing",)
     plans, traj, _ = bars.plan_sequence(names, report=report, method=method, **options)
     traj.scene = replace(traj.scene, name=name)
-    solves = [(f"{p.name}: {what}", result) for p in plans for what, result in p.solves]
-    success = len(plans) == len(names) and all(p.result.success for p in plans)
-    return Plan(traj, verify_trajectory(plans[0].problem.robot, traj), solves, success,
+    log = StageLog([replace(r, name=f"{p.name}: {r.name}") for p in plans for r in p], name=name)
+    success = len(plans) == len(names) and all(p.success for p in plans)
+    return Plan(traj, verify_trajectory(plans[0].problem.robot, traj), log, success,
                 plans[0].problem if len(plans) == 1 else None)
 
 
 def plan_salmon_ladder(name: str, method: str, report, **options) -> Plan:
     """One hop of the salmon ladder of Fig. 6 (:mod:`.scenarios.atlas_salmon_ladder`)."""
-    from .scenarios import atlas_salmon_ladder as ladder
 
-    planned = ladder.plan(method=method, **options)
-    report(f"  hop: {planned.result.status()}, {planned.iterations} iterations, {planned.time_s:.0f} s, "
-           f"largest violation {planned.result.max_violation:.1e}")
-    return Plan(planned.trajectory(), planned.certificate(), list(planned.solves), planned.result.success,
-                planned.problem)
+    log = ladder.plan(method=method, callback=_lines(report), **options)
+    return Plan(log.trajectory(), log.certificate(), log, log.success, log.problem)
 
 
 _GAITS = {"walking_trot": "a walking trot at 0.4 m/s (Fig. 7)",
@@ -164,18 +143,31 @@ _GAITS = {"walking_trot": "a walking trot at 0.4 m/s (Fig. 7)",
 
 SCENES: dict[tuple[str, str], Scene] = {
     (s.robot, s.name): s for s in (
-        *(Scene("littledog", gait, about, ".scenes:plan_gait") for gait, about in _GAITS.items()),
+        *(Scene("littledog", gait, about, one_problem(gaits.build, gaits.certificate))
+          for gait, about in _GAITS.items()),
         Scene("atlas", "running", "a periodic running half stride at 2 m/s, heel-toe contact (Fig. 3)",
-              ".scenes:plan_running"),
+              one_problem(running.build, running.certificate)),
         Scene("atlas", "door", "one running step through a doorway under a tilted beam, in stages (Fig. 4)",
-              ".scenes:plan_door"),
+              plan_door),
         Scene("atlas", "monkey_bars", "take-off, four swings and a landing by complementarity (Fig. 5)",
-              ".scenes:plan_monkey_bars"),
+              plan_monkey_bars),
         Scene("atlas", "monkey_bars_landing", "the landing from the last bar, its contacts decided by "
-              "complementarity", ".scenes:plan_monkey_bars"),
+              "complementarity", plan_monkey_bars),
         Scene("atlas", "salmon_ladder", "one hop of the bar from rung 1 to rung 2 (Fig. 6)",
-              ".scenes:plan_salmon_ladder"),
+              plan_salmon_ladder),
     )}
+
+
+def register(scene: Scene) -> Scene:
+    """Add ``scene`` to the registry, which the command line (``wholebody plan``), the
+    benchmarks and :func:`scene` read; a robot and name already registered is an error."""
+    if not isinstance(scene, Scene):
+        raise SceneError(f"register takes a Scene, got {type(scene).__name__}")
+    if (scene.robot, scene.name) in SCENES:
+        raise SceneError(f"scene {scene.name!r} of {scene.robot} is registered already; "
+                         f"its scenes: {', '.join(names(scene.robot))}")
+    SCENES[scene.robot, scene.name] = scene
+    return scene
 
 
 def robots() -> list[str]:

@@ -46,7 +46,7 @@ from .constraints.base import Constraint, ConstraintError
 from .ik import InverseKinematics
 from .robot import ContactPoint, Robot
 from .spatial import skew
-from .surfaces import Bar, check_surface
+from .surfaces import check_surface
 from .verify import inverse_dynamics
 
 RESIDUAL_TOLERANCE = 1e-9       # [m g] the floating-base residual a fixed point may show
@@ -116,7 +116,7 @@ class StaticEquilibrium(Constraint):
             lower.append(np.r_[np.zeros(len(d_eq_m)), np.zeros(len(d_in_m))])
             upper.append(np.r_[np.zeros(len(d_eq_m)), np.full(len(d_in_m), np.inf)])
         for surface in self.surfaces:
-            rows = 1 if isinstance(surface, Bar) else 2
+            rows = len(surface.smooth_force_rows(np.zeros(3))[0])
             lower.append(np.zeros(rows))
             upper.append(np.full(rows, np.inf))
         limits = robot.effort_limits[6:]
@@ -171,18 +171,10 @@ class StaticEquilibrium(Constraint):
             jq.append(m @ jp[i])
             jf.append(np.zeros((len(d), self.num_aux)))
         for i, surface in enumerate(self.surfaces):
-            rows_f = np.zeros((1 if isinstance(surface, Bar) else 2, self.num_aux))
-            fi = f[i]
-            if isinstance(surface, Bar):
-                bound = surface.wrench.force_max / self.mg
-                values.append(np.array([bound ** 2 - fi @ fi]))
-                rows_f[0, 3 * i:3 * i + 3] = -2 * fi
-            else:
-                n, t = surface.normal, surface.sliding()
-                fn, ft = n @ fi, t @ fi
-                values.append(np.array([fn, (surface.mu * fn) ** 2 - ft @ ft]))
-                rows_f[0, 3 * i:3 * i + 3] = n
-                rows_f[1, 3 * i:3 * i + 3] = 2 * surface.mu ** 2 * fn * n - 2 * ft @ t
+            value, jac = surface.smooth_force_rows(f[i], self.mg)
+            rows_f = np.zeros((len(value), self.num_aux))
+            rows_f[:, 3 * i:3 * i + 3] = jac
+            values.append(value)
             jq.append(np.zeros((len(rows_f), self.robot.nv)))
             jf.append(rows_f)
         if self.limited.size:

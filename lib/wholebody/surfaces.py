@@ -20,21 +20,99 @@ same objects:
   (:class:`GraspWrench`, the monkey bars' GraspWrench of the 2014 planner); a plane takes no
   torque.
 
-The tangent frame of a normal n: t1 = normalize(e_y x n) (or e_z x n when n is along y),
-t2 = n x t1, so that the ground's frame is (e_x, e_y, e_z) exactly.
+Every surface implements :class:`Surface`; the trajectory optimizer, the certificate, the
+statics, replay and the drawings ask a surface these things and never which class it is. A new
+kind of surface is one subclass here (its ``kind`` and ``code`` registered in
+:data:`SURFACE_KINDS`). Coulomb friction itself is :mod:`wholebody.friction`.
 """
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
-from .contact import ContactModelError
+from .friction import ContactModelError, coulomb_cone, friction_coefficient, pyramid_facets, tangents
 
 
 class SurfaceError(ContactModelError):
     """A contact surface with invalid geometry or friction."""
+
+
+class Surface(ABC):
+    """What a contact asks of the surface it is on. Positions p are world points [m], forces f
+    world vectors [N].
+
+    Class attributes: ``kind`` (its name, in messages and plan files), ``code`` (the first
+    entry of its row in a plan file), ``cone`` (the name of its force cones in a problem),
+    ``cone_size`` (the rows of its cone's matrix), ``frictional`` (its force cone is a friction
+    cone, which a pyramid may stand for; else a bound of its own), ``holds_sphere`` (its
+    placement holds a sphere of the point's radius against it, so that a sphere foot that
+    turns in stance rolls), ``may_touch`` (an unscheduled contact, complementarity on the gap,
+    may be with it)."""
+
+    kind: ClassVar[str]
+    code: ClassVar[int]
+    cone: ClassVar[str]
+    cone_size: ClassVar[int]
+    frictional: ClassVar[bool]
+    holds_sphere: ClassVar[bool]
+    may_touch: ClassVar[bool]
+    name: str
+
+    @abstractmethod
+    def gap(self, p, radius=0.0) -> np.ndarray:
+        """Signed distance [m] of spheres at p (..., 3) of the given radius from the surface."""
+
+    @abstractmethod
+    def placement(self, radius):
+        """For R points of radii ``radius`` (R,): (D_eq, d_eq (R, e), D_in, d_in (R, i)), the
+        rows D_eq p = d_eq and D_in p >= d_in that put a point on the surface."""
+
+    @abstractmethod
+    def sliding(self) -> np.ndarray:
+        """(s, 3) the directions T a held point may not move in between two stance knots."""
+
+    @abstractmethod
+    def force_cone(self):
+        """(M (d, 3), o (d,)): the force is allowed when ||s[1:]|| <= s[0], s = M f + o."""
+
+    @abstractmethod
+    def torque_box(self):
+        """(B (3, 3), bound (3,)) with |B tau| <= bound for the torque the contact may take, or
+        None when it takes none."""
+
+    @abstractmethod
+    def smooth_force_rows(self, f, scale: float = 1.0):
+        """The force cone as smooth rows g(f) >= 0 for solvers without cones, f in units of
+        ``scale`` [N]: (g (r,), dg/df (r, 3))."""
+
+    @abstractmethod
+    def parameters(self) -> np.ndarray:
+        """(10,) the numbers that make the surface (its plan-file row after the code)."""
+
+    @classmethod
+    @abstractmethod
+    def from_parameters(cls, values, name: str) -> Surface:
+        """The surface of :meth:`parameters`."""
+
+    @property
+    def takes_torque(self) -> bool:
+        return self.torque_box() is not None
+
+    def pyramid(self, edges: int, inscribed: bool = True) -> np.ndarray:
+        """(edges, 3) rows A with A f <= 0: the friction pyramid inside (or around) the force
+        cone (:func:`~wholebody.friction.pyramid_facets`); only for a frictional surface."""
+        if not self.frictional:
+            raise SurfaceError(f"{self.kind} {self.name!r} bounds its force without friction: it has no "
+                               f"friction pyramid")
+        return pyramid_facets(self.force_cone()[0], edges, inscribed)
+
+    def describe(self) -> np.ndarray:
+        """(11,) its row in a plan file: the code, then :meth:`parameters`."""
+        return np.r_[float(self.code), self.parameters()]
 
 
 def _vector(v, what: str) -> np.ndarray:
@@ -52,15 +130,6 @@ def _unit(v, what: str) -> np.ndarray:
     return v / norm
 
 
-def tangents(normal: np.ndarray) -> np.ndarray:
-    """(2, 3) unit tangents t1, t2 of a unit normal, with (t1, t2, n) right-handed; the ground's
-    are e_x and e_y."""
-    helper = np.array([0.0, 1.0, 0.0]) if abs(normal[1]) < 0.9 else np.array([0.0, 0.0, 1.0])
-    t1 = np.cross(helper, normal)
-    t1 /= np.linalg.norm(t1)
-    return np.array([t1, np.cross(normal, t1)])
-
-
 def _positive(value, what: str, allow_zero: bool = False) -> float:
     value = float(value)
     ok = np.isfinite(value) and (value >= 0 if allow_zero else value > 0)
@@ -70,8 +139,16 @@ def _positive(value, what: str, allow_zero: bool = False) -> float:
 
 
 @dataclass(frozen=True)
-class Plane:
+class Plane(Surface):
     """A plane through ``point`` with unit ``normal`` (out of the material) and friction ``mu``."""
+
+    kind: ClassVar[str] = "plane"
+    code: ClassVar[int] = 0
+    cone: ClassVar[str] = "friction cones"
+    cone_size: ClassVar[int] = 3
+    frictional: ClassVar[bool] = True
+    holds_sphere: ClassVar[bool] = True
+    may_touch: ClassVar[bool] = True
 
     point: np.ndarray
     normal: np.ndarray
@@ -81,7 +158,7 @@ class Plane:
     def __init__(self, point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), mu: float = 1.0, name: str = "plane"):
         object.__setattr__(self, "point", _vector(point, f"point of plane {name!r}"))
         object.__setattr__(self, "normal", _unit(normal, f"normal of plane {name!r}"))
-        object.__setattr__(self, "mu", _positive(mu, f"friction coefficient mu of plane {name!r}"))
+        object.__setattr__(self, "mu", friction_coefficient(mu, f"friction coefficient mu of plane {name!r}"))
         object.__setattr__(self, "name", str(name))
 
     @classmethod
@@ -120,14 +197,25 @@ class Plane:
 
     def force_cone(self):
         """(M (3, 3), o (3,)): ||t f|| <= mu n . f."""
-        return np.vstack([self.mu * self.normal, tangents(self.normal)]), np.zeros(3)
+        return coulomb_cone(self.normal, self.mu), np.zeros(3)
 
     def torque_box(self):
         """None: a point on a plane takes no torque."""
         return None
 
-    def describe(self) -> np.ndarray:
-        return np.r_[0.0, self.point, self.normal, self.mu, np.zeros(3)]
+    def smooth_force_rows(self, f, scale: float = 1.0):
+        """n . f >= 0 and (mu n . f)^2 - |T f|^2 >= 0."""
+        n, t = self.normal, self.sliding()
+        fn, ft = n @ f, t @ f
+        jacobian = np.vstack([n, 2 * self.mu ** 2 * fn * n - 2 * ft @ t])
+        return np.array([fn, (self.mu * fn) ** 2 - ft @ ft]), jacobian
+
+    def parameters(self) -> np.ndarray:
+        return np.r_[self.point, self.normal, self.mu, np.zeros(3)]
+
+    @classmethod
+    def from_parameters(cls, values, name: str) -> Plane:
+        return cls(values[0:3], values[3:6], values[6], name)
 
 
 @dataclass(frozen=True)
@@ -149,8 +237,16 @@ class GraspWrench:
 
 
 @dataclass(frozen=True)
-class Bar:
+class Bar(Surface):
     """A bar from ``start`` to ``end`` of ``radius`` [m], grasped with ``wrench``."""
+
+    kind: ClassVar[str] = "bar"
+    code: ClassVar[int] = 1
+    cone: ClassVar[str] = "grasp force bounds"
+    cone_size: ClassVar[int] = 4
+    frictional: ClassVar[bool] = False
+    holds_sphere: ClassVar[bool] = False
+    may_touch: ClassVar[bool] = False
 
     start: np.ndarray
     end: np.ndarray
@@ -215,20 +311,32 @@ class Bar:
         w = self.wrench
         return self.frame, np.array([w.torque_axis, w.torque_perp, w.torque_perp])
 
-    def describe(self) -> np.ndarray:
+    def smooth_force_rows(self, f, scale: float = 1.0):
+        """(force_max / scale)^2 - |f|^2 >= 0."""
+        bound = self.wrench.force_max / scale
+        return np.array([bound ** 2 - f @ f]), -2 * np.asarray(f, float)[None]
+
+    def parameters(self) -> np.ndarray:
         w = self.wrench
-        return np.r_[1.0, self.start, self.end, self.radius, w.force_max, w.torque_axis, w.torque_perp]
+        return np.r_[self.start, self.end, self.radius, w.force_max, w.torque_axis, w.torque_perp]
+
+    @classmethod
+    def from_parameters(cls, values, name: str) -> Bar:
+        return cls(values[0:3], values[3:6], values[6], GraspWrench(*values[7:10]), name)
 
 
-SURFACE_KINDS = {"plane": Plane, "bar": Bar}
+SURFACE_KINDS = {cls.kind: cls for cls in (Plane, Bar)}
 
 
-def from_description(row, name: str):
-    """The surface of :meth:`Plane.describe` or :meth:`Bar.describe` (a trajectory file's row)."""
+def from_description(row, name: str) -> Surface:
+    """The surface of :meth:`Surface.describe` (a plan file's row)."""
     row = np.asarray(row, float)
-    if row[0] == 0:
-        return Plane(row[1:4], row[4:7], row[7], name)
-    return Bar(row[1:4], row[4:7], row[7], GraspWrench(*row[8:11]), name)
+    by_code = {cls.code: cls for cls in SURFACE_KINDS.values()}
+    if row.shape != (11,) or row[0] not in by_code:
+        codes = ", ".join(f"{c} ({cls.kind})" for c, cls in by_code.items())
+        raise SurfaceError(f"surface {name!r}: a plan file's surface row is 11 numbers starting with a "
+                           f"kind code ({codes}), got {row.tolist()}")
+    return by_code[int(row[0])].from_parameters(row[1:], name)
 
 
 def distinct(items) -> list:
@@ -246,12 +354,12 @@ def index_of(surface, surfaces) -> int:
     return next((i for i, s in enumerate(surfaces) if s is surface), -1)
 
 
-def check_surface(surface, what: str):
-    if not isinstance(surface, Plane | Bar):
+def check_surface(surface, what: str) -> Surface:
+    if not isinstance(surface, Surface):
         kinds = ", ".join(k.__name__ for k in SURFACE_KINDS.values())
         raise SurfaceError(f"{what} must be a surface ({kinds}), got {type(surface).__name__}")
     return surface
 
 
-__all__ = ["Bar", "GraspWrench", "Plane", "SurfaceError", "SURFACE_KINDS", "check_surface", "distinct",
-           "from_description", "index_of", "tangents"]
+__all__ = ["Bar", "GraspWrench", "Plane", "Surface", "SurfaceError", "SURFACE_KINDS", "check_surface",
+           "distinct", "from_description", "index_of", "tangents"]

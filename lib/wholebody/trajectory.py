@@ -48,6 +48,9 @@ from pathlib import Path
 import numpy as np
 
 from .errors import DimensionError, ModelLoadError, NonFiniteError, WholeBodyError
+from .friction import friction_coefficient
+from .robot import load_robot
+from .surfaces import distinct, from_description, index_of
 
 FORMAT = "wholebody-trajectory-1"
 
@@ -144,9 +147,7 @@ class Trajectory:
             if flags.shape != (n,):
                 raise DimensionError(f"stance of {key!r} has shape {flags.shape}, expected ({n},)")
             self.stance[key] = flags
-        if self.mu is not None and not (np.isfinite(self.mu) and self.mu > 0):
-            raise WholeBodyError(f"friction coefficient mu must be > 0, got {self.mu}")
-        self.mu = None if self.mu is None else float(self.mu)
+        self.mu = None if self.mu is None else friction_coefficient(self.mu)
         self.terrain_height = float(self.terrain_height)
         for name in ("t", "q", "v", "r", "rdot", "H"):
             if not np.all(np.isfinite(getattr(self, name))):
@@ -227,7 +228,6 @@ class Trajectory:
 
     def load_robot(self):
         """The robot this plan was made for, with the contact sets its plan added to the model."""
-        from .robot import load_robot
 
         robot = load_robot(self.robot)
         self.check_robot(robot)
@@ -262,6 +262,14 @@ def check_writable(path: str | Path) -> Path:
     return path
 
 
+def seam_jumps(first: Trajectory, second: Trajectory) -> dict[str, float]:
+    """Largest jump of q, v and H between the last knot of ``first`` and the first knot of
+    ``second`` (the same instant of a continuous motion)."""
+    return {"q": float(np.abs(second.q[0] - first.q[-1]).max()),
+            "v": float(np.abs(second.v[0] - first.v[-1]).max()),
+            "H": float(np.abs(second.H[0] - first.H[-1]).max())}
+
+
 def stitch(pieces: list[Trajectory]) -> tuple[Trajectory, list[dict[str, float]]]:
     """The motions one after another, as one trajectory, and the jumps at each join.
 
@@ -290,10 +298,7 @@ def stitch(pieces: list[Trajectory]) -> tuple[Trajectory, list[dict[str, float]]
     for i, p in enumerate(pieces):
         keep = slice(0 if i == 0 else 1, None)
         if i:
-            prev = pieces[i - 1]
-            jumps.append({"q": float(np.abs(p.q[0] - prev.q[-1]).max()),
-                          "v": float(np.abs(p.v[0] - prev.v[-1]).max()),
-                          "H": float(np.abs(p.H[0] - prev.H[-1]).max())})
+            jumps.append(seam_jumps(pieces[i - 1], p))
         n = p.num_knots
         parts["t"].append((p.t - p.t[0] + t0)[keep])
         for key in ("q", "v", "r", "rdot", "H"):
@@ -319,8 +324,6 @@ def stitch(pieces: list[Trajectory]) -> tuple[Trajectory, list[dict[str, float]]
 
 
 def _surface_arrays(surfaces: dict) -> dict[str, np.ndarray]:
-    from .surfaces import distinct, index_of
-
     table = distinct(s for row in surfaces.values() for s in row)
     if not table:
         return {}
@@ -334,7 +337,6 @@ def _surface_arrays(surfaces: dict) -> dict[str, np.ndarray]:
 def _surfaces_of(data) -> dict:
     if "surfaces" not in data:
         return {}
-    from .surfaces import from_description
 
     distinct = [from_description(row, str(name)) for row, name in zip(data["surfaces"], data["surface_names"],
                                                                        strict=True)]

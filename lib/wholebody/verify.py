@@ -13,8 +13,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import dynamics
+from . import kinematics as K
 from .errors import DimensionError, NonFiniteError, UnknownNameError
 from .robot import GRAVITY, Robot
+from .surfaces import Plane, distinct
+from .trajectory import seam_jumps
 
 
 @dataclass(frozen=True)
@@ -68,29 +72,11 @@ def inverse_dynamics(robot: Robot, q, v, vdot,
     q = robot.check_configuration(q)
     v = robot.check_velocity(v)
     vdot = robot.check_velocity(vdot, "vdot")
-    wrenches = _checked_wrenches(contact_wrenches)
-    sk = robot.skeleton
-    sk.clearExternalForces()
-    try:
-        # The pose first: DART expresses a world-frame force and its offset through the body's
-        # *current* transform when it is added, so forces added before setPositions(q) would
-        # act in whatever pose the skeleton was left in.
-        sk.setPositions(q)
-        sk.setVelocities(v)
-        sk.setAccelerations(vdot)
-        for name, w in wrenches.items():
-            body_name, offset = robot.point_on_body(name)
-            body = sk.getBodyNode(body_name)
-            force, torque = (w, None) if w.shape == (3,) else (w[3:], w[:3])
-            body.addExtForce(force, offset, False, True)
-            if torque is not None:
-                body.addExtTorque(torque, False)
-        sk.computeInverseDynamics(True, False, False)
-        tau = np.asarray(sk.getForces(), dtype=float).copy()
-    finally:
-        sk.clearExternalForces()
-        sk.setVelocities(np.zeros(robot.nv))
-        sk.setAccelerations(np.zeros(robot.nv))
+    loads = []
+    for name, w in _checked_wrenches(contact_wrenches).items():
+        body_name, offset = robot.point_on_body(name)
+        loads.append((body_name, offset, w, None) if w.shape == (3,) else (body_name, offset, w[3:], w[:3]))
+    tau = dynamics.inverse_dynamics(robot, q, v, vdot, loads)
     nb = robot.base_dofs
     return InverseDynamicsResult(tau, tau[:nb].copy(), tau[nb:].copy(), robot.dof_names[nb:])
 
@@ -212,15 +198,11 @@ def verify_trajectory(robot: Robot, traj, mu: float | None = None, stance=None, 
 
 
 def _point_positions(robot, traj, names) -> dict[str, np.ndarray]:
-    from . import kinematics as K
-
     return {nm: np.array([K.point_position(robot, q, *robot.point_on_body(nm)) for q in traj.q])
             for nm in names}
 
 
 def _integration_rows(robot, traj, pos, tol) -> list[CheckRow]:
-    from . import kinematics as K
-
     m, mg, n, h = robot.mass, robot.mass * 9.81, traj.num_knots, traj.h
     names = list(traj.forces)
     f_sum = sum((traj.forces[nm] for nm in names), np.zeros((n, 3)))
@@ -239,8 +221,6 @@ def _integration_rows(robot, traj, pos, tol) -> list[CheckRow]:
 
 
 def _coupling_rows(robot, traj, tol) -> list[CheckRow]:
-    from . import kinematics as K
-
     m = robot.mass
     com = max(np.abs(K.com(robot, q) - r).max() for q, r in zip(traj.q, traj.r, strict=True))
     av = np.array([K.centroidal_momentum(robot, q, v) for q, v in zip(traj.q, traj.v, strict=True)]) - traj.H
@@ -254,7 +234,6 @@ def contact_surfaces(traj, stance, mu, terrain) -> dict[str, list]:
     """{point: (N,) its surface at each knot, None where it is not in stance}: the
     trajectory's own surfaces (:mod:`wholebody.surfaces`), and flat ground at ``terrain`` with
     friction ``mu`` for stance knots it names none for."""
-    from .surfaces import Plane
 
     ground = Plane.ground(terrain, 1.0 if mu is None else mu)
     out = {}
@@ -266,8 +245,6 @@ def contact_surfaces(traj, stance, mu, terrain) -> dict[str, list]:
 
 
 def _contact_rows(robot, traj, pos, mu, stance, terrain, tol) -> list[CheckRow]:
-    from .surfaces import Bar, Plane
-
     mg, n = robot.mass * 9.81, traj.num_knots
     for nm, flags in stance.items():
         if np.asarray(flags).shape != (n,):
@@ -277,7 +254,7 @@ def _contact_rows(robot, traj, pos, mu, stance, terrain, tol) -> list[CheckRow]:
     cones = {nm: [s if s is not None else free.get(nm, [None] * n)[k] for k, s in enumerate(row)]
              for nm, row in table.items()}
     rows = [] if mu is None and not traj.surfaces else [_wrench_row(traj, cones, mu, terrain, mg, tol)]
-    if table and any(isinstance(s, Bar) for row in table.values() for s in row):
+    if table and any(s is not None and s.takes_torque for row in table.values() for s in row):
         rows.append(_grasp_torque_row(traj, table, mg, tol))
     if not stance:
         return rows
@@ -304,7 +281,7 @@ def _contact_rows(robot, traj, pos, mu, stance, terrain, tol) -> list[CheckRow]:
              CheckRow("stance point motion over a phase", drift, "m", None, "the steps' sliding added up")]
     if free:
         rows += _unscheduled_rows(traj, pos, free, table, radius, mg, tol)
-    ground_points = [nm for nm, row in table.items() if all(s is None or isinstance(s, Plane) for s in row)]
+    ground_points = [nm for nm, row in table.items() if all(s is None or s.holds_sphere for s in row)]
     if any(radius.get(nm, 0.0) > 0 for nm in ground_points):
         slip = _sphere_slip(robot, traj, {nm: stance[nm] for nm in ground_points}, radius)
         rows.append(CheckRow("sphere foot slip at the ground in stance", slip,
@@ -359,7 +336,6 @@ def _wrench_row(traj, table, mu, terrain, mg, tol) -> CheckRow:
     """The largest excess [m g] of a force over its surface's cone (:mod:`wholebody.surfaces`:
     friction around the normal, or a grasp's force bound); forces at knots without a surface
     are held to the ground's cone."""
-    from .surfaces import Plane
 
     ground = Plane.ground(terrain, 1.0 if mu is None else mu)
     worst = 0.0
@@ -376,12 +352,10 @@ def _wrench_row(traj, table, mu, terrain, mg, tol) -> CheckRow:
 
 
 def _grasp_torque_row(traj, table, mg, tol) -> CheckRow:
-    from .surfaces import Bar
-
     worst = 0.0
     for nm, row in table.items():
         for k, surface in enumerate(row):
-            if isinstance(surface, Bar):
+            if surface is not None and surface.takes_torque:
                 frame, bound = surface.torque_box()
                 tau = traj.torques.get(nm, np.zeros((len(row), 3)))[k]
                 worst = max(worst, float(np.max(np.abs(frame @ tau) - bound)))
@@ -391,7 +365,6 @@ def _grasp_torque_row(traj, table, mg, tol) -> CheckRow:
 def _sphere_slip(robot, traj, stance, radius) -> float:
     """Largest horizontal speed [m/s] of the material point at the bottom of a sphere contact
     point, at the knots inside a stance phase: zero for a foot that rolls without slipping."""
-    from . import kinematics as K
 
     sk, worst = robot.skeleton, 0.0
     for nm, flags in stance.items():
@@ -415,8 +388,6 @@ def _distance_row(constraint, traj, tol) -> CheckRow:
 
 
 def _seam_rows(traj, following, tol) -> list[CheckRow]:
-    from .trajopt.gait import seam_jumps
-
     jumps = seam_jumps(traj, following)
     return [CheckRow("periodic seam: jump in q", jumps["q"], "rad or m", tol),
             CheckRow("periodic seam: jump in v", jumps["v"], "rad/s or m/s", tol),
@@ -465,8 +436,6 @@ def airborne_knots(robot: Robot, traj, terrain_height: float | None = None,
     ``terrain_height``, by default the trajectory's, where they name none), and the planes of
     its unscheduled contacts (:func:`unscheduled_surfaces`). A flight phase
     lasting at least one knot interval is two consecutive True."""
-    from . import kinematics as K
-    from .surfaces import Plane, distinct
 
     traj.check_robot(robot)
     points = {p.name: p for p in robot.all_contact_points()}

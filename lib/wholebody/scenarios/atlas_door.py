@@ -45,7 +45,7 @@ from __future__ import annotations
 
 from contextlib import contextmanager, nullcontext
 from dataclasses import asdict, dataclass, field, replace
-from typing import NamedTuple
+from functools import partial
 
 import numpy as np
 
@@ -54,7 +54,9 @@ from ..collision import CollisionModel, WorldBox, WorldCapsule
 from ..robot import Robot, load_robot
 from ..trajectory import SceneInfo
 from ..trajopt.costs import Costs, QuadraticCost
-from ..trajopt.torques import RESIDUAL_BOUND, FloatingBaseResidual, solve_with_selected_rows
+from ..trajopt.scp import trust_scale
+from ..trajopt.stages import StageLog, continuation, single
+from ..trajopt.torques import RESIDUAL_BOUND, FloatingBaseResidual, selected_rows
 from ..trajopt.transcription import Transcription
 from ..verify import verify_trajectory
 from . import atlas_running as AR
@@ -111,7 +113,7 @@ SEED_OPTIONS = {"scp": {"optimality": np.inf}}
 SEED_DISTANCE = 0.01
 SEED_START = "distance from the seed's start"      # the name of that cost term
 # The last stage's floating-base residual rows at every knot from the start (a threshold of 0 of
-# the bound, see solve_with_selected_rows): one round of SCP, where rows added in rounds as the
+# the bound, see trajopt.torques.selected_rows): one round of SCP, where rows added in rounds as the
 # residual comes near its bound take several solves.
 RESIDUAL_THRESHOLD = 0.0
 
@@ -123,7 +125,7 @@ class Doorway:
     and at ``between`` configurations in each interval; with ``velocity_limits`` every joint's
     rate within the model's limit at every knot; with ``residual_bound`` [m g] the whole-body
     floating-base residual within it (:class:`~wholebody.trajopt.torques.FloatingBaseResidual`,
-    rows where they are needed: :func:`~wholebody.trajopt.torques.solve_with_selected_rows`;
+    rows where they are needed: :func:`~wholebody.trajopt.torques.selected_rows`;
     None: free); the runner is ``run`` (by default the
     periodic half stride with collision at its knots only and the arms forward, POSTURE)."""
 
@@ -158,9 +160,6 @@ class Doorway:
         return {"start_x": self.start_x, "end_x": self.end_x, "between": self.between,
                 "velocity_limits": self.velocity_limits, "residual_bound": self.residual_bound,
                 "max_time": self.max_time, "run": asdict(self.run)}
-
-
-SCENES = {"door": "one running step through a doorway under a tilted beam (Fig. 4)"}
 
 
 def build(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = None,
@@ -284,28 +283,13 @@ def stages(door: Doorway) -> list[Doorway]:
             + ([door] if door == knots_only else [knots_only, door]))
 
 
-class StageSolve(NamedTuple):
-    """One solve of the continuation: its stage (None for the periodic half stride), how the
-    boundary momenta were bound ("held" at the stride's, "free", or "pulled back k/n" of the
-    way from free to the stride's; "" for the stride), the solver's result, and the tolerance
-    of a seed (a solve before the last stage's, see :func:`solve`; None otherwise)."""
-
-    stage: Doorway | None
-    momenta: str
-    result: object
-    seed_tolerance: float | None = None
-
-    def status(self) -> str:
-        """The result's status; a seed that ended within its tolerance says so (with SCP it
-        has no optimality test)."""
-        if self.seed_tolerance is not None and self.result.converged and self.result.success:
-            return f"seed, every set within {self.seed_tolerance:g}"
-        return self.result.status()
+STRIDE = "the periodic half stride"     # the name of the first solve of plan()
 
 
 def solve(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = None,
           robot: Robot | None = None, method: str = AR.METHOD, callback=None,
-          seed_tolerance: float | None = SEED_TOLERANCE, **options):
+          seed_tolerance: float | None = SEED_TOLERANCE, log: StageLog | None = None,
+          **options) -> StageLog:
     """The doorway step by the continuation of :func:`stages`, from the periodic half stride
     shifted to start_x and SEED_Y towards the beam's high end. A stage that fails with the
     boundary momenta held is solved again from the stage before with them free
@@ -317,67 +301,71 @@ def solve(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = No
     starts with them free (:func:`held_first`). Every solve before the last stage's only seeds
     the next: it minimizes its distance from where it starts in place of the scene's costs
     (:func:`seed_costs`) and ends within ``seed_tolerance`` (SEED_TOLERANCE, SEED_OPTIONS; None:
-    every solve with the scene's costs to the caller's tolerance). ``callback`` is called with the
-    :class:`StageSolve` of each solve as it ends. Returns (transcription of the doorway, its
-    last result, [StageSolve, ...] of every solve)."""
-    from .. import trajopt
+    every solve with the scene's costs to the caller's tolerance). Returns the solves'
+    :class:`~wholebody.trajopt.stages.StageLog` (its problem: the doorway's transcription), each
+    record named by :func:`describe` and the boundary momenta, with the notes ``stage`` (the
+    Doorway), ``momenta`` ("held", "free" or "pulled back k/n") and ``seed_tolerance`` (None for
+    the last stage's solves); ``callback`` receives each record as it ends, and the records are
+    appended to ``log`` when one is given."""
 
     door = door or Doorway()
     if seed_tolerance is not None and not (np.isfinite(seed_tolerance) and seed_tolerance > 0):
         raise DoorError(f"seed_tolerance must be > 0 or None, got {seed_tolerance}")
-    seeding = {**SEED_OPTIONS.get(method, {}), "tolerance": seed_tolerance}     # a seed's options
+    solves = _doorway(stride, stride_x, door, robot, {"method": method, **options}, seed_tolerance)
+    return continuation(solves, callback, log)
+
+
+def _doorway(stride, stride_x, door: Doorway, robot, options: dict, seed_tolerance):
+    """The stages of :func:`solve`."""
+    seeding = {**options, **SEED_OPTIONS.get(options["method"], {}), "tolerance": seed_tolerance}
     x = shifted_stride(stride, stride_x, door.start_x, SEED_Y)
     last = stages(door)[-1]
-    done = []
-
-    def step(stage, tr, x, momenta):
-        seed = None if stage == last else seed_tolerance        # None: solved as the caller asks
-        opts = options if seed is None else {**options, **seeding}
-        costs = seed_costs(tr, x) if seed is not None else nullcontext()     # a seed: SEED_DISTANCE
-        with costs:
-            if stage.residual_bound is None:
-                results = [trajopt.solve(tr, x, method=method, **opts)]
-            else:                               # the residual's rows, RESIDUAL_THRESHOLD
-                for old in [c for c in tr.sets if isinstance(c, FloatingBaseResidual)]:
-                    tr.remove_set(old)          # a solve of this stage before: its rows chosen afresh
-                residual = FloatingBaseResidual(tr.robot, stage.residual_bound)
-                results = solve_with_selected_rows(tr, x, [residual], threshold=RESIDUAL_THRESHOLD,
-                                                   method=method, **opts)[1]
-        for result in results:
-            done.append(StageSolve(stage, momenta, result, seed))
-            if callback is not None:
-                callback(done[-1])
-        return results[-1]
-
     for stage in stages(door):
         tr = build(stride, stride_x, stage, robot)
         x = lengthened(tr, x, stage.end_x)
-        result = step(stage, tr, x, "held") if held_first(stage, door) else None
-        if result is not None and result.interrupted:
-            break
+        seed = None if stage == last or seed_tolerance is None else seed_tolerance
+        how = {"stage": stage, "seed_tolerance": seed, "name": describe(stage, door)}
+        step = partial(_stage_solve, tr, options if seed is None else seeding, how)
+        result = (yield from step(x, "held")).result if held_first(stage, door) else None
         if result is None or not result.converged:
             held = boundary_momenta(tr, tr.lower)
             hold_momenta(tr, None)
-            result = step(stage, tr, x, "free")
-            free = boundary_momenta(tr, result.x)
-            for i in range(1, MOMENTUM_STAGES + 1):
-                if result.interrupted or not result.converged:
-                    break
-                share = i / MOMENTUM_STAGES
-                hold_momenta(tr, (1 - share) * free + share * held)
-                result = step(stage, tr, result.x, f"pulled back {i}/{MOMENTUM_STAGES}")
-            hold_momenta(tr, held)          # the stage's problem as stated, whatever the result
+            try:
+                result = (yield from step(x, "free")).result
+                free = boundary_momenta(tr, result.x)
+                for i in range(1, MOMENTUM_STAGES + 1):
+                    if not result.converged:
+                        break
+                    share = i / MOMENTUM_STAGES
+                    hold_momenta(tr, (1 - share) * free + share * held)
+                    result = (yield from step(result.x, f"pulled back {i}/{MOMENTUM_STAGES}")).result
+            finally:
+                hold_momenta(tr, held)          # the stage's problem as stated, whatever the result
         x = result.x
-        if result.interrupted:
-            break
-    return tr, result, done
+
+
+def _stage_solve(tr: Transcription, options: dict, how: dict, x, momenta: str):
+    """One solve of a stage from x, the boundary momenta as ``momenta`` says: a seed's
+    (``how["seed_tolerance"]`` not None) minimizes SEED_DISTANCE; a stage with a residual bound
+    is solved with the residual's rows (RESIDUAL_THRESHOLD, chosen afresh). Returns the last
+    record."""
+    stage, seed = how["stage"], how["seed_tolerance"]
+    name = how["name"] + f" (boundary momenta {momenta})"
+    notes = {"stage": stage, "momenta": momenta, "seed_tolerance": seed}
+    with seed_costs(tr, x) if seed is not None else nullcontext():
+        if stage.residual_bound is None:
+            return (yield from single(name, tr, x, options, notes))
+        for old in [c for c in tr.sets if isinstance(c, FloatingBaseResidual)]:
+            tr.remove_set(old)
+        residual = FloatingBaseResidual(tr.robot, stage.residual_bound)
+        return (yield from selected_rows(tr, x, [residual], threshold=RESIDUAL_THRESHOLD, name=name,
+                                         options=options, notes=notes))
 
 
 @contextmanager
 def seed_costs(tr: Transcription, x0):
     """While a seed is solved, ``tr``'s costs are its distance from x0 alone (SEED_DISTANCE,
     the term "distance from the seed's start"); the scene's costs come back afterwards."""
-    from ..trajopt.scp import trust_scale
 
     scene = tr.costs
     tr.costs = Costs(tr.n)
@@ -463,37 +451,15 @@ def head_under_beam(robot: Robot, traj, door: Doorway | None = None, reach: floa
 
 
 def plan(door: Doorway | None = None, robot: Robot | None = None, method: str = AR.METHOD, callback=None,
-         **options):
-    """The periodic half stride (:func:`.atlas_running.plan`), then the doorway step from it
-    (:func:`solve`); ``callback`` is called with a :class:`StageSolve` after the stride (stage
-    None) and after each solve of the continuation; ``options`` go to every solve. Returns
-    (door transcription, its result, stride transcription, its result)."""
+         **options) -> StageLog:
+    """The periodic half stride (:func:`.atlas_running.build`, the first record, STRIDE), then
+    the doorway step from it (:func:`solve`); ``options`` go to every solve, ``callback``
+    receives each record as it ends. Returns every solve's
+    :class:`~wholebody.trajopt.stages.StageLog` (its problem: the doorway's transcription)."""
     door = door or Doorway()
     robot = robot or load_robot("atlas")
-    stride, stride_result = AR.plan(door.run, robot, method, **options)
-    if callback is not None:
-        callback(StageSolve(None, "", stride_result))
-    if stride_result.interrupted:
-        return stride, stride_result, stride, stride_result
-    tr, result, _ = solve(stride, stride_result.x, door, robot, method, callback, **options)
-    return tr, result, stride, stride_result
-
-
-def plan_scene(name: str, method: str = AR.METHOD, report=None, **options):
-    """``wholebody plan atlas --scene door``: the scene of SCENES planned by :func:`plan`, the
-    stride and each stage of the continuation reported as one line through ``report`` (e.g.
-    print) as it ends. Returns (door transcription, its result)."""
-    if name not in SCENES:
-        raise DoorError(f"unknown scene {name!r}; door scenes: {sorted(SCENES)}")
-    say = report or (lambda line: None)
-    target = Doorway()
-
-    def line(solved: StageSolve):
-        stage, result = solved.stage, solved.result
-        what = "the periodic half stride" if stage is None else describe(stage, target)
-        how = f" (boundary momenta {solved.momenta})" if solved.momenta else ""
-        say(f"  {what}{how}: {solved.status()}, {result.iterations} iterations, {result.time_s:.0f} s, "
-            f"largest violation {result.max_violation:.1e}")
-
-    tr, result, _, _ = plan(method=method, callback=line, **options)
-    return tr, result
+    stride, x0 = AR.build(door.run, robot)
+    log = continuation(single(STRIDE, stride, x0, {"method": method, **options}), callback)
+    if log.interrupted:
+        return log
+    return solve(stride, log.result.x, door, robot, method, callback, log=log, **options)

@@ -44,19 +44,27 @@ Adaptations from the original's Atlas v3 (34 DOF) to this project's Atlas v5 (36
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
-
 import numpy as np
 
+from .. import kinematics as K
 from .. import statics
+from ..collision import WorldBox
 from ..constraints import ComBounds, GazeDirection, LinearPosture, PointInBox, PostureBounds
+from ..constraints import ComBounds as Com
+from ..constraints import PointInBox as Box
+from ..constraints import PostureBounds as Posture
 from ..errors import WholeBodyError
 from ..robot import Robot, load_robot
 from ..surfaces import Bar, GraspWrench, Plane
-from ..trajectory import SceneInfo
+from ..trajectory import SceneInfo, stitch
+from ..trajopt.complementarity import homotopy
+from ..trajopt.costs import QuadraticCost
 from ..trajopt.gait import Mirror
-from ..trajopt.torques import RESIDUAL_BOUND, solve_within_limits
-from ..verify import verify_trajectory
+from ..trajopt.initial_guess import from_configurations
+from ..trajopt.schedule import ContactSchedule
+from ..trajopt.stages import StageLog, continuation, single
+from ..trajopt.torques import RESIDUAL_BOUND, WITHIN_LIMITS, limit_sets, selected_rows
+from ..trajopt.transcription import Transcription
 
 BAR_CENTERS = np.array([(0.0, 0.0, 2.5), (0.5, 0.0, 2.5), (0.9, 0.0, 2.5), (1.3, 0.0, 2.4), (1.9, 0.0, 2.4)])
 BAR_WIDTH = 0.05                  # [m], the bars' square section
@@ -104,7 +112,6 @@ def stages() -> dict[str, Plane]:
 
 def world() -> list:
     """The bars and the two stages as world boxes (for pictures and collision models)."""
-    from ..collision import WorldBox
 
     boxes = [WorldBox(f"bar {i + 1}", tuple(c), (BAR_WIDTH, 2.0, BAR_WIDTH))
              for i, c in enumerate(BAR_CENTERS)]
@@ -128,7 +135,6 @@ def check_hands(robot: Robot, hands) -> tuple[str, ...]:
 def hanging_seed(robot: Robot, index: int = 0) -> np.ndarray:
     """The standing posture with the arms raised sideways to the vertical, moved so that the
     hands are at bar ``index``."""
-    from .. import kinematics as K
 
     q = robot.nominal_posture()
     for side, sign in (("l", 1.0), ("r", -1.0)):
@@ -235,10 +241,6 @@ def takeoff(fixed_point: statics.FixedPoint | None = None, robot: Robot | None =
     original held it at every knot, its fixed point included; v5's fixed point has its hips at
     -+0.0745 rad, and with the range at every knot but the fixed last one SCP stalled at a
     violation of 4.5e-3); COM accelerations within g, g, 1.5 g."""
-    from ..constraints import PointInBox as Box
-    from ..constraints import PostureBounds as Posture
-    from ..trajopt.initial_guess import from_configurations
-    from ..trajopt.transcription import ContactSchedule, Transcription
 
     robot = robot or load_robot("atlas")
     fp = fixed_point or hanging(0, robot)
@@ -309,8 +311,6 @@ def swing(index: int, fixed_point: statics.FixedPoint | None = None, robot: Robo
     fixed: on the bar's axis, not sliding along it); the COM at least 0.3 m below the higher
     bar; COM accelerations within g/2, g/2, 1.5 g. The initial guess: the start posture moved
     to the end one."""
-    from ..constraints import ComBounds as Com
-    from ..trajopt.transcription import ContactSchedule, Transcription
 
     integer = isinstance(index, int | np.integer) and not isinstance(index, bool)
     if not integer or not 0 <= index < len(BAR_CENTERS) - 1:
@@ -340,7 +340,6 @@ def swing(index: int, fixed_point: statics.FixedPoint | None = None, robot: Robo
     tr.add_constraint(Com(robot, [-np.inf] * 3, [np.inf, np.inf, top], name="COM below the bars"), range(n))
     s = np.linspace(0.0, 1.0, n)[:, None]
     q = (1 - s) * q0 + s * q1
-    from ..trajopt.initial_guess import from_configurations
 
     return tr, np.clip(from_configurations(tr, q, SWING_TIME[1] / (n - 1) / 2), tr.lower, tr.upper)
 
@@ -385,9 +384,6 @@ def landing(fixed_point: statics.FixedPoint | None = None, scheduled: bool = Fal
     a foot corner cannot go below it anywhere (the original's corners held z >= top too);
     mode 3's symmetry, torso and foot-separation extras are not added, so that the two
     modes differ only in the schedule."""
-    from ..constraints import PointInBox as Box
-    from ..trajopt.costs import QuadraticCost
-    from ..trajopt.transcription import ContactSchedule, Transcription
 
     robot = robot or load_robot("atlas")
     fp = fixed_point or hanging(0, robot)
@@ -442,7 +438,6 @@ def landing_guess(tr, q_start, q_stand) -> np.ndarray:
     """The hanging posture held while the hands are on the bar, then the configuration moved
     smoothly to standing on the stage, h = GUESS_STEP (:func:`~wholebody.trajopt.initial_guess.
     from_configurations`)."""
-    from ..trajopt.initial_guess import from_configurations
 
     n, release = tr.N, HANDS_ON[-1]
     q = np.empty((n, tr.robot.nq))
@@ -456,8 +451,6 @@ def landing_guess(tr, q_start, q_stand) -> np.ndarray:
 # ------------------------------------------------------------------------ planning the stages
 
 STAGES = ("takeoff", "swing 1", "swing 2", "swing 3", "swing 4", "landing")
-SCENES = {"monkey_bars": "take-off, four swings and the landing by complementarity, stitched (Fig. 5)",
-          "monkey_bars_landing": "the landing from bar 5, its contacts decided by complementarity"}
 METHOD = "scp"
 
 
@@ -485,71 +478,39 @@ def scene_info(parameters: dict, name: str = "monkey_bars") -> SceneInfo:
     return SceneInfo(name, parameters, tuple(shape.describe() for shape in world()))
 
 
-@dataclass
-class StagePlan:
-    """A planned stage: its transcription, its last solve, and every solve in order, each as
-    (what, result): the paper's problem (for the landing, each eps of the homotopy), then the
-    rounds with the joint-torque rows (:func:`~wholebody.trajopt.torques.solve_within_limits`)."""
-
-    name: str
-    problem: object
-    result: object
-    solves: list = field(default_factory=list)
-
-    @property
-    def time_s(self) -> float:
-        return float(sum(r.time_s for _, r in self.solves))
-
-    @property
-    def iterations(self) -> int:
-        return int(sum(r.iterations for _, r in self.solves))
-
-    def trajectory(self):
-        traj = self.problem.trajectory(self.result.x)
-        traj.status = self.result.status()
-        return traj
-
-    def certificate(self):
-        return verify_trajectory(self.problem.robot, self.trajectory())
-
-
 def plan_stage(name: str, fixed_point: statics.FixedPoint | None = None, robot: Robot | None = None,
-               torque_limits: bool = True, scheduled: bool = False, method: str = METHOD,
-               **options) -> StagePlan:
+               torque_limits: bool = True, scheduled: bool = False, method: str = METHOD, callback=None,
+               **options) -> StageLog:
     """Plan a stage: the paper's problem from the stage's initial guess (the landing by the
-    homotopy of :func:`~wholebody.trajopt.complementarity.solve_homotopy`, eps to 0), then, with
+    homotopy of :func:`~wholebody.trajopt.complementarity.homotopy`, eps to 0), then, with
     ``torque_limits``, the same problem with the joint torques held within the effort limits
     and the floating-base residual within RESIDUAL_BOUND, from there (the paper's plans need up
     to 5.8 times the v5 wrists' 25 N m; within the limits alone, the scheduled landing's residual
-    was 0.39 m g; docs/scenes/monkey_bars.md)."""
-    from ..trajopt import solve
-    from ..trajopt.complementarity import solve_homotopy
+    was 0.39 m g; docs/scenes/monkey_bars.md). Returns the stage's solves, a
+    :class:`~wholebody.trajopt.stages.StageLog` called ``name`` (``callback`` receives each
+    record as it ends)."""
 
     tr, x0 = stage(name, fixed_point, robot, scheduled)
-    plan = StagePlan(name, tr, None)
+    solves = _stage_solves(tr, x0, torque_limits, {"method": method, **options})
+    return continuation(solves, callback, StageLog(name=name))
+
+
+def _stage_solves(tr, x0, torque_limits: bool, options: dict):
     if tr.unscheduled:
-        homotopy = solve_homotopy(tr, x0, method=method, **options)
-        plan.solves += [(f"eps = {st['epsilon']:g}", r) for st, r in zip(homotopy.stages, homotopy.results,
-                                                                           strict=True)]
-        plan.result = homotopy.result
+        record = yield from homotopy(tr, x0, options=options)
     else:
-        plan.result = solve(tr, x0, method=method, **options)
-        plan.solves.append(("the paper's problem", plan.result))
-    if torque_limits and plan.result.success and not plan.result.interrupted:
-        result, _, results = solve_within_limits(tr, plan.result.x, method=method,
-                                                 residual_bound=RESIDUAL_BOUND, **options)
-        plan.solves += [("within the torque limits", r) for r in results]
-        plan.result = result
-    return plan
+        record = yield from single("the paper's problem", tr, x0, options)
+    if torque_limits and record.result.success:
+        csets = limit_sets(tr.robot, residual_bound=RESIDUAL_BOUND)
+        yield from selected_rows(tr, record.result.x, csets, name=WITHIN_LIMITS, options=options)
 
 
 def plan_sequence(names=STAGES, robot: Robot | None = None, torque_limits: bool = True, report=None,
                   **options):
     """The stages of ``names`` planned one after the other, each from its own guess (every
-    stage starts where the one before ends: the fixed point moved to its bar), reported
-    through ``report`` as each ends. Returns (plans, the stitched trajectory, the jumps in q, v
-    and H at each join; :func:`wholebody.trajectory.stitch`)."""
-    from ..trajectory import stitch
+    stage starts where the one before ends: the fixed point moved to its bar), each reported
+    in one line through ``report`` as it ends. Returns (the stages' logs, the stitched
+    trajectory, the jumps in q, v and H at each join; :func:`wholebody.trajectory.stitch`)."""
 
     robot = robot or load_robot("atlas")
     fp = hanging(0, robot)
@@ -560,26 +521,14 @@ def plan_sequence(names=STAGES, robot: Robot | None = None, torque_limits: bool 
         if report is not None:
             report(f"  {name}: {plan.result.status()}, {plan.iterations} iterations, {plan.time_s:.0f} s, "
                    f"largest violation {plan.result.max_violation:.1e}")
-        if plan.result.interrupted:
+        if plan.interrupted:
             break
     traj, jumps = stitch([p.trajectory() for p in plans])
     traj.scene = scene_info({"stages": list(names), "torque_limits": torque_limits})
     return plans, traj, jumps
 
 
-def plan_trajectory(scene: str, method: str = METHOD, report=None, **options):
-    """``wholebody plan atlas --scene monkey_bars`` (or ``monkey_bars_landing``): (the planned
-    trajectory, success, its certificate)."""
-    if scene not in SCENES:
-        raise MonkeyBarsError(f"unknown scene {scene!r}; monkey-bar scenes: {sorted(SCENES)}")
-    names = STAGES if scene == "monkey_bars" else ("landing",)
-    plans, traj, _ = plan_sequence(names, report=report, method=method, **options)
-    traj.scene = replace(traj.scene, name=scene)
-    success = all(p.result.success for p in plans)
-    return traj, success, verify_trajectory(plans[0].problem.robot, traj)
-
-
 __all__ = ["BAR_CENTERS", "HANDS", "MonkeyBarsError", "bar", "check_hands", "hanging",
            "hanging_constraints", "hanging_on", "hanging_posture", "hanging_seed", "landing",
-           "landing_guess", "stages", "standing_on", "swing", "world", "takeoff", "STAGES", "SCENES",
-           "StagePlan", "plan_sequence", "plan_stage", "plan_trajectory", "stage", "torque_weights"]
+           "landing_guess", "stages", "standing_on", "swing", "world", "takeoff", "STAGES",
+           "plan_sequence", "plan_stage", "stage", "torque_weights"]

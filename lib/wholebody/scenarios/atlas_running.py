@@ -46,10 +46,12 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from .. import kinematics as K
+from .. import trajopt
 from ..collision import CollisionModel, WorldBox
 from ..constraints import GazeDirection, NearestDistances
 from ..robot import Robot, load_robot
 from ..trajectory import Repeat, SceneInfo
+from ..trajopt.errors import TranscriptionError
 from ..trajopt.gait import (
     Mirror,
     PhaseTable,
@@ -59,8 +61,10 @@ from ..trajopt.gait import (
     repeated,
     vertical_profile,
 )
-from ..trajopt.initial_guess import kinematic_guess
-from ..trajopt.transcription import Transcription, TranscriptionError
+from ..trajopt.initial_guess import kinematic_guess, resampled
+from ..trajopt.stages import StageLog
+from ..trajopt.torques import solve_within_limits
+from ..trajopt.transcription import Transcription
 from ..verify import verify_trajectory
 
 TOES = ("l_foot_toe_in", "l_foot_toe_out")
@@ -267,7 +271,6 @@ def resampled_guess(tr: Transcription, run: Running, source: Transcription, x: n
     between them (:func:`~wholebody.trajopt.initial_guess.resampled`). Measured: with the
     accelerations bounded, N = 40 from the N = 20 plan converged where from its kinematic guess
     it did not (docs/scenes/atlas_running.md)."""
-    from ..trajopt.initial_guess import resampled
 
     return resampled(source, x, tr, schedule_knots(source_run), schedule_knots(run))
 
@@ -491,19 +494,16 @@ def certificate(tr: Transcription, traj, run: Running | str | None = None):
 def plan(run: Running | str | None = None, robot: Robot | None = None, method: str = METHOD, **options):
     """The running half stride solved by ``method`` from its kinematic guess (``options`` go to
     the solver). Returns (transcription, result)."""
-    from .. import trajopt
 
     tr, x0 = build(run, robot)
     return tr, trajopt.solve(tr, x0, method=method, **options)
 
 
-def within_torque_limits(tr: Transcription, x: np.ndarray, method: str = METHOD, **options):
+def within_torque_limits(tr: Transcription, x: np.ndarray, method: str = METHOD, **options) -> StageLog:
     """A plan x of ``tr`` solved again with every joint torque within its effort limit (the
     centroidal plan's torques come afterwards, from inverse dynamics, and the certificate checks
     them): :func:`~wholebody.trajopt.torques.solve_within_limits` with the rows of the torques
     at TORQUE_THRESHOLD of their limit or more from the start. The torque set stays in ``tr``.
-    Returns (the last result, every solve's result)."""
-    from ..trajopt.torques import solve_within_limits
+    Returns the solves' :class:`~wholebody.trajopt.stages.StageLog`."""
 
-    result, _, results = solve_within_limits(tr, x, threshold=TORQUE_THRESHOLD, method=method, **options)
-    return result, results
+    return solve_within_limits(tr, x, threshold=TORQUE_THRESHOLD, method=method, **options)

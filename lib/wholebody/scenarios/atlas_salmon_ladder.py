@@ -36,22 +36,29 @@ need it. Its plan asks the wrists for about 20 times their limit. Re-solved with
 joint-torque limits it converged after five rounds, holding the torques only by leaning on the
 gap between the centroidal model and rigid-body dynamics (a floating-base residual of 2.95 m
 g); with the residual held as well, SCP stalled (3e-3 off after 142 iterations). So
-:func:`plan_trajectory` and notebook 08 plan the paper's problem with its residual held
-(``docs/scenes/salmon_ladder.md``).
+:func:`plan` (``wholebody plan atlas --scene salmon_ladder``) and notebook 08 plan the
+paper's problem with its residual held (``docs/scenes/salmon_ladder.md``).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from .. import kinematics as K
 from .. import statics
+from ..collision import WorldBox
 from ..constraints import ComBounds, LinearPosture, PointDistance, PointInBox
 from ..errors import WholeBodyError
 from ..robot import Robot, load_robot
 from ..surfaces import Plane
 from ..trajectory import SceneInfo
 from ..trajopt import torques
+from ..trajopt.costs import QuadraticCost
 from ..trajopt.gait import Mirror
+from ..trajopt.initial_guess import from_configurations
+from ..trajopt.schedule import ContactSchedule
+from ..trajopt.stages import StageLog, continuation, single
+from ..trajopt.transcription import Transcription
 from .atlas_monkey_bars import HANDS, SYMMETRY_TOLERANCE, hanging_posture, hanging_seed
 
 POLE_FACE_X = -0.025            # [m] the poles' face toward the robot
@@ -72,7 +79,6 @@ HOP_H, FLIGHT_H, HOP_TIME = (0.02, 0.15), (0.05, 0.12), (0.5, 2.0)     # [s]
 FORCE_WEIGHT = 10.0             # Q_contact_force x (m g)^2
 TERMINAL_WEIGHT = 5.0
 ROLL_LIMIT = 0.4                # [rad] the base's roll at knots 2..13
-SCENES = {"salmon_ladder": "one hop of the bar from rung 1 to rung 2 (Fig. 6)"}
 METHOD = "scp"
 
 
@@ -101,7 +107,6 @@ def surfaces(rung: int) -> dict[str, Plane]:
 
 def world() -> list:
     """The two poles and the four rungs as world boxes (for pictures)."""
-    from ..collision import WorldBox
 
     tilt = np.radians(RUNG_TILT)
     pitch = np.array([[np.cos(tilt), 0.0, np.sin(tilt)], [0.0, 1.0, 0.0], [-np.sin(tilt), 0.0, np.cos(tilt)]])
@@ -168,8 +173,6 @@ def hanging(robot: Robot | None = None) -> statics.FixedPoint:
 
 
 def _point(robot, q, frame):
-    from .. import kinematics as K
-
     return K.point_position(robot, q, frame)
 
 
@@ -188,9 +191,6 @@ def hop(fixed_point: statics.FixedPoint | None = None, robot: Robot | None = Non
     1e-5 rad: exactly, with the hands exactly coaxial, SCP stalled 3e-6 short, the v5 model's
     sides being mirror images to 2e-6 m only);
     the base's roll within 0.4 rad at 2..13 and 0 at 14."""
-    from ..trajopt.costs import QuadraticCost
-    from ..trajopt.initial_guess import from_configurations
-    from ..trajopt.transcription import ContactSchedule, Transcription
 
     robot = bar_robot(robot)
     fp = fixed_point or hanging(robot)
@@ -242,40 +242,32 @@ def hop(fixed_point: statics.FixedPoint | None = None, robot: Robot | None = Non
 
 
 def plan(fixed_point=None, robot: Robot | None = None, torque_limits: bool = False,
-         residual_bound: float | None = RESIDUAL_BOUND, method: str = METHOD, **options):
+         residual_bound: float | None = RESIDUAL_BOUND, method: str = METHOD, callback=None,
+         **options) -> StageLog:
     """The hop: the paper's problem, then (``residual_bound`` [m g], None: not) re-solved with
     the whole-body floating-base residual held within it at the knots where it is needed
     (:class:`~wholebody.trajopt.torques.FloatingBaseResidual`), then with ``torque_limits``
-    within the joint-torque limits too (:func:`~wholebody.trajopt.torques.solve_within_limits`;
-    measured not to converge, see the module docstring). Returns a StagePlan."""
-    from ..trajopt import solve
-    from .atlas_monkey_bars import StagePlan
+    within the joint-torque limits too (:func:`~wholebody.trajopt.torques.limit_sets`;
+    measured not to converge, see the module docstring). Returns the solves, a
+    :class:`~wholebody.trajopt.stages.StageLog` called "hop" (``callback`` receives each record
+    as it ends)."""
 
     tr, x0 = hop(fixed_point, robot)
-    result = solve(tr, x0, method=method, **options)
-    out = StagePlan("hop", tr, result, [("the paper's problem", result)])
-    if residual_bound is not None and result.success and not result.interrupted:
+    solves = _hop_solves(tr, x0, torque_limits, residual_bound, {"method": method, **options})
+    return continuation(solves, callback, StageLog(name="hop"))
+
+
+def _hop_solves(tr, x0, torque_limits: bool, residual_bound: float | None, options: dict):
+    record = yield from single("the paper's problem", tr, x0, options)
+    if residual_bound is not None and record.result.success:
         held = [torques.FloatingBaseResidual(tr.robot, residual_bound)]
-        out.result, results = torques.solve_with_selected_rows(tr, result.x, held, method=method, **options)
-        out.solves += [(f"the residual within {residual_bound:g} m g", r) for r in results]
-    if torque_limits and out.result.success and not out.result.interrupted:
-        out.result, _, results = torques.solve_within_limits(tr, out.result.x, method=method, **options)
-        out.solves += [("within the torque limits", r) for r in results]
-    return out
+        record = yield from torques.selected_rows(tr, record.result.x, held, options=options,
+                                                  name=f"the residual within {residual_bound:g} m g")
+    if torque_limits and record.result.success:
+        yield from torques.selected_rows(tr, record.result.x, torques.limit_sets(tr.robot),
+                                         name=torques.WITHIN_LIMITS, options=options)
 
 
-def plan_trajectory(scene: str, method: str = METHOD, report=None, **options):
-    """``wholebody plan atlas --scene salmon_ladder``: (the hop's trajectory, success, its
-    certificate)."""
-    if scene not in SCENES:
-        raise SalmonLadderError(f"unknown scene {scene!r}; salmon-ladder scenes: {sorted(SCENES)}")
-    planned = plan(method=method, **options)
-    if report is not None:
-        report(f"  hop: {planned.result.status()}, {planned.iterations} iterations, {planned.time_s:.0f} s, "
-               f"largest violation {planned.result.max_violation:.1e}")
-    return planned.trajectory(), planned.result.success, planned.certificate()
-
-
-__all__ = ["BAR_POINTS", "SCENES", "SalmonLadderError", "bar_rest", "bar_robot", "plan_trajectory",
+__all__ = ["BAR_POINTS", "SalmonLadderError", "bar_rest", "bar_robot",
            "hand_constraints", "world",
            "hanging", "hop", "plan", "surfaces"]

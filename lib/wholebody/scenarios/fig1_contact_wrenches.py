@@ -16,6 +16,7 @@ from ..collision import CollisionModel, WorldBox
 from ..contact import ContactWrenches, FrictionCone, GraspContact, PointContact, solve_contact_wrenches
 from ..ik import IKResult, InverseKinematics
 from ..robot import Robot, load_robot
+from ..viz.snapshot import Camera, Snapshot
 
 RAIL = WorldBox("rail", center=(0.25, 0.55, 1.0), size=(1.2, 0.04, 0.04))
 GRASP_X = (0.15, 0.45)        # where along the rail the hand may grasp [m]
@@ -82,7 +83,6 @@ TORQUE_SCALE = 0.02  # [m per N m] arrows of the torques
 def draw(fig: Fig1, path, camera=None):
     """The Fig. 1 snapshot: contact forces (blue), the hand torque (green), and the aggregated
     contact force and torque at the COM (red sphere, red and dark red arrows)."""
-    from ..viz.snapshot import Camera, Snapshot
 
     robot, q, w = fig.robot, fig.posture.q, fig.wrenches
     mg = robot.mass * 9.81

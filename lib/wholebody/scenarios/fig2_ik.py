@@ -19,6 +19,7 @@ from .. import kinematics as K
 from ..collision import CollisionModel, WorldBox
 from ..ik import InverseKinematics
 from ..robot import Robot, load_robot
+from ..viz.snapshot import Camera, Snapshot
 
 LEFT_FOOT_REGION = ([-0.15, 0.05, 0.0], [0.25, 0.35, 0.0])   # (lower, upper) [m]
 RIGHT_TOE_REGION = ([0.05, -0.50, 0.0], [0.40, -0.20, 0.0])
@@ -82,7 +83,6 @@ def draw(fig: Fig2, q, path, camera=None):
     """The Fig. 2 snapshot: the regions on the ground (green), the hand box (orange), the gaze
     cone (gold), the hand point (red) and a ghost of the left hand at its target orientation
     beside the real one (purple)."""
-    from ..viz.snapshot import Camera, Snapshot
 
     robot = fig.robot
     # from the front right, where the right hand in its box is in profile, not hidden by the cone

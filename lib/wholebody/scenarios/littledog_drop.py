@@ -15,7 +15,9 @@ import numpy as np
 from .. import kinematics as K
 from ..robot import Robot, load_robot
 from ..surfaces import Plane
-from ..trajopt.transcription import ContactSchedule, Transcription, TranscriptionError
+from ..trajopt.errors import TranscriptionError
+from ..trajopt.schedule import ContactSchedule
+from ..trajopt.transcription import Transcription
 
 NUM_KNOTS = 12
 HEIGHT = 0.08           # [m] the feet above the ground at knot 0

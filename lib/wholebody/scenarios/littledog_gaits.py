@@ -12,6 +12,7 @@ from ..collision import CollisionModel
 from ..constraints import MinDistance
 from ..robot import Robot, load_robot
 from ..trajectory import Repeat, SceneInfo
+from ..trajopt.errors import TranscriptionError
 from ..trajopt.gait import (
     Mirror,
     PhaseTable,
@@ -23,7 +24,8 @@ from ..trajopt.gait import (
     vertical_profile,
 )
 from ..trajopt.initial_guess import kinematic_guess
-from ..trajopt.transcription import ContactSchedule, Transcription, TranscriptionError
+from ..trajopt.schedule import ContactSchedule
+from ..trajopt.transcription import Transcription
 from ..verify import verify_trajectory
 
 MIN_COM_HEIGHT = 0.125      # [m], the original's com_z >= 0.125

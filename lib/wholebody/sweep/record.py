@@ -12,6 +12,10 @@ import traceback
 from datetime import UTC, datetime
 from pathlib import Path
 
+from ..energetics import cost_of_transport
+from ..provenance import of_plan
+from ..trajopt.solvers import TIMED_OUT as SOLVE_TIMED_OUT
+from ..verify import airborne_knots, longest_run
 from .scenes import get_scene
 
 EVENT_TOPIC = "wholebody-sweep-attempt"
@@ -83,10 +87,6 @@ def run_task(index: int, task_id: str, scene: str, params: dict, token: str = ""
              time_limit: float | None = None) -> tuple[dict, bytes | None]:
     """Plan one parameter set of ``scene``, its solve stopped at ``time_limit`` [s]: (record,
     the plan's .npz bytes or None)."""
-    from ..energetics import cost_of_transport
-    from ..provenance import of_plan
-    from ..trajopt.solvers import TIMED_OUT as SOLVE_TIMED_OUT
-    from ..verify import airborne_knots, longest_run
 
     _worker_event(task_id, token)
     started = time.perf_counter()

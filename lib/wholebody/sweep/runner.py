@@ -11,6 +11,7 @@ record kept, and running the same command again resumes it."""
 
 from __future__ import annotations
 
+import importlib.util
 import logging
 import os
 import sys
@@ -22,6 +23,7 @@ from pathlib import Path
 
 from ..display import UpdatingLine
 from ..errors import WholeBodyError
+from ..trajopt.solvers import check_time_limit
 from .record import EVENT_TOPIC, FAILED, TIMED_OUT, failed_record, run_task
 from .scenes import SweepError
 from .spec import Sweep
@@ -142,8 +144,6 @@ def connect(scheduler: str | None = None, workers: int | None = None):
 
 
 def _scheduler_has_bokeh() -> bool:
-    import importlib.util
-
     return importlib.util.find_spec("bokeh") is not None
 
 
@@ -218,7 +218,6 @@ def run(sweep: Sweep, out: str | Path, scheduler: str | None = None, workers: in
     ``history``. ``task_timeout`` [s]: each plan's solve stops there, and its record says
     "timed out". ``worker_wait`` [s]: how long the sweep waits while the cluster has no
     worker before it stops with :class:`NoWorkers`."""
-    from ..trajopt.solvers import check_time_limit
 
     if progress not in ("auto", True, False):
         raise SweepError(f"unknown progress setting {progress!r}; settings: 'auto', True, False")
@@ -276,6 +275,20 @@ def _lost(client, done: int, total: int, folder: SweepFolder) -> SchedulerLost:
                          f"command again to resume")
 
 
+def _collect(client, future, t, token: str, history: dict) -> tuple[dict, object, dict]:
+    """A finished task's record (a failed record when its task raised, e.g. KilledWorker), its
+    plan, and every task's attempts so far (OSError or TimeoutError when the scheduler is gone)."""
+    try:
+        record, plan = future.result()
+    except Exception as e:      # noqa: BLE001 - e.g. KilledWorker: still a record
+        record = failed_record(t.index, t.id, t.scene, t.params, f"{type(e).__name__}: {e}")
+        plan = None
+    started = attempts(client, token)
+    record["attempts"] = max(1, started.get(t.id, 1))
+    record["history"] = history[t.id]
+    return record, plan, started
+
+
 def _run_tasks(client, todo, folder: SweepFolder, total: int, skipped: int, progress, task_timeout,
                history: dict, worker_wait: float) -> tuple[str | None, set]:
     from distributed import as_completed
@@ -298,16 +311,9 @@ def _run_tasks(client, todo, folder: SweepFolder, total: int, skipped: int, prog
                 if future.status == "cancelled":        # nothing here cancels a task: the scheduler is gone
                     raise _lost(client, len(finished), len(todo), folder)
                 try:
-                    record, plan = future.result()
-                except Exception as e:      # noqa: BLE001 - e.g. KilledWorker: still a record
-                    record = failed_record(t.index, t.id, t.scene, t.params, f"{type(e).__name__}: {e}")
-                    plan = None
-                try:
-                    started = attempts(client, token)
+                    record, plan, started = _collect(client, future, t, token, history)
                 except (OSError, TimeoutError) as e:
                     raise _lost(client, len(finished), len(todo), folder) from e
-                record["attempts"] = max(1, started.get(t.id, 1))
-                record["history"] = history[t.id]
                 folder.write(record, plan)
                 finished.add(t.id)
                 if bar is not None:

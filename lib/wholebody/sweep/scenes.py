@@ -8,7 +8,13 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Any
 
+from .. import trajopt
 from ..errors import WholeBodyError
+from ..robot import load_robot
+from ..scenarios import atlas_running as AR
+from ..scenarios import littledog_gaits as LG
+from ..scenarios.littledog_gaits import GAITS
+from ..trajopt.solvers import SOLVERS
 
 
 class SweepError(WholeBodyError, ValueError):
@@ -96,7 +102,7 @@ class SweepScene:
 
 
 SOLVER_PARAMETERS = (
-    Parameter("method", str, "scp", "the solver", ("scp", "ipopt", "slsqp")),
+    Parameter("method", str, "scp", "the solver", tuple(SOLVERS)),
     Parameter("max_iterations", int, None, "the solver's iteration limit (None: its default)"),
 )
 
@@ -104,7 +110,6 @@ SOLVER_PARAMETERS = (
 def _solved(params: dict, used: dict, robot, tr, x0, certify, time_limit) -> Outcome:
     """The Outcome of solving ``tr`` from x0 with the sweep's solver parameters, the solve
     stopped at ``time_limit`` [s]; ``certify(tr, traj)`` is the scene's certificate."""
-    from .. import trajopt
 
     options = {} if params["max_iterations"] is None else {"max_iterations": params["max_iterations"]}
     result = trajopt.solve(tr, x0, method=params["method"], progress=False, time_limit=time_limit,
@@ -115,7 +120,6 @@ def _solved(params: dict, used: dict, robot, tr, x0, certify, time_limit) -> Out
 
 def _gait(params: dict):
     """The LittleDog gait of the sweep's parameters."""
-    from ..scenarios import littledog_gaits as LG
 
     gait = LG.GAITS[params["gait"]]
     gait = replace(gait, **{k: params[k] for k in ("speed", "stride") if params[k] is not None})
@@ -138,8 +142,6 @@ def littledog_defaults(params: dict) -> dict:
 def plan_littledog(params: dict, time_limit: float | None = None) -> Outcome:
     """A LittleDog gait (:mod:`wholebody.scenarios.littledog_gaits`) at the sweep's speed,
     stride, knots and friction."""
-    from ..robot import load_robot
-    from ..scenarios import littledog_gaits as LG
 
     gait = _gait(params)
     robot = load_robot("littledog")
@@ -149,8 +151,6 @@ def plan_littledog(params: dict, time_limit: float | None = None) -> Outcome:
 
 
 def _running(params: dict):
-    from ..scenarios import atlas_running as AR
-
     return AR.Running(**{k: params[k] for k in ("speed", "stride", "between") if params[k] is not None}
                       | ({} if params["knots"] is None else {"num_knots": params["knots"]}))
 
@@ -162,8 +162,6 @@ def atlas_running_defaults(params: dict) -> dict:
 
 def plan_atlas_running(params: dict, time_limit: float | None = None) -> Outcome:
     """Atlas's periodic running half stride (:mod:`wholebody.scenarios.atlas_running`)."""
-    from ..robot import load_robot
-    from ..scenarios import atlas_running as AR
 
     run = _running(params)
     robot = load_robot("atlas")
@@ -173,8 +171,6 @@ def plan_atlas_running(params: dict, time_limit: float | None = None) -> Outcome
 
 
 def _gait_names() -> tuple:
-    from ..scenarios.littledog_gaits import GAITS
-
     return tuple(GAITS)
 
 

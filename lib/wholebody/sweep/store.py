@@ -13,12 +13,17 @@ folder is prepared again."""
 
 from __future__ import annotations
 
+import io
 import json
 import os
 import uuid
 from pathlib import Path
 
-from .scenes import SweepError
+from ..errors import WholeBodyError
+from ..trajectory import Trajectory
+from .record import FAILED, TIMED_OUT
+from .scenes import SweepError, get_scene
+from .spec import Sweep
 
 
 def atomic_write(path: Path, data: bytes) -> None:
@@ -60,8 +65,6 @@ class SweepFolder:
 
     def done(self, task_id: str) -> dict | None:
         """The task's record if it is complete (it parses, and its plan file loads), else None."""
-        from ..errors import WholeBodyError
-        from ..trajectory import Trajectory
 
         path = self.record_path(task_id)
         try:
@@ -142,8 +145,6 @@ def table(records: list[dict], sweep=None):
 
 
 def sweep_scene(sweep):
-    from .scenes import get_scene
-
     return get_scene(sweep.scene)
 
 
@@ -152,8 +153,6 @@ def write_table(folder: SweepFolder, frame) -> Path:
     path = folder.root / "table.csv"
     atomic_write(path, frame.to_csv(index=False).encode())
     try:
-        import io
-
         buffer = io.BytesIO()
         frame.to_parquet(buffer, index=False)
         atomic_write(folder.root / "table.parquet", buffer.getvalue())
@@ -165,7 +164,6 @@ def write_table(folder: SweepFolder, frame) -> Path:
 def read_table(root: str | Path):
     """A sweep folder's records as a DataFrame, at any time: a finished sweep's, or the records
     written so far by one that runs or was interrupted."""
-    from .spec import Sweep
 
     folder = SweepFolder(root)
     if not (folder.root / "sweep.json").is_file():
@@ -177,8 +175,6 @@ def read_table(root: str | Path):
 def status(root: str | Path) -> dict[str, list[str]]:
     """The tasks of a sweep folder by state: converged, not converged, failed (errors, dead
     workers, time limits), running (as the sweep's process says, while it runs), pending."""
-    from .record import FAILED, TIMED_OUT
-    from .spec import Sweep
 
     folder = SweepFolder(root)
     if not (folder.root / "sweep.json").is_file():

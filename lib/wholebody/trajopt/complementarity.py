@@ -34,13 +34,15 @@ larger.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
+from .. import kinematics as K
 from ..verify import CONTACT_GAP  # [m] a point nearer than this to its plane is in contact
+from .errors import TranscriptionError
 from .sets import ConstraintSet
-from .transcription import TranscriptionError
+from .stages import Stage, StageLog, continuation
 
 # Measured on Atlas's monkey-bar landing (docs/scenes/monkey_bars.md): with steps of 10
 # (1e-1 ... 1e-4, 0) SCP stalled at 1e-4 (the trust region collapsed, products 4.5e-4); with
@@ -124,50 +126,36 @@ def complementarity_set(problem) -> Complementarity:
                                "..., unscheduled={point: (plane, knots)})), so no complementarity set")
 
 
-@dataclass
-class HomotopyResult:
-    """The last solve of :func:`solve_homotopy` (``result``) and each stage's account."""
-
-    result: object
-    stages: list[dict] = field(default_factory=list)     # epsilon, success, iterations, time_s, product
-    results: list = field(default_factory=list)          # each stage's solver result
-
-    @property
-    def time_s(self) -> float:
-        return float(sum(stage["time_s"] for stage in self.stages))
-
-    @property
-    def iterations(self) -> int:
-        return int(sum(stage["iterations"] for stage in self.stages))
-
-
 def solve_homotopy(problem, x0, epsilons=DEFAULT_EPSILONS, method: str = "scp", progress="auto",
-                   **options) -> HomotopyResult:
+                   callback=None, log: StageLog | None = None, **options) -> StageLog:
     """Solve ``problem`` with the complementarity tolerance set to each of ``epsilons`` in turn
-    (decreasing, the last usually 0), each solve starting from the previous one's solution;
-    the problem is left at the last eps. Stops early when a stage does not end feasible (its
-    result is then the one returned)."""
-    from .solvers import solve
+    (decreasing, the last usually 0), each solve starting from the previous one's solution
+    (:func:`~.stages.continuation`); the problem is left at the last eps. Stops early when a
+    stage does not end feasible. Each record's notes: its ``epsilon`` and the largest
+    gap x force ``product`` at its solution [m x m g]."""
 
+    options = {"method": method, "progress": progress, **options}
+    return continuation(homotopy(problem, x0, epsilons, options), callback, log)
+
+
+def homotopy(problem, x0, epsilons=DEFAULT_EPSILONS, options: dict | None = None):
+    """The stages (:mod:`.stages`) of :func:`solve_homotopy`: one solve per eps (each called
+    "eps = ..."), each from the one before, solved with ``options``; stops at the first that
+    does not end feasible. Returns the last record."""
     cset = complementarity_set(problem)
     epsilons = [check_epsilon(e) for e in epsilons]
     if not epsilons or any(b > a for a, b in zip(epsilons, epsilons[1:], strict=False)):
         raise ComplementarityError(f"the homotopy needs a non-empty, non-increasing list of eps, "
                                    f"got {epsilons}")
-    x, out = np.asarray(x0, float), HomotopyResult(None)
+    x = np.asarray(x0, float)
     for eps in epsilons:
         cset.epsilon = eps
-        result = solve(problem, x, method=method, progress=progress, **options)
-        report = contact_report(problem, result.x)
-        out.result = result
-        out.results.append(result)
-        out.stages.append({"epsilon": eps, "success": result.success, "converged": result.converged,
-                           "iterations": result.iterations, "time_s": result.time_s,
-                           "product": report.largest_product, "cost": result.cost})
-        x = result.x
-        if result.interrupted or not result.success:
+        record = yield Stage(f"eps = {eps:g}", problem, x, dict(options or {}), {"epsilon": eps})
+        record.notes["product"] = contact_report(problem, record.result.x).largest_product
+        if not record.result.success:
             break
-    return out
+        x = record.result.x
+    return record
 
 
 @dataclass
@@ -196,7 +184,6 @@ class ContactReport:
 
 def contact_report(problem, x) -> ContactReport:
     """Which knots ended in contact, per unscheduled point, and the complementarity figures."""
-    from .. import kinematics as K
 
     L = problem.layout
     q, F = L.get(x, "q"), L.get(x, "F").reshape(problem.N, problem.P, 3)
@@ -219,4 +206,4 @@ def contact_report(problem, x) -> ContactReport:
 
 
 __all__ = ["CONTACT_GAP", "Complementarity", "ComplementarityError", "ContactReport", "DEFAULT_EPSILONS",
-           "HomotopyResult", "check_epsilon", "complementarity_set", "contact_report", "solve_homotopy"]
+           "check_epsilon", "complementarity_set", "contact_report", "homotopy", "solve_homotopy"]

@@ -14,7 +14,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import cvxpy as cp
 import numpy as np
+import scipy.sparse as sp
 
 
 @dataclass
@@ -72,8 +74,6 @@ class ConeGroup:
 
     def cvxpy(self, x) -> list:
         """The cones on a cvxpy variable x (n,), as one ``cp.SOC``."""
-        import cvxpy as cp
-        import scipy.sparse as sp
 
         if not len(self):
             return []

@@ -5,7 +5,8 @@ a half stride joined to its mirror image, repeated cycles, and the jumps at thei
 
 A symmetric gait is planned as a half stride whose last knot is the mirror image of its
 first (shifted forward); the other half is the mirror image of the first, so the two join
-into one stride, and strides into cycles. :func:`seam_jumps` measures how well a join holds
+into one stride, and strides into cycles. :func:`~wholebody.trajectory.seam_jumps` measures how
+well a join holds
 in q, v and the centroidal momentum H: a plan whose periodic ties miss a velocity shows a
 jump there, which no contact can produce in flight.
 
@@ -20,8 +21,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import kinematics as K
 from ..trajectory import Trajectory
-from .transcription import ContactSchedule, TranscriptionError
+from .errors import TranscriptionError
+from .schedule import ContactSchedule
 
 VECTOR = np.array([1.0, -1.0, 1.0])          # the reflection of a vector
 PSEUDO = np.array([-1.0, 1.0, -1.0])         # ... and of a pseudo-vector (cross products)
@@ -259,8 +262,6 @@ def mirror_trajectory(traj: Trajectory, mirror: Mirror, shift=(0.0, 0.0, 0.0), d
         r, rdot = traj.r * VECTOR + shift, traj.rdot * VECTOR
         H = np.c_[traj.H[:, :3] * PSEUDO, traj.H[:, 3:] * VECTOR]
     else:
-        from .. import kinematics as K
-
         traj.check_robot(robot)
         r = np.array([K.com(robot, qk) for qk in q])
         H = np.array([K.centroidal_momentum(robot, qk, vk) for qk, vk in zip(q, v, strict=True)])
@@ -286,7 +287,8 @@ def join(first: Trajectory, second: Trajectory, tolerance: float = 1e-9) -> Traj
     """The two motions one after the other. The second's first knot is the instant of the
     first's last (its time must match within ``tolerance``) and is dropped: the joined knot
     keeps the first's values, whose forces are the rates of the step that ends there
-    (backward Euler); :func:`seam_jumps` says how far the dropped knot was from them."""
+    (backward Euler); :func:`~wholebody.trajectory.seam_jumps` says how far the dropped knot was
+    from them."""
     if first.robot != second.robot or list(first.dof_names) != list(second.dof_names):
         raise GaitError("can join only trajectories of the same robot")
     if abs(second.t[0] - first.t[-1]) > tolerance:
@@ -305,14 +307,6 @@ def join(first: Trajectory, second: Trajectory, tolerance: float = 1e-9) -> Traj
                       {k: cat(m, second.torques[k]) for k, m in first.torques.items()},
                       {k: cat(flags, second.stance[k]) for k, flags in first.stance.items()},
                       first.mu, first.terrain_height, first.status, **first.metadata())
-
-
-def seam_jumps(first: Trajectory, second: Trajectory) -> dict[str, float]:
-    """Largest jump of q, v and H between the last knot of ``first`` and the first knot of
-    ``second`` (the same instant of a periodic motion)."""
-    return {"q": float(np.abs(second.q[0] - first.q[-1]).max()),
-            "v": float(np.abs(second.v[0] - first.v[-1]).max()),
-            "H": float(np.abs(second.H[0] - first.H[-1]).max())}
 
 
 def cycles(plan: Trajectory, count: int, mirror: Mirror | None = None, shift=(0.0, 0.0, 0.0),
@@ -386,4 +380,4 @@ def vertical_profile(down: np.ndarray, h) -> np.ndarray:
 
 
 __all__ = ["GaitError", "Mirror", "PSEUDO", "VECTOR", "cycles", "join", "mirror_trajectory", "piece",
-           "seam_jumps", "shifted", "vertical_profile"]
+           "shifted", "vertical_profile"]

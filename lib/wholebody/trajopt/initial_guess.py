@@ -18,7 +18,8 @@ import numpy as np
 from .. import kinematics as K
 from ..constraints import Orientation, PointInBox, PostureBounds
 from ..ik import InverseKinematics
-from .transcription import Transcription, TranscriptionError
+from .errors import TranscriptionError
+from .transcription import Transcription
 
 
 def kinematic_guess(tr: Transcription, base: np.ndarray, points: dict[str, np.ndarray], h: float,

@@ -16,11 +16,11 @@ from __future__ import annotations
 
 import time
 
+import cyipopt
 import numpy as np
 
 from .cones import SmoothCones
 from .result import TrajOptResult, clipped_start
-from .solvers import SolverError
 from .sparsity import FixedPattern
 from .transcription import Transcription
 
@@ -111,10 +111,6 @@ def solve_ipopt(problem: Transcription, x0, max_iterations: int = 3000, toleranc
     own primal infeasibility, of its internally scaled problem (it read 6e-5 one iteration
     before the end of a running-trot solve whose result our per-set check puts at 3e-8); the
     result's violation table is ours."""
-    try:
-        import cyipopt
-    except ImportError as exc:    # pragma: no cover - a core dependency
-        raise SolverError("method 'ipopt' needs cyipopt (pip install cyipopt-wheels)") from exc
     start = time.perf_counter()
     x = clipped_start(problem, x0)
     cb = _Problem(problem, x, verbose, callback, should_stop)

@@ -7,7 +7,7 @@ import sys
 import time
 
 from ..display import UpdatingLine, in_notebook
-from .solvers import SolverError
+from .errors import SolverError
 
 
 class LiveLine:

@@ -89,3 +89,8 @@ class RowAssembler:
         if not self.jacobian:
             return None
         return np.concatenate(self.data) if self.data else np.zeros(0)
+
+
+def row_violation(c, ineq) -> np.ndarray:
+    """Violation of each nonlinear row: |c| for an equality, max(0, -c) for c >= 0."""
+    return np.where(ineq, np.maximum(0.0, -c), np.abs(c))

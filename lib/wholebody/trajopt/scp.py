@@ -4,14 +4,14 @@ Each iteration linearizes the nonlinear rows c(x) at the current iterate x̄ and
 convex subproblem (stated in CVXPY by :class:`CvxpySubproblem`; handed to Clarabel as matrices
 by :mod:`.subproblem`, the default)
 
-    minimize    cost(x) + mu (sum t + sum u)
+    minimize    cost(x) + weight (sum t + sum u)
     subject to  -t <= c(x̄) + J (x - x̄) <= t           (equality rows),   t >= 0
                 c(x̄) + J (x - x̄) >= -u                (inequality rows), u >= 0
                 linear constraints, variable bounds, friction cones          (exact)
                 |x - x̄| <= Δ s                         (trust region, s per variable)
 
 with an exact l1 penalty on the linearized violation. The step is accepted when the merit
-cost + mu ||violation||_1 falls by at least 10 % of the decrease the model predicted. A step
+cost + weight ||violation||_1 falls by at least 10 % of the decrease the model predicted. A step
 that fails that test gets one second-order correction first (Fletcher's SOC): the same
 subproblem is solved again with the constant term c(x_new) - J (x_new - x̄), which brings a
 step that the constraints' curvature carried off them back on, and the corrected point is
@@ -22,9 +22,9 @@ where IPOPT finds 317 to 366; with it, 92 iterations to cost 334, with the trust
 factors of then), and the running trot stalled at a violation of 5.4e-3 (with it, it
 converged in 164 iterations; 83 with today's factors, see GROW). The trust
 radius grows by 5 % after steps that achieve a quarter of the prediction and shrinks by 10 %
-(30 % if the merit rose) after rejected ones; mu triples when the subproblem left violation
+(30 % if the merit rose) after rejected ones; weight triples when the subproblem left violation
 although the trust region did not stop it, or when the violation stalled for ten iterations.
-The cost is divided by its value at the initial guess, so that the penalty weight mu compares
+The cost is divided by its value at the initial guess, so that the penalty weight compares
 a violation with a relative change of cost.
 """
 
@@ -37,11 +37,12 @@ import cvxpy as cp
 import numpy as np
 import scipy.sparse as sp
 
+from .errors import SolverError
 from .result import TrajOptResult, clipped_start
-from .solvers import SolverError
+from .rows import row_violation
 from .sparsity import FixedPattern
 from .subproblem import ClarabelSubproblem
-from .transcription import Transcription, row_violation
+from .transcription import Transcription
 
 # Measured on walking_trot (same guess): F 1, kd 10, k 1 took 300+ iterations (a row of the
 # k integration could move by only ~1e-5 per step); F 10, kd 100, k 10 converged in 86
@@ -120,11 +121,11 @@ class SCP:
         """||violation||_1 of the nonlinear rows' values c."""
         return float(row_violation(c, self.ineq).sum())
 
-    def step(self, x_bar, c_bar, jac: sp.csr_matrix, radius, mu):
+    def step(self, x_bar, c_bar, jac: sp.csr_matrix, radius, weight):
         """The subproblem's minimizer, its model merit and its linearized violation, with the
         rows linearized as c_bar + jac (x - x_bar) (jac from :meth:`jacobian`) and the trust
         region |x - x_bar| <= radius; None when the convex solver fails."""
-        return self.subproblem.step(x_bar, c_bar, jac, radius, mu)
+        return self.subproblem.step(x_bar, c_bar, jac, radius, weight)
 
 
 def convex_set(problem: Transcription, x, bounds: bool = True) -> list:
@@ -182,7 +183,7 @@ class CvxpySubproblem:
         self._fixed = problem.lower == problem.upper
         self._free = ~self._fixed
         self._lo, self._hi = cp.Parameter(int(self._free.sum())), cp.Parameter(int(self._free.sum()))
-        self._mu = cp.Parameter(nonneg=True)
+        self._weight = cp.Parameter(nonneg=True)
         cons += [x[self._free] >= self._lo, x[self._free] <= self._hi] + convex_set(problem, x, bounds=False)
         if self._fixed.any():
             cons.append(x[self._fixed] == problem.lower[self._fixed])
@@ -198,9 +199,9 @@ class CvxpySubproblem:
         model_cost = model_cost + self._lin_f @ x + self._const_f
         self._model_cost = (model_cost + problem.cost_const) / cost_scale
         self._penalty = penalty
-        self._prob = cp.Problem(cp.Minimize(self._model_cost + self._mu * penalty), cons)
+        self._prob = cp.Problem(cp.Minimize(self._model_cost + self._weight * penalty), cons)
 
-    def step(self, x_bar, c_bar, jac: sp.csr_matrix, radius, mu):
+    def step(self, x_bar, c_bar, jac: sp.csr_matrix, radius, weight):
         """As :meth:`SCP.step`."""
         for rows, entries, index, param, const in self._parts:
             param.value_sparse = sp.coo_array((jac.data[entries], index), shape=param.shape)
@@ -208,7 +209,7 @@ class CvxpySubproblem:
         free, problem = self._free, self.problem
         self._lo.value = np.maximum(x_bar - radius, problem.lower)[free]
         self._hi.value = np.minimum(x_bar + radius, problem.upper)[free]
-        self._mu.value = mu
+        self._weight.value = weight
         self._lin_f.value, self._const_f.value = problem.costs.linearized_functions(x_bar)
         try:
             with warnings.catch_warnings():     # CVXPY reads its own sparse parameters densely
@@ -219,7 +220,7 @@ class CvxpySubproblem:
         if self._prob.status not in ("optimal", "optimal_inaccurate"):
             return None
         penalty = float(self._penalty.value)
-        return np.asarray(self._x.value), float(self._model_cost.value) + mu * penalty, penalty
+        return np.asarray(self._x.value), float(self._model_cost.value) + weight * penalty, penalty
 
 
 # Where SCP stops short of feasibility (its trust region collapsed, or the l1 violation stalled),
@@ -258,7 +259,7 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
     scp = SCP(problem, x, statement)
     x = scp.project(x)
     scale = trust_scale(problem)
-    radius, mu = trust_radius, penalty
+    radius, weight = trust_radius, penalty
     history = []
     message = "iteration limit reached"
     nl = problem.nonlinear(x)          # values and Jacobian at the current iterate
@@ -270,8 +271,8 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
             message = "interrupted"
             break
         viol0 = scp.l1_violation(nl[0])
-        merit0 = scp.cost(x) + mu * viol0
-        trial = _trial_step(scp, x, nl, jac, radius * scale, mu, merit0, second_order)
+        merit0 = scp.cost(x) + weight * viol0
+        trial = _trial_step(scp, x, nl, jac, radius * scale, weight, merit0, second_order)
         accepted = corrected = False
         if trial is not None:
             x_new, nl_new, actual, ratio, predicted, lin_viol, inside, corrected = trial
@@ -284,22 +285,22 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
                     radius = min(GROW * radius, 10.0)
             else:
                 radius *= SHRINK_NEG if ratio < 0 else SHRINK
-            # Raise mu only when the model could have gone further but preferred cost to
+            # Raise weight only when the model could have gone further but preferred cost to
             # feasibility: the step did not reach the trust region and left violation.
             stalled = (len(history) >= 10 and viol0 > tolerance
-                       and viol0 > 0.9 * history[-10]["l1_violation"] and mu == history[-10]["penalty"])
+                       and viol0 > 0.9 * history[-10]["l1_violation"] and weight == history[-10]["penalty"])
             if (lin_viol > tolerance and inside) or stalled:
-                mu = min(mu * 3.0, max_penalty)
+                weight = min(weight * 3.0, max_penalty)
         else:
             radius *= 0.5
         history.append({"iteration": it, "cost": problem.cost(x), "violation": worst, "trust_radius": radius,
-                        "accepted": accepted, "corrected": corrected, "penalty": mu, "l1_violation": viol0,
-                        "restarted": False})
+                        "accepted": accepted, "corrected": corrected, "penalty": weight,
+                        "l1_violation": viol0, "restarted": False})
         converged = worst <= tolerance and accepted and abs(actual) <= optimality * (1 + abs(merit0))
         stop = "converged" if converged else _stop_reason(history[since:], radius)
         if stop.startswith((COLLAPSED, STALLED)) and restarts_left:
             restarts_left -= 1
-            radius, mu, since, stop = trust_radius, penalty, len(history), ""
+            radius, weight, since, stop = trust_radius, penalty, len(history), ""
             history[-1]["restarted"] = True
         _report(history[-1], callback, verbose)
         if stop:
@@ -318,7 +319,7 @@ def _report(entry: dict, callback, verbose: bool) -> None:
         verdict += " (corrected)" if entry["corrected"] else ""
         verdict += ", stopped short: started again" if entry["restarted"] else ""
         print(f"{entry['iteration']:4d}  cost {entry['cost']:11.5g}  violation {entry['violation']:9.2e}  "
-              f"trust {entry['trust_radius']:8.2e}  mu {entry['penalty']:8.2g}  {verdict}", flush=True)
+              f"trust {entry['trust_radius']:8.2e}  penalty {entry['penalty']:8.2g}  {verdict}", flush=True)
 
 
 def _stop_reason(history: list[dict], radius: float) -> str:
@@ -331,7 +332,7 @@ def _stop_reason(history: list[dict], radius: float) -> str:
     return ""
 
 
-def _trial_step(scp: SCP, x, nl, jac, radius, mu, merit0, second_order: bool):
+def _trial_step(scp: SCP, x, nl, jac, radius, weight, merit0, second_order: bool):
     """The subproblem's step from x, judged by the merit: (x_new, its nonlinear rows, actual
     and predicted merit decrease and their ratio, the linearized violation, whether the step
     stayed inside the trust region, whether it was corrected), or None when the subproblem
@@ -339,7 +340,7 @@ def _trial_step(scp: SCP, x, nl, jac, radius, mu, merit0, second_order: bool):
     the same subproblem with the constant term c(x_new) - J (x_new - x), which pulls a step
     that the constraints' curvature pushed off them back on, before the step is judged."""
     problem = scp.problem
-    out = scp.step(x, nl[0], jac, radius, mu)
+    out = scp.step(x, nl[0], jac, radius, weight)
     if out is None:
         return None
     x_new, model, lin_viol = out
@@ -347,14 +348,14 @@ def _trial_step(scp: SCP, x, nl, jac, radius, mu, merit0, second_order: bool):
     inside = float(np.max(np.abs(x_new - x) / radius)) < 0.99
     predicted = merit0 - model
     nl_new = problem.nonlinear(x_new)
-    actual = merit0 - (scp.cost(x_new) + mu * scp.l1_violation(nl_new[0]))
+    actual = merit0 - (scp.cost(x_new) + weight * scp.l1_violation(nl_new[0]))
     ratio = actual / predicted if predicted > 1e-15 else 0.0
     corrected = False
     if second_order and predicted > 1e-15 and ratio <= 0.1:
-        out_soc = scp.step(x, nl_new[0] - jac @ (x_new - x), jac, radius, mu)
+        out_soc = scp.step(x, nl_new[0] - jac @ (x_new - x), jac, radius, weight)
         if out_soc is not None:
             nl_soc = problem.nonlinear(out_soc[0])
-            actual_soc = merit0 - (scp.cost(out_soc[0]) + mu * scp.l1_violation(nl_soc[0]))
+            actual_soc = merit0 - (scp.cost(out_soc[0]) + weight * scp.l1_violation(nl_soc[0]))
             if actual_soc / predicted > 0.1:
                 x_new, nl_new, actual, ratio = out_soc[0], nl_soc, actual_soc, actual_soc / predicted
                 corrected = True

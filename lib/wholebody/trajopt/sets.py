@@ -17,7 +17,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..spatial import skews, so3_exps, so3_left_jacobian_inverses, so3_left_jacobians, so3_logs
-from .rows import RowAssembler
+from .errors import TranscriptionError
+from .layout import knot_rows
+from .rows import RowAssembler, row_violation
 
 
 class ConstraintSet:
@@ -167,6 +169,31 @@ class KnotConstraintSet(ConstraintSet):
         self.constraint, self.knot_tuples, self.judged = constraint, knots, judged
         self.name = constraint.name
 
+    @classmethod
+    def at_knots(cls, constraint, knots, robot, num_knots: int) -> KnotConstraintSet:
+        """The set of ``constraint`` at ``knots`` (indices, or tuples for a multi-knot one) of
+        a transcription of ``robot`` with ``num_knots`` knots, checked. A surrogate (the
+        collision penalty) is solved with its blind band added and judged in metres
+        (:meth:`measured`): a penalty within 1e-6 allows a pair ~0.85 mm inside d_min otherwise."""
+        if constraint.num_aux:
+            raise TranscriptionError(f"constraint {constraint.name!r} has auxiliary variables, which "
+                                     f"trajectories do not support yet")
+        _same_robot(constraint, robot)
+        out = []
+        for ks in knots:
+            ks = (ks,) if np.ndim(ks) == 0 else tuple(ks)
+            if len(ks) != constraint.num_knots:
+                raise TranscriptionError(f"constraint {constraint.name!r} takes {constraint.num_knots} "
+                                         f"knot(s), got {ks}")
+            for k in ks:
+                if not 0 <= int(k) < num_knots:
+                    raise TranscriptionError(f"knot {k} of constraint {constraint.name!r} is outside "
+                                             f"0..{num_knots - 1}")
+            out.append(tuple(int(k) for k in ks))
+        if hasattr(constraint, "with_margin"):
+            return cls(constraint.with_margin(constraint.blind_band(1e-6)), out, constraint)
+        return cls(constraint, out)
+
     def measured(self, problem, q) -> float | None:
         """A collision constraint (``judged``, solved as ``constraint`` with its blind band
         added): the metres by which a pair at its knots is closer than d_min."""
@@ -221,8 +248,6 @@ class InterpolatedCollision(ConstraintSet):
     blocks = ("q",)
 
     def __init__(self, constraint, intervals, per_interval: int = 7):
-        from .transcription import TranscriptionError
-
         if isinstance(per_interval, bool) or int(per_interval) != per_interval or per_interval < 1:
             raise TranscriptionError(f"per_interval must be an integer >= 1, got {per_interval}")
         if not hasattr(constraint, "with_margin"):
@@ -232,6 +257,19 @@ class InterpolatedCollision(ConstraintSet):
         self.constraint = constraint.with_margin(constraint.blind_band(1e-6))
         self.fractions = np.arange(1, int(per_interval) + 1) / (int(per_interval) + 1)
         self.name = f"{constraint.name} (between knots)"
+
+    @classmethod
+    def on_intervals(cls, constraint, intervals, robot, num_knots: int, per_interval: int = 7
+                     ) -> InterpolatedCollision:
+        """The set on ``intervals`` ("all", or interval numbers in 0..N-2) of a transcription of
+        ``robot`` with ``num_knots`` knots, checked."""
+        _same_robot(constraint, robot)
+        ks = np.arange(num_knots - 1) if isinstance(intervals, str) and intervals == "all" \
+            else knot_rows(list(intervals), num_knots - 1)
+        if ks is None:
+            raise TranscriptionError(f"intervals {intervals!r} must be 'all' or integers in "
+                                     f"0..{num_knots - 2}")
+        return cls(constraint, ks, per_interval)
 
     def knots(self, problem) -> np.ndarray:
         return np.unique(np.r_[self.intervals, self.intervals + 1])
@@ -267,6 +305,25 @@ class InterpolatedCollision(ConstraintSet):
         return self.judged.shortfall_many(qs.reshape(-1, qs.shape[-1]))
 
 
+def _same_robot(constraint, robot) -> None:
+    if constraint.robot is not robot:
+        raise TranscriptionError(f"constraint {constraint.name!r} is for robot "
+                                 f"{constraint.robot.name!r}, the trajectory is for {robot.name!r}")
+
+
+def distance_constraints(sets) -> list:
+    """The minimum-distance constraints of ``sets`` as the user gave them (judged in metres;
+    the transcription solves them with their blind band added), one per name, collision model
+    and d_min: the rows between knots of a constraint held at the knots too are the same check
+    at the knots (they are judged between knots by their set's ``measured``)."""
+    out = {}
+    for c in sets:
+        judged = getattr(c, "judged", None)
+        if judged is not None:
+            out.setdefault((judged.name, id(judged.model), judged.d_min), judged)
+    return list(out.values())
+
+
 class SetHandle:
     """A set of a transcription: read its rows and violation at x, remove it, or relax it."""
 
@@ -287,7 +344,6 @@ class SetHandle:
 
     def _rows(self, x):
         """(values, inequality mask) of the set's rows at x."""
-        from .transcription import TranscriptionError
 
         if not any(self.set is other for other in self.problem.sets):
             raise TranscriptionError(f"constraint set {self.name!r} was removed from the problem")
@@ -306,7 +362,6 @@ class SetHandle:
 
     def violation(self, x) -> float:
         """The set's largest row violation at x (0 when it holds)."""
-        from .transcription import row_violation
 
         c, ineq = self._rows(x)
         return float(row_violation(c, ineq).max(initial=0.0))
@@ -331,4 +386,4 @@ class SetHandle:
 DEFAULT_SETS = (Coupling, Euler, ContactKinematics, Integration)
 
 __all__ = ["ConstraintSet", "ContactKinematics", "Coupling", "DEFAULT_SETS", "Euler", "Integration",
-           "InterpolatedCollision", "KnotConstraintSet", "SetHandle"]
+           "InterpolatedCollision", "KnotConstraintSet", "SetHandle", "distance_constraints"]

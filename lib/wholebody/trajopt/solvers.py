@@ -8,16 +8,15 @@ problem's own units."""
 from __future__ import annotations
 
 import importlib
+import time
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import DimensionError, NonFiniteError, WholeBodyError
-
-
-class SolverError(WholeBodyError, ValueError):
-    """A solver asked for by an unknown name, with bad options, or on a problem it cannot
-    handle (names the problem and the valid choices)."""
+from ..errors import DimensionError, NonFiniteError
+from .errors import SolverError
+from .interrupt import stop_on_interrupt
+from .progress import make_progress
 
 
 @dataclass(frozen=True)
@@ -92,10 +91,7 @@ def solve(problem, x0, method: str = "scp", progress="auto", time_limit: float |
     that passes it, with the last accepted iterate (the message says "time limit reached").
     ``options`` go to the solver. Ctrl-C stops the solve at the end of the current iteration:
     the result then holds the last accepted iterate, with ``interrupted`` set."""
-    import time
 
-    from .interrupt import stop_on_interrupt
-    from .progress import make_progress
 
     solver = get_solver(method)
     x0 = check_start(problem, x0)

@@ -27,8 +27,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import dynamics
 from ..verify import RESIDUAL_THRESHOLD
+from .errors import TranscriptionError
 from .sets import ConstraintSet
+from .stages import Stage, StageLog, continuation
 
 STEP = 1e-6     # forward-difference step in q [rad or m] and v [rad/s or m/s]
 # [m g] the floating-base residual a plan is re-solved within, when asked: 0.8 of what the plan
@@ -54,7 +57,7 @@ class InverseDynamicsRows(ConstraintSet):
     def ratios(self, problem, x) -> np.ndarray:
         """(N-1, J) scale x tau at knots 1..N-1 and the entries ``joints`` (for the torque
         limits, tau / (fraction x limit))."""
-        s, contacts = problem._state(x, False), _contacts(problem)
+        s, contacts = problem.state(x, False), _contacts(problem)
         return np.array([self._knot(problem, s, k, contacts)[0][self.joints]
                          for k in range(1, problem.N)]) * self.scale
 
@@ -72,8 +75,6 @@ class InverseDynamicsRows(ConstraintSet):
         shape = (problem.N - 1, self.joints.size)
         pairs = np.ones(shape, bool) if self.pairs is None else self.pairs
         if pairs.shape != shape:
-            from .transcription import TranscriptionError
-
             raise TranscriptionError(f"the pairs of {self.name!r} have shape {pairs.shape}, expected {shape} "
                                      f"(knots 1..N-1 x its {self.joints.size} entries)")
         contacts = _contacts(problem)
@@ -124,8 +125,6 @@ class JointTorqueLimits(InverseDynamicsRows):
     name = "joint torque limits"
 
     def __init__(self, robot, fraction: float = 1.0, pairs=None):
-        from .transcription import TranscriptionError
-
         if not (np.isfinite(fraction) and 0 < fraction):
             raise TranscriptionError(f"the torque limit fraction must be a finite number > 0, got {fraction}")
         nb = robot.base_dofs
@@ -150,8 +149,6 @@ class FloatingBaseResidual(InverseDynamicsRows):
     name = "floating-base residual"
 
     def __init__(self, robot, bound: float, pairs=None):
-        from .transcription import TranscriptionError
-
         if not robot.has_floating_base:
             raise TranscriptionError(f"robot {robot.name!r} has no floating base: no residual to bound")
         if not (np.isfinite(bound) and bound > 0):
@@ -168,98 +165,106 @@ def _contacts(problem):
 
 
 class _Wrenches:
-    """The contact wrenches of one knot applied in DART (world forces at their points, world
-    torques on their bodies), re-applied after each pose."""
+    """The contact loads of one knot (:data:`wholebody.dynamics.Load`: world forces at their
+    points, world torques on their bodies), for DART's dynamics at any pose."""
 
     def __init__(self, robot, points, forces, torques, grasp):
-        self.robot, self.sk = robot, robot.skeleton
+        self.robot = robot
         self.order = sorted(grasp, key=grasp.get)       # the points with a torque, in block order
-        self.items = []
-        for j, (body, offset) in enumerate(points):
-            torque = torques[grasp[j]] if j in grasp else None
-            self.items.append((self.sk.getBodyNode(body), np.asarray(offset, float), forces[j], torque))
+        self.points = points
+        self.loads = [(body, np.asarray(offset, float), forces[j], torques[grasp[j]] if j in grasp else None)
+                      for j, (body, offset) in enumerate(points)]
 
     def inverse_dynamics(self, q, v, vdot) -> np.ndarray:
-        return self.inverse_dynamics_of_velocities(q, np.asarray(v, float)[:, None], vdot)[:, 0]
+        return dynamics.inverse_dynamics(self.robot, q, v, vdot, self.loads)
 
     def inverse_dynamics_of_velocities(self, q, velocities, vdot) -> np.ndarray:
-        """(nv, M) the generalized forces at each column of ``velocities`` (nv, M), the pose
-        and the wrenches set once: the pose first, since DART places world forces through it
-        (a force's local form depends on the pose only)."""
-        sk = self.sk
-        sk.clearExternalForces()
-        sk.setPositions(q)
-        sk.setAccelerations(vdot)
-        for body, offset, force, torque in self.items:
-            body.addExtForce(force, offset, False, True)
-            if torque is not None:
-                body.addExtTorque(torque, False)
-        out = np.empty((self.robot.nv, velocities.shape[1]))
-        for i in range(velocities.shape[1]):
-            sk.setVelocities(np.ascontiguousarray(velocities[:, i]))
-            sk.computeInverseDynamics(True, False, False)
-            out[:, i] = sk.getForces()
-        sk.clearExternalForces()
-        return out
+        """(nv, M) the generalized forces at each column of ``velocities`` (nv, M)."""
+        return dynamics.generalized_forces(self.robot, q, velocities, vdot, self.loads)
 
     def mass_matrix(self, q) -> np.ndarray:
-        self.sk.setPositions(q)
-        return np.asarray(self.sk.getMassMatrix(), float)
+        return dynamics.mass_matrix(self.robot, q)
 
     def jacobians(self, q) -> tuple[np.ndarray, np.ndarray]:
         """(nv, 3P) J^T of each point's world force, and (nv, 3T) J_angular^T of each torque, in
         the order of the transcription's torque points."""
-        self.sk.setPositions(q)
-        jacs = [np.asarray(self.sk.getWorldJacobian(body, offset), float)
-                for body, offset, _, _ in self.items]
+        jacs = dynamics.world_jacobians(self.robot, q, self.points)
         nv = self.robot.nv
         jf = np.hstack([j[3:].T for j in jacs]) if jacs else np.zeros((nv, 0))
         jt = np.hstack([jacs[j][:3].T for j in self.order]) if self.order else np.zeros((nv, 0))
         return jf, jt
 
 
+WITHIN_LIMITS = "within the torque limits"       # the name of the stages that add the torque rows
+
+
+def limit_sets(robot, fraction: float = 1.0, residual_bound: float | None = None) -> list:
+    """The joint torques within ``fraction`` of their limits, and with ``residual_bound`` [m g]
+    the floating-base residual within it: the sets :func:`solve_within_limits` adds."""
+    csets = [JointTorqueLimits(robot, fraction)]
+    if residual_bound is not None:
+        csets.append(FloatingBaseResidual(robot, residual_bound))
+    return csets
+
+
 def solve_within_limits(problem, x0, threshold: float = 0.8, rounds: int = 5, method: str = "scp",
-                        fraction: float = 1.0, residual_bound: float | None = None, **options):
+                        fraction: float = 1.0, residual_bound: float | None = None, callback=None,
+                        log: StageLog | None = None, **options) -> StageLog:
     """Solve ``problem`` with its joint torques within their limits, adding the rows where they
-    are needed (:func:`solve_with_selected_rows`). Every row of the full set costs the convex
+    are needed (:func:`selected_rows`). Every row of the full set costs the convex
     subproblem: with all of them Clarabel took 0.6 s a subproblem on an Atlas swing, against
     0.1 s without. With ``residual_bound`` [m g], the floating-base residual is held within it
-    too (:class:`FloatingBaseResidual`). Returns (result, the torque set, the solves' results)."""
-    csets = [JointTorqueLimits(problem.robot, fraction)]
-    if residual_bound is not None:
-        csets.append(FloatingBaseResidual(problem.robot, residual_bound))
-    result, results = solve_with_selected_rows(problem, x0, csets, threshold, rounds, method, **options)
-    return result, csets[0], results
+    too (:class:`FloatingBaseResidual`). The sets stay in the problem; returns the solves'
+    :class:`~.stages.StageLog`, each record called WITHIN_LIMITS."""
+    csets = limit_sets(problem.robot, fraction, residual_bound)
+    return continuation(selected_rows(problem, x0, csets, threshold, rounds, WITHIN_LIMITS,
+                                      {"method": method, **options}), callback, log)
 
 
 def solve_with_selected_rows(problem, x0, csets, threshold: float = 0.8, rounds: int = 5,
-                             method: str = "scp", **options):
-    """Solve ``problem`` with the sets ``csets`` (:class:`JointTorqueLimits`,
-    :class:`FloatingBaseResidual`), each with rows only where they are needed: the (knot,
-    quantity) pairs at least ``threshold`` of their bound at x0; after each solve, the pairs
-    over ``threshold`` at the solution join them, and the problem is solved again from there,
-    until none is over its bound (at most ``rounds`` solves). The sets stay in the problem.
-    Returns (the last result, the solves' results)."""
-    from .solvers import solve
+                             method: str = "scp", name: str | None = None, callback=None,
+                             log: StageLog | None = None, **options) -> StageLog:
+    """Solve ``problem`` with the sets ``csets``, each with rows only where they are needed
+    (:func:`selected_rows`). The sets stay in the problem; returns the solves'
+    :class:`~.stages.StageLog`."""
+    return continuation(selected_rows(problem, x0, csets, threshold, rounds, name,
+                                      {"method": method, **options}), callback, log)
 
+
+def selected_rows(problem, x0, csets, threshold: float = 0.8, rounds: int = 5, name: str | None = None,
+                  options: dict | None = None, notes: dict | None = None):
+    """The stages (:mod:`.stages`) of a solve of ``problem`` with the sets ``csets``
+    (:class:`JointTorqueLimits`, :class:`FloatingBaseResidual`), each with rows only where they
+    are needed: the (knot, quantity) pairs at least ``threshold`` of their bound at x0; after
+    each solve, the pairs over ``threshold`` at the solution join them, and the problem is
+    solved again from there, until none is over its bound (at most ``rounds`` solves). Each
+    stage is called ``name`` (by default the sets' names), solved with ``options`` and keeps
+    ``notes``, and its record gets the number of ``pairs`` with rows. The sets are added to
+    the problem first; returns the last record."""
+    if isinstance(rounds, bool) or int(rounds) != rounds or rounds < 1:
+        raise TranscriptionError(f"rounds must be an integer >= 1, got {rounds}")
+    options = dict(options or {})
     for cset in csets:
         cset.pairs = np.abs(cset.ratios(problem, x0)) >= threshold
         problem.add_set(cset)
-    x, results = np.asarray(x0, float), []
+    name = name or " and ".join(cset.name for cset in csets)
+    x = np.asarray(x0, float)
     for _ in range(int(rounds)):
-        result = solve(problem, x, method=method, **options)
-        results.append(result)
+        record = yield Stage(name, problem, x, options, dict(notes or {}))
+        result = record.result
         ratios = [np.abs(cset.ratios(problem, result.x)) for cset in csets]
         over = [(r > 1.0 + options.get("tolerance", 1e-6)) & ~cset.pairs
                 for r, cset in zip(ratios, csets, strict=True)]
-        if result.interrupted or not result.success or not any(o.any() for o in over):
+        record.notes["pairs"] = int(sum(cset.pairs.sum() for cset in csets))
+        if not result.success or not any(o.any() for o in over):
             break
         for cset, r in zip(csets, ratios, strict=True):
             cset.pairs = cset.pairs | (r >= threshold)
         problem.rows_changed()
         x = result.x
-    return result, results
+    return record
 
 
-__all__ = ["RESIDUAL_BOUND", "FloatingBaseResidual", "InverseDynamicsRows", "JointTorqueLimits",
-           "solve_with_selected_rows", "solve_within_limits"]
+__all__ = ["RESIDUAL_BOUND", "WITHIN_LIMITS", "FloatingBaseResidual", "InverseDynamicsRows",
+           "JointTorqueLimits", "limit_sets", "selected_rows", "solve_with_selected_rows",
+           "solve_within_limits"]

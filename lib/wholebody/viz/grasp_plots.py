@@ -46,14 +46,13 @@ def grasp_wrenches(pieces, path: str | Path, mg: float, title: str = "") -> Path
     """Each hand's grasp force |F| and its torque about the bar's axis and the two
     perpendiculars (bar frame), against the bounds of the bar's GraspWrench, at the knots where
     it holds a bar; ``pieces``: [(label, trajectory)], one column each."""
-    from ..surfaces import Bar
 
     fig, axes = plt.subplots(2, len(pieces), figsize=(5.5 * len(pieces), 6.0), squeeze=False)
     for col, (label, traj) in enumerate(pieces):
         fa, ta = axes[0, col], axes[1, col]
         bound_f = bound_t = None
         for hand, row in traj.surfaces.items():
-            ks = [k for k, s in enumerate(row) if isinstance(s, Bar) and traj.stance[hand][k]]
+            ks = [k for k, s in enumerate(row) if s is not None and s.takes_torque and traj.stance[hand][k]]
             if not ks:
                 continue
             bar = row[ks[0]]
@@ -64,7 +63,7 @@ def grasp_wrenches(pieces, path: str | Path, mg: float, title: str = "") -> Path
             for axis, name, style in ((0, "about the bar", "-"), (1, "perpendicular 1", "--"),
                                       (2, "perpendicular 2", ":")):
                 ta.plot(traj.t[ks], tau[:, axis], ls=style, label=f"{hand} {name}")
-            bound_f, bound_t = bar.wrench.force_max / mg, bounds / mg
+            bound_f, bound_t = bar.force_cone()[1][0] / mg, bounds / mg
         if bound_f is not None:
             fa.axhline(bound_f, color="k", lw=1, ls="--", label="force bound")
             for b, style in ((bound_t[0], "-"), (bound_t[1], ":")):

@@ -13,19 +13,24 @@ Shapes are the same triangle meshes as the PNG snapshots (:mod:`wholebody.viz.ge
 
 from __future__ import annotations
 
+import html
 import uuid
 from collections import Counter
 from pathlib import Path
 
+import matplotlib.colors as mcolors
 import meshcat
 import meshcat.geometry as mg
 import numpy as np
 import umsgpack
+from IPython.display import HTML
 from meshcat.animation import Animation
 from meshcat.servers.tree import SceneTree, find_node, walk
 from meshcat.servers.zmqserver import VIEWER_ROOT, create_command
 
+from .. import kinematics as K
 from ..errors import DimensionError
+from ..surfaces import distinct
 from . import geometry as G
 
 _PAGE = """<!DOCTYPE html>
@@ -117,8 +122,6 @@ class RecordingWindow:
 
 
 def _rgb(color) -> int:
-    import matplotlib.colors as mcolors
-
     r, g, b = (int(round(255 * c)) for c in mcolors.to_rgb(color))
     return (r << 16) + (g << 8) + b
 
@@ -277,9 +280,7 @@ class Viewer:
 
     def notebook_display(self, height: int = 400):
         """The static page as an inline frame for a notebook cell (no server)."""
-        import html
 
-        from IPython.display import HTML
 
         return HTML(f'<iframe srcdoc="{html.escape(self.static_html())}" style="width: 100%; '
                     f'height: {int(height)}px; border: none"></iframe>')
@@ -313,7 +314,6 @@ class Viewer:
 def _interpolated(robot, qs, times, t):
     """The configuration at time t of knots qs at times, interpolated on the manifold (the
     last knot after the end)."""
-    from .. import kinematics as K
 
     k = int(np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(qs) - 1))
     if k + 1 < len(qs) and times[k + 1] > times[k]:
@@ -376,7 +376,6 @@ def flat_ground(traj) -> float | None:
     """The height [m] of the flat ground a plan stands on: its terrain height when every contact
     surface is one horizontal plane (or none is named), None otherwise (bars, stages at several
     heights, walls: scenes whose supports are world shapes)."""
-    from ..surfaces import distinct
 
     surfaces = distinct(s for row in traj.surfaces.values() for s in row)
     heights = set()

@@ -12,6 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .. import kinematics as K  # noqa: E402
+from .geometry import robot_triangles
 from .snapshot import Camera, Snapshot  # noqa: E402
 
 # Line styles that keep coinciding curves apart (the bound's left and right feet carry the
@@ -145,7 +146,6 @@ def snapshot_strip(robot, traj, knots, labels, path: str | Path, camera: Camera 
 
 def _robot_box(robot, q) -> tuple[np.ndarray, np.ndarray]:
     """World bounding box (lower, upper) of the robot's visual shapes at q."""
-    from .geometry import robot_triangles
 
     pts = np.concatenate([tris.reshape(-1, 3) for _, tris in robot_triangles(robot, q)])
     return pts.min(axis=0), pts.max(axis=0)

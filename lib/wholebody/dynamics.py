@@ -1,0 +1,70 @@
+"""DART's rigid-body dynamics in one place: the generalized forces of a motion under contact
+loads (inverse dynamics), for one velocity or several at one pose, the mass matrix, and the
+world Jacobians of the points the loads act at. The plan certificate
+(:func:`wholebody.verify.inverse_dynamics`), the statics, the torque and residual rows of the
+transcription (:mod:`wholebody.trajopt.torques`) and replay's feedforward all read these.
+
+DART is stateful: each function sets the pose before anything that reads it (a world force is
+placed on its body through the body's transform at the moment it is added), and leaves the
+skeleton with no external force and zero velocities and accelerations.
+
+A load is (body name, offset in the body [m], world force [N], world torque [N m] or None).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from .robot import Robot
+
+Load = tuple[str, np.ndarray, np.ndarray, "np.ndarray | None"]
+
+
+def generalized_forces(robot: Robot, q, velocities, vdot, loads: Sequence[Load] = ()) -> np.ndarray:
+    """(nv, M) M(q) vdot + C(q, v) + g(q) - sum_j J_j(q)^T w_j for each column v of
+    ``velocities`` (nv, M), the pose, the acceleration and the loads set once."""
+    sk = robot.skeleton
+    velocities = np.asarray(velocities, float)
+    out = np.empty((robot.nv, velocities.shape[1]))
+    sk.clearExternalForces()
+    try:
+        sk.setPositions(q)
+        sk.setAccelerations(vdot)
+        for body_name, offset, force, torque in loads:
+            body = sk.getBodyNode(body_name)
+            body.addExtForce(force, offset, False, True)
+            if torque is not None:
+                body.addExtTorque(torque, False)
+        for i in range(velocities.shape[1]):
+            sk.setVelocities(np.ascontiguousarray(velocities[:, i]))
+            sk.computeInverseDynamics(True, False, False)
+            out[:, i] = sk.getForces()
+    finally:
+        sk.clearExternalForces()
+        sk.setVelocities(np.zeros(robot.nv))
+        sk.setAccelerations(np.zeros(robot.nv))
+    return out
+
+
+def inverse_dynamics(robot: Robot, q, v, vdot, loads: Sequence[Load] = ()) -> np.ndarray:
+    """(nv,) the generalized forces of (q, v, vdot) under ``loads``: the first ``base_dofs``
+    are the floating base's residual, the others the joint torques."""
+    return generalized_forces(robot, q, np.asarray(v, float)[:, None], vdot, loads)[:, 0]
+
+
+def mass_matrix(robot: Robot, q) -> np.ndarray:
+    """(nv, nv) M(q)."""
+    robot.skeleton.setPositions(q)
+    return np.asarray(robot.skeleton.getMassMatrix(), float)
+
+
+def world_jacobians(robot: Robot, q, points: Sequence[tuple[str, np.ndarray]]) -> list[np.ndarray]:
+    """(6, nv) [angular; linear] world Jacobian of each (body name, offset) point at q."""
+    sk = robot.skeleton
+    sk.setPositions(q)
+    return [np.asarray(sk.getWorldJacobian(sk.getBodyNode(body), offset), float) for body, offset in points]
+
+
+__all__ = ["Load", "generalized_forces", "inverse_dynamics", "mass_matrix", "world_jacobians"]
