@@ -115,7 +115,23 @@ def readme(text: str, results: dict) -> str:
     return head + notebook_table(results) + rest.split(TABLE_END, 1)[1]
 
 
-SECTIONS = {"scenes": _scenes, "notebooks": _notebooks, "commands": _commands}
+def _reproduce(data: dict) -> list[str]:
+    rows = data["rows"]
+    machines = list(dict.fromkeys(_machine(r["machine"]) for r in rows))
+    lines = ["## Reproducibility", "",
+             "Each LittleDog gait planned again (`python benchmarks/reproduce.py --save`, the kernels "
+             "pinned): the largest difference of t, q, v or a contact force from the committed plan of "
+             "its figure (`figures/04_*.npz`), and from the plan that starts from the initial guess moved "
+             f"by {data['nudge']:g} (a random sign per variable), with both solves' iterations.", ""]
+    lines += [f"Measured on: {m}." for m in machines] + [""]
+    lines += ["| gait | iterations | vs the committed plan | iterations from the moved guess | "
+              "vs the plan from the moved guess |", "|---|---|---|---|---|"]
+    lines += [f"| {r['scene']} | {r['iterations']} | {r['vs_committed']:.2g} | {r['nudged_iterations']} | "
+              f"{r['vs_nudged']:.2g} |" for r in rows]
+    return lines + [""]
+
+
+SECTIONS = {"scenes": _scenes, "notebooks": _notebooks, "commands": _commands, "reproduce": _reproduce}
 
 
 def render(results: dict) -> str:

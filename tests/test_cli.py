@@ -157,6 +157,13 @@ def test_figures_only_takes_a_notebook_number_and_stem():
     assert figures.select("7")[0].notebook == "07_monkey_bars.ipynb"
 
 
+@pytest.mark.parametrize("extra", [["--out", "elsewhere"], ["--save-notebooks"]])
+def test_figures_check_refuses_what_it_would_not_do(extra, capsys):
+    assert cli.main(["figures", "--check", "--only", "01"] + extra) == 2
+    err = capsys.readouterr().err
+    assert f"figures --check regenerates into a scratch folder and compares: it takes no {extra[0]}" in err
+
+
 def test_run_help_exits_zero():
     done = subprocess.run(["bash", str(paths.SOURCE_ROOT / "run"), "--help"], capture_output=True, text=True,
                           timeout=60)

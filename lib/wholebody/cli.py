@@ -49,8 +49,13 @@ def _figures(args) -> int:
     selected = figures.select(args.only)
     paths.notebooks_dir()           # a checkout is needed: say so before anything runs
     if args.check:
+        given = {"--out": args.out, "--save-notebooks": args.save_notebooks}
+        clash = [flag for flag, value in given.items() if value]
+        if clash:
+            raise WholeBodyError(f"figures --check regenerates into a scratch folder and compares: it "
+                                 f"takes no {' or '.join(clash)}")
         with tempfile.TemporaryDirectory(prefix="wholebody-check-") as scratch:
-            status = _run_figures(selected, Path(scratch), save=False)
+            status = _run_figures(selected, Path(scratch), save=False, record=args.record)
             if status:
                 return status
             return _report_differences(figures.compare_outputs(selected, Path(scratch),

@@ -158,7 +158,8 @@ class Plane(Surface):
     def __init__(self, point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), mu: float = 1.0, name: str = "plane"):
         object.__setattr__(self, "point", _vector(point, f"point of plane {name!r}"))
         object.__setattr__(self, "normal", _unit(normal, f"normal of plane {name!r}"))
-        object.__setattr__(self, "mu", friction_coefficient(mu, f"friction coefficient mu of plane {name!r}"))
+        object.__setattr__(self, "mu", friction_coefficient(mu, f"friction coefficient mu of plane {name!r}",
+                                                               SurfaceError))
         object.__setattr__(self, "name", str(name))
 
     @classmethod
