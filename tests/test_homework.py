@@ -157,6 +157,23 @@ def test_a_cell_past_the_time_limit_is_stopped_and_scores_zero(released, tmp_pat
     assert "q1_com: stopped after the time limit of 3 s per cell" in row.feedback
 
 
+def test_warnings_prints_and_log_lines_cost_no_points(released, tmp_path):
+    """A correct answer that warns, logs and prints (to stdout and stderr) inside the function
+    a check calls keeps its points; a raised error still scores 0."""
+    item = hw.assignment("01_centroidal_momentum")
+    start = "total, weighted = 0.0, np.zeros(3)"
+    noisy = ("import logging, sys, warnings; warnings.warn('a student warning'); "
+             "logging.warning('a log line'); print('to stderr', file=sys.stderr); print('a print'); ")
+    nbformat.write(answered(released[item.name], item, {"system_com": (start, noisy + start)}),
+                   tmp_path / "noisy.ipynb")
+    raising = answered(released[item.name], item, {"system_com": (start, "raise ValueError('no'); " + start)})
+    nbformat.write(raising, tmp_path / "raising.ipynb")
+    table = hw.grade(tmp_path, item.name)
+    noisy_row, raising = table.row("noisy"), table.row("raising")
+    assert noisy_row.points == item.points, f"it scores {noisy_row.points}: {noisy_row.feedback}"
+    assert raising.points["q1_com"] == 0.0 and any("ValueError: no" in f for f in raising.feedback)
+
+
 def test_folder_without_notebooks_and_unknown_assignment(tmp_path):
     with pytest.raises(hw.HomeworkError, match="no notebooks in"):
         hw.grade(tmp_path)

@@ -98,6 +98,9 @@ def assignment(name: str, table: dict[str, Assignment] | None = None) -> Assignm
     return table[name]
 
 
+STDERR_IGNORED = r"[\s\S]*"      # every stderr output of a graded notebook (nbgrader's IgnorePattern)
+
+
 class Course:
     """A throwaway nbgrader course directory holding one assignment's source, its gradebook and
     nbgrader's API (``self.api``). Use as a context manager; ``generate()`` releases the student
@@ -120,6 +123,11 @@ class Course:
         config.CourseDirectory.db_url = f"sqlite:///{self.root / 'gradebook.db'}"
         config.Execute.timeout = int(self.timeout)       # per cell [s]
         config.OverwriteCells.add_missing_cells = True   # a deleted test cell is put back and graded
+        # nbgrader scores 0 for a test cell that wrote to stderr: a warning, a log line or a print
+        # to stderr would cost a correct answer its points. Before the grades are read, every
+        # stderr output is dropped; an error still scores 0 (an "error" output, not a stream).
+        config.IgnorePattern.enabled = True
+        config.IgnorePattern.pattern = STDERR_IGNORED
         self.api = NbGraderAPI(config=config)
         return self
 

@@ -3,7 +3,8 @@
 Each readable submission of the assignment is copied into a throwaway nbgrader course and
 autograded there: its test cells and the given code are overwritten by the source's (so a
 student cannot edit a check, and the hidden tests come back), a deleted test cell is put back,
-the notebook is executed, and each test cell scores its points when it runs without an error.
+the notebook is executed, and each test cell scores its points when it runs without an error
+(what it writes to stderr, a warning or a log line, costs nothing).
 The table has one row per submission and one column per question; a submission that cannot be
 graded gets zeros and the reason.
 """
