@@ -39,9 +39,13 @@ def _number(value, digits: int = 3) -> str:
     return f"{value:,}" if isinstance(value, int) else str(value)
 
 
+def _measured_on(rows) -> list[str]:
+    """A "Measured on" line for each machine the rows were measured on, in order, and a blank."""
+    return [f"Measured on: {m}." for m in dict.fromkeys(_machine(r["machine"]) for r in rows)] + [""]
+
+
 def _scenes(data: dict) -> list[str]:
     rows = data["rows"]
-    machines = list(dict.fromkeys(_machine(r["machine"]) for r in rows))
     lines = ["## Scenes", "",
              "Each registered scene planned as `wholebody plan ROBOT --scene NAME` plans it, in a process "
              "of its own (`python benchmarks/scenes.py --save`): the wall time of the whole command's work "
@@ -49,7 +53,7 @@ def _scenes(data: dict) -> list[str]:
              "over every solve, the size of the last problem (a motion stitched from stages has none), "
              "the certificate's whole-body floating-base residual (the largest over the knots), the "
              "largest joint torque over its effort limit, the process's peak memory.", ""]
-    lines += [f"Measured on: {m}." for m in machines] + [""]
+    lines += _measured_on(rows)
     lines += ["| robot | scene | solver | knots | variables | constraints | solves | iterations | wall [s] | "
               "feasible | converged | residual [m g] | torque / limit | certificate | peak memory [MB] |",
               "|" + "---|" * 15]
@@ -85,10 +89,9 @@ def _notebooks(data: dict) -> list[str]:
     from wholebody.figures import NOTEBOOKS
 
     rows = data["rows"]
-    machines = list(dict.fromkeys(_machine(r["machine"]) for r in rows.values()))
     lines = ["## Notebooks", "",
              "Each notebook as `./run figures --record` runs it (the monkey bars: the whole sequence).",
-             ""] + [f"Measured on: {m}." for m in machines] + [""]
+             ""] + _measured_on(rows.values())
     lines += ["| notebook | wall |", "|---|---|"]
     lines += [f"| `{nb.notebook}` | {_duration(rows.get(nb.name, {}).get('seconds'))} |" for nb in NOTEBOOKS]
     return lines + [""]
@@ -117,13 +120,12 @@ def readme(text: str, results: dict) -> str:
 
 def _reproduce(data: dict) -> list[str]:
     rows = data["rows"]
-    machines = list(dict.fromkeys(_machine(r["machine"]) for r in rows))
     lines = ["## Reproducibility", "",
              "Each LittleDog gait planned again (`python benchmarks/reproduce.py --save`, the kernels "
              "pinned): the largest difference of t, q, v or a contact force from the committed plan of "
              "its figure (`figures/04_*.npz`), and from the plan that starts from the initial guess moved "
              f"by {data['nudge']:g} (a random sign per variable), with both solves' iterations.", ""]
-    lines += [f"Measured on: {m}." for m in machines] + [""]
+    lines += _measured_on(rows)
     lines += ["| gait | iterations | vs the committed plan | iterations from the moved guess | "
               "vs the plan from the moved guess |", "|---|---|---|---|---|"]
     lines += [f"| {r['scene']} | {r['iterations']} | {r['vs_committed']:.2g} | {r['nudged_iterations']} | "

@@ -41,7 +41,7 @@ def test_no_tracked_text_narrates_development_or_machines():
     for name in tracked():
         path = ROOT / name
         if (name in GENERATED or name.startswith("benchmarks/results/") or path.suffix not in TEXT
-                or not path.is_file() or name == "tests/test_docs.py"):     # its examples below
+                or not path.is_file() or name == "tests/test_docs.py"):     # it names the machines
             continue
         for i, line in enumerate(readable(name).splitlines(), 1):
             if NARRATION.search(line):
@@ -50,7 +50,10 @@ def test_no_tracked_text_narrates_development_or_machines():
 
 
 def test_the_check_catches_narration():
-    for line in ("measured in session 19", "as issue 13 asked", "on an Intel Xeon, 2 cores", "an AMD EPYC"):
+    # the examples are templates, numbered here, so that this file narrates no development itself
+    templates = ("measured in session {}", "as issue {} asked", "on an Intel Xeon, {} cores", "{} AMD EPYC")
+    for template in templates:
+        line = template.format(7)
         assert NARRATION.search(line), line
     for line in ("the lintel and the beam", "amdahl's law", "the issue of contact"):
         assert not NARRATION.search(line), line

@@ -142,12 +142,11 @@ def status() -> dict[str, str]:
     return out
 
 
-def _simd_level(features: dict, targets=None) -> str:
-    """The widest x86 SIMD group numpy's dispatch uses: of its dispatch ``targets`` (all of
-    ``features`` when None), the widest that reads True; a switched-off target reads False,
-    though the single features it groups (AVX512F, ...) still read True on a processor that
-    has them."""
-    names = list(features) if targets is None else [name for name in targets if name in features]
+def _simd_level(features: dict, targets) -> str:
+    """The widest x86 SIMD group numpy's dispatch uses: of its dispatch ``targets``, the widest
+    that reads True in ``features``; a switched-off target reads False, though the single
+    features it groups (AVX512F, ...) still read True on a processor that has them."""
+    names = [name for name in targets if name in features]
     if any(features[name] and ("AVX512" in name or name == "X86_V4") for name in names):
         return "AVX-512"
     if features.get("X86_V3", features.get("AVX2", False)):

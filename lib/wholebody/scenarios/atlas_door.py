@@ -324,8 +324,8 @@ def _doorway(stride, stride_x, door: Doorway, robot, options: dict, seed_toleran
         tr = build(stride, stride_x, stage, robot)
         x = lengthened(tr, x, stage.end_x)
         seed = None if stage == last or seed_tolerance is None else seed_tolerance
-        how = {"stage": stage, "seed_tolerance": seed, "name": describe(stage, door)}
-        step = partial(_stage_solve, tr, options if seed is None else seeding, how)
+        step = partial(_stage_solve, tr, stage, describe(stage, door), seed,
+                       options if seed is None else seeding)
         result = (yield from step(x, "held")).result if held_first(stage, door) else None
         if result is None or not result.converged:
             held = boundary_momenta(tr, tr.lower)
@@ -344,13 +344,13 @@ def _doorway(stride, stride_x, door: Doorway, robot, options: dict, seed_toleran
         x = result.x
 
 
-def _stage_solve(tr: Transcription, options: dict, how: dict, x, momenta: str):
-    """One solve of a stage from x, the boundary momenta as ``momenta`` says: a seed's
-    (``how["seed_tolerance"]`` not None) minimizes SEED_DISTANCE; a stage with a residual bound
-    is solved with the residual's rows (RESIDUAL_THRESHOLD, chosen afresh). Returns the last
-    record."""
-    stage, seed = how["stage"], how["seed_tolerance"]
-    name = how["name"] + f" (boundary momenta {momenta})"
+def _stage_solve(tr: Transcription, stage: Doorway, what: str, seed: float | None, options: dict, x,
+                 momenta: str):
+    """One solve of ``stage`` (described as ``what``) from x, the boundary momenta as ``momenta``
+    says: a seed (``seed``, its tolerance, not None) minimizes SEED_DISTANCE; a stage with a
+    residual bound is solved with the residual's rows (RESIDUAL_THRESHOLD, chosen afresh).
+    Returns the last record."""
+    name = f"{what} (boundary momenta {momenta})"
     notes = {"stage": stage, "momenta": momenta, "seed_tolerance": seed}
     with seed_costs(tr, x) if seed is not None else nullcontext():
         if stage.residual_bound is None:

@@ -216,9 +216,8 @@ def solve_within_limits(problem, x0, threshold: float = 0.8, rounds: int = 5, me
     0.1 s without. With ``residual_bound`` [m g], the floating-base residual is held within it
     too (:class:`FloatingBaseResidual`). The sets stay in the problem; returns the solves'
     :class:`~.stages.StageLog`, each record called WITHIN_LIMITS."""
-    csets = limit_sets(problem.robot, fraction, residual_bound)
-    return continuation(selected_rows(problem, x0, csets, threshold, rounds, WITHIN_LIMITS,
-                                      {"method": method, **options}), callback, log)
+    return solve_with_selected_rows(problem, x0, limit_sets(problem.robot, fraction, residual_bound),
+                                    threshold, rounds, method, WITHIN_LIMITS, callback, log, **options)
 
 
 def solve_with_selected_rows(problem, x0, csets, threshold: float = 0.8, rounds: int = 5,
