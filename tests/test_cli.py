@@ -175,12 +175,37 @@ def test_run_help_exits_zero():
      "--max-iterations must be >= 0"),
     (["plan", "littledog", "--gait", "walking_trot", "--method", "slsqp"],
      "solver 'slsqp' handles at most 1000 variables in practical time"),
+    (["plan", "littledog", "--gait", "bound", "--set", "sped=1"],
+     "unknown parameter 'sped' for scene 'bound'; parameters: ['speed', 'stride', 'knots', 'mu']"),
+    (["plan", "littledog", "--gait", "bound", "--set", "speed=fast"], "parameter 'speed' must be a number"),
+    (["plan", "littledog", "--gait", "bound", "--set", "speed"], "--set takes NAME=VALUE, got 'speed'"),
+    (["plan", "atlas", "--scene", "running", "--set", "knots=20.5"], "parameter 'knots' must be an integer"),
+    (["plan", "atlas", "--scene", "door", "--set", "speed=1"],
+     "unknown parameter 'speed' for scene 'door'; parameters: none"),
+    (["plan", "littledog", "--gait", "walking_trot", "--set", "knots=30"],
+     "knots = 30: the walking_trot table refines by whole factors only; knots: [21, 41, 61, 81]"),
 ])
 def test_plan_refuses_bad_settings(argv, message, capsys, tmp_path):
     assert cli.main(argv + ["--out", str(tmp_path / "x.npz")]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error: ") and message in err, err
     assert not (tmp_path / "x.npz").exists()
+
+
+def test_plan_with_parameters_records_them_and_its_seam_follows_them(tmp_path, capsys):
+    """`--set speed=0.5 --set stride=0.3`: the plan is of that gait, its file says so, and the
+    certificate's seam is the half stride that follows at that stride (0.15 m ahead)."""
+    from wholebody.trajectory import Trajectory
+
+    out = tmp_path / "walk.npz"
+    argv = ["plan", "littledog", "--gait", "walking_trot", "--set", "speed=0.5", "--set", "stride=0.3"]
+    assert cli.main(argv + ["--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "walking_trot: converged" in text and "PASSED" in text, text[-3000:]
+    traj = Trajectory.load(out)
+    assert traj.scene.parameters["speed"] == 0.5 and traj.scene.parameters["stride"] == 0.3
+    assert traj.scene.repeat.advance == (0.15, 0.0, 0.0)
+    assert abs(traj.t[-1] - traj.t[0] - 0.3) <= 0.1 * 0.3 + 1e-9      # the half period 0.3 s, within 10 %
 
 
 def _interrupted(argv, wait_for: str, delay: float = 0.0):

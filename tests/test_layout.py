@@ -15,7 +15,7 @@ PACKAGE = paths.SOURCE_ROOT / "lib" / "wholebody"
 ARCHITECTURE = paths.SOURCE_ROOT / "docs" / "architecture.md"
 # The layers of docs/architecture.md, bottom up: each top-level module or folder of the package.
 LAYERS = {
-    0: {"__init__", "errors", "paths", "kernels", "_dart", "spatial", "display", "provenance"},
+    0: {"__init__", "errors", "paths", "kernels", "_dart", "spatial", "display", "provenance", "parameters"},
     1: {"robot", "knot_kinematics", "kinematics", "dynamics", "collision", "testing"},
     2: {"friction", "surfaces", "contact"},
     3: {"trajectory", "verify", "energetics", "viz"},

@@ -166,7 +166,7 @@ def test_a_task_that_raises_still_yields_its_record():
     task = sweep.Sweep("littledog", points=(WALK | {"knots": 30},)).tasks()[0]
     record, plan = sweep.run_task(task.index, task.id, task.scene, task.params)
     assert plan is None and record["status"] == "failed" and not record["converged"]
-    assert "SweepError: knots = 30" in record["error"] and "[21, 41, 61, 81]" in record["error"]
+    assert "ParameterError: knots = 30" in record["error"] and "[21, 41, 61, 81]" in record["error"]
     assert record["task_id"] == task.id and record["params"]["knots"] == 30
     # a speed of 0 is planned as asked, and refused: not replaced by the gait's own
     task = sweep.Sweep("littledog", points=(WALK | {"speed": 0.0},)).tasks()[0]
@@ -413,3 +413,19 @@ def test_bad_workers(tmp_path):
 def test_scene_parameters_do_not_shadow_record_fields():
     for scene in sweep.SCENES.values():
         assert not set(scene.names()) & set(sweep.RECORD_FIELDS), scene.name
+
+
+def test_the_sweep_scenes_are_the_registry_scenes_with_their_parameters():
+    """A sweep scene plans the registry's scene: its parameters are the registry scene's (the
+    gait picked by `gait`), then the solver's; a None resolves to the scene's own value."""
+    from wholebody import scenes
+
+    bound = scenes.scene("littledog", "bound")
+    assert sweep.SCENES["littledog"].parameters[1:-2] == bound.parameters
+    assert sweep.SCENES["littledog"].parameter("gait").choices == tuple(scenes.names("littledog"))
+    assert sweep.SCENES["atlas_running"].parameters[:-2] == scenes.scene("atlas", "running").parameters
+    assert bound.resolved({"knots": 81}) == {"speed": 1.2, "stride": 0.55, "knots": 81, "mu": 1.0}
+    assert sweep.SCENES["littledog"].resolve({"gait": "bound", "speed": None, "stride": 0.6, "knots": None,
+                                              "mu": 1.0, "method": "scp", "max_iterations": None}) \
+        == {"gait": "bound", "speed": 1.2, "stride": 0.6, "knots": 41, "mu": 1.0, "method": "scp",
+            "max_iterations": None}

@@ -103,12 +103,14 @@ def _plan(args) -> int:
     if args.max_iterations is not None and args.max_iterations < 0:
         raise WholeBodyError(f"--max-iterations must be >= 0, got {args.max_iterations}")
     scene = scenes.scene(args.robot, args.scene)
+    parameters = _parameters(scene, args.parameters)
     out = check_writable(args.out)
     options = {} if args.max_iterations is None else {"max_iterations": args.max_iterations}
     method = args.method or scene.method
     with stop_on_interrupt():       # from here on a Ctrl-C ends the plan with its last accepted iterate
         print(f"planning {args.robot} {args.scene}: {scene.about}; method {method}", flush=True)
-        planned = scene.plan(method, report=lambda line: print(line, flush=True), progress="auto", **options)
+        planned = scene.plan(method, report=lambda line: print(line, flush=True), parameters=parameters,
+                             progress="auto", **options)
         traj = planned.trajectory
         traj.save(out)
     if planned.interrupted:
@@ -129,6 +131,17 @@ def _plan(args) -> int:
     _print_certificate(planned.certificate)
     print(f"\nwrote {out}")
     return 0 if planned.success else 1
+
+
+def _parameters(scene, settings: list[str]) -> dict:
+    """The scene's parameters of ``--set NAME=VALUE`` options, each checked."""
+    values = {}
+    for setting in settings:
+        name, sep, text = setting.partition("=")
+        if not sep:
+            raise WholeBodyError(f"--set takes NAME=VALUE, got {setting!r}")
+        values[name.strip()] = scene.parameter(name.strip()).parsed(text.strip())
+    return values
 
 
 def _print_certificate(report) -> None:
@@ -349,6 +362,9 @@ def _plan_parser(sub) -> None:
                            + "; ".join(f"{s.name}: {s.about}" for s in SOLVERS.values()))
     plan.add_argument("--max-iterations", type=int,
                       help="solver iteration limit >= 0 (default: the solver's)")
+    plan.add_argument("--set", dest="parameters", action="append", default=[], metavar="NAME=VALUE",
+                      help="a parameter of the scene (repeatable; the scenes above list theirs), "
+                           "e.g. --set speed=0.5")
     plan.set_defaults(run=_plan)
 
 

@@ -2,7 +2,7 @@
 loads (inverse dynamics), for one velocity or several at one pose, the mass matrix, and the
 world Jacobians of the points the loads act at. The plan certificate
 (:func:`wholebody.verify.inverse_dynamics`), the statics, the torque and residual rows of the
-transcription (:mod:`wholebody.trajopt.torques`) and replay's feedforward all read these.
+transcription (:mod:`wholebody.trajopt.torques`) and replay's controller all read these.
 
 DART is stateful: each function sets the pose before anything that reads it (a world force is
 placed on its body through the body's transform at the moment it is added), and leaves the
@@ -60,6 +60,13 @@ def mass_matrix(robot: Robot, q) -> np.ndarray:
     return np.asarray(robot.skeleton.getMassMatrix(), float)
 
 
+def equations_of_motion(skeleton) -> tuple[np.ndarray, np.ndarray]:
+    """(M, C v + g) of a skeleton at the state it is in: a simulated skeleton, whose pose and
+    velocity the simulation sets (replay's controller reads them once per control step)."""
+    return (np.asarray(skeleton.getMassMatrix(), float),
+            np.asarray(skeleton.getCoriolisAndGravityForces(), float))
+
+
 def world_jacobians(robot: Robot, q, points: Sequence[tuple[str, np.ndarray]]) -> list[np.ndarray]:
     """(6, nv) [angular; linear] world Jacobian of each (body name, offset) point at q."""
     sk = robot.skeleton
@@ -67,4 +74,5 @@ def world_jacobians(robot: Robot, q, points: Sequence[tuple[str, np.ndarray]]) -
     return [np.asarray(sk.getWorldJacobian(sk.getBodyNode(body), offset), float) for body, offset in points]
 
 
-__all__ = ["Load", "generalized_forces", "inverse_dynamics", "mass_matrix", "world_jacobians"]
+__all__ = ["Load", "equations_of_motion", "generalized_forces", "inverse_dynamics", "mass_matrix",
+           "world_jacobians"]

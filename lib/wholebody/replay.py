@@ -36,11 +36,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import clarabel
-import dartpy as dart
 import numpy as np
 import scipy.sparse as sp
 
 from . import kinematics as K
+from ._dart import dart
+from .dynamics import equations_of_motion
 from .errors import WholeBodyError
 from .friction import friction_coefficient
 from .robot import GRAVITY, Robot
@@ -355,8 +356,7 @@ class QPController:
         """min ½ xᵀ P x + qᵀ x over x = (v̇, f) subject to the base rows and the held points
         (equalities), the torque limits and the friction pyramids (inequalities), by Clarabel."""
         sk, nv = self.sim.sk, self.robot.nv
-        mass = np.asarray(sk.getMassMatrix())
-        bias = np.asarray(sk.getCoriolisAndGravityForces())
+        mass, bias = equations_of_motion(sk)
         jac = np.vstack([j for j, _ in held]) if held else np.zeros((0, nv))
         dyn = np.hstack([mass, -jac.T])                                         # M v̇ - Jᵀ f
         eq = [dyn[:6], np.hstack([jac, np.zeros((jac.shape[0], n - nv))])]

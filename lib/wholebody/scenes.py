@@ -13,6 +13,7 @@ from dataclasses import dataclass, field, replace
 
 from . import provenance
 from .errors import WholeBodyError
+from .parameters import Parameter, completed, find
 from .scenarios import atlas_door as door
 from .scenarios import atlas_monkey_bars as bars
 from .scenarios import atlas_running as running
@@ -62,25 +63,47 @@ class Plan:
 @dataclass(frozen=True)
 class Scene:
     """A scene: its ``robot`` and ``name``, what it is (``about``), the function that plans it
-    (``planner(name, method, report, **options) -> Plan``; :func:`one_problem` makes one for a
-    scene that is one problem) and the solver it is planned with by default."""
+    (``planner(name, values, method, report, **options) -> Plan``, ``values`` every parameter's;
+    :func:`one_problem` makes one for a scene that is one problem), the solver it is planned
+    with by default, its ``parameters`` (:class:`~wholebody.parameters.Parameter`; none: it is
+    planned as the paper does), and ``resolve(name, values)``, what a parameter of None stands
+    for (the scene's own values, so that a record of a plan has them all)."""
 
     robot: str
     name: str
     about: str
     planner: Callable[..., Plan]
     method: str = "scp"
+    parameters: tuple[Parameter, ...] = ()
+    resolve: Callable[[str, dict], dict] | None = None
 
-    def plan(self, method: str | None = None, report: Callable[[str], None] | None = None, **options) -> Plan:
+    def parameter(self, name: str) -> Parameter:
+        """The parameter ``name``, or a ParameterError listing the scene's parameters."""
+        return find(self.parameters, name, f"scene {self.name!r}")
+
+    def values(self, given: dict | None = None) -> dict:
+        """Every parameter, the ``given`` values checked over the defaults (a ParameterError
+        names an unknown parameter or a bad value)."""
+        return completed(self.parameters, dict(given or {}), f"scene {self.name!r}")
+
+    def resolved(self, given: dict | None = None) -> dict:
+        """:meth:`values` with each None replaced by what it stands for."""
+        values = self.values(given)
+        return values | (self.resolve(self.name, values) if self.resolve is not None else {})
+
+    def plan(self, method: str | None = None, report: Callable[[str], None] | None = None,
+             parameters: dict | None = None, **options) -> Plan:
         """Plan the scene (``method``: a solver of :data:`wholebody.trajopt.SOLVERS`; ``report``
-        receives a line as each stage ends; ``options`` go to every solve). A Ctrl-C stops the
-        solve under way at the end of its iteration and the stages after it at once: the plan
-        is then the last accepted iterate, marked interrupted."""
+        receives a line as each stage ends; ``parameters``: values of the scene's
+        :attr:`parameters`, the others at their defaults; ``options`` go to every solve). A
+        Ctrl-C stops the solve under way at the end of its iteration and the stages after it
+        at once: the plan is then the last accepted iterate, marked interrupted."""
 
         method = method or self.method
         get_solver(method)
+        values = self.values(parameters)
         with stop_on_interrupt():
-            planned = self.planner(self.name, method, report or (lambda line: None), **options)
+            planned = self.planner(self.name, values, method, report or (lambda line: None), **options)
         traj = planned.trajectory
         traj.status = traj.status or planned.result.status()
         traj.provenance = provenance.of_plan(method)
@@ -93,22 +116,23 @@ def _lines(report):
 
 
 def one_problem(build: Callable, certificate: Callable | None = None) -> Callable[..., Plan]:
-    """The planner of a scene that is one problem: ``build(name)`` gives (transcription, initial
-    guess), solved once; ``certificate(tr, traj, name)`` is its certificate (default:
+    """The planner of a scene that is one problem: ``build(name, **values)`` gives
+    (transcription, initial guess) at the scene's parameter values, solved once;
+    ``certificate(tr, traj)`` is its certificate (default:
     :func:`~wholebody.verify.verify_trajectory` with the problem's collision constraints)."""
 
-    def planner(name: str, method: str, report, **options) -> Plan:
-        tr, x0 = build(name)
+    def planner(name: str, values: dict, method: str, report, **options) -> Plan:
+        tr, x0 = build(name, **values)
         log = continuation(single(name, tr, x0, {"method": method, **options}), _lines(report))
         traj = log.trajectory()
-        report_ = (certificate(tr, traj, name) if certificate is not None
+        report_ = (certificate(tr, traj) if certificate is not None
                    else verify_trajectory(tr.robot, traj, distances=tr.distance_constraints()))
         return Plan(traj, report_, log, log.success, tr)
 
     return planner
 
 
-def plan_door(name: str, method: str, report, **options) -> Plan:
+def plan_door(name: str, values: dict, method: str, report, **options) -> Plan:
     """The doorway of Fig. 4: the periodic half stride, then the continuation's stages
     (:mod:`.scenarios.atlas_door`)."""
 
@@ -117,7 +141,7 @@ def plan_door(name: str, method: str, report, **options) -> Plan:
     return Plan(traj, door.certificate(log.problem, traj), log, log.success, log.problem)
 
 
-def plan_monkey_bars(name: str, method: str, report, **options) -> Plan:
+def plan_monkey_bars(name: str, values: dict, method: str, report, **options) -> Plan:
     """The monkey-bar sequence of Fig. 5, or its landing alone (:mod:`.scenarios.atlas_monkey_bars`)."""
 
     names = bars.STAGES if name == "monkey_bars" else ("landing",)
@@ -129,7 +153,7 @@ def plan_monkey_bars(name: str, method: str, report, **options) -> Plan:
                 plans[0].problem if len(plans) == 1 else None)
 
 
-def plan_salmon_ladder(name: str, method: str, report, **options) -> Plan:
+def plan_salmon_ladder(name: str, values: dict, method: str, report, **options) -> Plan:
     """One hop of the salmon ladder of Fig. 6 (:mod:`.scenarios.atlas_salmon_ladder`)."""
 
     log = ladder.plan(method=method, callback=_lines(report), **options)
@@ -143,10 +167,12 @@ _GAITS = {"walking_trot": "a walking trot at 0.4 m/s (Fig. 7)",
 
 SCENES: dict[tuple[str, str], Scene] = {
     (s.robot, s.name): s for s in (
-        *(Scene("littledog", gait, about, one_problem(gaits.build, gaits.certificate))
+        *(Scene("littledog", gait, about, one_problem(gaits.build_scene, gaits.certificate),
+                parameters=gaits.PARAMETERS, resolve=gaits.resolved)
           for gait, about in _GAITS.items()),
         Scene("atlas", "running", "a periodic running half stride at 2 m/s, heel-toe contact (Fig. 3)",
-              one_problem(running.build, running.certificate)),
+              one_problem(running.build_scene, running.certificate),
+              parameters=running.PARAMETERS, resolve=running.resolved),
         Scene("atlas", "door", "one running step through a doorway under a tilted beam, in stages (Fig. 4)",
               plan_door),
         Scene("atlas", "monkey_bars", "take-off, four swings and a landing by complementarity (Fig. 5)",
@@ -191,5 +217,7 @@ def scene(robot: str, name: str) -> Scene:
 
 
 def listing() -> str:
-    """Every robot's scenes, one line each (``wholebody plan --help``)."""
-    return "\n".join(f"  {s.robot} {s.name}: {s.about}" for s in SCENES.values())
+    """Every robot's scenes, one line each, with their parameters (``wholebody plan --help``)."""
+    return "\n".join(f"  {s.robot} {s.name}: {s.about}"
+                     + (f" [{', '.join(p.name for p in s.parameters)}]" if s.parameters else "")
+                     for s in SCENES.values())

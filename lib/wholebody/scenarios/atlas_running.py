@@ -49,6 +49,7 @@ from .. import kinematics as K
 from .. import trajopt
 from ..collision import CollisionModel, WorldBox
 from ..constraints import GazeDirection, NearestDistances
+from ..parameters import Parameter
 from ..robot import Robot, load_robot
 from ..trajectory import Repeat, SceneInfo
 from ..trajopt.errors import TranscriptionError
@@ -229,6 +230,32 @@ def _running(run: Running | str | None) -> Running:
     if run not in SCENES:
         raise RunningError(f"unknown scene {run!r} for atlas; scenes: {sorted(SCENES)}")
     return Running()
+
+
+# The parameters of the running scene (the registry's, the sweeps' and the command line's).
+PARAMETERS = (Parameter("speed", float, None, "forward speed [m/s] (None: 2)"),
+              Parameter("stride", float, None, "full stride length [m] (None: 2)"),
+              Parameter("knots", int, None, "N (None: the paper's 20)"),
+              Parameter("between", int, None, "collision configurations per knot interval (None: 3)"))
+
+
+def variant(speed: float | None = None, stride: float | None = None, knots: int | None = None,
+            between: int | None = None) -> Running:
+    """The running half stride at the :data:`PARAMETERS` given (None: the default's)."""
+    given = {"speed": speed, "stride": stride, "num_knots": knots, "between": between}
+    return Running(**{k: v for k, v in given.items() if v is not None})
+
+
+def resolved(name: str, values: dict) -> dict:
+    """What a parameter of None stands for: the default's speed, stride, knots and between."""
+    run = variant(**values)
+    return {"speed": run.speed, "stride": run.stride, "knots": run.num_knots, "between": run.between}
+
+
+def build_scene(name: str, **values):
+    """:func:`build` of the half stride at the :data:`PARAMETERS` given (the registry's entry)."""
+    _running(name)
+    return build(variant(**values))
 
 
 def build(run: Running | str | None = None, robot: Robot | None = None):
@@ -474,8 +501,10 @@ def _repeat(run: Running) -> Repeat:
 
 
 def next_period(traj, run: Running | str | None = None):
-    """The half stride that follows a planned one: its mirror image, half a stride ahead."""
-    return following(traj, load_robot(traj.robot), _repeat(_running(run)))
+    """The half stride that follows a planned one: its mirror image, half a stride ahead
+    (``run`` None: as the trajectory's scene says it repeats, else the default's)."""
+    repeat = traj.scene.repeat if run is None and traj.scene.repeat is not None else _repeat(_running(run))
+    return following(traj, load_robot(traj.robot), repeat)
 
 
 def stride_cycles(traj, run: Running | str | None = None, count: int = 1):

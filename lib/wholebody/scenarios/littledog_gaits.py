@@ -10,6 +10,7 @@ import numpy as np
 from .. import kinematics as K
 from ..collision import CollisionModel
 from ..constraints import MinDistance
+from ..parameters import Parameter, ParameterError
 from ..robot import Robot, load_robot
 from ..trajectory import Repeat, SceneInfo
 from ..trajopt.errors import TranscriptionError
@@ -102,6 +103,42 @@ def refine(gait: Gait, factor: int) -> Gait:
     return Gait(gait.name, table.num_knots, gait.speed, gait.stride, gait.symmetric, table.spans)
 
 
+# The parameters of a gait scene (the registry's, the sweeps' and the command line's).
+PARAMETERS = (Parameter("speed", float, None, "forward speed [m/s] (None: the gait's)"),
+              Parameter("stride", float, None, "stride length [m] (None: the gait's)"),
+              Parameter("knots", int, None, "N, a whole refinement of the gait's table (None: the gait's)"),
+              Parameter("mu", float, 1.0, "friction coefficient"))
+
+
+def variant(gait: str | Gait, speed: float | None = None, stride: float | None = None,
+            knots: int | None = None) -> Gait:
+    """The gait at another ``speed`` [m/s], ``stride`` [m] or number of ``knots`` (a whole
+    refinement of its table: 21 knots refine to 41, 61, ...; None keeps the gait's)."""
+    gait = _gait(gait)
+    gait = Gait(gait.name, gait.num_knots, gait.speed if speed is None else speed,
+                gait.stride if stride is None else stride, gait.symmetric, gait.stance)
+    if knots is None or knots == gait.num_knots:
+        return gait
+    factor = (knots - 1) / (gait.num_knots - 1)
+    if factor != int(factor) or factor < 1:
+        valid = [(gait.num_knots - 1) * f + 1 for f in (1, 2, 3, 4)]
+        raise ParameterError(f"knots = {knots}: the {gait.name} table refines by whole factors only; "
+                             f"knots: {valid}, ...")
+    return refine(gait, int(factor))
+
+
+def resolved(name: str, values: dict) -> dict:
+    """What a parameter of None stands for in the gait ``name``: its speed, stride and knots."""
+    gait = variant(name, values.get("speed"), values.get("stride"), values.get("knots"))
+    return {"speed": gait.speed, "stride": gait.stride, "knots": gait.num_knots}
+
+
+def build_scene(name: str, speed: float | None = None, stride: float | None = None,
+                knots: int | None = None, mu: float = 1.0):
+    """:func:`build` of the gait ``name`` at the :data:`PARAMETERS` given (the registry's entry)."""
+    return build(variant(name, speed, stride, knots), mu=mu)
+
+
 def schedule(gait: Gait) -> ContactSchedule:
     return gait.table.schedule()
 
@@ -152,16 +189,17 @@ def stride_cycles(traj, gait: str | Gait, count: int = 1):
     return repeated(traj, count, load_robot(traj.robot), _repeat(_gait(gait)))
 
 
-def next_period(traj, gait: str | Gait):
+def next_period(traj, gait: str | Gait | None = None):
     """The piece of motion that follows a planned one: the mirror image of a half stride, or
-    the same stride moved forward."""
-    return following(traj, load_robot(traj.robot), _repeat(_gait(gait)))
+    the same stride moved forward (``gait`` None: as the trajectory's scene says it repeats)."""
+    repeat = traj.scene.repeat if gait is None else _repeat(_gait(gait))
+    return following(traj, load_robot(traj.robot), repeat)
 
 
-def certificate(tr: Transcription, traj, gait: str | Gait):
+def certificate(tr: Transcription, traj, gait: str | Gait | None = None):
     """The plan certificate of a planned gait (:func:`wholebody.verify.verify_trajectory`):
     the trajectory's own checks, its collision constraints in metres, and the seam with the
-    piece that follows it."""
+    piece that follows it (``gait`` None: the one the trajectory records)."""
     return verify_trajectory(tr.robot, traj, distances=tr.distance_constraints(),
                              next_period=next_period(traj, gait))
 
