@@ -133,7 +133,68 @@ def _reproduce(data: dict) -> list[str]:
     return lines + [""]
 
 
-SECTIONS = {"scenes": _scenes, "notebooks": _notebooks, "commands": _commands, "reproduce": _reproduce}
+PHYSICS_COLUMNS = (("force over an interval with its point off its surface", "force off its surface [m]"),
+                   ("slip where a force acts", "slip [m/s]"),
+                   ("floating-base residual force", "residual force [m g]"),
+                   ("floating-base residual torque about the COM", "residual torque [m g m]"),
+                   ("bodies inside each other", "bodies inside each other [m]"),
+                   ("bounces: a contact that lifts and touches again", "bounces"))
+
+
+def _physics_cell(rows: list[dict], name: str) -> str:
+    """The largest value of the rows named ``name`` (or ending with it), marked when over its threshold."""
+    found = [r for r in rows if r["name"] == name or r["name"].endswith(name + ", at and between knots")]
+    if not found:
+        return "-"
+    worst = max(found, key=lambda r: r["value"] - (r["threshold"] or 0.0))
+    return _number(worst["value"]) + (" **over**" if worst["passed"] is False else "")
+
+
+def _physics(data: dict) -> list[str]:
+    rows = data["rows"]
+    lines = ["## Physics between the knots", "",
+             "Each committed plan (`figures/*.npz`) certified by its registered scene (`python "
+             "benchmarks/physics.py --save`): whether it solves its problem (the certificate's first "
+             "part), the joint torques over their limits, and the rows of the second part, which read the "
+             "plan as backward Euler does (the force of knot k+1 acts over [t_k, t_k+1]); thresholds: "
+             "1 mm off its surface, 5 mm/s of slip, 0.05 m g and m g m of residual, 1 mm inside each "
+             "other, no bounce (`docs/certificate.md`). **over** marks a value over its threshold.", ""]
+    lines += _measured_on(rows)
+    lines += ["| plan | solves its problem | torque / limit | "
+              + " | ".join(label for _, label in PHYSICS_COLUMNS) + " | physical |",
+              "|" + "---|" * (4 + len(PHYSICS_COLUMNS))]
+    for r in rows:
+        solves = "yes" if r["solves_its_problem"] else "no: " + ", ".join(r["failed"])
+        residual = next(x for x in r["rows"] if x["name"] == "floating-base residual force")
+        median = residual["note"].split(",")[0]
+        cells = [_physics_cell(r["rows"], name) for name, _ in PHYSICS_COLUMNS]
+        cells[2] += f" ({median})"
+        lines.append(f"| {r['plan']} | {solves} | {_number(r['torque_ratio'])} | " + " | ".join(cells)
+                     + f" | {'yes' if r['physical'] else 'no'} |")
+    return lines + [""]
+
+
+def _contact_forces(data: dict) -> list[str]:
+    rows = data["rows"]
+    lines = ["## When a stance force acts", "",
+             "Each LittleDog gait planned with the paper's timing (`contact_forces=\"knot\"`: a force at "
+             "every stance knot) and with forces over whole intervals (`\"interval\"`, the default), side "
+             "by side in one run (`python benchmarks/contact_forces.py --save`): SCP's iterations and solve "
+             "time, the cost, the certificate's largest distance of a loaded point from its surface over its "
+             "interval "
+             "and its residual force, and the plan replayed in DART under the whole-body QP for "
+             f"{data['cycles']} strides (how long it stayed up, of the strides' duration).", ""]
+    lines += _measured_on(rows)
+    lines += ["| gait | timing | iterations | solve [s] | cost | off its surface [mm] | residual force [m g] "
+              "| replayed [s] | of [s] | fell |", "|" + "---|" * 10]
+    lines += [f"| {r['gait']} | {r['timing']} | {r['iterations']} | {r['solve_s']:.1f} | {r['cost']:.6g} "
+              f"| {1e3 * r['off_surface_m']:.1f} | {r['residual_force_mg']:.3f} | {r['replayed_s']:.3f} | "
+              f"{r['reference_s']:.3f} | {'yes' if r['fell'] else 'no'} |" for r in rows]
+    return lines + [""]
+
+
+SECTIONS = {"scenes": _scenes, "notebooks": _notebooks, "commands": _commands, "reproduce": _reproduce,
+            "physics": _physics, "contact_forces": _contact_forces}
 
 
 def render(results: dict) -> str:

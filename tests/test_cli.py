@@ -176,7 +176,10 @@ def test_run_help_exits_zero():
     (["plan", "littledog", "--gait", "walking_trot", "--method", "slsqp"],
      "solver 'slsqp' handles at most 1000 variables in practical time"),
     (["plan", "littledog", "--gait", "bound", "--set", "sped=1"],
-     "unknown parameter 'sped' for scene 'bound'; parameters: ['speed', 'stride', 'knots', 'mu']"),
+     "unknown parameter 'sped' for scene 'bound'; parameters: ['speed', 'stride', 'knots', 'mu', "
+     "'contact_forces']"),
+    (["plan", "littledog", "--gait", "bound", "--set", "contact_forces=early"],
+     "parameter 'contact_forces': 'early' is not one of ['interval', 'knot']"),
     (["plan", "littledog", "--gait", "bound", "--set", "speed=fast"], "parameter 'speed' must be a number"),
     (["plan", "littledog", "--gait", "bound", "--set", "speed"], "--set takes NAME=VALUE, got 'speed'"),
     (["plan", "atlas", "--scene", "running", "--set", "knots=20.5"], "parameter 'knots' must be an integer"),

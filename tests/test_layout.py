@@ -18,7 +18,7 @@ LAYERS = {
     0: {"__init__", "errors", "paths", "kernels", "_dart", "spatial", "display", "provenance", "parameters"},
     1: {"robot", "knot_kinematics", "kinematics", "dynamics", "collision", "testing"},
     2: {"friction", "surfaces", "contact"},
-    3: {"trajectory", "verify", "energetics", "viz"},
+    3: {"trajectory", "checks", "physical", "verify", "energetics", "viz"},
     4: {"constraints", "ik", "statics"},
     5: {"trajopt"},
     6: {"scenarios", "scenes"},

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from wholebody import kinematics as K
+from wholebody import testing
 from wholebody.contact import static_vertical_forces
 from wholebody.errors import DimensionError, ModelLoadError, UnknownNameError, WholeBodyError
 from wholebody.trajectory import Trajectory
@@ -25,22 +26,8 @@ def make(robot, t, qs, vs, forces=None):
 def free_flight(robot, duration=0.3, fine=1e-4):
     """LittleDog tumbling through the air (no contact), by DART forward dynamics with
     semi-implicit Euler at a fine step; returns the states at every fine step."""
-    sk = robot.skeleton
-    rng = np.random.default_rng(0)
-    q = robot.nominal_posture()
-    v = np.r_[rng.normal(scale=2.0, size=3), 0.5, 0.0, 2.0, rng.normal(scale=3.0, size=robot.nv - 6)]
-    qs, vs = [q], [v]
-    for _ in range(int(round(duration / fine))):
-        sk.setPositions(q)
-        sk.setVelocities(v)
-        sk.setForces(np.zeros(robot.nv))
-        sk.computeForwardDynamics()
-        v = v + fine * np.asarray(sk.getAccelerations())
-        q = K.integrate(robot, q, v, fine)
-        qs.append(q)
-        vs.append(v)
-    sk.setVelocities(np.zeros(robot.nv))
-    return np.array(qs), np.array(vs), fine
+    qs, vs = testing.free_flight(robot, robot.nominal_posture(), int(round(duration / fine)), fine)
+    return qs, vs, fine
 
 
 def test_free_flight_residual_shrinks_with_more_knots(littledog):
@@ -180,26 +167,3 @@ def test_damaged_files_give_a_clear_error(tmp_path, littledog):
         assert done.stderr.startswith("error: ") and EXPECTED_REASON[kind] in done.stderr, (kind, done.stderr)
 
 
-def test_sphere_foot_slip_is_the_speed_of_its_lowest_material_point(littledog):
-    """The certificate's slip row: zero when standing still; with a knee turning, the speed of
-    the sphere's lowest point (fixed in the lower leg), checked by finite differences."""
-    q = littledog.nominal_posture()
-    n = 3
-    stance = {"front_left_foot": np.ones(n, bool)}
-    still = make(littledog, [0, 0.1, 0.2], [q] * n, [np.zeros(littledog.nv)] * n)
-    still.stance = stance
-    assert verify_trajectory(littledog, still).value("sphere foot slip at the ground in stance") == 0.0
-    v = np.zeros(littledog.nv)
-    v[littledog.dof_index("front_left_knee")] = 2.0
-    turning = make(littledog, [0, 0.1, 0.2], [q] * n, [v] * n)
-    turning.stance = stance
-    slip = verify_trajectory(littledog, turning).value("sphere foot slip at the ground in stance")
-    body, centre = littledog.point_on_body("front_left_foot")
-    radius = [p.radius for p in littledog.all_contact_points() if p.name == "front_left_foot"][0]
-    pose = K.frame_pose(littledog, q, body)
-    bottom = np.linalg.solve(pose, np.r_[pose[:3, :3] @ centre + pose[:3, 3] - [0, 0, radius], 1.0])[:3]
-    eps = 1e-6
-    ahead = K.point_position(littledog, K.integrate(littledog, q, eps * v), body, bottom)
-    behind = K.point_position(littledog, K.integrate(littledog, q, -eps * v), body, bottom)
-    assert slip == pytest.approx(np.linalg.norm(((ahead - behind) / (2 * eps))[:2]), rel=1e-6)
-    assert slip > 0.05

@@ -149,6 +149,10 @@ def _print_certificate(report) -> None:
     row = report.row("inverse dynamics floating-base residual")
     verdict = ("within" if row.passed else "ABOVE") + f" the threshold of {row.threshold:g} m g"
     print(f"\nfloating-base residual {row.value:.2e} m g, {verdict}: " + RESIDUAL_MEANING + ".")
+    if not report.physical:
+        print(f"\nthe motion is not physical between the knots ({len(report.unphysical())} rows over their "
+              "thresholds; docs/certificate.md says what each means): a simulation of it may differ "
+              "from the plan.")
 
 
 # ---------------------------------------------------------------------------- show, replay
@@ -197,7 +201,8 @@ def _show(args) -> int:
     traj, robot, played = _load_played(args)
     about = f"{traj.robot} {traj.scene.name}".strip()
     print(f"plan of {about}" + (f", {traj.status}" if traj.status else ""))
-    _print_certificate(verify_trajectory(robot, traj))
+    scene = scenes.of_plan(traj)
+    _print_certificate(scene.certificate(traj) if scene is not None else verify_trajectory(robot, traj))
     world = _world(traj)
     write_animation(robot, played, out, slow=args.slow, world=world)
     shapes = f" with {len(world)} world shapes" if world else ""

@@ -67,6 +67,21 @@ def equations_of_motion(skeleton) -> tuple[np.ndarray, np.ndarray]:
             np.asarray(skeleton.getCoriolisAndGravityForces(), float))
 
 
+def base_wrench(robot: Robot, q, base_forces) -> np.ndarray:
+    """(6,) [torque about the COM [N m]; force [N]], world axes: the wrench on the base body
+    (the root body, which the floating base's coordinates move) whose generalized force is ``base_forces``
+    (nb,), e.g. the floating-base residual of inverse dynamics (J_bᵀ w = base_forces, J_b the
+    base body's world Jacobian at its origin, restricted to the base coordinates)."""
+    sk, nb = robot.skeleton, robot.base_dofs
+    sk.setPositions(q)
+    body = sk.getRootBodyNode()             # its parent joint holds the base coordinates
+    jac = np.asarray(sk.getWorldJacobian(body, np.zeros(3)), float)[:, :nb]
+    wrench = np.linalg.solve(jac.T, np.asarray(base_forces, float))
+    origin = np.asarray(body.getWorldTransform().translation(), float)
+    com = np.asarray(sk.getCOM(), float)
+    return np.r_[wrench[:3] + np.cross(origin - com, wrench[3:]), wrench[3:]]
+
+
 def world_jacobians(robot: Robot, q, points: Sequence[tuple[str, np.ndarray]]) -> list[np.ndarray]:
     """(6, nv) [angular; linear] world Jacobian of each (body name, offset) point at q."""
     sk = robot.skeleton
@@ -74,5 +89,5 @@ def world_jacobians(robot: Robot, q, points: Sequence[tuple[str, np.ndarray]]) -
     return [np.asarray(sk.getWorldJacobian(sk.getBodyNode(body), offset), float) for body, offset in points]
 
 
-__all__ = ["Load", "equations_of_motion", "generalized_forces", "inverse_dynamics", "mass_matrix",
-           "world_jacobians"]
+__all__ = ["Load", "base_wrench", "equations_of_motion", "generalized_forces", "inverse_dynamics",
+           "mass_matrix", "world_jacobians"]

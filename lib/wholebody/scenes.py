@@ -12,8 +12,10 @@ from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 from . import provenance
+from .constraints import MinDistance
 from .errors import WholeBodyError
 from .parameters import Parameter, completed, find
+from .robot import load_robot
 from .scenarios import atlas_door as door
 from .scenarios import atlas_monkey_bars as bars
 from .scenarios import atlas_running as running
@@ -76,6 +78,16 @@ class Scene:
     method: str = "scp"
     parameters: tuple[Parameter, ...] = ()
     resolve: Callable[[str, dict], dict] | None = None
+    certify: Callable[[object], object] | None = None
+
+    def certificate(self, traj):
+        """The certificate of a saved plan of this scene (``certify(traj)``, which rebuilds what
+        it needs from the plan; by default :func:`~wholebody.verify.verify_trajectory` with the
+        robot's bodies checked against each other)."""
+        if self.certify is not None:
+            return self.certify(traj)
+        robot = load_robot(traj.robot)
+        return verify_trajectory(robot, traj, apart=[MinDistance.self_collision(robot)])
 
     def parameter(self, name: str) -> Parameter:
         """The parameter ``name``, or a ParameterError listing the scene's parameters."""
@@ -149,7 +161,7 @@ def plan_monkey_bars(name: str, values: dict, method: str, report, **options) ->
     traj.scene = replace(traj.scene, name=name)
     log = StageLog([replace(r, name=f"{p.name}: {r.name}") for p in plans for r in p], name=name)
     success = len(plans) == len(names) and all(p.success for p in plans)
-    return Plan(traj, verify_trajectory(plans[0].problem.robot, traj), log, success,
+    return Plan(traj, bars.certificate(traj, plans[0].problem.robot), log, success,
                 plans[0].problem if len(plans) == 1 else None)
 
 
@@ -157,7 +169,8 @@ def plan_salmon_ladder(name: str, values: dict, method: str, report, **options) 
     """One hop of the salmon ladder of Fig. 6 (:mod:`.scenarios.atlas_salmon_ladder`)."""
 
     log = ladder.plan(method=method, callback=_lines(report), **options)
-    return Plan(log.trajectory(), log.certificate(), log, log.success, log.problem)
+    traj = log.trajectory()
+    return Plan(traj, ladder.plan_certificate(traj), log, log.success, log.problem)
 
 
 _GAITS = {"walking_trot": "a walking trot at 0.4 m/s (Fig. 7)",
@@ -168,19 +181,19 @@ _GAITS = {"walking_trot": "a walking trot at 0.4 m/s (Fig. 7)",
 SCENES: dict[tuple[str, str], Scene] = {
     (s.robot, s.name): s for s in (
         *(Scene("littledog", gait, about, one_problem(gaits.build_scene, gaits.certificate),
-                parameters=gaits.PARAMETERS, resolve=gaits.resolved)
+                parameters=gaits.PARAMETERS, resolve=gaits.resolved, certify=gaits.plan_certificate)
           for gait, about in _GAITS.items()),
         Scene("atlas", "running", "a periodic running half stride at 2 m/s, heel-toe contact (Fig. 3)",
               one_problem(running.build_scene, running.certificate),
-              parameters=running.PARAMETERS, resolve=running.resolved),
+              parameters=running.PARAMETERS, resolve=running.resolved, certify=running.plan_certificate),
         Scene("atlas", "door", "one running step through a doorway under a tilted beam, in stages (Fig. 4)",
-              plan_door),
+              plan_door, certify=door.plan_certificate),
         Scene("atlas", "monkey_bars", "take-off, four swings and a landing by complementarity (Fig. 5)",
-              plan_monkey_bars),
+              plan_monkey_bars, certify=bars.certificate),
         Scene("atlas", "monkey_bars_landing", "the landing from the last bar, its contacts decided by "
-              "complementarity", plan_monkey_bars),
+              "complementarity", plan_monkey_bars, certify=bars.certificate),
         Scene("atlas", "salmon_ladder", "one hop of the bar from rung 1 to rung 2 (Fig. 6)",
-              plan_salmon_ladder),
+              plan_salmon_ladder, certify=ladder.plan_certificate),
     )}
 
 
@@ -214,6 +227,12 @@ def scene(robot: str, name: str) -> Scene:
     if name not in valid:
         raise SceneError(f"unknown scene {name!r} for {robot}; scenes: {', '.join(valid)}")
     return SCENES[robot, name]
+
+
+def of_plan(traj) -> Scene | None:
+    """The registered scene a saved plan is of (its robot and the scene name it records), or
+    None."""
+    return SCENES.get((traj.robot, traj.scene.name))
 
 
 def listing() -> str:

@@ -76,6 +76,12 @@ class Surface(ABC):
         """(s, 3) the directions T a held point may not move in between two stance knots."""
 
     @abstractmethod
+    def touching_point(self, p, radius: float = 0.0) -> np.ndarray:
+        """(3,) where a contact point at p (a sphere of ``radius`` held against the surface)
+        touches it: the point the contact force acts at, whose motion along :meth:`sliding`
+        is slip."""
+
+    @abstractmethod
     def force_cone(self):
         """(M (d, 3), o (d,)): the force is allowed when ||s[1:]|| <= s[0], s = M f + o."""
 
@@ -101,6 +107,14 @@ class Surface(ABC):
     @property
     def takes_torque(self) -> bool:
         return self.torque_box() is not None
+
+    def misplacement(self, p, radius: float = 0.0) -> float:
+        """How far [m] a contact point at p (a sphere of ``radius``) is from its place on the
+        surface: the largest residual of :meth:`placement`'s rows (0 when it is on it)."""
+        d_eq, e_eq, d_in, e_in = self.placement(np.array([radius]))
+        p = np.asarray(p, float)
+        return max(float(np.abs(d_eq @ p - e_eq[0]).max(initial=0.0)),
+                   float(np.maximum(0.0, e_in[0] - d_in @ p).max(initial=0.0)))
 
     def pyramid(self, edges: int, inscribed: bool = True) -> np.ndarray:
         """(edges, 3) rows A with A f <= 0: the friction pyramid inside (or around) the force
@@ -195,6 +209,10 @@ class Plane(Surface):
 
     def sliding(self) -> np.ndarray:
         return tangents(self.normal)
+
+    def touching_point(self, p, radius: float = 0.0) -> np.ndarray:
+        """The sphere's lowest point along the normal."""
+        return np.asarray(p, float) - float(radius) * self.normal
 
     def force_cone(self):
         """(M (3, 3), o (3,)): ||t f|| <= mu n . f."""
@@ -302,6 +320,10 @@ class Bar(Surface):
 
     def sliding(self) -> np.ndarray:
         return self.frame[:1]
+
+    def touching_point(self, p, radius: float = 0.0) -> np.ndarray:
+        """The hand's point itself: the grip closes around the axis."""
+        return np.asarray(p, float)
 
     def force_cone(self):
         """(M (4, 3), o (4,)): ||f|| <= force_max."""

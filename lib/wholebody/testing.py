@@ -60,3 +60,26 @@ def reference_inverse_dynamics(robot, q, v, vdot, wrenches):
         tau -= jac.T @ (w if w.shape == (6,) else np.r_[np.zeros(3), w])
     sk.setVelocities(np.zeros(robot.nv))
     return tau
+
+
+def free_flight(robot: Robot, q0, steps: int, fine: float = 1e-4, seed: int = 0):
+    """A floating robot tumbling from ``q0`` (no contact, no joint torque) by DART's forward
+    dynamics, semi-implicit Euler at the step ``fine`` [s], from a random velocity reproducible
+    from ``seed``: (qs (steps+1, nq), vs (steps+1, nv)), a motion with no force on it but
+    gravity, against which a residual is zero up to O(fine)."""
+    sk = robot.skeleton
+    rng = np.random.default_rng(seed)
+    q = np.array(q0, float)
+    v = np.r_[rng.normal(scale=2.0, size=3), 0.5, 0.0, 2.0, rng.normal(scale=3.0, size=robot.nv - 6)]
+    qs, vs = [q], [v]
+    for _ in range(int(steps)):
+        sk.setPositions(q)
+        sk.setVelocities(v)
+        sk.setForces(np.zeros(robot.nv))
+        sk.computeForwardDynamics()
+        v = v + fine * np.asarray(sk.getAccelerations())
+        q = K.integrate(robot, q, v, fine)
+        qs.append(q)
+        vs.append(v)
+    sk.setVelocities(np.zeros(robot.nv))
+    return np.array(qs), np.array(vs)

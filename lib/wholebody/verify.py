@@ -9,13 +9,15 @@ measures how far a plan is from that.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from . import dynamics
 from . import kinematics as K
+from .checks import CheckRow, TrajectoryReport
 from .errors import DimensionError, NonFiniteError, UnknownNameError
+from .physical import physics_rows, runs
 from .robot import GRAVITY, Robot
 from .surfaces import Plane, distinct
 from .trajectory import seam_jumps
@@ -94,65 +96,9 @@ RESIDUAL_MEANING = (
     "docs/certificate.md)")
 
 
-@dataclass(frozen=True)
-class CheckRow:
-    """One check of a plan: its largest value over the knots, its units, the threshold it must
-    stay within (None: reported only) and a note."""
-
-    name: str
-    value: float
-    units: str
-    threshold: float | None = None
-    note: str = ""
-
-    @property
-    def passed(self) -> bool | None:
-        return None if self.threshold is None else bool(self.value <= self.threshold)
-
-
-@dataclass
-class TrajectoryReport:
-    """The plan certificate: one row per check (largest value over the knots, with its
-    threshold and a pass or fail mark), and the largest torque of every joint with its
-    effort limit."""
-
-    rows: list[CheckRow]
-    joint_torques: dict[str, tuple[float, float]] = field(default_factory=dict)   # (max |tau|, limit) [N m]
-
-    def value(self, name: str) -> float:
-        return self.row(name).value
-
-    def row(self, name: str) -> CheckRow:
-        for r in self.rows:
-            if r.name == name:
-                return r
-        raise UnknownNameError("check", name, [r.name for r in self.rows])
-
-    @property
-    def passed(self) -> bool:
-        """Every check that has a threshold is within it."""
-        return all(r.passed is not False for r in self.rows)
-
-    def failed(self) -> list[str]:
-        return [r.name for r in self.rows if r.passed is False]
-
-    def table(self) -> str:
-        width = max(len(r.name) for r in self.rows)
-        lines = [f"{'check':{width}s}  {'max value':>10s}  {'threshold':>9s}  {'ok':4s}  units",
-                 "-" * (width + 40)]
-        for r in self.rows:
-            mark = {True: "pass", False: "FAIL", None: "-"}[r.passed]
-            limit = "-" if r.threshold is None else f"{r.threshold:9.1e}"
-            lines.append(f"{r.name:{width}s}  {r.value:10.2e}  {limit:>9s}  {mark:4s}  {r.units}"
-                         + (f"  ({r.note})" if r.note else ""))
-        verdict = "PASSED" if self.passed else "FAILED: " + ", ".join(self.failed())
-        lines.append(f"{'certificate':{width}s}  {verdict}")
-        return "\n".join(lines)
-
-
 def verify_trajectory(robot: Robot, traj, mu: float | None = None, stance=None, terrain_height=None,
                       distances=(), next_period=None, tolerance: float = TOLERANCE,
-                      residual_threshold: float = RESIDUAL_THRESHOLD) -> TrajectoryReport:
+                      residual_threshold: float = RESIDUAL_THRESHOLD, apart=()) -> TrajectoryReport:
     """The plan certificate: a trajectory checked against the planner's integration scheme,
     the kinematic coupling, its contacts, full rigid-body dynamics and the torque limits.
 
@@ -160,13 +106,19 @@ def verify_trajectory(robot: Robot, traj, mu: float | None = None, stance=None, 
         mu, stance, terrain_height: the friction coefficient, the stance flags ({point name:
             (N,) bool}) and the ground height [m]; by default those saved with the trajectory.
         distances: :class:`~wholebody.constraints.MinDistance` constraints, checked in metres
-            at every knot.
+            at every knot (the problem's), and for bodies inside each other between the knots.
+        apart: more distance constraints, which the problem does not impose, checked for
+            bodies inside each other at and between the knots only (e.g. a robot's self-collision).
         next_period: the trajectory that follows this one in a periodic motion (the mirror
             image of a half stride, or the next stride): the seam between them must be
             continuous in q, v and H.
         tolerance: threshold of the rows that the planner imposes (1e-6 in their units; twice
             that for rows that add two of its sets).
         residual_threshold: [m g] of the floating-base residual (:data:`RESIDUAL_MEANING`).
+
+    The report has two parts (:mod:`wholebody.checks`): the rows above, which say the plan
+    solves its problem (``passed``), and :mod:`wholebody.physical`'s, which say its motion is
+    physical between the knots (``physical``).
 
     Integration (the planner's scheme, see :mod:`wholebody.trajopt.transcription`): backward
     Euler for q and for both momenta (q_{k+1} ⊖ q_k = h_k v_{k+1}, rates taken at k+1 from the
@@ -181,20 +133,35 @@ def verify_trajectory(robot: Robot, traj, mu: float | None = None, stance=None, 
     mu = traj.mu if mu is None else mu
     stance = dict(traj.stance if stance is None else stance)
     terrain = traj.terrain_height if terrain_height is None else float(terrain_height)
+    mg = robot.mass * 9.81
     pos = _point_positions(robot, traj, set(traj.forces) | set(stance))
     rows = _integration_rows(robot, traj, pos, tolerance) + _coupling_rows(robot, traj, tolerance)
     rows += _contact_rows(robot, traj, pos, mu, stance, terrain, tolerance)
     rows += [_distance_row(c, traj, tolerance) for c in distances]
     if next_period is not None:
         rows += _seam_rows(traj, next_period, tolerance)
-    residual, torques = _whole_body(robot, traj)
-    rows.append(CheckRow("inverse dynamics floating-base residual", residual, "m g", residual_threshold,
-                         "vdot by backward difference"))
+    residuals, torques = _whole_body(robot, traj)
+    rows.append(CheckRow("inverse dynamics floating-base residual", float(np.abs(residuals).max()) / mg,
+                         "m g", residual_threshold, "largest entry; vdot by backward difference"))
     nb = robot.base_dofs
     names, limits = robot.dof_names[nb:], robot.effort_limits[nb:]
     rows.append(_torque_row(robot.name, names, limits, torques, tolerance))
     joint = {nm: (float(t), float(lim)) for nm, t, lim in zip(names, torques, limits, strict=True)}
-    return TrajectoryReport(rows, joint)
+    radius = {p.name: p.radius for p in robot.all_contact_points()}
+    physics = physics_rows(robot, traj, _surfaces_of_points(traj, stance, mu, terrain), radius, residuals,
+                           [*distances, *apart])
+    return TrajectoryReport(rows, joint, physics)
+
+
+def _surfaces_of_points(traj, stance, mu, terrain) -> dict[str, list]:
+    """{point: (N,) the surface it is in stance on, or may touch (an unscheduled contact), at
+    each knot; None elsewhere}."""
+    n = traj.num_knots
+    table, free = contact_surfaces(traj, stance, mu, terrain), unscheduled_surfaces(traj, stance)
+    none = [None] * n
+    return {nm: [a if a is not None else b
+                 for a, b in zip(table.get(nm, none), free.get(nm, none), strict=True)]
+            for nm in sorted(set(table) | set(free))}
 
 
 def _point_positions(robot, traj, names) -> dict[str, np.ndarray]:
@@ -266,12 +233,10 @@ def _contact_rows(robot, traj, pos, mu, stance, terrain, tol) -> list[CheckRow]:
         if nm in traj.forces:
             off = max(off, float(np.abs(traj.forces[nm][~may]).max(initial=0.0)))
         for k in np.flatnonzero(flags):
-            d_eq, e_eq, d_in, e_in = row[k].placement(np.array([radius.get(nm, 0.0)]))
-            on = max(on, float(np.abs(d_eq @ pos[nm][k] - e_eq[0]).max(initial=0.0)),
-                     float(np.maximum(0.0, e_in[0] - d_in @ pos[nm][k]).max(initial=0.0)))
+            on = max(on, row[k].misplacement(pos[nm][k], radius.get(nm, 0.0)))
             if k + 1 < n and row[k + 1] is row[k]:
                 slide = max(slide, float(np.abs(row[k].sliding() @ (pos[nm][k + 1] - pos[nm][k])).max()))
-        for first, last in _runs(flags):  # each contiguous stance phase keeps the point put
+        for first, last in runs(flags):  # each contiguous stance phase keeps the point put
             p = pos[nm][first:last + 1]
             drift = max(drift, float(np.abs(p - p[0]).max()))
     names = sorted({s.name for row in table.values() for s in row if s is not None})
@@ -281,12 +246,6 @@ def _contact_rows(robot, traj, pos, mu, stance, terrain, tol) -> list[CheckRow]:
              CheckRow("stance point motion over a phase", drift, "m", None, "the steps' sliding added up")]
     if free:
         rows += _unscheduled_rows(traj, pos, free, table, radius, mg, tol)
-    ground_points = [nm for nm, row in table.items() if all(s is None or s.holds_sphere for s in row)]
-    if any(radius.get(nm, 0.0) > 0 for nm in ground_points):
-        slip = _sphere_slip(robot, traj, {nm: stance[nm] for nm in ground_points}, radius)
-        rows.append(CheckRow("sphere foot slip at the ground in stance", slip,
-                             "m/s", None, "the planner holds a sphere's centre, not its lowest point: a "
-                                          "rolling foot cannot turn in place"))
     return rows
 
 
@@ -362,25 +321,6 @@ def _grasp_torque_row(traj, table, mg, tol) -> CheckRow:
     return CheckRow("grasp torques in their bars' bounds", max(0.0, worst) / mg, "m g", tol, "bar frame")
 
 
-def _sphere_slip(robot, traj, stance, radius) -> float:
-    """Largest horizontal speed [m/s] of the material point at the bottom of a sphere contact
-    point, at the knots inside a stance phase: zero for a foot that rolls without slipping."""
-
-    sk, worst = robot.skeleton, 0.0
-    for nm, flags in stance.items():
-        if radius.get(nm, 0.0) <= 0:
-            continue
-        body_name, centre = robot.point_on_body(nm)
-        flags = np.asarray(flags, bool)
-        for k in np.flatnonzero(flags[1:] & flags[:-1]) + 1:
-            K.point_position(robot, traj.q[k], body_name)             # sets the pose
-            pose = sk.getBodyNode(body_name).getWorldTransform()
-            bottom = pose.inverse().multiply(pose.multiply(centre) - [0.0, 0.0, radius[nm]])
-            speed = K.point_jacobian(robot, traj.q[k], body_name, bottom)[:2] @ traj.v[k]
-            worst = max(worst, float(np.linalg.norm(speed)))
-    return worst
-
-
 def _distance_row(constraint, traj, tol) -> CheckRow:
     closest = min(constraint.min_distance(q) for q in traj.q)
     return CheckRow(f"{constraint.name}: short of d_min = {constraint.d_min:g} m",
@@ -404,14 +344,12 @@ def knot_inverse_dynamics(robot: Robot, traj):
         yield k, inverse_dynamics(robot, traj.q[k], traj.v[k], vdot, wrenches)
 
 
-def _whole_body(robot, traj) -> tuple[float, np.ndarray]:
-    """(largest floating-base residual [m g] at knots 1..N-1, largest |torque| per joint [N m])."""
-    nb = robot.base_dofs
-    residual, torques = 0.0, np.zeros(robot.nv - nb)
-    for _, result in knot_inverse_dynamics(robot, traj):
-        residual = max(residual, float(np.abs(result.base_residual).max()))
-        torques = np.maximum(torques, np.abs(result.joint_torques))
-    return residual / (robot.mass * 9.81), torques
+def _whole_body(robot, traj) -> tuple[np.ndarray, np.ndarray]:
+    """((N-1, nb) the floating-base residual at knots 1..N-1 [N m, N], the largest |torque|
+    per joint [N m])."""
+    results = [result for _, result in knot_inverse_dynamics(robot, traj)]
+    torques = np.max([np.abs(r.joint_torques) for r in results], axis=0)
+    return np.array([r.base_residual for r in results]), torques
 
 
 def _torque_row(robot_name: str, names, limits, torques, tol: float) -> CheckRow:
@@ -456,16 +394,4 @@ def airborne_knots(robot: Robot, traj, terrain_height: float | None = None,
 
 def longest_run(flags) -> int:
     """Length of the longest run of True in a boolean sequence."""
-    return max((last - first + 1 for first, last in _runs(np.asarray(flags, bool))), default=0)
-
-
-def _runs(flags: np.ndarray) -> list[tuple[int, int]]:
-    """(first, last) knots of each run of True."""
-    out, start = [], None
-    for k, f in enumerate(list(flags) + [False]):
-        if f and start is None:
-            start = k
-        elif not f and start is not None:
-            out.append((start, k - 1))
-            start = None
-    return out
+    return max((last - first + 1 for first, last in runs(np.asarray(flags, bool))), default=0)

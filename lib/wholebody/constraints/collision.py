@@ -29,6 +29,11 @@ class MinDistance(SingleKnotConstraint):
         self.model, self.d_min, self.scale = model, d_min, scale
         super().__init__(model.robot, name, [-np.inf], [0.0])
 
+    @classmethod
+    def self_collision(cls, robot, d_min: float = 0.0) -> MinDistance:
+        """The robot's bodies against each other (but its model's neighbours), ``d_min`` apart."""
+        return cls(CollisionModel(robot), d_min, name="self-collision")
+
     def _single(self, q):
         value, grad = self.model.penalty(q, self.d_min, self.scale, jacobian=True)
         return np.array([value]), grad[None, :]

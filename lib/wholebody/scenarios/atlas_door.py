@@ -50,7 +50,8 @@ from functools import partial
 import numpy as np
 
 from .. import kinematics as K
-from ..collision import CollisionModel, WorldBox, WorldCapsule
+from ..collision import CollisionModel, WorldBox, WorldCapsule, world_from_descriptions
+from ..constraints import MinDistance
 from ..robot import Robot, load_robot
 from ..trajectory import SceneInfo
 from ..trajopt.costs import Costs, QuadraticCost
@@ -425,6 +426,15 @@ def certificate(tr: Transcription, traj, door: Doorway | None = None):
     constraints in metres at the knots (``door`` is taken for the same call as the other
     scenes' certificates; the step has no seam to check)."""
     return verify_trajectory(tr.robot, traj, distances=tr.distance_constraints())
+
+
+def plan_certificate(traj):
+    """The certificate of a saved plan of the doorway: its bodies against each other, the
+    ground and the obstacles the plan records, at and between the knots (the problem's own
+    distance rows are its stages', which a saved plan does not rebuild)."""
+    robot = load_robot(traj.robot)
+    model = AR.collision_model(robot, world_from_descriptions(traj.scene.world))
+    return verify_trajectory(robot, traj, apart=[MinDistance(model, 0.0, name="bodies and the doorway")])
 
 
 def _beam(door: Doorway | None) -> WorldCapsule:

@@ -49,7 +49,7 @@ import numpy as np
 from .. import kinematics as K
 from .. import statics
 from ..collision import WorldBox
-from ..constraints import ComBounds, GazeDirection, LinearPosture, PointInBox, PostureBounds
+from ..constraints import ComBounds, GazeDirection, LinearPosture, MinDistance, PointInBox, PostureBounds
 from ..constraints import ComBounds as Com
 from ..constraints import PointInBox as Box
 from ..constraints import PostureBounds as Posture
@@ -65,6 +65,7 @@ from ..trajopt.schedule import ContactSchedule
 from ..trajopt.stages import StageLog, continuation, single
 from ..trajopt.torques import RESIDUAL_BOUND, WITHIN_LIMITS, limit_sets, selected_rows
 from ..trajopt.transcription import Transcription
+from ..verify import verify_trajectory
 
 BAR_CENTERS = np.array([(0.0, 0.0, 2.5), (0.5, 0.0, 2.5), (0.9, 0.0, 2.5), (1.3, 0.0, 2.4), (1.9, 0.0, 2.4)])
 BAR_WIDTH = 0.05                  # [m], the bars' square section
@@ -82,6 +83,12 @@ HEAVY_WEIGHT = 100.0
 SYMMETRY_TOLERANCE = 1e-5         # [rad, m]: see the module docstring
 TAKEOFF_STAGE_TOP, LANDING_STAGE_TOP = -0.10, -0.20      # [m], the stages' top surfaces
 TAKEOFF_STAGE_X, LANDING_STAGE_X = (-2.2, -0.2), (3.35 - 1.0, 3.35 + 1.0)
+
+# When a stance force acts (trajopt.contacts.CONTACT_FORCES): the paper's timing, a force at every
+# stance knot, so a new grasp pulls over the interval in which the hand reaches the bar (the
+# certificate's force-off-its-surface row). With "interval", the package's default, a grasp's
+# force waits one knot, and SCP does not find the first swing feasible from its seed.
+CONTACT_FORCES = "knot"
 
 
 class MonkeyBarsError(WholeBodyError, ValueError):
@@ -258,7 +265,7 @@ def takeoff(fixed_point: statics.FixedPoint | None = None, robot: Robot | None =
     b = bar(0, robot)
     schedule = ContactSchedule(points, stance, {f: stage for f in FEET} | {h: b for h in HANDS})
     tr = Transcription(robot, n, schedule, TAKEOFF_H, TAKEOFF_TIME, mu=stage.mu, clearance=clearance,
-                       terrain_height=stage.point[2], Qv=1.0, Q_comddot=1.0)
+                       terrain_height=stage.point[2], Qv=1.0, Q_comddot=1.0, contact_forces=CONTACT_FORCES)
     tr.add_bound("h", range(5, 8), 0, lower=TAKEOFF_FLIGHT_H[0], upper=TAKEOFF_FLIGHT_H[1])
     for dof, bound in (("back_bkz", 0.05), ("floating_base_rot_z", 0.1), ("floating_base_rot_x", 0.05)):
         tr.add_bound("q", "all", dof, -bound, bound)
@@ -329,7 +336,8 @@ def swing(index: int, fixed_point: statics.FixedPoint | None = None, robot: Robo
     Q = np.ones(robot.nq)
     Q[[robot.dof_index("floating_base_pos_x"), robot.dof_index("floating_base_pos_y")]] = 0.0
     tr = Transcription(robot, n, ContactSchedule(list(HANDS), stance, surfaces), SWING_H, SWING_TIME,
-                       clearance=-np.inf, q_nominal=q0, Q=Q, Qv=0.1, Q_comddot=1.0)
+                       clearance=-np.inf, q_nominal=q0, Q=Q, Qv=0.1, Q_comddot=1.0,
+                       contact_forces=CONTACT_FORCES)
     tr.add_bound("q", [0], None, q0, q0)
     tr.add_bound("q", [n - 1], None, q1, q1)
     tr.add_bound("v", [0, n - 1], None, 0.0, 0.0)
@@ -403,7 +411,7 @@ def landing(fixed_point: statics.FixedPoint | None = None, scheduled: bool = Fal
     b = bar(4, robot)
     schedule = ContactSchedule(points, stance, {h: b for h in HANDS} | {f: stage for f in FEET}, free)
     tr = Transcription(robot, n, schedule, FREE_H, LANDING_TIME, mu=stage.mu, clearance=0.0,
-                       terrain_height=stage.point[2], Qv=0.1, Q_comddot=1.0)
+                       terrain_height=stage.point[2], Qv=0.1, Q_comddot=1.0, contact_forces=CONTACT_FORCES)
     tr.add_bound("h", range(FEET_FREE[0]), 0, lower=SWING_H[0], upper=SWING_H[1])
     tr.add_bound("q", [0], None, q_start, q_start)
     tr.add_bound("v", [0, n - 1], None, 0.0, 0.0)
@@ -532,3 +540,11 @@ __all__ = ["BAR_CENTERS", "HANDS", "MonkeyBarsError", "bar", "check_hands", "han
            "hanging_constraints", "hanging_on", "hanging_posture", "hanging_seed", "landing",
            "landing_guess", "stages", "standing_on", "swing", "world", "takeoff", "STAGES",
            "plan_sequence", "plan_stage", "stage", "torque_weights"]
+
+
+def certificate(traj, robot: Robot | None = None):
+    """The plan certificate of a monkey-bar motion (:func:`wholebody.verify.verify_trajectory`),
+    with its bodies checked against each other at and between the knots (the stages keep no
+    self-collision rows)."""
+    robot = robot or load_robot(traj.robot)
+    return verify_trajectory(robot, traj, apart=[MinDistance.self_collision(robot)])

@@ -520,6 +520,13 @@ def certificate(tr: Transcription, traj, run: Running | str | None = None):
                              next_period=next_period(traj, run))
 
 
+def plan_certificate(traj):
+    """The certificate of a saved plan of the running stride: :func:`certificate` with the
+    problem built again from the parameters the plan records."""
+    run = Running(**traj.scene.parameters)
+    return certificate(problem(run, load_robot(traj.robot)), traj, run)
+
+
 def plan(run: Running | str | None = None, robot: Robot | None = None, method: str = METHOD, **options):
     """The running half stride solved by ``method`` from its kinematic guess (``options`` go to
     the solver). Returns (transcription, result)."""

@@ -47,7 +47,7 @@ import numpy as np
 from .. import kinematics as K
 from .. import statics
 from ..collision import WorldBox
-from ..constraints import ComBounds, LinearPosture, PointDistance, PointInBox
+from ..constraints import ComBounds, LinearPosture, MinDistance, PointDistance, PointInBox
 from ..errors import WholeBodyError
 from ..robot import Robot, load_robot
 from ..surfaces import Plane
@@ -59,6 +59,7 @@ from ..trajopt.initial_guess import from_configurations
 from ..trajopt.schedule import ContactSchedule
 from ..trajopt.stages import StageLog, continuation, single
 from ..trajopt.transcription import Transcription
+from ..verify import verify_trajectory
 from .atlas_monkey_bars import HANDS, SYMMETRY_TOLERANCE, hanging_posture, hanging_seed
 
 POLE_FACE_X = -0.025            # [m] the poles' face toward the robot
@@ -271,3 +272,10 @@ def _hop_solves(tr, x0, torque_limits: bool, residual_bound: float | None, optio
 __all__ = ["BAR_POINTS", "SalmonLadderError", "bar_rest", "bar_robot",
            "hand_constraints", "world",
            "hanging", "hop", "plan", "surfaces"]
+
+
+def plan_certificate(traj):
+    """The certificate of a saved plan of the hop (:func:`wholebody.verify.verify_trajectory`),
+    its bodies checked against each other at and between the knots."""
+    robot = bar_robot()
+    return verify_trajectory(robot, traj, apart=[MinDistance.self_collision(robot)])

@@ -29,7 +29,8 @@ TOTAL_TIME = (0.1, 0.8)  # [s]
 def build(height: float = HEIGHT, num_knots: int = NUM_KNOTS, mu: float = MU, scheduled=None,
           robot: Robot | None = None):
     """(transcription, initial guess). ``scheduled``: None for unscheduled contact, or
-    {foot: knots in stance} to schedule it instead (the comparison)."""
+    {foot: knots in stance} to schedule it instead (the comparison, with a force at every
+    stance knot as complementarity allows: ``contact_forces="knot"``)."""
     robot = robot or load_robot("littledog")
     if not (np.isfinite(height) and height > 0):
         raise TranscriptionError(f"the drop height must be > 0 [m], got {height}")
@@ -44,8 +45,10 @@ def build(height: float = HEIGHT, num_knots: int = NUM_KNOTS, mu: float = MU, sc
             stance[j, list(scheduled.get(f, []))] = True
         schedule = ContactSchedule(feet, stance)
     joints = np.r_[np.ones(3), np.zeros(3), np.ones(robot.nq - 6)]
+    # complementarity lets a force act at every knot where the gap is closed (the paper's
+    # timing), so the schedule it chose is planned with that timing too: the same contacts
     tr = Transcription(robot, n, schedule, H_BOUNDS, TOTAL_TIME, mu=mu, clearance=0.0, Q=joints,
-                       Qv=0.01 * np.ones(robot.nv), Q_comddot=0.01 * np.ones(3))
+                       Qv=0.01 * np.ones(robot.nv), Q_comddot=0.01 * np.ones(3), contact_forces="knot")
     q0 = robot.nominal_posture()
     q0[5] += height
     tr.add_bound("q", [0], None, q0, q0)

@@ -13,6 +13,7 @@ from ..constraints import MinDistance
 from ..parameters import Parameter, ParameterError
 from ..robot import Robot, load_robot
 from ..trajectory import Repeat, SceneInfo
+from ..trajopt.contacts import CONTACT_FORCES
 from ..trajopt.errors import TranscriptionError
 from ..trajopt.gait import (
     Mirror,
@@ -107,7 +108,10 @@ def refine(gait: Gait, factor: int) -> Gait:
 PARAMETERS = (Parameter("speed", float, None, "forward speed [m/s] (None: the gait's)"),
               Parameter("stride", float, None, "stride length [m] (None: the gait's)"),
               Parameter("knots", int, None, "N, a whole refinement of the gait's table (None: the gait's)"),
-              Parameter("mu", float, 1.0, "friction coefficient"))
+              Parameter("mu", float, 1.0, "friction coefficient"),
+              Parameter("contact_forces", str, "interval",
+                        "when a stance force acts (interval: over intervals in stance at both ends; knot: "
+                        "the paper's, at every stance knot)", tuple(CONTACT_FORCES)))
 
 
 def variant(gait: str | Gait, speed: float | None = None, stride: float | None = None,
@@ -134,9 +138,9 @@ def resolved(name: str, values: dict) -> dict:
 
 
 def build_scene(name: str, speed: float | None = None, stride: float | None = None,
-                knots: int | None = None, mu: float = 1.0):
+                knots: int | None = None, mu: float = 1.0, contact_forces: str = "interval"):
     """:func:`build` of the gait ``name`` at the :data:`PARAMETERS` given (the registry's entry)."""
-    return build(variant(name, speed, stride, knots), mu=mu)
+    return build(variant(name, speed, stride, knots), mu=mu, contact_forces=contact_forces)
 
 
 def schedule(gait: Gait) -> ContactSchedule:
@@ -199,16 +203,30 @@ def next_period(traj, gait: str | Gait | None = None):
 def certificate(tr: Transcription, traj, gait: str | Gait | None = None):
     """The plan certificate of a planned gait (:func:`wholebody.verify.verify_trajectory`):
     the trajectory's own checks, its collision constraints in metres, and the seam with the
-    piece that follows it (``gait`` None: the one the trajectory records)."""
-    return verify_trajectory(tr.robot, traj, distances=tr.distance_constraints(),
-                             next_period=next_period(traj, gait))
+    piece that follows it (``gait`` None: the one the trajectory records), and its bodies
+    against each other at and between the knots."""
+    following = next_period(traj, gait)
+    return verify_trajectory(tr.robot, traj, distances=tr.distance_constraints(), next_period=following,
+                             apart=[MinDistance.self_collision(tr.robot)])
+
+
+def plan_certificate(traj):
+    """The certificate of a saved plan of a gait: :func:`certificate` with the problem built
+    again from the parameters the plan records."""
+    recorded = traj.scene.parameters
+    values = {k: recorded.get(k) for k in ("speed", "stride", "knots")}
+    tr, _ = build(variant(traj.scene.name, **values), mu=recorded.get("mu", 1.0),
+                  contact_forces=recorded.get("contact_forces", "knot"))
+    return certificate(tr, traj)
 
 
 def build(gait: str | Gait, robot: Robot | None = None, scheme: str = "momentum", mu: float = 1.0,
-          joint_acceleration: float = 0.0):
+          joint_acceleration: float = 0.0, contact_forces: str = "interval"):
     """The transcription of a gait (a name from GAITS, or a Gait) and its initial guess;
     ``mu``: the friction coefficient (the original's 1); ``joint_acceleration``: the weight of
-    the optional joint-acceleration cost (e.g. JOINT_ACCELERATION_WEIGHT)."""
+    the optional joint-acceleration cost (e.g. JOINT_ACCELERATION_WEIGHT); ``contact_forces``:
+    when a stance force acts (:data:`~wholebody.trajopt.contacts.CONTACT_FORCES`: "interval",
+    over intervals in stance at both ends; "knot", the paper's)."""
     gait = _gait(gait)
     robot = robot or load_robot("littledog")
     n, T = gait.num_knots, gait.period
@@ -222,9 +240,11 @@ def build(gait: str | Gait, robot: Robot | None = None, scheme: str = "momentum"
             Q[i] = 5
     tr = Transcription(robot, n, schedule(gait), (T / (2 * n), 2 * T / n), (0.9 * T, 1.1 * T), mu=mu,
                        clearance=clearance_profile(gait), q_nominal=home, Q=Q, Qv=1.0, Q_comddot=1.0,
-                       Q_force=5.0, scheme=scheme, Q_joint_acc=joint_acceleration)
+                       Q_force=5.0, scheme=scheme, Q_joint_acc=joint_acceleration,
+                       contact_forces=contact_forces)
     tr.scene = SceneInfo(gait.name, {"speed": gait.speed, "stride": gait.stride, "knots": n, "mu": mu,
                                      "scheme": scheme, "joint_acceleration": joint_acceleration,
+                                     "contact_forces": contact_forces,
                                      "stance": {foot: None if span is None else list(span)
                                                 for foot, span in gait.stance.items()}},
                          repeat=_repeat(gait))

@@ -77,14 +77,16 @@ class VariableBounds:
 
 def standard_bounds(bounds: VariableBounds, robot, contacts, h_min: float, h_max: float, torque_limit,
                     mg: float) -> None:
-    """Joint limits, time-step bounds, no force (or torque) out of stance, torque limits."""
+    """Joint limits, time-step bounds, no force (or torque) where none may act (out of stance,
+    and at a stance knot whose interval begins off the surface: ``contacts.carrying``), torque
+    limits."""
     idx = bounds.layout.idx
     bounds.lower[idx["q"]] = robot.position_lower
     bounds.upper[idx["q"]] = robot.position_upper
     bounds.lower[idx["h"]] = h_min
     bounds.upper[idx["h"]] = h_max
     for j in range(contacts.P):
-        off = ~(contacts.stance[j] | contacts.may_touch[j])
+        off = ~(contacts.carrying[j] | contacts.may_touch[j])
         cols = idx["F"][:, 3 * j:3 * j + 3][off]
         bounds.lower[cols] = 0.0
         bounds.upper[cols] = 0.0
@@ -93,7 +95,7 @@ def standard_bounds(bounds: VariableBounds, robot, contacts, h_min: float, h_max
         declared = j in contacts.declared_torque
         if declared and torque_limit is not None:
             bounds.lower[cols], bounds.upper[cols] = -torque_limit / mg, torque_limit / mg
-        free = contacts.stance[j] & (contacts.grasping[j] | declared)
+        free = contacts.carrying[j] & (contacts.grasping[j] | declared)
         bounds.lower[cols[~free]] = bounds.upper[cols[~free]] = 0.0
 
 

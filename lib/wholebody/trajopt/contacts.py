@@ -15,6 +15,16 @@ from .cones import ConeGroup
 from .errors import TranscriptionError
 from .schedule import ContactSchedule
 
+# When a stance force may act. Under backward Euler the force stored at knot k+1 acts over
+# [t_k, t_k+1]: only an interval whose two knots are in stance on the same surface has its point
+# on that surface at both ends.
+CONTACT_FORCES = {
+    "interval": "a force at knot k only when the point is in stance on the same surface at knots k-1 "
+                "and k (the interval it acts over; at knot 0, in stance there), the default",
+    "knot": "a force at every stance knot (the paper's): the first stance knot's force acts over an "
+            "interval that begins with the point off its surface",
+}
+
 FRICTION_MODELS = {
     "cone": "||F_xy|| <= mu F_z, exact (second-order cones in the convex subproblem)",
     "pyramid": "the inscribed pyramid of pyramid_edges facets, linear rows (F_z >= 0 follows)",
@@ -26,6 +36,7 @@ class Contacts:
     :class:`~.transcription.Transcription` of the same names).
 
     Attributes: ``points`` (the robot's contact points, in schedule order), ``stance`` (P, N),
+    ``carrying`` (P, N) (the stance knots whose force may act, :data:`CONTACT_FORCES`),
     ``surfaces`` (the distinct surfaces, the ground first) and ``surface_index`` (P, N) (-1 in
     swing), ``unscheduled`` [(point, surface, knots)], ``may_touch`` (P, N) (the unscheduled
     knots), ``clearance`` (P, N) [m], ``radius`` (P,) [m], ``torque_points`` (the point
@@ -34,13 +45,14 @@ class Contacts:
 
     def __init__(self, robot: Robot, num_knots: int, schedule: ContactSchedule, mu: float = 1.0,
                  friction: str = "cone", edges: int = 8, terrain_height: float = 0.0, clearance=0.01,
-                 torque_points=(), torque_limit=None):
+                 torque_points=(), torque_limit=None, contact_forces: str = "interval"):
         self.points = schedule.check(robot, num_knots)
         self.stance = schedule.stance
         self.P = len(self.points)
         self._friction_settings(mu, friction, edges, terrain_height)
         self._clearance(clearance)
         self.surfaces, self.surface_index = schedule.surface_table(self.ground)
+        self.carrying = self._carrying(contact_forces)
         self.unscheduled = schedule.unscheduled_table()
         self.may_touch = np.zeros_like(self.stance)       # (P, N): unscheduled contact knots
         for j, _, ks in self.unscheduled:
@@ -48,6 +60,17 @@ class Contacts:
             self.clearance[j, ks] = -np.inf               # a point that may land need not clear
         self.radius = np.array([p.radius for p in self.points])     # (P,) sphere radius of each point
         self._torque_settings(torque_points, torque_limit)
+
+    def _carrying(self, contact_forces: str) -> np.ndarray:
+        """(P, N): the stance knots whose force may act (:data:`CONTACT_FORCES`)."""
+        if contact_forces not in CONTACT_FORCES:
+            raise TranscriptionError(f"unknown contact_forces {contact_forces!r}; choices: "
+                                     + "; ".join(f"{k}: {v}" for k, v in CONTACT_FORCES.items()))
+        self.contact_forces = contact_forces
+        if contact_forces == "knot":
+            return self.stance.copy()
+        same = self.surface_index[:, 1:] == self.surface_index[:, :-1]
+        return np.c_[self.stance[:, :1], self.stance[:, 1:] & self.stance[:, :-1] & same]
 
     def _friction_settings(self, mu, friction, edges, terrain_height) -> None:
         mu = friction_coefficient(mu)

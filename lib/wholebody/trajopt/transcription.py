@@ -29,6 +29,10 @@ the total time, the grasp torques in their bars' bounds (bar frame), the joints'
 limits (:meth:`Transcription.add_joint_acceleration_limits`), and whatever a scenario adds
 (periodicity, symmetry); bounds (joint limits, time steps, forces and torques zero out of
 stance, ``torque_limit`` [N m] per axis for ``torque_points``, :meth:`Transcription.add_bound`).
+With ``contact_forces="interval"`` (the default) a force is zero also at a stance knot whose
+interval, the one its force acts over under backward Euler, begins with the point off its
+surface (the first knot of each stance phase); ``"knot"`` lets it act there, as the paper does
+(:data:`.contacts.CONTACT_FORCES`).
 Convex (:mod:`.cones`): the friction cone of every stance force on a plane, around its normal
 (second-order cones), or with ``friction="pyramid"`` the inscribed pyramid of
 ``pyramid_edges`` facets as linear rows; the force bound of every grasp.
@@ -161,7 +165,7 @@ class Transcription:
                  mu: float = 1.0, clearance=0.01, terrain_height: float = 0.0, q_nominal=None,
                  Q=None, Qv=None, Q_comddot=None, Q_force: float = 0.0, scheme: str = "momentum",
                  friction: str = "cone", pyramid_edges: int = 8, torque_points=(), torque_limit=None,
-                 Q_joint_acc: float = 0.0, Q_base_acc: float = 0.0):
+                 Q_joint_acc: float = 0.0, Q_base_acc: float = 0.0, contact_forces: str = "interval"):
         if scheme not in SCHEMES:
             raise TranscriptionError(f"unknown integration scheme {scheme!r}; schemes: {sorted(SCHEMES)}")
         self.scheme = scheme
@@ -172,7 +176,7 @@ class Transcription:
         self.scene = SceneInfo()        # set by the scene's builder, copied into its plans
         h_min, h_max, t_min, t_max = _time_bounds(n, h_bounds, total_time)
         c = self.contacts = Contacts(robot, n, schedule, mu, friction, pyramid_edges, terrain_height,
-                                     clearance, torque_points, torque_limit)
+                                     clearance, torque_points, torque_limit, contact_forces)
         self.points, self.stance, self.P, self.radius = c.points, c.stance, c.P, c.radius
         self.surfaces, self.surface_index, self.unscheduled = c.surfaces, c.surface_index, c.unscheduled
         self.may_touch, self.clearance, self.torque_points = c.may_touch, c.clearance, c.torque_points

@@ -1,0 +1,61 @@
+"""When a stance force acts, measured on the four LittleDog gaits: each planned with the paper's
+timing (``contact_forces="knot"``, a force at every stance knot) and with forces over whole
+intervals (``"interval"``, the default), side by side in one run: iterations, solve time, cost,
+and the certificate's rows for a force off its surface and the residual, then each plan
+replayed in DART for three strides under the whole-body QP.
+
+    python benchmarks/contact_forces.py [--save]     # --save: benchmarks/results/contact_forces.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from machine import save, where
+
+import wholebody
+from wholebody import replay, trajopt
+from wholebody.scenarios import littledog_gaits as gaits
+
+GAITS = ("walking_trot", "running_trot", "rotary_gallop", "bound")
+TIMINGS = ("knot", "interval")
+CYCLES = 3
+
+
+def one(robot, gait: str, timing: str) -> dict:
+    tr, x0 = gaits.build(gait, robot, contact_forces=timing)
+    result = trajopt.solve(tr, x0, method="scp", progress=False)
+    plan = tr.trajectory(result.x)
+    report = gaits.certificate(tr, plan)
+    strides = gaits.stride_cycles(plan, gait, CYCLES)
+    span = float(strides.t[-1] - strides.t[0])
+    sim = replay.simulate(robot, strides, "qp", period=span / CYCLES)
+    position, orientation = sim.cycle_errors()[-1]
+    row = {"gait": gait, "timing": timing, "status": result.status(), "iterations": int(result.iterations),
+           "solve_s": float(result.time_s), "cost": float(result.cost),
+           "off_surface_m": report.value("force over an interval with its point off its surface"),
+           "residual_force_mg": report.value("floating-base residual force"),
+           "replayed_s": float(sim.t[-1] - sim.t[0]), "reference_s": span, "fell": bool(sim.stopped),
+           "position_error_m": float(position), "orientation_error_deg": float(orientation),
+           "machine": where()}
+    print(f"{gait:14s} {timing:8s} {row['iterations']:4d} it {row['solve_s']:6.1f} s  cost {row['cost']:.6g}"
+          f"  off its surface {1e3 * row['off_surface_m']:5.1f} mm"
+          f"  residual {row['residual_force_mg']:.3f} m g"
+          f"  replay {row['replayed_s']:.3f} of {span:.3f} s" + ("  fell" if sim.stopped else ""), flush=True)
+    return row
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--save", action="store_true", help="write benchmarks/results/contact_forces.json")
+    args = parser.parse_args()
+    robot = wholebody.load_robot("littledog")
+    rows = [one(robot, gait, timing) for gait in GAITS for timing in TIMINGS]
+    if args.save:
+        print(f"wrote {save('contact_forces', {'cycles': CYCLES, 'rows': rows})}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
