@@ -217,8 +217,10 @@ def _interrupted(argv, wait_for: str, delay: float = 0.0):
     import signal
     import time
 
+    # a Ctrl-C's default action, even where the suite runs with SIGINT ignored (a background job)
     proc = subprocess.Popen([sys.executable, "-m", "wholebody.cli", *argv], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     line = proc.stdout.readline()
     while line and not line.startswith(wait_for):
         line = proc.stdout.readline()
