@@ -37,6 +37,12 @@ def fractions(between: int = BETWEEN) -> np.ndarray:
     return np.arange(1, between + 1) / (between + 1)
 
 
+def between_knots(q, s) -> np.ndarray:
+    """(N-1, S, nq) the configurations (1 - s) q_k + s q_k+1 of every interval at fractions s."""
+    s = np.asarray(s, float)[None, :, None]
+    return (1 - s) * q[:-1, None] + s * q[1:, None]
+
+
 def _carrying(traj, nm, mg) -> np.ndarray:
     """(N,) bool: the knots whose stored force at ``nm`` carries something."""
     f = traj.forces.get(nm)
@@ -53,15 +59,18 @@ def force_intervals(traj, surfaces: dict[str, list], mg: float):
                 yield nm, int(k), row[k + 1]
 
 
-def contact_interval_row(robot: Robot, traj, surfaces, radius, mg) -> CheckRow:
+def contact_interval_row(robot: Robot, traj, surfaces, radius, mg, positions) -> CheckRow:
     """The farthest a point that carries a force over an interval is from its surface, at the
-    interval's two knots and between them."""
-    worst, where, s = 0.0, "", np.r_[0.0, fractions(), 1.0]
+    interval's two knots (``positions``: {point: (N, 3)} at the knots) and between them."""
+    worst, where, s = 0.0, "", fractions()
+    between = between_knots(traj.q, s)
     for nm, k, surface in force_intervals(traj, surfaces, mg):
         body, offset = robot.point_on_body(nm)
-        for frac in s:
-            q = (1 - frac) * traj.q[k] + frac * traj.q[k + 1]
-            off = surface.misplacement(K.point_position(robot, q, body, offset), radius.get(nm, 0.0))
+        points = [(0.0, positions[nm][k])] + [(f, K.point_position(robot, q, body, offset))
+                                              for f, q in zip(s, between[k], strict=True)] \
+            + [(1.0, positions[nm][k + 1])]
+        for frac, p in points:
+            off = surface.misplacement(p, radius.get(nm, 0.0))
             if off > worst:
                 at = {0.0: f"at knot {k}", 1.0: f"at knot {k + 1}"}.get(frac, f"{frac:.2f} of the way")
                 worst, where = off, f"worst {nm} over knots {k}-{k + 1}, {at}, on {surface.name}"
@@ -115,8 +124,7 @@ def penetration_rows(traj, distances) -> list[CheckRow]:
     """For each distance constraint, how deep its closest pair is inside each other at the
     knots and between them."""
     s = fractions()
-    between = (1 - s[None, :, None]) * traj.q[:-1, None] + s[None, :, None] * traj.q[1:, None]
-    qs = np.concatenate([traj.q, between.reshape(-1, traj.q.shape[1])])
+    qs = np.concatenate([traj.q, between_knots(traj.q, s).reshape(-1, traj.q.shape[1])])
     rows = []
     for c in distances:
         near = np.flatnonzero(c.model.near(qs, PENETRATION))     # elsewhere no pair is that close
@@ -151,17 +159,15 @@ def speed_row(robot: Robot, traj) -> CheckRow:
                     f"{int(np.sum(ratio > bound))} joints over")
 
 
-def bounce_row(robot: Robot, traj, surfaces, radius) -> CheckRow:
+def bounce_row(surfaces, radius, positions) -> CheckRow:
     """Touch, lift, touch again: the times a point that may touch a surface comes back to it
     within one contact phase (a run of knots where it has a surface), touching meaning nearer
-    than CONTACT_GAP."""
+    than CONTACT_GAP (``positions``: {point: (N, 3)} at the knots)."""
     count, where = 0, []
     for nm, row in surfaces.items():
         has = np.array([s is not None for s in row])
-        body, offset = robot.point_on_body(nm)
         for first, last in runs(has):
-            gaps = [row[k].gap(K.point_position(robot, traj.q[k], body, offset), radius.get(nm, 0.0))
-                    for k in range(first, last + 1)]
+            gaps = [row[k].gap(positions[nm][k], radius.get(nm, 0.0)) for k in range(first, last + 1)]
             touching = np.array(gaps) <= CONTACT_GAP
             touches = runs(touching)
             if len(touches) > 1:
@@ -184,17 +190,19 @@ def runs(flags) -> list[tuple[int, int]]:
     return out
 
 
-def physics_rows(robot: Robot, traj, surfaces, radius, base_residuals, distances=()) -> list[CheckRow]:
+def physics_rows(robot: Robot, traj, surfaces, radius, base_residuals, positions,
+                 distances=()) -> list[CheckRow]:
     """Every row of the certificate's second part (the module docstring). ``surfaces``: {point:
     (N,) the surface it is on or may touch at each knot, None elsewhere}; ``base_residuals``
-    (N-1, nb) from inverse dynamics at knots 1..N-1."""
+    (N-1, nb) from inverse dynamics at knots 1..N-1; ``positions``: {point: (N, 3)} every
+    point of ``surfaces`` at the knots."""
     mg = robot.mass * 9.81
-    return [contact_interval_row(robot, traj, surfaces, radius, mg),
+    return [contact_interval_row(robot, traj, surfaces, radius, mg, positions),
             slip_row(robot, traj, surfaces, radius, mg),
             *residual_rows(robot, traj, base_residuals, mg), *penetration_rows(traj, distances),
-            speed_row(robot, traj), bounce_row(robot, traj, surfaces, radius)]
+            speed_row(robot, traj), bounce_row(surfaces, radius, positions)]
 
 
 __all__ = ["BETWEEN", "CONTACT_GAP", "FORCE_FLOOR", "LIMIT_SLACK", "ON_SURFACE", "PENETRATION", "RESIDUAL",
-           "SLIP", "bounce_row", "contact_interval_row", "force_intervals", "fractions", "speed_row",
-           "penetration_rows", "physics_rows", "residual_rows", "runs", "slip_row"]
+           "SLIP", "between_knots", "bounce_row", "contact_interval_row", "force_intervals", "fractions",
+           "speed_row", "penetration_rows", "physics_rows", "residual_rows", "runs", "slip_row"]

@@ -134,7 +134,7 @@ def verify_trajectory(robot: Robot, traj, mu: float | None = None, stance=None, 
     stance = dict(traj.stance if stance is None else stance)
     terrain = traj.terrain_height if terrain_height is None else float(terrain_height)
     mg = robot.mass * 9.81
-    pos = _point_positions(robot, traj, set(traj.forces) | set(stance))
+    pos = _point_positions(robot, traj, set(traj.forces) | set(stance) | set(traj.surfaces))
     rows = _integration_rows(robot, traj, pos, tolerance) + _coupling_rows(robot, traj, tolerance)
     rows += _contact_rows(robot, traj, pos, mu, stance, terrain, tolerance)
     rows += [_distance_row(c, traj, tolerance) for c in distances]
@@ -148,8 +148,8 @@ def verify_trajectory(robot: Robot, traj, mu: float | None = None, stance=None, 
     rows.append(_torque_row(robot.name, names, limits, torques, tolerance))
     joint = {nm: (float(t), float(lim)) for nm, t, lim in zip(names, torques, limits, strict=True)}
     radius = {p.name: p.radius for p in robot.all_contact_points()}
-    physics = physics_rows(robot, traj, _surfaces_of_points(traj, stance, mu, terrain), radius, residuals,
-                           [*distances, *apart])
+    surfaces = _surfaces_of_points(traj, stance, mu, terrain)
+    physics = physics_rows(robot, traj, surfaces, radius, residuals, pos, [*distances, *apart])
     return TrajectoryReport(rows, joint, physics)
 
 
