@@ -193,8 +193,26 @@ def _contact_forces(data: dict) -> list[str]:
     return lines + [""]
 
 
+def _grading(data: dict) -> list[str]:
+    rows = data["rows"]
+    lines = ["## Grading a class", "",
+             "The same class of submissions (the solution of one assignment, with a warning, a log line and "
+             "prints in every answer) graded one at a time and then on every core, one after the other in "
+             "one run (`python benchmarks/grading.py --save`): the wall time of the whole `grade` call (the "
+             "course set up once, each submission in a kernel of its own with one BLAS thread) and each "
+             "submission's own time.", ""]
+    lines += _measured_on(rows)
+    lines += ["| assignment | submissions | at a time | wall [s] | of one at a time "
+              "| per submission, median [s] | slowest [s] | full marks |", "|" + "---|" * 8]
+    first = rows[0]["wall_s"]
+    lines += [f"| {r['assignment']} | {r['submissions']} | {r['jobs']} | {r['wall_s']:.0f} | "
+              f"{r['wall_s'] / first:.2f} | {r['per_submission_median_s']:.1f} | "
+              f"{r['per_submission_max_s']:.1f} | {r['full_marks']} of {r['submissions']} |" for r in rows]
+    return lines + [""]
+
+
 SECTIONS = {"scenes": _scenes, "notebooks": _notebooks, "commands": _commands, "reproduce": _reproduce,
-            "physics": _physics, "contact_forces": _contact_forces}
+            "physics": _physics, "contact_forces": _contact_forces, "grading": _grading}
 
 
 def render(results: dict) -> str:

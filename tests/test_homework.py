@@ -1,11 +1,15 @@
-"""The homework graders are honest: the solutions score full marks, the released versions zero,
-plausible mistakes less than full marks; the release holds no solution or hidden-test code;
-bad submissions get their row and their reason; a released assignment runs in JupyterLab."""
+"""The homework graders are honest: each graded cell's checks add up to its points; the release
+holds no solution or hidden-test code and keeps the visible checks; a check's time limit, its
+messages and its references hold; a submission past its time limit is stopped; bad submissions
+get their row and their reason; a released assignment runs in JupyterLab. (The points each
+answer gets, right or wrong: tests/test_homework_grades.py.)"""
 
 from __future__ import annotations
 
 import csv
 import re
+import shutil
+import time
 
 import nbformat
 import pytest
@@ -13,22 +17,12 @@ import pytest
 from wholebody import cli
 from wholebody import homework as hw
 from wholebody.homework.answers import answered
-from wholebody.homework.course import cell_meta
+from wholebody.homework.checks import DEADLINE, Checks
+from wholebody.homework.course import cell_meta, declared_checks
 from wholebody.homework.lab import check_in_lab
+from wholebody.homework.submissions import collect
 
-# One plausible mistake per assignment: (answer cell, text, replacement, the questions it touches)
-MISTAKES = {
-    "01_centroidal_momentum": ("momentum_matrix", "skew(c_i - c)", "skew(c - c_i)",
-                               ["q2_momentum_matrix", "q3_body_momenta"]),          # a sign flip
-    "02_gaze_constraint": ("gaze_class", "u @ (-skew(a) @ jac[:3])", "u @ (skew(a) @ jac[:3])",
-                           ["q2_jacobian"]),                                    # a sign flip in a Jacobian
-    "03_scp_iteration": ("judge_step", "return False, radius * (0.7 if ratio < 0 else 0.9)",
-                         "return False, radius", ["q3_judge"]),                     # a radius never shrunk
-    "04_new_gait": ("pace_table", '"back_left_foot": (4, 17)', '"back_left_foot": (5, 17)',
-                    ["q1_table"]),                                                  # legs out of step
-    "05_contact_without_schedule": ("dynamics", "z[1:] - z[:-1] - h * v[1:]", "z[1:] - z[:-1] - v[1:]",
-                                    ["q1_dynamics"]),                               # a missing h
-}
+NAMES = sorted(hw.assignments())
 
 
 @pytest.fixture(scope="module")
@@ -38,13 +32,12 @@ def released(tmp_path_factory):
     return {p.parent.name: p for p in paths}
 
 
-def test_every_assignment_is_released_with_a_mistake_to_test():
-    assert sorted(hw.assignments()) == sorted(MISTAKES)
-    assert len(MISTAKES) >= 5
+def test_there_are_five_assignments():
+    assert len(NAMES) >= 5
 
 
-@pytest.mark.parametrize("name", sorted(MISTAKES))
-def test_assignment_states_goal_time_and_points(name):
+@pytest.mark.parametrize("name", NAMES)
+def test_assignment_states_goal_time_points_and_its_checks(name):
     item = hw.assignment(name)
     intro = nbformat.read(item.notebook, as_version=4).cells[0].source
     assert "**Learning goal.**" in intro and "**Expected time:**" in intro
@@ -53,6 +46,11 @@ def test_assignment_states_goal_time_and_points(name):
     assert float(stated.group(1)) == item.max_total
     per_question = [float(p) for p in re.findall(r"Q\d: (\d+)", stated.group(2))]
     assert per_question == list(item.points.values())
+    assert f"the whole notebook has {item.time_limit:g} s under the grader" in intro
+    for q, points in item.points.items():
+        checks = item.checks[q]
+        assert checks and sum(c.points for c in checks) == pytest.approx(points), q
+        assert any(c.hidden for c in checks) and any(not c.hidden for c in checks), q
 
 
 SECRET = r"### BEGIN (SOLUTION|HIDDEN TESTS)\n.*?### END (SOLUTION|HIDDEN TESTS)\n?"
@@ -81,31 +79,15 @@ def test_release_has_no_solution_and_no_hidden_tests(released):
         leaked = [line.strip() for region in secret for line in region.splitlines()
                   if len(line.strip()) > 12 and line.strip() in released_lines and line.strip() not in public]
         assert not leaked, f"{name}: the release holds solution or hidden-test lines: {leaked[:3]}"
-        # and the answers are stubs the student replaces
+        # and the answers are stubs the student replaces; the test cells keep their visible checks
         for cell in released_nb.cells:
-            if cell_meta(cell).get("solution"):
+            meta = cell_meta(cell)
+            if meta.get("solution"):
                 assert "raise NotImplementedError()" in cell.source
-
-
-@pytest.mark.parametrize("name", sorted(MISTAKES))
-def test_solution_full_marks_release_zero_mistake_less(name, released, tmp_path):
-    item = hw.assignment(name)
-    cell, text, replacement, touched = MISTAKES[name]
-    folder = tmp_path / "submissions"
-    folder.mkdir()
-    nbformat.write(answered(released[name], item), folder / "solution.ipynb")
-    (folder / "blank.ipynb").write_text(released[name].read_text())
-    nbformat.write(answered(released[name], item, {cell: (text, replacement)}), folder / "mistake.ipynb")
-    table = hw.grade(folder, name)
-    full, blank, wrong = table.row("solution"), table.row("blank"), table.row("mistake")
-    assert full.points == item.points, f"the solution scores {full.points}: {full.feedback}"
-    assert full.total == item.max_total and not full.error
-    assert blank.points == {q: 0.0 for q in item.questions}, f"the released version scores {blank.points}"
-    assert not blank.error, "the released version runs under the autograder"
-    assert wrong.total < item.max_total
-    for q in touched:
-        assert wrong.points[q] < item.points[q], f"the mistake keeps the points of {q}"
-    assert any(q in f for q in touched for f in wrong.feedback), wrong.feedback
+            if meta.get("grade"):
+                visible = [c for c in item.checks[meta["grade_id"]] if not c.hidden]
+                assert declared_checks(cell.source) == tuple(visible), meta["grade_id"]
+                assert cell.source.rstrip().endswith("checks.score()"), meta["grade_id"]
 
 
 def test_bad_submissions_get_their_row_and_reason(released, tmp_path):
@@ -131,8 +113,10 @@ def test_bad_submissions_get_their_row_and_reason(released, tmp_path):
         rows = {r["student"]: r for r in csv.DictReader(f)}
     assert set(rows) == {"nobody", "twice", "broken", "wrong_assignment", "good", "deleted_test"}
     header = list(next(iter(rows.values())))
-    assert header == ["student", "q1_com (2)", "q2_momentum_matrix (4)", "q3_body_momenta (2)", "total (8)",
-                      "error", "feedback"]
+    assert header[:5] == ["student", "q1_com (2)", "q2_momentum_matrix (4)", "q3_body_momenta (2)",
+                          "total (8)"]
+    assert header[-2:] == ["error", "feedback"]
+    assert header[5:-2] == [f"{q}/{c.id} ({c.points:g})" for q in item.questions for c in item.checks[q]]
     assert "no notebook in nobody/" in rows["nobody"]["error"]
     assert "2 notebooks in twice/" in rows["twice"]["error"]
     assert "not a valid notebook" in rows["broken"]["error"]
@@ -144,34 +128,96 @@ def test_bad_submissions_get_their_row_and_reason(released, tmp_path):
     # the deleted check is put back from the source and graded
     assert "graded cell(s) deleted: q2_momentum_matrix; restored" in rows["deleted_test"]["feedback"]
     assert rows["deleted_test"]["q2_momentum_matrix (4)"] == "4"
+    # the feedback pages are written beside the table; in the submissions' folder (the default
+    # place) they are not a student's submission the next time
+    feedback = out.parent / "feedback"
+    assert (feedback / "good.html").is_file() and (feedback / "good.ipynb").is_file()
+    assert "8 of 8 points" in (feedback / "good.html").read_text()
+    assert "Not graded: no notebook in nobody/" in (feedback / "nobody.html").read_text()
+    assert "good" in (feedback / "index.html").read_text()
+    shutil.copytree(feedback, folder / "feedback")
+    assert {sub.student for sub in collect(folder)} == set(rows)
 
 
-def test_a_cell_past_the_time_limit_is_stopped_and_scores_zero(released, tmp_path):
+def test_a_submission_past_its_time_limit_is_stopped_and_the_rest_not_run(released, tmp_path):
+    """A slow function that the checks call costs the check that calls it first; a slow answer
+    cell is stopped at the submission's deadline; either way the checks left are not run and the
+    row says why, long before the default limits."""
     item = hw.assignment("01_centroidal_momentum")
     start = "total, weighted = 0.0, np.zeros(3)"
-    asleep = "import time; time.sleep(60); " + start
-    slow = answered(released[item.name], item, {"system_com": (start, asleep)})
-    nbformat.write(slow, tmp_path / "slow.ipynb")
-    row = hw.grade(tmp_path, timeout=3).row("slow")
-    assert row.points == {q: 0.0 for q in item.questions} and not row.error
-    assert "q1_com: stopped after the time limit of 3 s per cell" in row.feedback
+    asleep = "import time; time.sleep(600); " + start
+    in_a_check = answered(released[item.name], item, {"system_com": (start, asleep)})
+    nbformat.write(in_a_check, tmp_path / "slow_function.ipynb")
+    asleep = "import time\ntime.sleep(600)\ndef system_com"
+    in_a_cell = answered(released[item.name], item, {"system_com": ("def system_com", asleep)})
+    nbformat.write(in_a_cell, tmp_path / "slow_cell.ipynb")
+    limit = 15
+    table = hw.grade(tmp_path, time_limit=limit)
+    for student in ("slow_function", "slow_cell"):
+        row = table.row(student)
+        assert row.points == {q: 0.0 for q in item.questions} and not row.error, (student, row.points)
+        assert row.seconds < limit + 45, (student, row.seconds)
+        statuses = {r.status for records in row.checks.values() for r in records}
+        assert "not run" in statuses, (student, statuses)
+        assert any("time limit" in f for f in row.feedback), row.feedback
+    assert table.row("slow_function").checks["q1_com"][0].status == "timeout"
+    assert "system_com: stopped at the submission's time limit of 15 s" in table.row("slow_cell").feedback
+    with pytest.raises(hw.HomeworkError, match="time limit must be a positive number"):
+        hw.grade(tmp_path, time_limit=0)
+    with pytest.raises(hw.HomeworkError, match="jobs must be at least 1"):
+        hw.grade(tmp_path, jobs=0)
 
 
-def test_warnings_prints_and_log_lines_cost_no_points(released, tmp_path):
-    """A correct answer that warns, logs and prints (to stdout and stderr) inside the function
-    a check calls keeps its points; a raised error still scores 0."""
-    item = hw.assignment("01_centroidal_momentum")
-    start = "total, weighted = 0.0, np.zeros(3)"
-    noisy = ("import logging, sys, warnings; warnings.warn('a student warning'); "
-             "logging.warning('a log line'); print('to stderr', file=sys.stderr); print('a print'); ")
-    nbformat.write(answered(released[item.name], item, {"system_com": (start, noisy + start)}),
-                   tmp_path / "noisy.ipynb")
-    raising = answered(released[item.name], item, {"system_com": (start, "raise ValueError('no'); " + start)})
-    nbformat.write(raising, tmp_path / "raising.ipynb")
-    table = hw.grade(tmp_path, item.name)
-    noisy_row, raising = table.row("noisy"), table.row("raising")
-    assert noisy_row.points == item.points, f"it scores {noisy_row.points}: {noisy_row.feedback}"
-    assert raising.points["q1_com"] == 0.0 and any("ValueError: no" in f for f in raising.feedback)
+def test_checks_score_what_passes_and_stop_what_runs_too_long(monkeypatch):
+    """In process, as a test cell runs them: one check failing, raising or running past its limit
+    does not stop the next; a shared computation that failed is not run again; a replaced function
+    is put back; after the submission's deadline nothing runs."""
+    namespace = {"answer": lambda: 1}
+    checks = Checks("q", seconds=0.5, replacing={"answer": lambda: 2}, namespace=namespace)
+    calls = []
+
+    def slow():
+        calls.append(1)
+        while True:
+            pass
+
+    shared = checks.once(slow)
+
+    @checks.add(0.2, "passes")
+    def passes():
+        assert namespace["answer"]() == 2      # the reference, while the check runs
+
+    @checks.add(0.2, "fails")
+    def fails():
+        raise AssertionError("what came out")
+
+    @checks.add(0.2, "raises")
+    def raises():
+        raise NotImplementedError()
+
+    @checks.add(0.2, "too slow")
+    def too_slow():
+        shared()
+
+    @checks.add(0.2, "shares the slow computation")
+    def shares():
+        shared()
+
+    status = {r.id: (r.status, r.message) for r in checks.records}
+    assert status["passes"] == ("passed", "") and status["fails"] == ("failed", "what came out")
+    assert status["raises"][0] == "error"
+    assert status["raises"][1].startswith("not answered yet: NotImplementedError")
+    assert status["too_slow"] == ("timeout", "stopped after its time limit of 0.5 s")
+    assert status["shares"] == ("error", "not checked: it ran out of time in an earlier check")
+    assert calls == [1], "the shared computation ran once"
+    assert namespace["answer"]() == 1, "the student's function is put back"
+    assert checks.score() == 0.2 and checks.points == 1.0
+    monkeypatch.setenv(DEADLINE, repr(time.time() - 1))
+    late = Checks("q")
+    late.add(1, "after the deadline")(lambda: None)
+    assert late.records[0].status == "not run" and late.score() == 0
+    with pytest.raises(ValueError, match="namespace"):
+        Checks("q", replacing={"a": 1})
 
 
 def test_folder_without_notebooks_and_unknown_assignment(tmp_path):

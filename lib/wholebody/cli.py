@@ -290,8 +290,11 @@ def _homework_parser(sub) -> None:
     grd = actions.add_parser("grade", help="autograde a folder of submitted notebooks")
     grd.add_argument("folder", help="the submissions: DIR/STUDENT.ipynb or DIR/STUDENT/NOTEBOOK.ipynb")
     grd.add_argument("--assignment", help="the assignment (default: the one the notebooks' cells belong to)")
-    grd.add_argument("--out", metavar="CSV", help="the grade table (default FOLDER/grades.csv)")
-    grd.add_argument("--timeout", type=float, default=600.0, help="seconds per cell (default 600)")
+    grd.add_argument("--out", metavar="CSV", help="the grade table (default FOLDER/grades.csv); the feedback "
+                                                  "pages go into a folder 'feedback' beside it")
+    grd.add_argument("--time-limit", type=float, metavar="SECONDS",
+                     help="seconds per submission (default: the assignment's, 'homework list' shows it)")
+    grd.add_argument("--jobs", type=int, help="submissions graded at a time (default: one per core)")
     grd.set_defaults(run=_homework_grade)
     lab = actions.add_parser("check-lab", help="run a released assignment's visible checks in JupyterLab")
     lab.add_argument("name", nargs="?", default="01_centroidal_momentum", help="the assignment")
@@ -302,7 +305,7 @@ def _homework_list(args) -> int:
     homework = _needs("homework", ".homework")
     for item in homework.assignments().values():
         questions = ", ".join(f"{q} ({p:g})" for q, p in item.points.items())
-        print(f"{item.name}: {item.max_total:g} points: {questions}")
+        print(f"{item.name}: {item.max_total:g} points: {questions}; {item.time_limit:g} s per submission")
     return 0
 
 
@@ -316,12 +319,13 @@ def _homework_release(args) -> int:
 def _homework_grade(args) -> int:
     homework = _needs("homework", ".homework")
     out = check_writable(args.out if args.out else Path(args.folder) / "grades.csv")
-    table = homework.grade(args.folder, args.assignment, out, timeout=args.timeout,
+    table = homework.grade(args.folder, args.assignment, out, time_limit=args.time_limit, jobs=args.jobs,
                            progress=lambda student: print(f"grading {student}", file=sys.stderr, flush=True))
     for row in table.rows:
-        print(f"{row.student:20s} {row.total:5g} / {table.max_total:g}"
+        print(f"{row.student:20s} {row.total:5g} / {table.max_total:g}  {row.seconds:5.0f} s"
               + (f"  error: {row.error}" if row.error else ""))
-    print(f"{table.assignment}: {len(table.rows)} submissions; wrote {out}")
+    print(f"{table.assignment}: {len(table.rows)} submissions; wrote {out} and the feedback pages in "
+          f"{out.parent / 'feedback'}")
     return 0
 
 

@@ -10,11 +10,14 @@ between commands and no server, exchange or container is needed.
 
 from __future__ import annotations
 
+import ast
 import contextlib
+import math
 import os
 import shutil
 import sys
 import tempfile
+import time
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -41,15 +44,32 @@ def default_release_dir() -> Path:
     return root / "homework" / "release" if root is not None else Path.cwd() / "homework-release"
 
 
+DEFAULT_TIME_LIMIT = 300.0     # [s] per submission, for an assignment whose source names none
+
+
+@dataclass(frozen=True)
+class CheckSpec:
+    """One check of a graded cell, as its source declares it (``@checks.add(points, what)`` on
+    ``def id():``, :mod:`.checks`)."""
+
+    id: str
+    points: float
+    what: str
+    hidden: bool
+
+
 @dataclass(frozen=True)
 class Assignment:
     """One assignment: its name and source notebook, with the ids of its graded test cells (in
-    notebook order, with their points) and of its answer cells."""
+    notebook order, with their points and their checks), of its answer cells, and the time a
+    submission may take (``"wholebody": {"time_limit": SECONDS}`` in the notebook's metadata)."""
 
     name: str
     notebook: Path
     points: dict[str, float]        # graded cell id -> points
     answers: tuple[str, ...]        # answer (solution) cell ids
+    checks: dict[str, tuple[CheckSpec, ...]]   # graded cell id -> its checks
+    time_limit: float = DEFAULT_TIME_LIMIT
 
     @property
     def questions(self) -> list[str]:
@@ -78,10 +98,51 @@ def _read_assignment(folder: Path) -> Assignment:
     notebook = folder / f"{folder.name}.ipynb"
     if not notebook.is_file():
         raise HomeworkError(f"assignment folder {folder} has no notebook {notebook.name}")
-    cells = nbgrader_cells(nbformat.read(notebook, as_version=4))
+    nb = nbformat.read(notebook, as_version=4)
+    cells = nbgrader_cells(nb)
     points = {gid: float(meta.get("points", 0)) for gid, meta in cells if meta.get("grade")}
     answers = tuple(gid for gid, meta in cells if meta.get("solution"))
-    return Assignment(folder.name, notebook, points, answers)
+    checks = {}
+    for cell in nb.cells:
+        gid = cell_meta(cell).get("grade_id")
+        if gid in points:
+            checks[gid] = declared_checks(cell.source, f"{folder.name}: {gid}")
+            stated = sum(c.points for c in checks[gid])
+            if checks[gid] and abs(stated - points[gid]) > 1e-9:
+                raise HomeworkError(f"{folder.name}: the checks of {gid} are worth {stated:g} points, "
+                                    f"the cell {points[gid]:g}")
+    time_limit = float(nb.metadata.get("wholebody", {}).get("time_limit", DEFAULT_TIME_LIMIT))
+    return Assignment(folder.name, notebook, points, answers, checks, time_limit)
+
+
+def declared_checks(source: str, where: str = "a cell") -> tuple[CheckSpec, ...]:
+    """The checks a test cell declares: each function decorated ``@checks.add(points, "what")``,
+    in order, marked hidden when it lies in a hidden-tests region."""
+    hidden_lines, inside = set(), False
+    for number, line in enumerate(source.splitlines(), 1):
+        inside = (inside or "### BEGIN HIDDEN TESTS" in line) and "### END HIDDEN TESTS" not in line
+        if inside:
+            hidden_lines.add(number)
+    try:
+        tree = ast.parse(source)
+    except SyntaxError as exc:
+        raise HomeworkError(f"{where} is not valid Python: {exc}") from None
+    out = []
+    for node in tree.body:
+        for deco in getattr(node, "decorator_list", []):
+            func = getattr(deco, "func", None)
+            if (isinstance(deco, ast.Call) and isinstance(func, ast.Attribute) and func.attr == "add"
+                    and isinstance(func.value, ast.Name) and func.value.id == "checks"):
+                try:
+                    points, what = ast.literal_eval(deco.args[0]), ast.literal_eval(deco.args[1])
+                except (IndexError, ValueError) as exc:
+                    raise HomeworkError(f"{where}: check {node.name} must state its points and what it "
+                                        f"checks as literals") from exc
+                out.append(CheckSpec(node.name, float(points), str(what), node.lineno in hidden_lines))
+    ids = [c.id for c in out]
+    if len(set(ids)) != len(ids):
+        raise HomeworkError(f"{where}: two checks share a name ({', '.join(ids)})")
+    return tuple(out)
 
 
 def assignments() -> dict[str, Assignment]:
@@ -107,11 +168,19 @@ class Course:
     version into ``self.root / "release"`` and records the assignment in the gradebook (the
     hidden tests included, which autograding puts back)."""
 
-    def __init__(self, item: Assignment, timeout: float = 600.0):
-        self.assignment, self.timeout = item, timeout
-        self._tmp = tempfile.TemporaryDirectory(prefix="wholebody-course-")
-        self.root = Path(self._tmp.name)
-        shutil.copytree(item.notebook.parent, self.root / "source" / item.name)
+    def __init__(self, item: Assignment, timeout: float = 600.0, root: Path | None = None,
+                 deadline: float | None = None):
+        """A new course (``root`` None), or the existing course directory ``root`` (a copy of
+        a generated one: a grading worker's). ``timeout``: seconds per cell; with ``deadline``
+        (seconds since the epoch) a cell also stops at the deadline (it has a second at least)."""
+        self.assignment, self.timeout, self.deadline = item, timeout, deadline
+        self._tmp = None
+        if root is None:
+            self._tmp = tempfile.TemporaryDirectory(prefix="wholebody-course-")
+            self.root = Path(self._tmp.name)
+            shutil.copytree(item.notebook.parent, self.root / "source" / item.name)
+        else:
+            self.root = Path(root)
 
     def __enter__(self) -> Course:
         from nbgrader.apps import NbGraderAPI
@@ -122,6 +191,9 @@ class Course:
         config.CourseDirectory.root = str(self.root)
         config.CourseDirectory.db_url = f"sqlite:///{self.root / 'gradebook.db'}"
         config.Execute.timeout = int(self.timeout)       # per cell [s]
+        if self.deadline is not None:
+            per_cell, deadline = int(self.timeout), self.deadline
+            config.Execute.timeout_func = lambda cell: _seconds_left(per_cell, deadline)
         config.OverwriteCells.add_missing_cells = True   # a deleted test cell is put back and graded
         # nbgrader scores 0 for a test cell that wrote to stderr: a warning, a log line or a print
         # to stderr would cost a correct answer its points. Before the grades are read, every
@@ -132,7 +204,8 @@ class Course:
         return self
 
     def __exit__(self, *exc) -> None:
-        self._tmp.cleanup()
+        if self._tmp is not None:
+            self._tmp.cleanup()
 
     def run(self, step: str, *args) -> str:
         """Run an nbgrader API step ("generate_assignment", "autograde"); its log, or a
@@ -149,6 +222,12 @@ class Course:
     def generate(self) -> Path:
         self.run("generate_assignment", self.assignment.name)
         return self.root / "release" / self.assignment.name
+
+
+def _seconds_left(per_cell: int, deadline: float) -> int:
+    """A cell's time limit: until the deadline (rounded up, so that it stops after it), at least a
+    second, at most ``per_cell``."""
+    return max(1, min(per_cell, math.ceil(deadline - time.time())))
 
 
 def _last_error_line(text: str) -> str:

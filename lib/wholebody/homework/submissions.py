@@ -3,6 +3,7 @@
 Layout (either, or both mixed): ``DIR/STUDENT.ipynb``, or ``DIR/STUDENT/ANY_NAME.ipynb`` (a
 folder per student, as a course platform's download gives). Each problem a submission can have
 becomes a message in its row of the grade table instead of stopping the grading of the others.
+A folder the grader wrote its feedback into (it holds :data:`FEEDBACK_MARK`) is not a submission.
 """
 
 from __future__ import annotations
@@ -14,6 +15,8 @@ from pathlib import Path
 import nbformat
 
 from .course import Assignment, HomeworkError, nbgrader_cells
+
+FEEDBACK_MARK = ".wholebody-feedback"     # in a feedback folder: the grader's output, not a submission
 
 
 @dataclass
@@ -37,7 +40,7 @@ def collect(folder: Path | str) -> list[Submission]:
             continue
         if entry.is_file() and entry.suffix == ".ipynb":
             found.append(_parse(entry.stem, entry))
-        elif entry.is_dir():
+        elif entry.is_dir() and not (entry / FEEDBACK_MARK).exists():
             notebooks = sorted(p for p in entry.glob("*.ipynb") if not p.name.startswith("."))
             if not notebooks:
                 found.append(Submission(entry.name, None, error=f"no notebook in {entry.name}/"))
