@@ -211,8 +211,99 @@ def _grading(data: dict) -> list[str]:
     return lines + [""]
 
 
+def _profile_share(parts: list[dict], kind: str) -> float:
+    """The share of a plan's wall time spent in one kind of part (:func:`_profile`)."""
+    def kind_of(name: str) -> str:
+        if name.startswith("subproblem: Clarabel"):
+            return "solve"
+        if name.startswith("subproblem:"):
+            return "update"
+        if name.startswith("collision:"):
+            return "collision"
+        if name.startswith("rows:") or name in ("knot kinematics", "Jacobian on its pattern", "violation"):
+            return "rows"
+        return "rest"
+    return sum(p["share"] for p in parts if kind_of(p["part"]) == kind)
+
+
+def _profile(data: dict) -> list[str]:
+    rows = data["rows"]
+    lines = ["## Where a plan's time goes", "",
+             "Each scene planned as `wholebody plan` plans it, with timers around the parts of every SCP "
+             "iteration (`python benchmarks/profile.py ROBOT SCENE --save`), exclusive times as shares of "
+             "the whole: the convex subproblem's solve by Clarabel, its update (the linearization written "
+             "into Clarabel's matrices), the collision rows (at the knots and between them), every other "
+             "row with the knots' kinematics, the Jacobian put on its pattern and the violation measured, "
+             "and the rest (the trust-region and merit logic, the guess projected, the problems built "
+             "between stages, the certificate). A subproblem is solved once per iteration, and once more "
+             "for the second-order correction of a step the linear model misjudged; _corrected_ counts the "
+             "accepted steps that were accepted only so.", ""]
+    lines += _measured_on(rows)
+    lines += ["| robot | scene | wall [s] | SCP iterations | accepted | corrected | subproblems | "
+              "per subproblem [s] | solve | update | collision | other rows | rest | peak memory [MB] |",
+              "|" + "---|" * 14]
+    for r in rows:
+        solve = next((p for p in r["parts"] if p["part"] == "subproblem: Clarabel solve"), None)
+        calls, per = (solve["calls"], solve["seconds"] / solve["calls"]) if solve else (0, None)
+        shares = " | ".join(f"{100 * _profile_share(r['parts'], k):.0f} %"
+                            for k in ("solve", "update", "collision", "rows", "rest"))
+        lines.append(f"| {r['robot']} | {r['scene']} | {r['wall_s']:.1f} | {r['iterations']} | "
+                     f"{r.get('accepted', '-')} | {r.get('corrected', '-')} | {calls} | "
+                     f"{_number(per, 2)} | {shares} | {r['peak_memory_mb']:.0f} |")
+    return lines + [""]
+
+
+def _compare(data: dict) -> list[str]:
+    lines = ["## This tree against an earlier revision", "",
+             f"Each scene planned by `wholebody plan` in this tree and in {data['revision']} (a git "
+             "worktree, its own package), in turn, each plan in a fresh process "
+             f"(`python benchmarks/compare.py {data['revision']} --save`): the median wall time of the whole "
+             "command on each side, their ratio, the SCP iterations over every solve, and the largest "
+             "difference between the two plans' joint coordinates (0: the same plan).", ""]
+    lines += _measured_on([data])
+    lines += ["| scene | this tree [s] | earlier [s] | ratio | iterations, this tree | iterations, earlier | "
+              "plans differ by [rad or m] | runs each |", "|" + "---|" * 8]
+    lines += [f"| {r['scene']} | {r['new_s']:.1f} | {r['old_s']:.1f} | {r['ratio']:.2f} | "
+              f"{r['new_iterations']} | {r['old_iterations']} | {r['q_difference']:.1e} | {r['repeats']} |"
+              for r in data["rows"]]
+    return lines + [""]
+
+
+def _subproblems(data: dict) -> list[str]:
+    lines = ["## The subproblem, solved by other solvers", "",
+             f"{data['count']} consecutive SCP subproblems of each scene's plan, from the {data['first']}th "
+             "on, dumped and solved again by each variant in one process (`python benchmarks/subproblems.py "
+             "--save`): the median time of one subproblem, the solver's iterations, the subproblems it "
+             "failed, and the largest difference of its step from Clarabel's on the same cones, over the "
+             "trust radius. The polyhedral variants replace each friction cone by an 8-face pyramid (a "
+             "torque cone by a 14-face one), a different problem, compared with Clarabel on the same "
+             "polyhedra; the warm-started ones start from the previous subproblem's solution.", ""]
+    lines += _measured_on([data])
+    for scene, entry in data["scenes"].items():
+        shape = entry["shape"]
+        lines += [f"**{scene}**: {shape['variables']:,} variables, {shape['rows']:,} rows, "
+                  f"{shape['nonzeros']:,} nonzeros, {shape['second_order_cones']} second-order cones.", "",
+                  "| variant | per subproblem [ms] | iterations | failed | step difference |",
+                  "|" + "---|" * 5]
+        for r in entry["variants"]:
+            if "missing" in r:
+                lines.append(f"| {r['variant']} | not installed | | | |")
+                continue
+            its = f"{min(r['iterations'])}-{max(r['iterations'])}"
+            seconds = f"{1e3 * r['median_s']:.1f}"
+            if r.get("stopped_at_limit"):
+                seconds = f"over {data['time_limit_s']:g} s: stopped at its first"
+            failed, difference = r["failed"], r["step_difference"]
+            difference = "-" if difference != difference else f"{difference:.1e}"        # NaN: none solved
+            lines.append(f"| {r['variant']} | {seconds} | {its} | {failed} of {data['count']} | "
+                         f"{difference} |")
+        lines.append("")
+    return lines
+
+
 SECTIONS = {"scenes": _scenes, "notebooks": _notebooks, "commands": _commands, "reproduce": _reproduce,
-            "physics": _physics, "contact_forces": _contact_forces, "grading": _grading}
+            "physics": _physics, "contact_forces": _contact_forces, "grading": _grading,
+            "profile": _profile, "subproblems": _subproblems, "compare": _compare}
 
 
 def render(results: dict) -> str:

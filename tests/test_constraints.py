@@ -212,6 +212,25 @@ def test_penalty_zero_iff_all_pairs_beyond_d_min(littledog):
     assert model.penalty(crossed, d_min=0.0) > 0.0
 
 
+def test_the_smallest_distance_is_the_smallest_over_every_pair(atlas):
+    """min_distance measures pairs in the order of their bounds and stops where a bound passes
+    the smallest distance found: the same minimum as every pair's distance, measured one by one."""
+    wall = WorldBox("wall", (0.45, 0.0, 1.0), (0.1, 2.0, 2.0))
+    model = CollisionModel(atlas, world=[WorldBox.ground(), wall])
+    rng = np.random.default_rng(3)
+    nominal = atlas.nominal_posture()
+    for scale in (0.0, 0.3, 0.8, 1.5):          # from apart to crossed limbs and a body in the wall
+        q = nominal + scale * rng.uniform(-1, 1, nominal.size) * (np.arange(nominal.size) >= 6)
+        q = np.clip(q, atlas.position_lower, atlas.position_upper)
+        fresh = CollisionModel(atlas, world=model.world)
+        every = min(p.distance for p in fresh.distances(q))
+        assert model.min_distance(q) == every
+        for within in (0.05, 0.2):
+            near = [p.distance for p in fresh.distances(q, within)]
+            smallest = CollisionModel(atlas, world=model.world).min_distance(q, within)
+            assert smallest == min(near, default=np.inf)
+
+
 def test_bad_constraint_parameters(atlas):
     with pytest.raises(UnknownNameError, match="unknown frame 'l_hnd'"):
         C.PointInBox(atlas, "l_hnd", [0, 0, 0], [1, 1, 1])

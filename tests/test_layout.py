@@ -32,7 +32,7 @@ INNER_IMPORTS = {"kernels.py": {"ctypes", "importlib.metadata", "numpy", "numpy.
                  "sweep/record.py": {"distributed"}, "sweep/runner.py": {"dask", "distributed"},
                  "sweep/store.py": {"pandas"}, "homework/course.py": {"nbgrader.apps", "traitlets.config"},
                  "homework/lab.py": {"tornado.websocket"},
-                 "homework/checks.py": {"IPython", "IPython.display"}}
+                 "homework/checks.py": {"IPython", "IPython.display"}, "figures.py": {"nbformat", "nbclient"}}
 MAX_FUNCTION_LINES = 60         # a function's body, its docstring not counted
 MAX_PROBLEM_CLASS_LINES = 330
 SURFACE_CLASSES = {"Plane", "Bar"}

@@ -493,26 +493,33 @@ class CollisionModel:
         if hit is not None and hit[0] >= within:
             self._cache.move_to_end(key)
             return [p for p, bound in zip(hit[1], hit[2], strict=True) if bound < within]
-        known = self._near_bounds.get(key)
-        if known is not None and known[0] >= within:
-            self_bound, world_bound = known[1:]
-        else:
-            poses = np.array([sk.getBodyNode(i).getWorldTransform().matrix()
-                              for i in range(len(self.robot.body_names))])
-            self_bound, world_bound = self._bounds(self._shape_frames(poses), within)
-        out, bounds = [], []
-        for k in np.flatnonzero(self_bound < within):
-            a, b = self.self_pairs[k]
-            out.append(self._distance(("s", a, b), self.nodes[a], self.nodes[b], a, b))
-            bounds.append(self_bound[k])
-        for n in np.flatnonzero(world_bound < within):
-            a, w = self.world_pairs[n]
-            out.append(self._distance(("w", a, w), self.nodes[a], self.world_frames[w], a, None, w))
-            bounds.append(world_bound[n])
+        bound = self._pair_bounds(key, within)
+        near = np.flatnonzero(bound < within)
+        out, bounds = [self._pair_distance(k) for k in near], list(bound[near])
         self._cache[key] = (within, out, bounds)
         if len(self._cache) > CACHE_SIZE:
             self._cache.popitem(last=False)
         return list(out)
+
+    def _pair_bounds(self, key: bytes, within: float) -> np.ndarray:
+        """Lower bounds on the distance of every pair at the skeleton's configuration (whose
+        bytes are ``key``): the self pairs', then the world pairs' (:meth:`_bounds`), exact
+        where they are below ``within``."""
+        known = self._near_bounds.get(key)
+        if known is not None and known[0] >= within:
+            return np.r_[known[1], known[2]]
+        sk = self.robot.skeleton
+        poses = np.array([sk.getBodyNode(i).getWorldTransform().matrix()
+                          for i in range(len(self.robot.body_names))])
+        return np.r_[self._bounds(self._shape_frames(poses), within)]
+
+    def _pair_distance(self, k: int) -> PairDistance:
+        """The distance of pair k of :meth:`_pair_bounds`'s order at the skeleton's configuration."""
+        if k < len(self.self_pairs):
+            a, b = self.self_pairs[k]
+            return self._distance(("s", a, b), self.nodes[a], self.nodes[b], a, b)
+        a, w = self.world_pairs[k - len(self.self_pairs)]
+        return self._distance(("w", a, w), self.nodes[a], self.world_frames[w], a, None, w)
 
     def near(self, qs, within: float) -> np.ndarray:
         """Which of the configurations qs (K, nq) have a pair whose bounding volumes are closer
@@ -589,9 +596,26 @@ class CollisionModel:
 
     def min_distance(self, q, within: float = np.inf) -> float:
         """The smallest signed distance over all pairs [m] (over the pairs whose bounding
-        volumes are closer than ``within``: inf when none is)."""
-        found = self.distances(q, within)
-        return min((p.distance for p in found), default=np.inf)
+        volumes are closer than ``within``: inf when none is). Leaves the skeleton at q.
+
+        The pairs are measured in the order of their lower bounds (:meth:`_bounds`), and none
+        whose bound is no smaller than the smallest distance found so far: it cannot be the
+        smallest, so the minimum is the one over every pair, for a few pairs' distances where
+        measuring every pair asks DART for thousands at each configuration."""
+        q = self.robot.check_configuration(q)
+        self.robot.skeleton.setPositions(q)
+        key = q.tobytes()
+        hit = self._cache.get(key)
+        if hit is not None and hit[0] >= within:
+            return min((p.distance for p, b in zip(hit[1], hit[2], strict=True) if b < within),
+                       default=np.inf)
+        bound = self._pair_bounds(key, within)
+        best = np.inf
+        for k in np.argsort(bound, kind="stable"):
+            if bound[k] >= min(best, within):
+                break
+            best = min(best, self._pair_distance(k).distance)
+        return best
 
     def penalty(self, q, d_min: float, scale: float | None = None, jacobian: bool = False):
         """P(q) = sum gamma((d - d_min)/scale) and, with ``jacobian``, dP/dq along tangent

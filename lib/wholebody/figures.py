@@ -11,8 +11,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib.image as mpimg
-import nbformat
-from nbclient import NotebookClient
 
 from . import paths
 from .errors import UnknownNameError
@@ -115,6 +113,11 @@ def run_notebook(nb: FigureNotebook, figures: Path, save_notebook: bool = False,
     """Execute one notebook top to bottom with figures going to ``figures``; returns seconds.
     With ``save_notebook`` the executed notebook (with outputs) replaces the source file;
     with ``progress`` a line per code cell is printed as it finishes."""
+
+    # here, not at the top: nbformat's schema validators take seconds to import, which every
+    # other command of the command line (it imports this module) would wait for
+    import nbformat
+    from nbclient import NotebookClient
 
     path = paths.notebooks_dir() / nb.notebook
     book = nbformat.read(path, as_version=4)

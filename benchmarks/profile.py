@@ -1,0 +1,189 @@
+"""Where a plan's time goes: one registered scene planned as ``wholebody plan`` plans it, with
+timers around the parts of every SCP iteration, in one process:
+
+* the knots' kinematics (``Transcription.state``: poses, Jacobians and momentum of every knot);
+* each constraint set's rows and Jacobian (``add_rows``), collision sets apart from the others;
+* the Jacobian put on its fixed pattern (``SCP.jacobian``) and the violation measured;
+* the convex subproblem: its update (the linearization written into Clarabel's matrices) and
+  Clarabel's solve, apart;
+* how many SCP steps were accepted, and how many of those only after their second-order
+  correction (a step the linear model misjudged, solved again);
+* the rest of the solve (the trust-region and merit logic, the projection of the first guess,
+  the problems built between stages) and, outside the solves, the certificate.
+
+Exclusive times (a set's rows do not count again in the kinematics), calls, and the process's
+peak memory.
+
+    python benchmarks/profile.py ROBOT SCENE [--save]    # --save: merge into results/profile.json
+    python benchmarks/profile.py --all [--save]          # every registered scene, a process each
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import subprocess
+import sys
+import time
+from collections import defaultdict
+
+from machine import RESULTS, save, where
+
+
+class Timers:
+    """Exclusive wall time per bucket: a timed call inside another is taken out of the outer one."""
+
+    def __init__(self):
+        self.seconds, self.calls, self._stack = defaultdict(float), defaultdict(int), []
+
+    def wrap(self, owner, attribute: str, bucket):
+        """Time ``owner.attribute`` (a function or method) into ``bucket`` (a name, or a function
+        of the call's arguments giving one)."""
+        original = getattr(owner, attribute)
+        timers = self
+
+        def timed(*args, **kwargs):
+            name = bucket(*args) if callable(bucket) else bucket
+            timers._stack.append(0.0)
+            start = time.perf_counter()
+            try:
+                return original(*args, **kwargs)
+            finally:
+                spent = time.perf_counter() - start
+                inner = timers._stack.pop()
+                timers.seconds[name] += spent - inner
+                timers.calls[name] += 1
+                if timers._stack:
+                    timers._stack[-1] += spent
+        setattr(owner, attribute, timed)
+
+
+def _set_bucket(cset, *args) -> str:
+    label = f"{type(cset).__name__} {cset.name}".lower()
+    kind = "collision" if "collision" in label or "distance" in label else "rows"
+    return f"{kind}: {cset.name}"
+
+
+class _TimedSolver:
+    """Clarabel's solver with its solve timed (the C extension's methods cannot be wrapped)."""
+
+    def __init__(self, timers: Timers, solver):
+        self._timers, self._solver = timers, solver
+
+    def solve(self):
+        timers = self._timers
+        start = time.perf_counter()
+        try:
+            return self._solver.solve()
+        finally:
+            spent = time.perf_counter() - start
+            timers.seconds["subproblem: Clarabel solve"] += spent
+            timers.calls["subproblem: Clarabel solve"] += 1
+            if timers._stack:
+                timers._stack[-1] += spent
+
+    def update(self, **kwargs):
+        return self._solver.update(**kwargs)
+
+
+def instrument(timers: Timers) -> None:
+    from wholebody.trajopt import scp, sets, subproblem, transcription
+
+    T = transcription.Transcription
+    timers.wrap(T, "state", "knot kinematics")
+    timers.wrap(T, "nonlinear", "rows: assembly")
+    timers.wrap(T, "violation", "violation")
+    timers.wrap(scp.SCP, "jacobian", "Jacobian on its pattern")
+    timers.wrap(scp.SCP, "project", "projection of the guess")
+    timers.wrap(subproblem.ClarabelSubproblem, "step", "subproblem: update")
+    for cls in _set_classes(sets):
+        if "add_rows" in vars(cls):
+            timers.wrap(cls, "add_rows", _set_bucket)
+    real = subproblem.clarabel.DefaultSolver
+    subproblem.clarabel = _ClarabelModule(subproblem.clarabel, lambda *a: _TimedSolver(timers, real(*a)))
+
+
+class _ClarabelModule:
+    """The clarabel module with DefaultSolver replaced."""
+
+    def __init__(self, module, make):
+        self._module, self.DefaultSolver = module, make
+
+    def __getattr__(self, name):
+        return getattr(self._module, name)
+
+
+def _set_classes(module):
+    from wholebody.trajopt.sets import ConstraintSet
+
+    out, todo = [], [ConstraintSet]
+    while todo:
+        cls = todo.pop()
+        out.append(cls)
+        todo += cls.__subclasses__()
+    return out
+
+
+def profile(robot: str, name: str) -> dict:
+    from wholebody import scenes
+    from wholebody.trajopt import scp
+
+    timers, history, report = Timers(), [], scp._report
+    instrument(timers)
+
+    def recorded(entry, callback, verbose):
+        history.append(entry)
+        report(entry, callback, verbose)
+    scp._report = recorded
+    timers.wrap(scenes.Scene, "plan", "the rest (SCP logic, problems built, certificate)")
+    start = time.perf_counter()
+    planned = scenes.scene(robot, name).plan("scp")
+    wall = time.perf_counter() - start
+    parts = sorted(timers.seconds.items(), key=lambda item: -item[1])
+    return {"robot": robot, "scene": name, "wall_s": wall, "iterations": int(planned.iterations),
+            "solve_s": float(planned.time_s), "accepted": sum(bool(e["accepted"]) for e in history),
+            "corrected": sum(bool(e["accepted"] and e["corrected"]) for e in history),
+            "parts": [{"part": k, "seconds": v, "share": v / wall, "calls": timers.calls[k]}
+                      for k, v in parts],
+            "peak_memory_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, "machine": where()}
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("robot", nargs="?")
+    parser.add_argument("scene", nargs="?")
+    parser.add_argument("--all", action="store_true",
+                        help="every registered scene, each in a process of its own")
+    parser.add_argument("--save", action="store_true",
+                        help="merge the row into benchmarks/results/profile.json")
+    args = parser.parse_args()
+    if args.all:
+        from wholebody import scenes
+
+        for robot, name in scenes.SCENES:
+            save_it = ["--save"] if args.save else []
+            subprocess.run([sys.executable, __file__, robot, name, *save_it], check=True)
+        return 0
+    if not (args.robot and args.scene):
+        parser.error("give ROBOT and SCENE (wholebody plan --help lists them), or --all")
+    row = profile(args.robot, args.scene)
+    print(f"{args.robot}/{args.scene}: {row['wall_s']:.1f} s, {row['iterations']} SCP iterations "
+          f"({row['accepted']} accepted, {row['corrected']} of them corrected), "
+          f"peak memory {row['peak_memory_mb']:.0f} MB")
+    for p in row["parts"]:
+        print(f"  {p['part']:58s} {p['seconds']:8.2f} s  {100 * p['share']:5.1f} %  {p['calls']:6d} calls")
+    if args.save:
+        path = RESULTS / "profile.json"
+        rows = json.loads(path.read_text())["rows"] if path.exists() else []
+        from wholebody import scenes
+
+        rows = [r for r in rows if (r["robot"], r["scene"]) != (args.robot, args.scene)] + [row]
+        order = list(scenes.SCENES)
+        rows.sort(key=lambda r: order.index((r["robot"], r["scene"])))
+        print(f"wrote {save('profile', {'rows': rows})}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
