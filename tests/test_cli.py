@@ -252,7 +252,11 @@ def test_ctrl_c_saves_the_last_iterate_and_exits_130(tmp_path, delay):
 @pytest.mark.parametrize("command", ["show", "replay"])
 def test_ctrl_c_in_show_and_replay_exits_130_with_one_line(tmp_path, command):
     plan = paths.committed_figures_dir() / "04_walking_trot.npz"
-    status, stdout, stderr = _interrupted([command, str(plan), "--html", str(tmp_path / "page.html")],
+    # the replay over 50 cycles, so that the Ctrl-C half a second in lands in the simulation
+    # (one cycle replays and is written within half a second on a fast processor)
+    longer = [] if command == "show" else ["--cycles", "50"]
+    argv = [command, str(plan), "--html", str(tmp_path / "page.html"), *longer]
+    status, stdout, stderr = _interrupted(argv,
                                           "plan of" if command == "show" else "replaying",
                                           0.0 if command == "show" else 0.5)
     assert status == 130 and stderr.strip() == "interrupted", stderr
