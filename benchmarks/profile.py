@@ -65,23 +65,15 @@ def _set_bucket(cset, *args) -> str:
     return f"{kind}: {cset.name}"
 
 
-class _TimedSolver:
-    """Clarabel's solver with its solve timed (the C extension's methods cannot be wrapped)."""
+class _Solver:
+    """Clarabel's solver behind Python methods, which :meth:`Timers.wrap` can time (the C
+    extension's cannot be wrapped)."""
 
-    def __init__(self, timers: Timers, solver):
-        self._timers, self._solver = timers, solver
+    def __init__(self, solver):
+        self._solver = solver
 
     def solve(self):
-        timers = self._timers
-        start = time.perf_counter()
-        try:
-            return self._solver.solve()
-        finally:
-            spent = time.perf_counter() - start
-            timers.seconds["subproblem: Clarabel solve"] += spent
-            timers.calls["subproblem: Clarabel solve"] += 1
-            if timers._stack:
-                timers._stack[-1] += spent
+        return self._solver.solve()
 
     def update(self, **kwargs):
         return self._solver.update(**kwargs)
@@ -100,8 +92,9 @@ def instrument(timers: Timers) -> None:
     for cls in _set_classes(sets):
         if "add_rows" in vars(cls):
             timers.wrap(cls, "add_rows", _set_bucket)
+    timers.wrap(_Solver, "solve", "subproblem: Clarabel solve")
     real = subproblem.clarabel.DefaultSolver
-    subproblem.clarabel = _ClarabelModule(subproblem.clarabel, lambda *a: _TimedSolver(timers, real(*a)))
+    subproblem.clarabel = _ClarabelModule(subproblem.clarabel, lambda *a: _Solver(real(*a)))
 
 
 class _ClarabelModule:

@@ -55,7 +55,7 @@ def dump(scene: str, first: int, count: int) -> list[dict]:
         result = original(self, x_bar, c_bar, jac, radius, mu)
         seen[0] += 1
         if seen[0] >= first:
-            out.append({"P": self.p.copy(), "q": np.asarray(_last_q(self, x_bar, mu)), "A": self.a.copy(),
+            out.append({"P": self.p.copy(), "q": self.objective(x_bar, mu)[0], "A": self.a.copy(),
                         "b": self.b.copy(), "cones": [(type(c).__name__, c.dim) for c in self.cones],
                         "ranges": dict(self.ranges), "n": self.n, "radius": np.asarray(radius)})
             if len(out) == count:
@@ -70,14 +70,6 @@ def dump(scene: str, first: int, count: int) -> list[dict]:
     finally:
         subproblem.ClarabelSubproblem.step = original
     return out
-
-
-def _last_q(sub, x_bar, mu):
-    q = sub._q.copy()
-    q[sub.n:] *= mu
-    lin_f, _ = sub.problem.costs.linearized_functions(x_bar)
-    q[:sub.n] += lin_f / sub.cost_scale
-    return q
 
 
 def _directions(dim: int) -> np.ndarray:

@@ -603,12 +603,11 @@ class CollisionModel:
         smallest, so the minimum is the one over every pair, for a few pairs' distances where
         measuring every pair asks DART for thousands at each configuration."""
         q = self.robot.check_configuration(q)
-        self.robot.skeleton.setPositions(q)
         key = q.tobytes()
         hit = self._cache.get(key)
-        if hit is not None and hit[0] >= within:
-            return min((p.distance for p, b in zip(hit[1], hit[2], strict=True) if b < within),
-                       default=np.inf)
+        if hit is not None and hit[0] >= within:     # answered already: distances() reads it
+            return min((p.distance for p in self.distances(q, within)), default=np.inf)
+        self.robot.skeleton.setPositions(q)
         bound = self._pair_bounds(key, within)
         best = np.inf
         for k in np.argsort(bound, kind="stable"):

@@ -141,6 +141,15 @@ class ClarabelSubproblem:
         self._jac_eq = self._slot[start["jac_eq"]:start["jac_eq"] + self._eq_entries.size]
         self._jac_in = self._slot[start["jac_in"]:start["jac_in"] + self._in_entries.size]
 
+    def objective(self, x_bar, mu):
+        """The linear term q of Clarabel's objective at the linearization point x_bar and the
+        penalty weight mu, with the function cost terms' gradient and constant there."""
+        q = self._q.copy()
+        q[self.n:] *= mu
+        lin_f, const_f = self.problem.costs.linearized_functions(x_bar)      # function cost terms
+        q[:self.n] += lin_f / self.cost_scale
+        return q, lin_f, const_f
+
     def step(self, x_bar, c_bar, jac: sp.csr_matrix, radius, mu):
         """The minimizer x, its model merit (scaled cost + mu * linearized violation) and the
         linearized violation, with the rows linearized as c_bar + jac (x - x_bar) (jac on the
@@ -154,10 +163,7 @@ class ClarabelSubproblem:
         b[r["jac_in"]] = c_bar[self.in_rows] - jx[self.in_rows]
         b[r["box_hi"]] = np.minimum(x_bar + radius, problem.upper)[self.free]
         b[r["box_lo"]] = -np.maximum(x_bar - radius, problem.lower)[self.free]
-        q = self._q.copy()
-        q[n:] *= mu
-        lin_f, const_f = problem.costs.linearized_functions(x_bar)      # function cost terms
-        q[:n] += lin_f / self.cost_scale
+        q, lin_f, const_f = self.objective(x_bar, mu)
         if self._solver is None:
             self._solver = clarabel.DefaultSolver(self.p, q, self.a, b, self.cones, self.settings)
         else:
