@@ -1,8 +1,9 @@
-"""When a stance force acts, measured on the four LittleDog gaits: each planned with the paper's
-timing (``contact_forces="knot"``, a force at every stance knot) and with forces over whole
-intervals (``"interval"``, the default), side by side in one run: iterations, solve time, cost,
-and the certificate's rows for a force off its surface and the residual, then each plan
-replayed in DART for three strides under the whole-body QP.
+"""The paper's contact scheme against the consistent one, measured on the four LittleDog gaits:
+each planned with the paper's (``contact_forces="knot"``, a force at every stance knot, and
+``sphere_contact="held"``, the foot sphere's centre held) and with the default (forces over
+whole intervals in stance, the feet rolling where they push), side by side in one run:
+iterations, solve time, cost, and the certificate's rows for a force off its surface, slip and
+the residual, then each plan replayed in DART for three strides under the whole-body QP.
 
     python benchmarks/contact_forces.py [--save]     # --save: benchmarks/results/contact_forces.json
 """
@@ -19,12 +20,13 @@ from wholebody import replay, trajopt
 from wholebody.scenarios import littledog_gaits as gaits
 
 GAITS = ("walking_trot", "running_trot", "rotary_gallop", "bound")
-TIMINGS = ("knot", "interval")
+SCHEMES = {"paper": {"contact_forces": "knot", "sphere_contact": "held"},
+           "default": {"contact_forces": "interval", "sphere_contact": "rolling"}}
 CYCLES = 3
 
 
-def one(robot, gait: str, timing: str) -> dict:
-    tr, x0 = gaits.build(gait, robot, contact_forces=timing)
+def one(robot, gait: str, scheme: str) -> dict:
+    tr, x0 = gaits.build(gait, robot, **SCHEMES[scheme])
     result = trajopt.solve(tr, x0, method="scp", progress=False)
     plan = tr.trajectory(result.x)
     report = gaits.certificate(tr, plan)
@@ -32,15 +34,17 @@ def one(robot, gait: str, timing: str) -> dict:
     span = float(strides.t[-1] - strides.t[0])
     sim = replay.simulate(robot, strides, "qp", period=span / CYCLES)
     position, orientation = sim.cycle_errors()[-1]
-    row = {"gait": gait, "timing": timing, "status": result.status(), "iterations": int(result.iterations),
-           "solve_s": float(result.time_s), "cost": float(result.cost),
+    row = {"gait": gait, "scheme": scheme, **SCHEMES[scheme], "status": result.status(),
+           "iterations": int(result.iterations), "solve_s": float(result.time_s), "cost": float(result.cost),
            "off_surface_m": report.value("force over an interval with its point off its surface"),
+           "slip_m_s": report.value("slip where a force acts"),
            "residual_force_mg": report.value("floating-base residual force"),
            "replayed_s": float(sim.t[-1] - sim.t[0]), "reference_s": span, "fell": bool(sim.stopped),
            "position_error_m": float(position), "orientation_error_deg": float(orientation),
            "machine": where()}
-    print(f"{gait:14s} {timing:8s} {row['iterations']:4d} it {row['solve_s']:6.1f} s  cost {row['cost']:.6g}"
+    print(f"{gait:14s} {scheme:8s} {row['iterations']:4d} it {row['solve_s']:6.1f} s  cost {row['cost']:.6g}"
           f"  off its surface {1e3 * row['off_surface_m']:5.1f} mm"
+          f"  slip {1e3 * row['slip_m_s']:5.1f} mm/s"
           f"  residual {row['residual_force_mg']:.3f} m g"
           f"  replay {row['replayed_s']:.3f} of {span:.3f} s" + ("  fell" if sim.stopped else ""), flush=True)
     return row
@@ -51,7 +55,7 @@ def main() -> int:
     parser.add_argument("--save", action="store_true", help="write benchmarks/results/contact_forces.json")
     args = parser.parse_args()
     robot = wholebody.load_robot("littledog")
-    rows = [one(robot, gait, timing) for gait in GAITS for timing in TIMINGS]
+    rows = [one(robot, gait, scheme) for gait in GAITS for scheme in SCHEMES]
     if args.save:
         print(f"wrote {save('contact_forces', {'cycles': CYCLES, 'rows': rows})}")
     return 0

@@ -176,20 +176,22 @@ def _physics(data: dict) -> list[str]:
 
 def _contact_forces(data: dict) -> list[str]:
     rows = data["rows"]
-    lines = ["## When a stance force acts", "",
-             "Each LittleDog gait planned with the paper's timing (`contact_forces=\"knot\"`: a force at "
-             "every stance knot) and with forces over whole intervals (`\"interval\"`, the default), side "
-             "by side in one run (`python benchmarks/contact_forces.py --save`): SCP's iterations and solve "
-             "time, the cost, the certificate's largest distance of a loaded point from its surface over its "
-             "interval "
-             "and its residual force, and the plan replayed in DART under the whole-body QP for "
-             f"{data['cycles']} strides (how long it stayed up, of the strides' duration).", ""]
+    lines = ["## The paper's contact scheme and the consistent one", "",
+             "Each LittleDog gait planned with the paper's contact scheme (`contact_forces=\"knot\"`: a "
+             "force at every stance knot; `sphere_contact=\"held\"`: the foot sphere's centre held) and "
+             "with the default (forces over whole intervals in stance, the feet rolling where they push), "
+             "side by side in one run (`python benchmarks/contact_forces.py --save`): SCP's iterations and "
+             "solve time, the cost, the certificate's largest distance of a loaded point from its surface "
+             "over its interval, the slip where a force acts and the residual force, and the plan replayed "
+             f"in DART under the whole-body QP for {data['cycles']} strides (how long it stayed up, of the "
+             "strides' duration).", ""]
     lines += _measured_on(rows)
-    lines += ["| gait | timing | iterations | solve [s] | cost | off its surface [mm] | residual force [m g] "
-              "| replayed [s] | of [s] | fell |", "|" + "---|" * 10]
-    lines += [f"| {r['gait']} | {r['timing']} | {r['iterations']} | {r['solve_s']:.1f} | {r['cost']:.6g} "
-              f"| {1e3 * r['off_surface_m']:.1f} | {r['residual_force_mg']:.3f} | {r['replayed_s']:.3f} | "
-              f"{r['reference_s']:.3f} | {'yes' if r['fell'] else 'no'} |" for r in rows]
+    lines += ["| gait | scheme | iterations | solve [s] | cost | off its surface [mm] | slip [mm/s] "
+              "| residual force [m g] | replayed [s] | of [s] | fell |", "|" + "---|" * 11]
+    lines += [f"| {r['gait']} | {r['scheme']} | {r['iterations']} | {r['solve_s']:.1f} | {r['cost']:.6g} "
+              f"| {1e3 * r['off_surface_m']:.1f} | {1e3 * r['slip_m_s']:.1f} | {r['residual_force_mg']:.3f} "
+              f"| {r['replayed_s']:.3f} | {r['reference_s']:.3f} | {'yes' if r['fell'] else 'no'} |"
+              for r in rows]
     return lines + [""]
 
 

@@ -18,11 +18,16 @@ def walk():
 
 
 def test_joint_power_and_cost_of_transport_against_the_equations_of_motion(littledog, walk):
+    """The plan's feet roll: each force acts where its sphere touches the ground, the sphere's
+    radius below its centre."""
+    assert walk.sphere_contact == "rolling"
+    radius = {p.name: p.radius for p in littledog.all_contact_points()}
+    touching = {nm: np.array([0.0, 0.0, -radius[nm]]) for nm in walk.forces}
     power = []
     for k in range(1, walk.num_knots):
         vdot = (walk.v[k] - walk.v[k - 1]) / walk.h[k - 1]
         tau = reference_inverse_dynamics(littledog, walk.q[k], walk.v[k], vdot,
-                                         {nm: f[k] for nm, f in walk.forces.items()})
+                                         {nm: f[k] for nm, f in walk.forces.items()}, at=touching)
         power.append(np.abs(tau[6:] * walk.v[k, 6:]).sum())
     power = np.array(power)
     got = energetics.joint_power(littledog, walk)

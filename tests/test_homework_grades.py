@@ -56,8 +56,8 @@ WRONG_ANSWERS = {
          {"q1_linearize": 2, "q2_subproblem": 4, "q3_judge": 1.5}),
     ],
     "04_new_gait": [
-        ("the left legs out of step",
-         {"pace_table": ('"back_left_foot": (4, 17)', '"back_left_foot": (5, 17)')},
+        ("the back left foot lifting a knot early",
+         {"pace_table": ('"back_left_foot": (4, 17)', '"back_left_foot": (4, 16)')},
          {"q1_table": 1.5, "q2_solve": 4, "q3_flight": 2}),
         ("the mirror image: the right legs in stance",
          {"pace_table": ('{"front_left_foot": (4, 17), "back_left_foot": (4, 17),\n'

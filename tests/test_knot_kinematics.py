@@ -39,6 +39,11 @@ def test_all_knots_match_the_one_knot_functions(robot):
                                    K.contact_jacobians(robot, q[k], points) @ e, atol=1e-12)
         np.testing.assert_allclose(out.momentum_dq[k], K.centroidal_momentum_dq(robot, q[k], v[k]) @ e,
                                    atol=1e-12 * max(1.0, np.abs(out.momentum_dq[k]).max()))
+        for j, p in enumerate(points):      # each point's body: its rotation, angular velocity
+            np.testing.assert_allclose(out.rotations[k, j], K.frame_pose(robot, q[k], p.body)[:3, :3],
+                                       atol=1e-12)
+            np.testing.assert_allclose(out.turns_dq[k, j], K.frame_jacobian(robot, q[k], p.body)[:3] @ e,
+                                       atol=1e-12)
     values = KK.evaluate(robot, q, points, derivatives=False)
     assert values.com_dq is None and values.momentum_dq is None
     np.testing.assert_array_equal(values.momentum_matrix, out.momentum_matrix)

@@ -145,17 +145,22 @@ def test_base_wrench_turns_a_generalized_force_back_into_the_wrench_that_made_it
 
 
 def test_legs_inside_each_other_are_found_at_the_knots_and_between(littledog):
-    """The walking trot's left legs pass through each other when its front and back lower legs
-    are crossed: the self-collision row finds them at the knots and between them, and a plan of
-    the standing posture has none."""
-    from wholebody import paths
-
-    plan = Trajectory.load(paths.SOURCE_ROOT / "figures" / "04_walking_trot.npz")
+    """LittleDog's left legs swung towards each other until the front and back lower legs
+    cross (hip pitches 0.4 rad in from the home posture's) and back: the self-collision row
+    finds them at the knot and between the knots, and a plan of the standing posture has
+    none."""
+    home = littledog.nominal_posture()
+    crossed = home.copy()
+    crossed[littledog.dof_index("front_left_hip_pitch")] += 0.4
+    crossed[littledog.dof_index("back_left_hip_pitch")] -= 0.4
+    qs = [home, crossed, home]
+    plan = make(littledog, [0, 0.1, 0.2], qs, [np.zeros(littledog.nv)] * 3)
     self_collision = MinDistance.self_collision(littledog)
     depths = [-self_collision.min_distance(q) for q in plan.q]
     (row,) = physical.penetration_rows(plan, [self_collision])
-    assert row.value >= max(depths) > physical.PENETRATION and row.passed is False
+    assert row.value >= max(depths) > 0.02 and row.passed is False
     assert f"of {plan.num_knots + physical.BETWEEN * (plan.num_knots - 1)} configurations" in row.note
+    assert "at or after knots [0, 1]" in row.note, row.note       # between knots 0 and 1, and at 1
     q = standing(littledog)
     still = make(littledog, [0, 0.1], [q, q], [np.zeros(littledog.nv)] * 2)
     (row,) = physical.penetration_rows(still, [self_collision])

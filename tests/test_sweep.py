@@ -425,7 +425,7 @@ def test_the_sweep_scenes_are_the_registry_scenes_with_their_parameters():
     assert sweep.SCENES["littledog"].parameter("gait").choices == tuple(scenes.names("littledog"))
     assert sweep.SCENES["atlas_running"].parameters[:-2] == scenes.scene("atlas", "running").parameters
     assert bound.resolved({"knots": 81}) == {"speed": 1.2, "stride": 0.55, "knots": 81, "mu": 1.0,
-                                             "contact_forces": "interval"}
+                                             "contact_forces": "interval", "sphere_contact": "rolling"}
     params = {"gait": "bound", "speed": None, "stride": 0.6, "knots": None, "mu": 1.0,
-              "contact_forces": "knot", "method": "scp", "max_iterations": None}
+              "contact_forces": "knot", "sphere_contact": "held", "method": "scp", "max_iterations": None}
     assert sweep.SCENES["littledog"].resolve(params) == params | {"speed": 1.2, "knots": 41}

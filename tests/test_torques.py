@@ -105,3 +105,35 @@ def test_bad_input(littledog, atlas):
     shape = r"pairs of 'joint torque limits' have shape \(3, 30\), expected \(14, 30\)"
     with pytest.raises(TranscriptionError, match=shape):
         handle.rows(x)
+
+
+def test_rolling_spheres_push_where_they_touch(littledog):
+    """On LittleDog's rolling feet the rows apply each force where its sphere touches the
+    ground, as the certificate's inverse dynamics does (a torque o x f about the sphere's
+    centre): the residual rows equal the certificate's, and their force columns match finite
+    differences."""
+    from wholebody.scenarios import littledog_gaits as gaits
+
+    tr, x = gaits.build("walking_trot", littledog)
+    assert tr.sphere_contact == "rolling" and np.any(tr.touch_offsets)
+    L, rng = tr.layout, np.random.default_rng(2)
+    x = x.copy()
+    free = tr.upper[L.idx["F"]] > tr.lower[L.idx["F"]]
+    x[L.idx["F"][free]] = rng.normal(scale=0.3, size=free.sum())
+    handle = tr.add_set(FloatingBaseResidual(tr.robot, bound=0.2))
+    try:
+        rows = handle.rows(x).reshape(tr.N - 1, 2, 6)
+        knots = knot_inverse_dynamics(tr.robot, tr.trajectory(x))
+        residual = np.array([res.base_residual for _, res in knots]) / (0.2 * tr.robot.mass * 9.81)
+        np.testing.assert_allclose(rows[:, 1], 1 + residual, atol=1e-9)
+        c, r, cols, data, _ = tr.nonlinear(x)
+        mask = tr.row_owner == tr.sets.index(handle.set)
+        jac = sp.coo_matrix((data, (r, cols)), shape=(c.size, tr.n)).tocsr()[mask]
+        for col in L.idx["F"][10][free[10]]:
+            e = np.zeros(tr.n)
+            e[col] = 1e-6
+            fd = (handle.rows(x + e) - handle.rows(x - e)) / 2e-6
+            np.testing.assert_allclose(jac[:, col].toarray().ravel(), fd,
+                                       atol=1e-6 * max(1.0, np.abs(fd).max()))
+    finally:
+        handle.remove()

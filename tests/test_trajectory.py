@@ -94,6 +94,11 @@ def test_save_load_round_trip(tmp_path, littledog):
     with np.load(path) as raw:  # readable with numpy alone
         expected = {"t", "q", "v", "r", "rdot", "H", "force/front_left_foot", "robot", "dof_names"}
         assert expected <= set(raw.files)
+        assert "sphere_contact" not in raw.files       # "held", the default of files without it
+    assert back.sphere_contact == "held"
+    traj.sphere_contact, traj.bounded_rows = "rolling", {"floating-base residual force": "within 0.2 m g"}
+    back = Trajectory.load(traj.save(tmp_path / "rolling.npz"))
+    assert back.sphere_contact == "rolling" and back.bounded_rows == traj.bounded_rows
 
 
 def test_show_writes_html(tmp_path, littledog):
@@ -114,6 +119,10 @@ def test_trajectory_bad_input(tmp_path, atlas, littledog):
         make(atlas, [0, 1], [q, q], [np.zeros(36)] * 2, {"x": np.zeros(3)})
     with pytest.raises(WholeBodyError, match="non-decreasing"):
         make(atlas, [1, 0], [q, q], [np.zeros(36)] * 2)
+    with pytest.raises(WholeBodyError, match=r"sphere_contact must be one of \('rolling', 'held'\), "
+                                             r"got 'slide'"):
+        Trajectory("atlas", atlas.dof_names, [0, 1], [q, q], np.zeros((2, 36)), np.zeros((2, 3)),
+                   np.zeros((2, 3)), np.zeros((2, 6)), sphere_contact="slide")
     with pytest.raises(ModelLoadError, match="does not exist"):
         Trajectory.load(tmp_path / "none.npz")
     np.savez(tmp_path / "other.npz", a=np.zeros(3))

@@ -99,15 +99,20 @@ class KnotKinematics:
     coordinates q (the tangent map applied) unless asked along the tangent, None unless
     asked for.
 
-    com (N, 3); momentum_matrix A (N, 6, nv); points (N, P, 3); com_dq (N, 3, nq);
-    points_dq (N, P, 3, nq); momentum_dq d(A v)/dq (N, 6, nq), given velocities only.
+    com (N, 3); momentum_matrix A (N, 6, nv); points (N, P, 3); rotations (N, P, 3, 3) of
+    the points' bodies; com_dq (N, 3, nq); points_dq (N, P, 3, nq); turns_dq (N, P, 3, nq),
+    the derivative of the points' bodies' world rotation along a left perturbation (its
+    angular-velocity Jacobian: a change dq turns the body by exp([turns_dq dq]x)); momentum_dq
+    d(A v)/dq (N, 6, nq), given velocities only.
     """
 
     com: np.ndarray
     momentum_matrix: np.ndarray
     points: np.ndarray
+    rotations: np.ndarray | None = None
     com_dq: np.ndarray | None = None
     points_dq: np.ndarray | None = None
+    turns_dq: np.ndarray | None = None
     momentum_dq: np.ndarray | None = None
 
 
@@ -171,7 +176,7 @@ def evaluate(robot: Robot, q, points=(), v=None, derivatives: bool = True,
     a0[:, :, dofs] = np.einsum("nbij,njb->nib", composite[:, mv], S[:, :, dofs])
     A = a0.copy()
     A[:, :3] -= skews(com) @ a0[:, 3:]
-    out = KnotKinematics(com, A, point_pos)
+    out = KnotKinematics(com, A, point_pos, rot[:, body_of])
     if not derivatives:
         return out
     jl = so3_left_jacobians(q[:, :3])
@@ -189,6 +194,7 @@ def evaluate(robot: Robot, q, points=(), v=None, derivatives: bool = True,
     s_ang, s_lin = S[:, None, :3], S[:, None, 3:]       # (N, 1, 3, nv)
     jp = s_lin + np.cross(s_ang, point_pos[..., None], axisa=2, axisb=2, axisc=2)
     out.points_dq = coordinates(jp * t_.above[body_of][None, :, None, :])
+    out.turns_dq = coordinates(np.broadcast_to(s_ang, jp.shape) * t_.above[body_of][None, :, None, :])
     if v is not None:
         v = _check(robot, v, nv, "v")
         if v.shape[0] != n:

@@ -47,16 +47,21 @@ def assert_jacobian_matches_finite_differences(tr, rotation_scale=0.5):
     np.testing.assert_allclose(jac, fd, atol=1e-7 * max(1, np.abs(fd).max()))
 
 
-def reference_inverse_dynamics(robot, q, v, vdot, wrenches):
+def reference_inverse_dynamics(robot, q, v, vdot, wrenches, at=None):
     """M(q) vdot + C(q, v) + g(q) - sum_j J_j^T w_j straight from DART's mass matrix, Coriolis
-    and gravity terms and world Jacobians (none of inverse_dynamics' code)."""
+    and gravity terms and world Jacobians (none of inverse_dynamics' code); ``at``: {name:
+    (3,) world offset [m]} from a contact point to where its wrench acts (a rolling sphere's
+    touching point), the Jacobian taken there."""
     sk = robot.skeleton
     sk.setPositions(q)
     sk.setVelocities(v)
     tau = np.asarray(sk.getMassMatrix()) @ vdot + np.asarray(sk.getCoriolisAndGravityForces())
     for name, w in wrenches.items():
         body_name, offset = robot.point_on_body(name)
-        jac = np.asarray(sk.getWorldJacobian(sk.getBodyNode(body_name), offset))   # [angular; linear]
+        body = sk.getBodyNode(body_name)
+        if at is not None and name in at:
+            offset = offset + body.getWorldTransform().rotation().T @ np.asarray(at[name], float)
+        jac = np.asarray(sk.getWorldJacobian(body, offset))   # [angular; linear]
         tau -= jac.T @ (w if w.shape == (6,) else np.r_[np.zeros(3), w])
     sk.setVelocities(np.zeros(robot.nv))
     return tau

@@ -35,6 +35,11 @@ array               shape       meaning
 ``contact_sets``    ()          optional: JSON, contact sets the plan's robot has beyond its
                                 model file (``Robot.add_contact_set``: {set: {point: [body,
                                 position, radius]}}), e.g. the ends of a bar in the hands
+``bounded_rows``    ()          optional: JSON, {certificate row: how the plan's problem
+                                bounded it inside the solve} (``trajopt.sets.bounded_rows``)
+``sphere_contact``  ()          optional: how the plan's sphere points (radius > 0) touch,
+                                "rolling" or "held" (the default, for files without it;
+                                :data:`wholebody.trajopt.contacts.SPHERE_CONTACTS`)
 ==================  ==========  ===============================================================
 """
 
@@ -53,6 +58,7 @@ from .robot import load_robot
 from .surfaces import distinct, from_description, index_of
 
 FORMAT = "wholebody-trajectory-1"
+SPHERE_CONTACTS = ("rolling", "held")     # the transcription's choices (trajopt.contacts)
 
 
 @dataclass(frozen=True)
@@ -119,6 +125,8 @@ class Trajectory:
     scene: SceneInfo = field(default_factory=SceneInfo)
     provenance: dict = field(default_factory=dict)  # what made it: package version, solver, kernels
     contact_sets: dict = field(default_factory=dict)  # added to the model (Robot.add_contact_set)
+    sphere_contact: str = "held"    # "rolling": a sphere point rolls, its force at its touching point
+    bounded_rows: dict = field(default_factory=dict)    # {certificate row: how the solve bounded it}
 
     def __post_init__(self):
         self.t = np.asarray(self.t, float)
@@ -149,14 +157,18 @@ class Trajectory:
             self.stance[key] = flags
         self.mu = None if self.mu is None else friction_coefficient(self.mu)
         self.terrain_height = float(self.terrain_height)
+        if self.sphere_contact not in SPHERE_CONTACTS:
+            raise WholeBodyError(f"sphere_contact must be one of {SPHERE_CONTACTS}, "
+                                 f"got {self.sphere_contact!r}")
         for name in ("t", "q", "v", "r", "rdot", "H"):
             if not np.all(np.isfinite(getattr(self, name))):
                 raise NonFiniteError(f"trajectory array {name!r} contains NaN or inf")
 
     def metadata(self) -> dict:
-        """What the plan is of and what made it (scene, provenance, contact_sets), as keywords for
-        a Trajectory derived from this one."""
-        return {"scene": self.scene, "provenance": self.provenance, "contact_sets": self.contact_sets}
+        """What the plan is of and what made it (scene, provenance, contact_sets, sphere_contact,
+        bounded_rows), as keywords for a Trajectory derived from this one."""
+        return {"scene": self.scene, "provenance": self.provenance, "contact_sets": self.contact_sets,
+                "sphere_contact": self.sphere_contact, "bounded_rows": self.bounded_rows}
 
     @property
     def num_knots(self) -> int:
@@ -186,6 +198,10 @@ class Trajectory:
             arrays["provenance"] = np.array(json.dumps(self.provenance, sort_keys=True))
         if self.contact_sets:
             arrays["contact_sets"] = np.array(json.dumps(self.contact_sets, sort_keys=True))
+        if self.sphere_contact != "held":
+            arrays["sphere_contact"] = np.array(self.sphere_contact)
+        if self.bounded_rows:
+            arrays["bounded_rows"] = np.array(json.dumps(self.bounded_rows, sort_keys=True))
         arrays.update(_surface_arrays(self.surfaces))
         check_writable(path)
         with open(path, "wb") as f:
@@ -216,7 +232,9 @@ class Trajectory:
                        str(data["status"]) if "status" in data else "", _surfaces_of(data),
                        SceneInfo.from_json(str(data["scene"])) if "scene" in data else SceneInfo(),
                        json.loads(str(data["provenance"])) if "provenance" in data else {},
-                       json.loads(str(data["contact_sets"])) if "contact_sets" in data else {})
+                       json.loads(str(data["contact_sets"])) if "contact_sets" in data else {},
+                       str(data["sphere_contact"]) if "sphere_contact" in data else "held",
+                       json.loads(str(data["bounded_rows"])) if "bounded_rows" in data else {})
         except (WholeBodyError, TypeError, ValueError, KeyError) as err:
             raise ModelLoadError(f"trajectory file '{path}' holds inconsistent arrays: {err}") from err
 
@@ -319,7 +337,8 @@ def stitch(pieces: list[Trajectory]) -> tuple[Trajectory, list[dict[str, float]]
                      {k: np.concatenate(v) for k, v in stance.items()}, first.mu, first.terrain_height,
                      " / ".join(dict.fromkeys(p.status for p in pieces if p.status)),
                      surfaces if any_surface else {}, first.scene, first.provenance,
-                     {k: v for p in pieces for k, v in p.contact_sets.items()})
+                     {k: v for p in pieces for k, v in p.contact_sets.items()}, first.sphere_contact,
+                     {k: v for p in pieces for k, v in p.bounded_rows.items()})
     return out, jumps
 
 

@@ -9,7 +9,7 @@ measures how far a plan is from that.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -19,6 +19,7 @@ from .checks import CheckRow, TrajectoryReport
 from .errors import DimensionError, NonFiniteError, UnknownNameError
 from .physical import physics_rows, runs
 from .robot import GRAVITY, Robot
+from .spatial import so3_log
 from .surfaces import Plane, distinct
 from .trajectory import seam_jumps
 
@@ -150,7 +151,16 @@ def verify_trajectory(robot: Robot, traj, mu: float | None = None, stance=None, 
     radius = {p.name: p.radius for p in robot.all_contact_points()}
     surfaces = _surfaces_of_points(traj, stance, mu, terrain)
     physics = physics_rows(robot, traj, surfaces, radius, residuals, pos, [*distances, *apart])
-    return TrajectoryReport(rows, joint, physics)
+    return TrajectoryReport(_bounded(rows, traj), joint, _bounded(physics, traj))
+
+
+def _bounded(rows: list[CheckRow], traj) -> list[CheckRow]:
+    """The rows that the plan's problem bounded inside its solve (``traj.bounded_rows``) with
+    that said in their note: such a row within its threshold says that the solve held it
+    there, not that the motion came out so."""
+    held = traj.bounded_rows
+    return [replace(r, note="; ".join(filter(None, [r.note, f"bounded in the solve: {held[r.name]}"])))
+            if r.name in held else r for r in rows]
 
 
 def _surfaces_of_points(traj, stance, mu, terrain) -> dict[str, list]:
@@ -171,9 +181,10 @@ def _point_positions(robot, traj, names) -> dict[str, np.ndarray]:
 
 def _integration_rows(robot, traj, pos, tol) -> list[CheckRow]:
     m, mg, n, h = robot.mass, robot.mass * 9.81, traj.num_knots, traj.h
-    names = list(traj.forces)
+    names, offsets = list(traj.forces), touch_offsets(robot, traj)
     f_sum = sum((traj.forces[nm] for nm in names), np.zeros((n, 3)))
-    tau = [sum((np.cross(pos[nm][k] - traj.r[k], traj.forces[nm][k]) for nm in names), np.zeros(3))
+    tau = [sum((np.cross(pos[nm][k] + offsets[nm][k] - traj.r[k], traj.forces[nm][k]) for nm in names),
+               np.zeros(3))
            + sum((traj.torques[nm][k] for nm in traj.torques), np.zeros(3)) for k in range(n)]
     dq = max(np.abs(K.difference(robot, traj.q[k], traj.q[k + 1]) - h[k] * traj.v[k + 1]).max()
              for k in range(n - 1))
@@ -226,27 +237,43 @@ def _contact_rows(robot, traj, pos, mu, stance, terrain, tol) -> list[CheckRow]:
     if not stance:
         return rows
     radius = {p.name: p.radius for p in robot.all_contact_points()}
+    offsets = touch_offsets(robot, traj)
     off = on = slide = drift = 0.0
     for nm, row in table.items():
         flags = np.array([s is not None for s in row])
         may = flags | np.array([s is not None for s in free.get(nm, [None] * n)])
         if nm in traj.forces:
             off = max(off, float(np.abs(traj.forces[nm][~may]).max(initial=0.0)))
+        steps = np.zeros((n, 3))            # the touching point's slide from knot k to k+1
         for k in np.flatnonzero(flags):
             on = max(on, row[k].misplacement(pos[nm][k], radius.get(nm, 0.0)))
             if k + 1 < n and row[k + 1] is row[k]:
-                slide = max(slide, float(np.abs(row[k].sliding() @ (pos[nm][k + 1] - pos[nm][k])).max()))
+                steps[k] = _held_step(robot, traj, nm, k, pos, offsets.get(nm))
+                slide = max(slide, float(np.abs(row[k].sliding() @ steps[k]).max()))
         for first, last in runs(flags):  # each contiguous stance phase keeps the point put
-            p = pos[nm][first:last + 1]
-            drift = max(drift, float(np.abs(p - p[0]).max()))
+            drift = max(drift, float(np.abs(np.cumsum(steps[first:last], axis=0)).max(initial=0.0)))
     names = sorted({s.name for row in table.values() for s in row if s is not None})
     rows += [CheckRow("force out of stance", off / mg, "m g", tol),
              CheckRow("stance point on its surface", on, "m", tol, "surfaces: " + ", ".join(names)),
              CheckRow("stance point sliding per step", slide, "m", tol),
-             CheckRow("stance point motion over a phase", drift, "m", None, "the steps' sliding added up")]
+             CheckRow("stance point motion over a phase", drift, "m", None,
+                      "the steps' sliding added up" + (", spheres rolling" if traj.sphere_contact == "rolling"
+                                                       else ""))]
     if free:
         rows += _unscheduled_rows(traj, pos, free, table, radius, mg, tol)
     return rows
+
+
+def _held_step(robot, traj, nm, k, pos, offset) -> np.ndarray:
+    """(3,) how far the point where ``nm`` touches moves from knot k to k+1: its own step, less
+    o × θ for a rolling sphere (``offset`` (N, 3) from its centre to where it touches, θ its
+    body's turn over the step); as the transcription's no-sliding rows state it."""
+    step = pos[nm][k + 1] - pos[nm][k]
+    if offset is None or not np.any(offset[k]):
+        return step
+    body = robot.point_on_body(nm)[0]
+    rot_a, rot_b = (K.frame_pose(robot, traj.q[i], body)[:3, :3] for i in (k, k + 1))
+    return step - np.cross(offset[k], so3_log(rot_b @ rot_a.T))
 
 
 def unscheduled_surfaces(traj, stance) -> dict[str, list]:
@@ -334,12 +361,34 @@ def _seam_rows(traj, following, tol) -> list[CheckRow]:
             CheckRow("periodic seam: jump in H", jumps["H"], "kg m^2/s or kg m/s", tol)]
 
 
+def touch_offsets(robot: Robot, traj) -> dict[str, np.ndarray]:
+    """{point: (N, 3) [m]} from each contact point to where its force acts: a rolling
+    sphere's (``traj.sphere_contact``) touching point on the surface it is in stance on or may
+    touch at each knot, its radius down the surface's normal; zero for every other point and
+    knot (a held sphere's force acts at its centre, as the paper's planner has it)."""
+    out = {nm: np.zeros((traj.num_knots, 3)) for nm in traj.forces}
+    if traj.sphere_contact != "rolling":
+        return out
+    radius = {p.name: p.radius for p in robot.all_contact_points()}
+    surfaces = _surfaces_of_points(traj, traj.stance, traj.mu, traj.terrain_height)
+    for nm, row in surfaces.items():
+        if radius.get(nm, 0.0) > 0 and nm in out:
+            for k, surface in enumerate(row):
+                if surface is not None:
+                    out[nm][k] = surface.touching_point(np.zeros(3), radius[nm])
+    return out
+
+
 def knot_inverse_dynamics(robot: Robot, traj):
     """(k, :class:`InverseDynamicsResult`) at knots k = 1..N-1 of a plan, with its contact
-    wrenches and the accelerations by backward differences (the transcription's integration)."""
+    wrenches (each force at the point it acts at, :func:`touch_offsets`: a force f at o from
+    its contact point is f there and o x f about it) and the accelerations by backward
+    differences (the transcription's integration)."""
+    offsets = touch_offsets(robot, traj)
     for k in range(1, traj.num_knots):
         vdot = (traj.v[k] - traj.v[k - 1]) / traj.h[k - 1]
-        wrenches = {nm: np.r_[traj.torques[nm][k] if nm in traj.torques else np.zeros(3), traj.forces[nm][k]]
+        wrenches = {nm: np.r_[(traj.torques[nm][k] if nm in traj.torques else np.zeros(3))
+                              + np.cross(offsets[nm][k], traj.forces[nm][k]), traj.forces[nm][k]]
                     for nm in traj.forces}
         yield k, inverse_dynamics(robot, traj.q[k], traj.v[k], vdot, wrenches)
 

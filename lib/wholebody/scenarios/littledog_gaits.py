@@ -9,11 +9,11 @@ import numpy as np
 
 from .. import kinematics as K
 from ..collision import CollisionModel
-from ..constraints import MinDistance
+from ..constraints import NearestDistances
 from ..parameters import Parameter, ParameterError
 from ..robot import Robot, load_robot
 from ..trajectory import Repeat, SceneInfo
-from ..trajopt.contacts import CONTACT_FORCES
+from ..trajopt.contacts import CONTACT_FORCES, SPHERE_CONTACTS
 from ..trajopt.errors import TranscriptionError
 from ..trajopt.gait import (
     Mirror,
@@ -87,8 +87,10 @@ GAITS = {
                   {"front_left_foot": (7, 18), "front_right_foot": (7, 18),
                    "back_left_foot": (22, 32), "back_right_foot": (22, 32)}),
 }
-SELF_COLLISION_GAITS = {"rotary_gallop", "bound"}
-D_MIN = 0.003      # [m], left vs right lower legs (the original's MinDistanceConstraint)
+D_MIN = 0.003      # [m] between the legs (the original's MinDistanceConstraint, left vs right lower legs)
+SELF_COLLISION_SLOTS = 4        # nearest pairs a knot, see add_self_collision
+SELF_COLLISION_REACH = 0.02     # [m] beyond d_min, a pair has no row
+BETWEEN = 3                     # configurations between two knots with self-collision and contact rows
 # An optional addition to the original costs, sum_k h0 |joint acceleration|^2 with this weight
 # (build(..., joint_acceleration=...), Transcription's Q_joint_acc). Measured with IPOPT on the
 # running trot from 21 to 41 knots: without it the plan's rigid-body residual grows (0.29 ->
@@ -111,7 +113,10 @@ PARAMETERS = (Parameter("speed", float, None, "forward speed [m/s] (None: the ga
               Parameter("mu", float, 1.0, "friction coefficient"),
               Parameter("contact_forces", str, "interval",
                         "when a stance force acts (interval: over intervals in stance at both ends; knot: "
-                        "the paper's, at every stance knot)", tuple(CONTACT_FORCES)))
+                        "the paper's, at every stance knot)", tuple(CONTACT_FORCES)),
+              Parameter("sphere_contact", str, "rolling",
+                        "how a stance foot's sphere moves (rolling: it rolls, its force where it touches; "
+                        "held: the paper's, its centre put, its force there)", tuple(SPHERE_CONTACTS)))
 
 
 def variant(gait: str | Gait, speed: float | None = None, stride: float | None = None,
@@ -138,9 +143,11 @@ def resolved(name: str, values: dict) -> dict:
 
 
 def build_scene(name: str, speed: float | None = None, stride: float | None = None,
-                knots: int | None = None, mu: float = 1.0, contact_forces: str = "interval"):
+                knots: int | None = None, mu: float = 1.0, contact_forces: str = "interval",
+                sphere_contact: str = "rolling"):
     """:func:`build` of the gait ``name`` at the :data:`PARAMETERS` given (the registry's entry)."""
-    return build(variant(name, speed, stride, knots), mu=mu, contact_forces=contact_forces)
+    return build(variant(name, speed, stride, knots), mu=mu, contact_forces=contact_forces,
+                 sphere_contact=sphere_contact)
 
 
 def schedule(gait: Gait) -> ContactSchedule:
@@ -203,11 +210,10 @@ def next_period(traj, gait: str | Gait | None = None):
 def certificate(tr: Transcription, traj, gait: str | Gait | None = None):
     """The plan certificate of a planned gait (:func:`wholebody.verify.verify_trajectory`):
     the trajectory's own checks, its collision constraints in metres, and the seam with the
-    piece that follows it (``gait`` None: the one the trajectory records), and its bodies
-    against each other at and between the knots."""
+    piece that follows it (``gait`` None: the one the trajectory records); its self-collision
+    constraint judges the bodies against each other at and between the knots too."""
     following = next_period(traj, gait)
-    return verify_trajectory(tr.robot, traj, distances=tr.distance_constraints(), next_period=following,
-                             apart=[MinDistance.self_collision(tr.robot)])
+    return verify_trajectory(tr.robot, traj, distances=tr.distance_constraints(), next_period=following)
 
 
 def plan_certificate(traj):
@@ -216,17 +222,20 @@ def plan_certificate(traj):
     recorded = traj.scene.parameters
     values = {k: recorded.get(k) for k in ("speed", "stride", "knots")}
     tr, _ = build(variant(traj.scene.name, **values), mu=recorded.get("mu", 1.0),
-                  contact_forces=recorded.get("contact_forces", "knot"))
+                  contact_forces=recorded.get("contact_forces", "knot"),
+                  sphere_contact=recorded.get("sphere_contact", "held"))
     return certificate(tr, traj)
 
 
 def build(gait: str | Gait, robot: Robot | None = None, scheme: str = "momentum", mu: float = 1.0,
-          joint_acceleration: float = 0.0, contact_forces: str = "interval"):
+          joint_acceleration: float = 0.0, contact_forces: str = "interval", sphere_contact: str = "rolling"):
     """The transcription of a gait (a name from GAITS, or a Gait) and its initial guess;
     ``mu``: the friction coefficient (the original's 1); ``joint_acceleration``: the weight of
     the optional joint-acceleration cost (e.g. JOINT_ACCELERATION_WEIGHT); ``contact_forces``:
     when a stance force acts (:data:`~wholebody.trajopt.contacts.CONTACT_FORCES`: "interval",
-    over intervals in stance at both ends; "knot", the paper's)."""
+    over intervals in stance at both ends; "knot", the paper's); ``sphere_contact``: how a stance
+    foot's sphere moves (:data:`~wholebody.trajopt.contacts.SPHERE_CONTACTS`: "rolling", or
+    "held", the paper's)."""
     gait = _gait(gait)
     robot = robot or load_robot("littledog")
     n, T = gait.num_knots, gait.period
@@ -241,10 +250,10 @@ def build(gait: str | Gait, robot: Robot | None = None, scheme: str = "momentum"
     tr = Transcription(robot, n, schedule(gait), (T / (2 * n), 2 * T / n), (0.9 * T, 1.1 * T), mu=mu,
                        clearance=clearance_profile(gait), q_nominal=home, Q=Q, Qv=1.0, Q_comddot=1.0,
                        Q_force=5.0, scheme=scheme, Q_joint_acc=joint_acceleration,
-                       contact_forces=contact_forces)
+                       contact_forces=contact_forces, sphere_contact=sphere_contact)
     tr.scene = SceneInfo(gait.name, {"speed": gait.speed, "stride": gait.stride, "knots": n, "mu": mu,
                                      "scheme": scheme, "joint_acceleration": joint_acceleration,
-                                     "contact_forces": contact_forces,
+                                     "contact_forces": contact_forces, "sphere_contact": sphere_contact,
                                      "stance": {foot: None if span is None else list(span)
                                                 for foot, span in gait.stance.items()}},
                          repeat=_repeat(gait))
@@ -273,11 +282,25 @@ def build(gait: str | Gait, robot: Robot | None = None, scheme: str = "momentum"
         pairs = {"q": [(i, i, 1.0) for i, dof in enumerate(robot.dof_names) if dof != "floating_base_pos_x"],
                  "v": [(i, i, 1.0) for i in range(robot.nv)], "F": force_pairs(FEET)}
     periodic_ties(tr, pairs)
-    if gait.name in SELF_COLLISION_GAITS:
-        legs = CollisionModel(robot, only_between=(["front_left_lower_leg", "back_left_lower_leg"],
-                                                   ["front_right_lower_leg", "back_right_lower_leg"]))
-        tr.add_constraint(MinDistance(legs, D_MIN, name="self-collision (lower legs)"), range(n))
+    add_self_collision(tr)
+    tr.add_contact_between_knots(BETWEEN)
     return tr, initial_guess(tr, gait, home)
+
+
+def add_self_collision(tr: Transcription, between: int = BETWEEN) -> None:
+    """The legs D_MIN apart from each other (every pair of :meth:`~wholebody.robot.Robot`'s
+    self-collision model) at every knot and at ``between`` configurations in each interval, as
+    the nearest pairs' distances (:class:`~wholebody.constraints.NearestDistances`). The
+    original kept only the left and right lower legs apart, on the gallop and the bound, by
+    the hinge penalty (MinDistance) at the knots; then a side's front and back lower legs
+    pass through each other under the body (by 19 to 24 mm, on every gait, at and between
+    the knots)."""
+    model = CollisionModel(tr.robot)
+    tr.add_constraint(NearestDistances(model, D_MIN, slots=SELF_COLLISION_SLOTS, reach=SELF_COLLISION_REACH,
+                                       name="self-collision"), range(tr.N))
+    if between:
+        tr.add_interpolated_collision(NearestDistances(model, D_MIN, slots=2, reach=SELF_COLLISION_REACH,
+                                                       name="self-collision"), "all", per_interval=between)
 
 
 def clearance_profile(gait: Gait, height: float = CLEARANCE, ramp: float = CLEARANCE_RAMP) -> np.ndarray:

@@ -25,6 +25,15 @@ CONTACT_FORCES = {
             "interval that begins with the point off its surface",
 }
 
+# How a sphere point (radius > 0, LittleDog's feet) in stance moves, and where its force acts.
+SPHERE_CONTACTS = {
+    "rolling": "the sphere rolls on its surface without slipping between stance knots (its centre "
+               "moves by its body's turn about the point where it touches) and its force acts at that "
+               "point, the default",
+    "held": "the paper's: the sphere's centre stays put between stance knots and its force acts at the "
+            "centre, so the point where it touches slides as the leg turns",
+}
+
 FRICTION_MODELS = {
     "cone": "||F_xy|| <= mu F_z, exact (second-order cones in the convex subproblem)",
     "pyramid": "the inscribed pyramid of pyramid_edges facets, linear rows (F_z >= 0 follows)",
@@ -41,11 +50,14 @@ class Contacts:
     swing), ``unscheduled`` [(point, surface, knots)], ``may_touch`` (P, N) (the unscheduled
     knots), ``clearance`` (P, N) [m], ``radius`` (P,) [m], ``torque_points`` (the point
     numbers with a torque block), ``grasping`` (P, N) (a point on a surface that takes a
-    torque)."""
+    torque), ``sphere_contact`` (:data:`SPHERE_CONTACTS`) and ``touch_offsets`` (N, P, 3) [m]:
+    from a point to where it touches its surface at each knot, where its force acts (a rolling
+    sphere's radius along the surface's inward normal; zero elsewhere)."""
 
     def __init__(self, robot: Robot, num_knots: int, schedule: ContactSchedule, mu: float = 1.0,
                  friction: str = "cone", edges: int = 8, terrain_height: float = 0.0, clearance=0.01,
-                 torque_points=(), torque_limit=None, contact_forces: str = "interval"):
+                 torque_points=(), torque_limit=None, contact_forces: str = "interval",
+                 sphere_contact: str = "rolling"):
         self.points = schedule.check(robot, num_knots)
         self.stance = schedule.stance
         self.P = len(self.points)
@@ -60,6 +72,26 @@ class Contacts:
             self.clearance[j, ks] = -np.inf               # a point that may land need not clear
         self.radius = np.array([p.radius for p in self.points])     # (P,) sphere radius of each point
         self._torque_settings(torque_points, torque_limit)
+        self.touch_offsets = self._touch_offsets(sphere_contact)
+
+    def _touch_offsets(self, sphere_contact: str) -> np.ndarray:
+        """(N, P, 3): :attr:`touch_offsets` under ``sphere_contact`` (:data:`SPHERE_CONTACTS`)."""
+        if sphere_contact not in SPHERE_CONTACTS:
+            raise TranscriptionError(f"unknown sphere_contact {sphere_contact!r}; choices: "
+                                     + "; ".join(f"{k}: {v}" for k, v in SPHERE_CONTACTS.items()))
+        self.sphere_contact = sphere_contact
+        out = np.zeros(self.stance.shape[::-1] + (3,))
+        if sphere_contact == "held":
+            return out
+        surfaces = [[None if i < 0 else self.surfaces[i] for i in row] for row in self.surface_index]
+        for j, surface, ks in self.unscheduled:
+            for k in ks:
+                surfaces[j][k] = surface
+        for j in np.flatnonzero(self.radius > 0):
+            for k, surface in enumerate(surfaces[j]):
+                if surface is not None:
+                    out[k, j] = surface.touching_point(np.zeros(3), self.radius[j])
+        return out
 
     def _carrying(self, contact_forces: str) -> np.ndarray:
         """(P, N): the stance knots whose force may act (:data:`CONTACT_FORCES`)."""
@@ -195,4 +227,4 @@ class Contacts:
         return table
 
 
-__all__ = ["FRICTION_MODELS", "Contacts"]
+__all__ = ["CONTACT_FORCES", "FRICTION_MODELS", "SPHERE_CONTACTS", "Contacts"]

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import knot_kinematics
 from ..spatial import skews, so3_exps, so3_left_jacobian_inverses, so3_left_jacobians, so3_logs
 from .errors import TranscriptionError
 from .layout import knot_rows
@@ -38,6 +39,13 @@ class ConstraintSet:
         """The violation in the user's own units where the rows are a surrogate (a collision
         penalty: metres short of d_min), given the configurations q (N, nq); None otherwise."""
         return None
+
+    def bounded_rows(self) -> dict[str, str]:
+        """{certificate row: how these rows bound it in the solve}: the rows of the plan
+        certificate (:mod:`wholebody.verify`, :mod:`wholebody.physical`) whose value this set
+        holds inside the solve, which the certificate names beside them (a value held at its
+        bound proves only that the solve held it there)."""
+        return {}
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.name!r})"
@@ -64,7 +72,9 @@ class Coupling(ConstraintSet):
 
 class Euler(ConstraintSet):
     """Euler's equation about the COM at every knot, in m g x 1 m:
-    k' = Σ_j (p_j(q) - r) × F_j + Σ_i τ_i."""
+    k' = Σ_j (p_j(q) + o_j - r) × F_j + Σ_i τ_i, with o_j from the point to where it touches
+    its surface (the transcription's ``touch_offsets``: a rolling sphere's force acts at its
+    lowest point)."""
 
     name = "Euler"
     blocks = ("q", "r", "kd", "F", "tau")
@@ -72,7 +82,7 @@ class Euler(ConstraintSet):
     def add_rows(self, problem, rows, s):
         ix, n, P = problem.layout.idx, problem.N, problem.P
         F, tau, jp = s["F"], s["tau"], s["kin"].points_dq
-        lever = s["kin"].points - s["r"][:, None]                   # (N, P, 3)
+        lever = s["kin"].points + problem.touch_offsets - s["r"][:, None]      # (N, P, 3)
         torque = np.cross(lever, F).sum(axis=1) + tau.sum(axis=1)
 
         def jacobian():
@@ -89,8 +99,12 @@ class ContactKinematics(ConstraintSet):
     """Where the contact points are (:mod:`wholebody.surfaces`): at a stance knot a point is
     placed on its surface, D_eq p(q) = d_eq and D_in p(q) >= d_in (a plane: n . p = n . o +
     radius; a bar: on its axis, within its length); between two consecutive stance knots on
-    the same surface it does not slide, T (p(q_k+1) - p(q_k)) = 0; at a swing knot it clears
-    the ground, n . p(q) - n . o - radius >= clearance (no row where the clearance is -inf)."""
+    the same surface it does not slide, T (p(q_k+1) - p(q_k)) = 0, or, a rolling sphere, the
+    point where it touches does not: T (p(q_k+1) - p(q_k) - o × θ) = 0, θ = log(R_k+1 R_kᵀ)
+    the turn of its body over the interval and o from its centre to where it touches (a
+    sphere of radius ρ on a plane with normal n: o = -ρ n, and the centre rolls by ρ θ × n);
+    at a swing knot it clears the ground, n . p(q) - n . o - radius >= clearance (no row where
+    the clearance is -inf)."""
 
     name = "contact kinematics"
     blocks = ("q",)
@@ -108,17 +122,98 @@ class ContactKinematics(ConstraintSet):
             if len(d_in_m):
                 rows.block("stance: within the bar", p @ d_in_m.T - d_in, jac(d_in_m), inequality=True)
         for surface, ks, js in problem.stance_groups(held=True):
+            step, jac = _held_step(problem.touch_offsets[ks, js], s["kin"], ks, js)
             t = surface.sliding()
-            rows.block("stance: no sliding", (pos[ks + 1, js] - pos[ks, js]) @ t.T,
-                       lambda t=t, ks=ks, js=js: [
-                           (ix["q"][ks + 1], np.einsum("ij,rjk->rik", t, jp[ks + 1, js])),
-                           (ix["q"][ks], -np.einsum("ij,rjk->rik", t, jp[ks, js]))])
+            rows.block("stance: no sliding", step @ t.T,
+                       lambda t=t, ks=ks, jac=jac: [(ix["q"][ks + 1], np.einsum("ij,rjk->rik", t, jac(1))),
+                                                    (ix["q"][ks], -np.einsum("ij,rjk->rik", t, jac(0)))])
         clear = problem.clearance.T                                  # (N, P)
         ks, js = np.nonzero(~problem.stance.T & np.isfinite(clear))
         ground = problem.ground
         rows.block("swing: clearance", ground.gap(pos[ks, js], problem.radius[js]) - clear[ks, js],
                    lambda: [(ix["q"][ks], np.einsum("j,rjk->rk", ground.normal, jp[ks, js])[:, None])],
                    inequality=True)
+
+
+class ContactBetweenKnots(ConstraintSet):
+    """A point in stance on the same surface at knots k and k+1, the interval its force acts
+    over, stays near that surface between them: |D_eq p(q_s) - d_eq| <= ``within`` [m] at the
+    configurations q_s = (1 - s) q_k + s q_k+1, s = i / (between + 1), i = 1..between (the
+    certificate's and the collision rows' configurations between knots). At the knots alone
+    the foot of a leg that turns over the interval leaves its surface in between (a LittleDog
+    foot by 2 to 7 mm, rising or sinking), and a force acts there with its point off the
+    surface. A band, not an equality: a point held at both knots and at three configurations
+    between, with the placement and no-slip rows at the knots, asks more of a leg of three
+    joints than it has (a plan with three stance feet and the body's turn given did not
+    converge: the violation stalled at 7e-6)."""
+
+    name = "contact between knots"
+    blocks = ("q",)
+
+    def __init__(self, between: int = 3, within: float = 5e-4):
+        if isinstance(between, bool) or int(between) != between or between < 1:
+            raise TranscriptionError(f"between must be an integer >= 1, got {between!r}")
+        if not (np.isfinite(within) and within > 0):
+            raise TranscriptionError(f"within must be a distance > 0 m, got {within!r}")
+        self.fractions = np.arange(1, int(between) + 1) / (int(between) + 1)
+        self.within = float(within)
+
+    def bounded_rows(self) -> dict[str, str]:
+        return {"force over an interval with its point off its surface":
+                f"within {1e3 * self.within:g} mm at {self.fractions.size} configurations between knots"}
+
+    def knots(self, problem) -> np.ndarray:
+        ks = np.concatenate([k for _, k, _ in problem.stance_groups(held=True)] or [np.zeros(0, int)])
+        return np.unique(np.r_[ks, ks + 1])
+
+    def add_rows(self, problem, rows, s):
+        groups = list(problem.stance_groups(held=True))
+        if not groups:
+            return
+        q, ix, frac = s["q"], problem.layout.idx, self.fractions
+        intervals = np.unique(np.concatenate([ks for _, ks, _ in groups]))
+        w = frac[None, :, None]
+        qs = ((1 - w) * q[intervals, None] + w * q[intervals + 1, None]).reshape(-1, q.shape[1])
+        want = s["kin"].points_dq is not None
+        kin = knot_kinematics.evaluate(problem.robot, qs, problem.points, derivatives=want)
+        m, nq = len(frac), q.shape[1]
+        pos = kin.points.reshape(len(intervals), m, problem.P, 3)
+        for surface, ks, js in groups:
+            d_eq_m, d_eq, _, _ = surface.placement(problem.radius[js])
+            i, e = np.searchsorted(intervals, ks), len(d_eq_m)
+            off = (np.einsum("ej,rsj->rse", d_eq_m, pos[i, :, js]) - d_eq[:, None, :]).reshape(len(ks), m * e)
+
+            def jac(i=i, js=js, ks=ks, d=d_eq_m, e=e):      # of off; the rows are within -+ off
+                jp = kin.points_dq.reshape(len(intervals), m, problem.P, 3, nq)[i, :, js]
+                dm = np.einsum("ej,rsjk->rsek", d, jp).reshape(len(ks), m * e, nq)
+                wm = np.repeat(frac, e)[None, :, None]
+                return [(ix["q"][ks], np.concatenate([-(1 - wm) * dm, (1 - wm) * dm], axis=1)),
+                        (ix["q"][ks + 1], np.concatenate([-wm * dm, wm * dm], axis=1))]
+
+            rows.block("stance: near the surface between knots", np.c_[self.within - off, self.within + off],
+                       jac, inequality=True)
+
+
+def _held_step(o, kin, ks, js):
+    """How far the held points (knots ks, points js) slide from knot k to k+1, (R, 3), and its
+    derivative with respect to q_k+1 (``jac(1)``) and to minus q_k (``jac(0)``), (R, 3, nq):
+    the centre's step, less o × θ for a rolling sphere (``o`` (R, 3) from its centre to where it
+    touches, zero for any other point; θ its body's turn over the interval, whose derivatives
+    are J_l(θ)⁻¹ W_k+1 and -J_l(-θ)⁻¹ W_k with W the body's angular-velocity Jacobian)."""
+    step = kin.points[ks + 1, js] - kin.points[ks, js]
+    rolling = bool(np.any(o))
+    if rolling:
+        turn = so3_logs(kin.rotations[ks + 1, js] @ kin.rotations[ks, js].transpose(0, 2, 1))
+        step = step - np.cross(o, turn)
+
+    def jac(end):
+        k, sign = (ks + 1, 1.0) if end else (ks, -1.0)
+        d = kin.points_dq[k, js]
+        if rolling:
+            d = d - skews(o) @ so3_left_jacobian_inverses(sign * turn) @ kin.turns_dq[k, js]
+        return d
+
+    return step, jac
 
 
 class Integration(ConstraintSet):
@@ -309,6 +404,17 @@ def _same_robot(constraint, robot) -> None:
     if constraint.robot is not robot:
         raise TranscriptionError(f"constraint {constraint.name!r} is for robot "
                                  f"{constraint.robot.name!r}, the trajectory is for {robot.name!r}")
+
+
+def bounded_rows(sets) -> dict[str, str]:
+    """{certificate row: how ``sets`` bound it in the solve, and by which set}
+    (:meth:`ConstraintSet.bounded_rows`): what a plan records (``Trajectory.bounded_rows``) and
+    its certificate names."""
+    out: dict[str, list[str]] = {}
+    for cset in sets:
+        for row, how in cset.bounded_rows().items():
+            out.setdefault(row, []).append(f"{how} ({cset.name})")
+    return {row: "; ".join(hows) for row, hows in out.items()}
 
 
 def distance_constraints(sets) -> list:

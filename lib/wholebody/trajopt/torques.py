@@ -28,6 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import dynamics
+from ..spatial import skew
 from ..verify import RESIDUAL_THRESHOLD
 from .errors import TranscriptionError
 from .sets import ConstraintSet
@@ -67,7 +68,8 @@ class InverseDynamicsRows(ConstraintSet):
         h = float(s["h"][k - 1, 0])
         vdot = (s["v"][k] - s["v"][k - 1]) / h
         points, grasp = contacts
-        wrench = _Wrenches(problem.robot, points, s["F"][k] * problem.mg, s["tau"][k] * problem.mg, grasp)
+        wrench = _Wrenches(problem.robot, points, s["F"][k] * problem.mg, s["tau"][k] * problem.mg, grasp,
+                           problem.touch_offsets[k])
         return wrench.inverse_dynamics(s["q"][k], s["v"][k], vdot), wrench, vdot, h
 
     def add_rows(self, problem, rows, s):
@@ -136,6 +138,9 @@ class JointTorqueLimits(InverseDynamicsRows):
         super().__init__(joints, 1.0 / (fraction * robot.effort_limits[joints]), pairs)
         self.fraction = float(fraction)
 
+    def bounded_rows(self) -> dict[str, str]:
+        return {"joint torque / effort limit": f"each within {self.fraction:g} of its limit"}
+
 
 class FloatingBaseResidual(InverseDynamicsRows):
     """The certificate's whole-body floating-base residual held within ``bound`` [m g] at knots
@@ -156,6 +161,11 @@ class FloatingBaseResidual(InverseDynamicsRows):
         super().__init__(np.arange(6), np.full(6, 1.0 / (bound * robot.mass * 9.81)), pairs)
         self.bound = float(bound)
 
+    def bounded_rows(self) -> dict[str, str]:
+        held = f"each entry within {self.bound:g} m g (a moment's in m g m)"
+        return {"inverse dynamics floating-base residual": held, "floating-base residual force": held,
+                "floating-base residual torque about the COM": held}
+
 
 def _contacts(problem):
     """(body and offset of each contact point, {point number: its torque block}) of a
@@ -166,14 +176,21 @@ def _contacts(problem):
 
 class _Wrenches:
     """The contact loads of one knot (:data:`wholebody.dynamics.Load`: world forces at their
-    points, world torques on their bodies), for DART's dynamics at any pose."""
+    points, world torques on their bodies), for DART's dynamics at any pose. A force whose point
+    of action is ``offsets`` (P, 3) [m, world] from its contact point (a rolling sphere's, where
+    it touches) is applied at the contact point with the torque o x f about it."""
 
-    def __init__(self, robot, points, forces, torques, grasp):
+    def __init__(self, robot, points, forces, torques, grasp, offsets):
         self.robot = robot
         self.order = sorted(grasp, key=grasp.get)       # the points with a torque, in block order
         self.points = points
-        self.loads = [(body, np.asarray(offset, float), forces[j], torques[grasp[j]] if j in grasp else None)
-                      for j, (body, offset) in enumerate(points)]
+        self.offsets = np.asarray(offsets, float)
+        self.loads = []
+        for j, (body, offset) in enumerate(points):
+            torque = torques[grasp[j]] if j in grasp else None
+            if np.any(self.offsets[j]):
+                torque = np.cross(self.offsets[j], forces[j]) + (0.0 if torque is None else torque)
+            self.loads.append((body, np.asarray(offset, float), forces[j], torque))
 
     def inverse_dynamics(self, q, v, vdot) -> np.ndarray:
         return dynamics.inverse_dynamics(self.robot, q, v, vdot, self.loads)
@@ -186,11 +203,13 @@ class _Wrenches:
         return dynamics.mass_matrix(self.robot, q)
 
     def jacobians(self, q) -> tuple[np.ndarray, np.ndarray]:
-        """(nv, 3P) J^T of each point's world force, and (nv, 3T) J_angular^T of each torque, in
+        """(nv, 3P) J^T of each point's world force (with J_angular^T [o]x where it acts at an
+        offset o), and (nv, 3T) J_angular^T of each torque, in
         the order of the transcription's torque points."""
         jacs = dynamics.world_jacobians(self.robot, q, self.points)
         nv = self.robot.nv
-        jf = np.hstack([j[3:].T for j in jacs]) if jacs else np.zeros((nv, 0))
+        jf = np.hstack([j[3:].T + j[:3].T @ skew(o) for j, o in zip(jacs, self.offsets, strict=True)]) \
+            if jacs else np.zeros((nv, 0))
         jt = np.hstack([jacs[j][:3].T for j in self.order]) if self.order else np.zeros((nv, 0))
         return jf, jt
 

@@ -41,7 +41,9 @@ sets of ``self.sets`` (:mod:`.sets`, each with its equation; :meth:`Transcriptio
 adds one and returns a handle that reads, removes or relaxes it):
 
 * kinematic coupling: com(q_k) = r_k and A(q_k) v_k = [k_k; m rd_k] (linear rows over m);
-* Euler: kd_k = sum_j (p_j(q_k) - r_k) x F_jk + sum_i tau_ik (units m g x m);
+* Euler: kd_k = sum_j (p_j(q_k) + o_jk - r_k) x F_jk + sum_i tau_ik (units m g x m), o_jk
+  from a point to where it touches its surface (a rolling sphere's radius down its plane's
+  normal, :data:`.contacts.SPHERE_CONTACTS`; zero for every other point);
 * integration between knots k and k+1, backward Euler for the configuration and for both
   momenta: q_{k+1} ⊖ q_k = h_k v_{k+1}, rd_{k+1} - rd_k = h_k rdd_{k+1},
   (k_{k+1} - k_k) / (m g) = h_k kd_{k+1}; the COM itself is not integrated (r = com(q)).
@@ -54,8 +56,9 @@ adds one and returns a handle that reads, removes or relaxes it):
   coupling only) for comparison;
 * contact kinematics: a stance point on its surface (a plane: n . p = n . o + radius; a bar: on
   its axis, within its length), not sliding between consecutive stance knots on the same
-  surface; a swing point clears the ground by ``clearance`` (one height for every swing knot,
-  or a (P, N) array per point and knot, -inf for none);
+  surface (with ``sphere_contact="rolling"``, the default, a sphere rolls there: the point
+  where it touches does not slide); a swing point clears the ground by ``clearance`` (one
+  height for every swing knot, or a (P, N) array per point and knot, -inf for none);
 * the :mod:`wholebody.constraints` constraints of :meth:`Transcription.add_constraint` at their
   knots, and collision between knots (:meth:`Transcription.add_interpolated_collision`).
 
@@ -123,9 +126,11 @@ from .schedule import ContactSchedule
 from .sets import (
     DEFAULT_SETS,
     ConstraintSet,
+    ContactBetweenKnots,
     InterpolatedCollision,
     KnotConstraintSet,
     SetHandle,
+    bounded_rows,
     distance_constraints,
 )
 
@@ -165,7 +170,8 @@ class Transcription:
                  mu: float = 1.0, clearance=0.01, terrain_height: float = 0.0, q_nominal=None,
                  Q=None, Qv=None, Q_comddot=None, Q_force: float = 0.0, scheme: str = "momentum",
                  friction: str = "cone", pyramid_edges: int = 8, torque_points=(), torque_limit=None,
-                 Q_joint_acc: float = 0.0, Q_base_acc: float = 0.0, contact_forces: str = "interval"):
+                 Q_joint_acc: float = 0.0, Q_base_acc: float = 0.0, contact_forces: str = "interval",
+                 sphere_contact: str = "rolling"):
         if scheme not in SCHEMES:
             raise TranscriptionError(f"unknown integration scheme {scheme!r}; schemes: {sorted(SCHEMES)}")
         self.scheme = scheme
@@ -176,11 +182,12 @@ class Transcription:
         self.scene = SceneInfo()        # set by the scene's builder, copied into its plans
         h_min, h_max, t_min, t_max = _time_bounds(n, h_bounds, total_time)
         c = self.contacts = Contacts(robot, n, schedule, mu, friction, pyramid_edges, terrain_height,
-                                     clearance, torque_points, torque_limit, contact_forces)
+                                     clearance, torque_points, torque_limit, contact_forces, sphere_contact)
         self.points, self.stance, self.P, self.radius = c.points, c.stance, c.P, c.radius
         self.surfaces, self.surface_index, self.unscheduled = c.surfaces, c.surface_index, c.unscheduled
         self.may_touch, self.clearance, self.torque_points = c.may_touch, c.clearance, c.torque_points
         self.friction, self.pyramid_edges, self.terrain = c.friction, c.pyramid_edges, c.terrain
+        self.sphere_contact, self.touch_offsets = c.sphere_contact, c.touch_offsets
         self.m = robot.mass
         self.mg = robot.mass * 9.81
         self.layout = _layout(robot, n, self.P, len(self.torque_points))
@@ -432,6 +439,11 @@ class Transcription:
         returns its handle."""
         return self.add_set(KnotConstraintSet.at_knots(constraint, knots, self.robot, self.N))
 
+    def add_contact_between_knots(self, between: int = 3, within: float = 5e-4) -> SetHandle:
+        """:class:`~.sets.ContactBetweenKnots` (points held ``within`` [m] of their surfaces
+        between knots); returns its handle."""
+        return self.add_set(ContactBetweenKnots(between, within))
+
     def add_interpolated_collision(self, constraint, intervals="all", per_interval: int = 7) -> SetHandle:
         """A :class:`~wholebody.constraints.MinDistance` at ``per_interval`` configurations
         between the knots of each interval k (0..N-2) of ``intervals`` (:class:`~.sets.
@@ -456,7 +468,8 @@ class Transcription:
                           {p.name: forces[:, j] for j, p in enumerate(self.points)},
                           {self.points[j].name: torques[:, i] for i, j in enumerate(self.torque_points)},
                           self.stance_table(), self.mu, self.terrain, surfaces=self.surface_table(),
-                          scene=self.scene, contact_sets=dict(self.robot.added_contact_sets))
+                          scene=self.scene, contact_sets=dict(self.robot.added_contact_sets),
+                          sphere_contact=self.sphere_contact, bounded_rows=bounded_rows(self.sets))
 
     def violation(self, x, nonlinear=None) -> dict[str, float]:
         """Largest violation of each constraint set at x, in the scaled units above
