@@ -151,7 +151,7 @@ def test_a_submission_past_its_time_limit_is_stopped_and_the_rest_not_run(releas
     asleep = "import time\ntime.sleep(600)\ndef system_com"
     in_a_cell = answered(released[item.name], item, {"system_com": ("def system_com", asleep)})
     nbformat.write(in_a_cell, tmp_path / "slow_cell.ipynb")
-    limit = 15
+    limit = 30      # the course set up and a kernel started within it on a loaded machine
     table = hw.grade(tmp_path, time_limit=limit)
     for student in ("slow_function", "slow_cell"):
         row = table.row(student)
@@ -161,7 +161,7 @@ def test_a_submission_past_its_time_limit_is_stopped_and_the_rest_not_run(releas
         assert "not run" in statuses, (student, statuses)
         assert any("time limit" in f for f in row.feedback), row.feedback
     assert table.row("slow_function").checks["q1_com"][0].status == "timeout"
-    assert "system_com: stopped at the submission's time limit of 15 s" in table.row("slow_cell").feedback
+    assert "system_com: stopped at the submission's time limit of 30 s" in table.row("slow_cell").feedback
     with pytest.raises(hw.HomeworkError, match="time limit must be a positive number"):
         hw.grade(tmp_path, time_limit=0)
     with pytest.raises(hw.HomeworkError, match="jobs must be at least 1"):

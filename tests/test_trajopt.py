@@ -802,7 +802,10 @@ def test_a_function_cost_solves_like_its_quadratic_form(littledog):
 
             tr.add_cost(FunctionCost("last height", lambda y: 50.0 * (y[i] - 0.2) ** 2, gradient))
         for method in ("scp", "ipopt"):
-            result = trajopt.solve(tr, x0, method=method, progress=False)
+            # SCP stops by default where a step changes its merit by less than 1e-4 of it, and
+            # the two forms then stopped 2.9e-4 apart in cost: here it solves to 1e-6
+            options = {"optimality": 1e-6} if method == "scp" else {}
+            result = trajopt.solve(tr, x0, method=method, progress=False, **options)
             assert result.success, (kind, method, result.message)
             plans[kind, method] = (result.x[i], result.cost)
     for method in ("scp", "ipopt"):
