@@ -59,25 +59,30 @@ def test_residual_rows_are_the_certificates_floating_base_residual(swing):
         handle.remove()
 
 
+def assert_columns_match_finite_differences(tr, handle, x, columns):
+    """The Jacobian columns ``columns`` of the set of ``handle`` at x against central finite
+    differences of its rows."""
+    c, r, cols, data, _ = tr.nonlinear(x)
+    mask = tr.row_owner == tr.sets.index(handle.set)
+    jac = sp.coo_matrix((data, (r, cols)), shape=(c.size, tr.n)).tocsr()[mask]
+    for col in columns:
+        e = np.zeros(tr.n)
+        e[col] = 1e-6
+        fd = (handle.rows(x + e) - handle.rows(x - e)) / 2e-6
+        np.testing.assert_allclose(jac[:, col].toarray().ravel(), fd, atol=1e-6 * max(1.0, np.abs(fd).max()))
+
+
 @pytest.mark.parametrize("make", [JointTorqueLimits, lambda robot: FloatingBaseResidual(robot, 0.2)],
                          ids=["joint torques", "floating-base residual"])
 def test_jacobian_matches_finite_differences(swing, make):
     tr, x = swing
     handle = tr.add_set(make(tr.robot))
     try:
-        c, r, cols, data, _ = tr.nonlinear(x)
-        mask = tr.row_owner == tr.sets.index(handle.set)
-        jac = sp.coo_matrix((data, (r, cols)), shape=(c.size, tr.n)).tocsr()[mask]
         L, rng = tr.layout, np.random.default_rng(1)
         picks = np.r_[rng.choice(L.idx["q"][4].ravel(), 8), rng.choice(L.idx["v"][4:6].ravel(), 8),
                       L.idx["h"][3:5].ravel(), rng.choice(L.idx["F"][2:4].ravel(), 4),
                       rng.choice(L.idx["tau"][2:4].ravel(), 4)]
-        for col in picks:
-            e = np.zeros(tr.n)
-            e[col] = 1e-6
-            fd = (handle.rows(x + e) - handle.rows(x - e)) / 2e-6
-            np.testing.assert_allclose(jac[:, col].toarray().ravel(), fd,
-                                       atol=1e-6 * max(1.0, np.abs(fd).max()))
+        assert_columns_match_finite_differences(tr, handle, x, picks)
     finally:
         handle.remove()
 
@@ -126,14 +131,6 @@ def test_rolling_spheres_push_where_they_touch(littledog):
         knots = knot_inverse_dynamics(tr.robot, tr.trajectory(x))
         residual = np.array([res.base_residual for _, res in knots]) / (0.2 * tr.robot.mass * 9.81)
         np.testing.assert_allclose(rows[:, 1], 1 + residual, atol=1e-9)
-        c, r, cols, data, _ = tr.nonlinear(x)
-        mask = tr.row_owner == tr.sets.index(handle.set)
-        jac = sp.coo_matrix((data, (r, cols)), shape=(c.size, tr.n)).tocsr()[mask]
-        for col in L.idx["F"][10][free[10]]:
-            e = np.zeros(tr.n)
-            e[col] = 1e-6
-            fd = (handle.rows(x + e) - handle.rows(x - e)) / 2e-6
-            np.testing.assert_allclose(jac[:, col].toarray().ravel(), fd,
-                                       atol=1e-6 * max(1.0, np.abs(fd).max()))
+        assert_columns_match_finite_differences(tr, handle, x, L.idx["F"][10][free[10]])
     finally:
         handle.remove()
