@@ -255,6 +255,44 @@ def _profile(data: dict) -> list[str]:
     return lines + [""]
 
 
+def _at_trust_radius(history: list[dict], start: float = 0.2) -> int:
+    """How many accepted steps reached the trust radius they were taken with (the radius
+    before the iteration's update; ``start`` SCP's initial radius)."""
+    before = [start] + [h["trust_radius"] for h in history[:-1]]
+    return sum(h["accepted"] and h["step"] >= 0.99 * r for h, r in zip(history, before, strict=True))
+
+
+def _convergence(data: dict) -> list[str]:
+    rows = data["rows"]
+    lines = ["## How SCP converges", "",
+             "The LittleDog running trot and the Atlas running half stride planned by SCP from their "
+             "guesses (`python benchmarks/convergence.py --save`, which draws `docs/convergence.png`: the "
+             "violation, the trial step and the trust radius against iteration): the accepted steps, those "
+             "accepted only after a second-order correction, those that reached the trust radius, the first "
+             "accepted iteration with its largest violation below 1e-3 and 1e-6, and the local rate: the "
+             "factor by which the largest violation falls per iteration once below 1e-3 (fitted on its "
+             "logarithm; near 1, linear convergence).", "",
+             "![violation and step against iteration](convergence.png)", ""]
+    lines += _measured_on(rows)
+    lines += ["| scene | iterations | accepted | corrected | at the trust radius | below 1e-3 at | "
+              "below 1e-6 at | local rate |", "|" + "---|" * 8]
+    lines += [f"| {r['scene']} | {r['iterations']} | {r['accepted']} | {r['corrected']} | "
+              f"{_at_trust_radius(r['history'])} | {_number(r['first_below_1e-3'])} | "
+              f"{_number(r['first_below_1e-6'])} | {_number(r['local_rate'])} |" for r in rows]
+    lines += ["", "The curvature the linear model misses: at the iterate halfway through each solve, one "
+              "subproblem step d as SCP takes it, and the l1 norm of the second-order remainder "
+              "c(x + d) - c(x) - J d of the rows, by row group (the five largest, as shares of the whole).",
+              "",
+              "| scene | iteration | remainder (l1) | " + " | ".join(f"{i}." for i in range(1, 6)) + " |",
+              "|" + "---|" * 8]
+    for r in rows:
+        total = sum(r["remainder"].values())
+        largest = sorted(r["remainder"].items(), key=lambda item: -item[1])[:5]
+        top = [f"{g} {100 * v / total:.0f} %" for g, v in largest]
+        lines.append(f"| {r['scene']} | {r['checkpoint']} | {total:.2e} | " + " | ".join(top) + " |")
+    return lines + [""]
+
+
 def _compare(data: dict) -> list[str]:
     lines = ["## This tree against an earlier revision", "",
              f"Each scene planned by `wholebody plan` in this tree and in {data['revision']} (a git "
@@ -305,7 +343,8 @@ def _subproblems(data: dict) -> list[str]:
 
 SECTIONS = {"scenes": _scenes, "notebooks": _notebooks, "commands": _commands, "reproduce": _reproduce,
             "physics": _physics, "contact_forces": _contact_forces, "grading": _grading,
-            "profile": _profile, "subproblems": _subproblems, "compare": _compare}
+            "profile": _profile, "convergence": _convergence, "subproblems": _subproblems,
+            "compare": _compare}
 
 
 def render(results: dict) -> str:

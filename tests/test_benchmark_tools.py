@@ -1,5 +1,6 @@
-"""The measuring tools of benchmarks/: the profile's exclusive timers and the subproblem
-benchmark's polyhedral cones and bounds, on problems small enough to know the answer."""
+"""The measuring tools of benchmarks/: the profile's exclusive timers, the subproblem
+benchmark's polyhedral cones and bounds, and the convergence benchmark's rate, steps at the
+trust radius and second-order remainders, on problems small enough to know the answer."""
 
 import importlib.util
 import sys
@@ -25,6 +26,7 @@ def _load(name: str):
 
 
 profiling, subproblems = _load("profile"), _load("subproblems")
+convergence, report = _load("convergence"), _load("report")
 
 
 def test_a_timed_call_inside_another_is_taken_out_of_the_outer_one():
@@ -92,3 +94,42 @@ def test_the_trust_box_and_the_slacks_signs_become_bounds():
     assert g.toarray().tolist() == [[1.0, -1.0, -1.0]] and h.tolist() == [5.0]
     assert lower.tolist() == [-1.0, -4.0, 0.0]
     assert upper.tolist() == [2.0, 3.0, np.inf]
+
+
+def test_the_local_rate_is_the_violation_s_factor_per_iteration_below_1e_3():
+    """The violation halves at every accepted step and every third step is rejected: per
+    iteration it falls by 0.5 ** (2 / 3), which the rate fits from where it is below 1e-3."""
+    history, violation = [], 1.0
+    for it in range(1, 40):
+        accepted = it % 3 != 0
+        violation *= 0.5 if accepted else 1.0
+        history.append({"iteration": it, "violation": violation, "accepted": accepted})
+    assert convergence.local_rate(history) == pytest.approx(0.5 ** (2 / 3), rel=0.02)
+    assert convergence.local_rate(history[:10]) is None         # never below 1e-3
+
+
+def test_a_step_at_the_trust_radius_is_one_that_reached_the_radius_it_was_taken_with():
+    history = [{"step": 0.2, "trust_radius": 0.21, "accepted": True},       # reached SCP's first 0.2
+               {"step": 0.1, "trust_radius": 0.21, "accepted": True},       # inside 0.21
+               {"step": 0.21, "trust_radius": 0.189, "accepted": False},    # rejected
+               {"step": 0.189, "trust_radius": 0.2, "accepted": True}]
+    assert report._at_trust_radius(history) == 2
+
+
+def test_the_remainder_of_a_bilinear_row_is_the_product_of_its_steps():
+    """rd_k+1 - rd_k - h rdd_k+1 and (k_k+1 - k_k) / m g - h k'_k+1 are bilinear: their
+    second-order remainder along a step d is -dh dr̈ and -dh dk', exactly."""
+    from wholebody.scenarios import littledog_gaits
+    from wholebody.trajopt.scp import SCP
+
+    tr, x0 = littledog_gaits.build("walking_trot")
+    x = SCP(tr, x0).project(x0)                 # SCP's start: the linear rows and bounds hold
+    d = convergence.scp_step(tr, x, 0.05, 10.0)
+    remainder = convergence.remainder_by_group(tr, x, d)
+    ix = tr.layout.idx
+    dh = d[ix["h"]]
+    assert np.abs(dh).max() > 1e-4            # the step moves the time steps
+    for group, rate in (("integration rd", "rdd"), ("integration k", "kd")):
+        expected = np.abs(dh * d[ix[rate]][1:]).sum()
+        assert expected > 1e-9 and remainder[group] == pytest.approx(expected, rel=1e-6), group
+    assert remainder["integration q"] > 0 and sum(remainder.values()) > remainder["integration rd"]

@@ -70,18 +70,18 @@ def test_numpy_loaded_first_with_other_kernels_warns_once():
     assert "KernelWarning" not in quiet.stderr
 
 
-def test_the_bound_plans_the_same_under_two_kernel_choices(tmp_path):
-    """The most sensitive gait, planned by `wholebody plan` in processes started with two
-    different kernel choices (under which, unpinned, it takes other iterations to another
-    optimum): the same plan, to the last bit, and each file says its kernels were pinned."""
+def test_the_running_trot_plans_the_same_under_two_kernel_choices(tmp_path):
+    """A gait with flight, planned by `wholebody plan` in processes started with two different
+    kernel choices (under which, unpinned, it takes other iterations to another optimum): the
+    same plan, to the last bit, and each file says its kernels were pinned."""
     from wholebody.trajectory import Trajectory
 
     plans = {}
     for name, extra in OTHER_KERNELS.items():
         out = tmp_path / f"{name}.npz"
-        done = subprocess.run([sys.executable, "-m", "wholebody.cli", "plan", "littledog", "--gait", "bound",
-                               "--out", str(out)], env=_environment(extra), capture_output=True, text=True,
-                              timeout=600)
+        command = [sys.executable, "-m", "wholebody.cli", "plan", "littledog", "--gait", "running_trot",
+                   "--out", str(out)]
+        done = subprocess.run(command, env=_environment(extra), capture_output=True, text=True, timeout=600)
         assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
         plans[name] = Trajectory.load(out)
         assert plans[name].provenance["kernels"].startswith("pinned"), plans[name].provenance

@@ -15,9 +15,10 @@ class TrajOptResult:
     success with "iteration limit reached" is a feasible plan that may not be optimal), the
     solution, iterations, wall time, cost (and per term), the violation per constraint set, a
     message, and the iteration history (per iteration: cost and largest violation, and the
-    solver's own measures: SCP's trust radius, acceptance, second-order correction and
-    penalty; IPOPT's dual infeasibility, barrier parameter and step length). ``interrupted``:
-    stopped by Ctrl-C (or a kernel interrupt), x is then the last accepted iterate."""
+    solver's own measures: SCP's trust radius, its trial step (``step``: the largest |dx| over
+    the variable's trust scale), acceptance, second-order correction and penalty; IPOPT's dual
+    infeasibility, barrier parameter and step length). ``interrupted``: stopped by Ctrl-C (or
+    a kernel interrupt), x is then the last accepted iterate."""
 
     success: bool
     x: np.ndarray

@@ -274,9 +274,11 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
         merit0 = scp.cost(x) + weight * viol0
         trial = _trial_step(scp, x, nl, jac, radius * scale, weight, merit0, second_order)
         accepted = corrected = False
+        step = 0.0
         if trial is not None:
             x_new, nl_new, actual, ratio, predicted, lin_viol, inside, corrected = trial
             accepted = predicted > 1e-15 and ratio > 0.1
+            step = float(np.max(np.abs(x_new - x) / scale))
             if accepted:
                 x, nl = x_new, nl_new
                 jac = scp.jacobian(nl)
@@ -294,7 +296,7 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
         else:
             radius *= 0.5
         history.append({"iteration": it, "cost": problem.cost(x), "violation": worst, "trust_radius": radius,
-                        "accepted": accepted, "corrected": corrected, "penalty": weight,
+                        "step": step, "accepted": accepted, "corrected": corrected, "penalty": weight,
                         "l1_violation": viol0, "restarted": False})
         converged = worst <= tolerance and accepted and abs(actual) <= optimality * (1 + abs(merit0))
         stop = "converged" if converged else _stop_reason(history[since:], radius)
