@@ -1,11 +1,14 @@
 """Test-session set-up shared by tests/ and the notebooks run under nbval.
 
 Figures written while testing go to a temporary folder, so a test run leaves figures/
-as committed (``./run figures`` is what regenerates figures/).
+as committed (``./run figures`` is what regenerates figures/). At the end, the plans the
+notebooks wrote there are compared with the committed ones: a plan that moved is a figure
+that does not reproduce, and the run fails, naming it.
 """
 
 import os
 import tempfile
+from pathlib import Path
 
 import pytest
 
@@ -40,3 +43,34 @@ def pytest_collection_modifyitems(config, items):
     rank = {path: i for i, path in enumerate(LONGEST_FIRST)}
     root = config.rootpath
     items.sort(key=lambda item: rank.get(item.path.relative_to(root).as_posix(), len(rank)))
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_sessionfinish(session, exitstatus):
+    """The plans (figures/*.npz) that the notebooks wrote under the tests against the committed
+    ones (:func:`wholebody.figures.compare_output`, within PLAN_DIFFERENCE); any that moved fail
+    the run (on the controller, once every worker is done, and only a run that passed)."""
+    if hasattr(session.config, "workerinput") or exitstatus != 0:
+        return
+    from wholebody import figures, paths
+
+    written = Path(os.environ["WHOLEBODY_FIGURES_DIR"])
+    moved = [(nb.name, difference) for nb in figures.NOTEBOOKS for name in nb.outputs
+             if name.endswith(".npz") and (written / name).is_file()
+             and not (difference := figures.compare_output(written / name,
+                                                          paths.committed_figures_dir() / name)).same]
+    session.config.stash[MOVED] = moved
+    if moved:
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED
+
+
+MOVED = pytest.StashKey[list]()
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    moved = config.stash.get(MOVED, [])
+    if moved:
+        terminalreporter.section("committed plans that the notebooks did not reproduce", red=True)
+        for name, difference in moved:
+            terminalreporter.write_line(f"figures/{difference.name}: {difference.detail}; "
+                                        f"`./run figures --only {name}` regenerates it")

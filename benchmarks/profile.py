@@ -30,21 +30,28 @@ from collections import defaultdict
 
 from machine import RESULTS, save, where
 
+KINDS = ("solve", "update", "collision", "rows", "rest")     # what each part is, for the page's shares
+
 
 class Timers:
-    """Exclusive wall time per bucket: a timed call inside another is taken out of the outer one."""
+    """Exclusive wall time per bucket: a timed call inside another is taken out of the outer one.
+    Each bucket has a kind (one of KINDS), ``kinds``."""
 
     def __init__(self):
         self.seconds, self.calls, self._stack = defaultdict(float), defaultdict(int), []
+        self.kinds: dict[str, str] = {}
 
-    def wrap(self, owner, attribute: str, bucket):
-        """Time ``owner.attribute`` (a function or method) into ``bucket`` (a name, or a function
-        of the call's arguments giving one)."""
+    def wrap(self, owner, attribute: str, bucket, kind="rest"):
+        """Time ``owner.attribute`` (a function or method) into ``bucket`` of ``kind`` (each a
+        name, or a function of the call's arguments giving one)."""
+        if not callable(kind) and kind not in KINDS:
+            raise ValueError(f"unknown kind {kind!r}; kinds: {', '.join(KINDS)}")
         original = getattr(owner, attribute)
         timers = self
 
         def timed(*args, **kwargs):
             name = bucket(*args) if callable(bucket) else bucket
+            timers.kinds[name] = kind(*args) if callable(kind) else kind
             timers._stack.append(0.0)
             start = time.perf_counter()
             try:
@@ -59,10 +66,13 @@ class Timers:
         setattr(owner, attribute, timed)
 
 
-def _set_bucket(cset, *args) -> str:
+def _set_kind(cset, *args) -> str:
     label = f"{type(cset).__name__} {cset.name}".lower()
-    kind = "collision" if "collision" in label or "distance" in label else "rows"
-    return f"{kind}: {cset.name}"
+    return "collision" if "collision" in label or "distance" in label else "rows"
+
+
+def _set_bucket(cset, *args) -> str:
+    return f"{_set_kind(cset)}: {cset.name}"
 
 
 class _Solver:
@@ -83,16 +93,16 @@ def instrument(timers: Timers) -> None:
     from wholebody.trajopt import scp, sets, subproblem, transcription
 
     T = transcription.Transcription
-    timers.wrap(T, "state", "knot kinematics")
-    timers.wrap(T, "nonlinear", "rows: assembly")
-    timers.wrap(T, "violation", "violation")
-    timers.wrap(scp.SCP, "jacobian", "Jacobian on its pattern")
+    timers.wrap(T, "state", "knot kinematics", "rows")
+    timers.wrap(T, "nonlinear", "rows: assembly", "rows")
+    timers.wrap(T, "violation", "violation", "rows")
+    timers.wrap(scp.SCP, "jacobian", "Jacobian on its pattern", "rows")
     timers.wrap(scp.SCP, "project", "projection of the guess")
-    timers.wrap(subproblem.ClarabelSubproblem, "step", "subproblem: update")
+    timers.wrap(subproblem.ClarabelSubproblem, "step", "subproblem: update", "update")
     for cls in _set_classes(sets):
         if "add_rows" in vars(cls):
-            timers.wrap(cls, "add_rows", _set_bucket)
-    timers.wrap(_Solver, "solve", "subproblem: Clarabel solve")
+            timers.wrap(cls, "add_rows", _set_bucket, _set_kind)
+    timers.wrap(_Solver, "solve", "subproblem: Clarabel solve", "solve")
     real = subproblem.clarabel.DefaultSolver
     subproblem.clarabel = _ClarabelModule(subproblem.clarabel, lambda *a: _Solver(real(*a)))
 
@@ -137,8 +147,8 @@ def profile(robot: str, name: str) -> dict:
     return {"robot": robot, "scene": name, "wall_s": wall, "iterations": int(planned.iterations),
             "solve_s": float(planned.time_s), "accepted": sum(bool(e["accepted"]) for e in history),
             "corrected": sum(bool(e["accepted"] and e["corrected"]) for e in history),
-            "parts": [{"part": k, "seconds": v, "share": v / wall, "calls": timers.calls[k]}
-                      for k, v in parts],
+            "parts": [{"part": k, "kind": timers.kinds[k], "seconds": v, "share": v / wall,
+                       "calls": timers.calls[k]} for k, v in parts],
             "peak_memory_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, "machine": where()}
 
 

@@ -214,18 +214,8 @@ def _grading(data: dict) -> list[str]:
 
 
 def _profile_share(parts: list[dict], kind: str) -> float:
-    """The share of a plan's wall time spent in one kind of part (:func:`_profile`)."""
-    def kind_of(name: str) -> str:
-        if name.startswith("subproblem: Clarabel"):
-            return "solve"
-        if name.startswith("subproblem:"):
-            return "update"
-        if name.startswith("collision:"):
-            return "collision"
-        if name.startswith("rows:") or name in ("knot kinematics", "Jacobian on its pattern", "violation"):
-            return "rows"
-        return "rest"
-    return sum(p["share"] for p in parts if kind_of(p["part"]) == kind)
+    """The share of a plan's wall time spent in the parts of one kind (profile.py's KINDS)."""
+    return sum(p["share"] for p in parts if p["kind"] == kind)
 
 
 def _profile(data: dict) -> list[str]:
@@ -245,7 +235,7 @@ def _profile(data: dict) -> list[str]:
               "per subproblem [s] | solve | update | collision | other rows | rest | peak memory [MB] |",
               "|" + "---|" * 14]
     for r in rows:
-        solve = next((p for p in r["parts"] if p["part"] == "subproblem: Clarabel solve"), None)
+        solve = next((p for p in r["parts"] if p["kind"] == "solve"), None)
         calls, per = (solve["calls"], solve["seconds"] / solve["calls"]) if solve else (0, None)
         shares = " | ".join(f"{100 * _profile_share(r['parts'], k):.0f} %"
                             for k in ("solve", "update", "collision", "rows", "rest"))

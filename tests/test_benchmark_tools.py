@@ -39,11 +39,14 @@ def test_a_timed_call_inside_another_is_taken_out_of_the_outer_one():
             self.inner()
 
     timers = profiling.Timers()
-    timers.wrap(Work, "inner", "inner")
+    timers.wrap(Work, "inner", "inner", "solve")
     timers.wrap(Work, "outer", lambda self: "outer")
     Work().outer()
     Work().inner()
     assert timers.calls == {"outer": 1, "inner": 2}
+    assert timers.kinds == {"outer": "rest", "inner": "solve"}
+    with pytest.raises(ValueError, match="unknown kind 'solver'; kinds: solve, update"):
+        timers.wrap(Work, "inner", "inner", "solver")
     assert 0.10 <= timers.seconds["inner"] < 0.2
     assert 0.02 <= timers.seconds["outer"] < 0.045      # without the 0.05 s of the inner call
 

@@ -32,7 +32,7 @@ of the model:
 The hop as the paper states it converges; its whole-body floating-base residual (how far the
 plan is from rigid-body dynamics under its own contact forces) is then 0.17 to 0.29 m g, and
 :func:`plan` re-solves it with that residual held within RESIDUAL_BOUND at the knots that
-need it. Its plan asks the wrists for about 20 times their limit. Re-solved within the
+need it. Its plan asks the wrists for many times their limit. Re-solved within the
 joint-torque limits it converged after five rounds, holding the torques only by leaning on the
 gap between the centroidal model and rigid-body dynamics (a floating-base residual of 2.95 m
 g); with the residual held as well, SCP stalled (3e-3 off after 142 iterations). So
