@@ -45,6 +45,9 @@ def pytest_collection_modifyitems(config, items):
     items.sort(key=lambda item: rank.get(item.path.relative_to(root).as_posix(), len(rank)))
 
 
+MOVED = pytest.StashKey[list]()     # (notebook, Difference) of each committed plan not reproduced
+
+
 @pytest.hookimpl(tryfirst=True)
 def pytest_sessionfinish(session, exitstatus):
     """The plans (figures/*.npz) that the notebooks wrote under the tests against the committed
@@ -62,9 +65,6 @@ def pytest_sessionfinish(session, exitstatus):
     session.config.stash[MOVED] = moved
     if moved:
         session.exitstatus = pytest.ExitCode.TESTS_FAILED
-
-
-MOVED = pytest.StashKey[list]()
 
 
 def pytest_terminal_summary(terminalreporter, exitstatus, config):

@@ -23,12 +23,12 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import scipy.sparse as sp
 from machine import save, where
 
 from wholebody import trajopt
 from wholebody.scenarios import atlas_running, littledog_gaits
 from wholebody.trajopt import scp as S
+from wholebody.trajopt.sparsity import FixedPattern
 
 ROOT = Path(__file__).resolve().parents[1]
 PLOT = ROOT / "docs" / "convergence.png"
@@ -62,7 +62,7 @@ def scp_step(tr, x, radius: float, weight: float) -> np.ndarray:
 def remainder_by_group(tr, x, d) -> dict[str, float]:
     """{row group: l1 of the second-order remainder c(x + d) - c(x) - J d of its rows}."""
     nl = tr.nonlinear(x)
-    jac = sp.csr_matrix((nl[3], (nl[1], nl[2])), shape=(nl[0].size, x.size))
+    jac = FixedPattern(nl[1], nl[2], (nl[0].size, x.size)).csr(nl[3])
     remainder = np.abs(tr.nonlinear(x + d, jacobian=False)[0] - nl[0] - jac @ d)
     groups = np.asarray(tr.row_sets)
     return {str(g): float(remainder[groups == g].sum()) for g in dict.fromkeys(groups)}
@@ -73,20 +73,20 @@ def one(name: str) -> dict:
     result = trajopt.solve(tr, x0, method="scp", progress=False)
     history = result.history
     half = max(1, len(history) // 2)
-    tr_half, x0_half = SCENES[name]()
-    stopped = trajopt.solve(tr_half, x0_half, method="scp", progress=False, max_iterations=half)
+    stopped = trajopt.solve(tr, x0, method="scp", progress=False, max_iterations=half)
     at = stopped.history[-1]
-    d = scp_step(tr_half, stopped.x, at["trust_radius"], at["penalty"])
-    remainder = remainder_by_group(tr_half, stopped.x, d)
+    d = scp_step(tr, stopped.x, at["trust_radius"], at["penalty"])
+    remainder = remainder_by_group(tr, stopped.x, d)
     accepted = [h for h in history if h["accepted"]]
     first = {level: next((h["iteration"] for h in accepted if h["violation"] < level), None)
              for level in (1e-3, 1e-6)}
     row = {"scene": name, "status": result.status(), "iterations": len(history),
            "accepted": len(accepted), "corrected": sum(h["corrected"] for h in accepted),
+           "at_trust_radius": sum(not h["inside"] for h in accepted),
            "first_below_1e-3": first[1e-3], "first_below_1e-6": first[1e-6],
            "local_rate": local_rate(history), "checkpoint": half, "remainder": remainder,
            "history": [{"iteration": int(h["iteration"]), "accepted": bool(h["accepted"]),
-                        "corrected": bool(h["corrected"]),
+                        "corrected": bool(h["corrected"]), "inside": bool(h["inside"]),
                         **{k: float(h[k]) for k in ("violation", "l1_violation", "step", "trust_radius")}}
                        for h in history],
            "machine": where()}

@@ -245,13 +245,6 @@ def _profile(data: dict) -> list[str]:
     return lines + [""]
 
 
-def _at_trust_radius(history: list[dict], start: float = 0.2) -> int:
-    """How many accepted steps reached the trust radius they were taken with (the radius
-    before the iteration's update; ``start`` SCP's initial radius)."""
-    before = [start] + [h["trust_radius"] for h in history[:-1]]
-    return sum(h["accepted"] and h["step"] >= 0.99 * r for h, r in zip(history, before, strict=True))
-
-
 def _convergence(data: dict) -> list[str]:
     rows = data["rows"]
     lines = ["## How SCP converges", "",
@@ -267,7 +260,7 @@ def _convergence(data: dict) -> list[str]:
     lines += ["| scene | iterations | accepted | corrected | at the trust radius | below 1e-3 at | "
               "below 1e-6 at | local rate |", "|" + "---|" * 8]
     lines += [f"| {r['scene']} | {r['iterations']} | {r['accepted']} | {r['corrected']} | "
-              f"{_at_trust_radius(r['history'])} | {_number(r['first_below_1e-3'])} | "
+              f"{r['at_trust_radius']} | {_number(r['first_below_1e-3'])} | "
               f"{_number(r['first_below_1e-6'])} | {_number(r['local_rate'])} |" for r in rows]
     lines += ["", "The curvature the linear model misses: at the iterate halfway through each solve, one "
               "subproblem step d as SCP takes it, and the l1 norm of the second-order remainder "

@@ -1,6 +1,6 @@
 """The measuring tools of benchmarks/: the profile's exclusive timers, the subproblem
-benchmark's polyhedral cones and bounds, and the convergence benchmark's rate, steps at the
-trust radius and second-order remainders, on problems small enough to know the answer."""
+benchmark's polyhedral cones and bounds, and the convergence benchmark's rate and
+second-order remainders, on problems small enough to know the answer."""
 
 import importlib.util
 import sys
@@ -26,7 +26,7 @@ def _load(name: str):
 
 
 profiling, subproblems = _load("profile"), _load("subproblems")
-convergence, report = _load("convergence"), _load("report")
+convergence = _load("convergence")
 
 
 def test_a_timed_call_inside_another_is_taken_out_of_the_outer_one():
@@ -109,14 +109,6 @@ def test_the_local_rate_is_the_violation_s_factor_per_iteration_below_1e_3():
         history.append({"iteration": it, "violation": violation, "accepted": accepted})
     assert convergence.local_rate(history) == pytest.approx(0.5 ** (2 / 3), rel=0.02)
     assert convergence.local_rate(history[:10]) is None         # never below 1e-3
-
-
-def test_a_step_at_the_trust_radius_is_one_that_reached_the_radius_it_was_taken_with():
-    history = [{"step": 0.2, "trust_radius": 0.21, "accepted": True},       # reached SCP's first 0.2
-               {"step": 0.1, "trust_radius": 0.21, "accepted": True},       # inside 0.21
-               {"step": 0.21, "trust_radius": 0.189, "accepted": False},    # rejected
-               {"step": 0.189, "trust_radius": 0.2, "accepted": True}]
-    assert report._at_trust_radius(history) == 2
 
 
 def test_the_remainder_of_a_bilinear_row_is_the_product_of_its_steps():

@@ -16,7 +16,8 @@ class TrajOptResult:
     solution, iterations, wall time, cost (and per term), the violation per constraint set, a
     message, and the iteration history (per iteration: cost and largest violation, and the
     solver's own measures: SCP's trust radius, its trial step (``step``: the largest |dx| over
-    the variable's trust scale), acceptance, second-order correction and penalty; IPOPT's dual
+    the variable's trust scale; ``inside``: the subproblem's step stopped short of the trust
+    region), acceptance, second-order correction and penalty; IPOPT's dual
     infeasibility, barrier parameter and step length). ``interrupted``: stopped by Ctrl-C (or
     a kernel interrupt), x is then the last accepted iterate."""
 

@@ -273,7 +273,7 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
         viol0 = scp.l1_violation(nl[0])
         merit0 = scp.cost(x) + weight * viol0
         trial = _trial_step(scp, x, nl, jac, radius * scale, weight, merit0, second_order)
-        accepted = corrected = False
+        accepted = corrected = inside = False
         step = 0.0
         if trial is not None:
             x_new, nl_new, actual, ratio, predicted, lin_viol, inside, corrected = trial
@@ -296,7 +296,8 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
         else:
             radius *= 0.5
         history.append({"iteration": it, "cost": problem.cost(x), "violation": worst, "trust_radius": radius,
-                        "step": step, "accepted": accepted, "corrected": corrected, "penalty": weight,
+                        "step": step, "inside": inside, "accepted": accepted, "corrected": corrected,
+                        "penalty": weight,
                         "l1_violation": viol0, "restarted": False})
         converged = worst <= tolerance and accepted and abs(actual) <= optimality * (1 + abs(merit0))
         stop = "converged" if converged else _stop_reason(history[since:], radius)
