@@ -250,25 +250,32 @@ def _convergence(data: dict) -> list[str]:
     lines = ["## How SCP converges", "",
              "The LittleDog running trot and the Atlas running half stride planned by SCP from their "
              "guesses (`python benchmarks/convergence.py --save`, which draws `docs/convergence.png`: the "
-             "violation, the trial step and the trust radius against iteration): the accepted steps, those "
-             "accepted only after a second-order correction, those that reached the trust radius, the first "
-             "accepted iteration with its largest violation below 1e-3 and 1e-6, and the local rate: the "
-             "factor by which the largest violation falls per iteration once below 1e-3 (fitted on its "
+             "violation, the trial step and the trust radius against iteration), twice: with the rows "
+             "linearized (the default) and with the constraints' curvature in the subproblem "
+             "(`curvature=True`: the positive part of the momentum coupling's second derivatives, with the "
+             "previous subproblem's multipliers), one after the other in one process. The accepted steps, "
+             "those accepted only after a second-order correction, those that reached the trust radius, the "
+             "first accepted iteration with its largest violation below 1e-3 and 1e-6, and the local rate: "
+             "the factor by which the largest violation falls per iteration once below 1e-3 (fitted on its "
              "logarithm; near 1, linear convergence).", "",
              "![violation and step against iteration](convergence.png)", ""]
     lines += _measured_on(rows)
-    lines += ["| scene | iterations | accepted | corrected | at the trust radius | below 1e-3 at | "
-              "below 1e-6 at | local rate |", "|" + "---|" * 8]
-    lines += [f"| {r['scene']} | {r['iterations']} | {r['accepted']} | {r['corrected']} | "
+    lines += ["| scene | model | iterations | wall [s] | cost | accepted | corrected | at the trust radius | "
+              "below 1e-3 at | below 1e-6 at | local rate |", "|" + "---|" * 11]
+    lines += [f"| {r['scene']} | {r.get('model', 'linear')} | {r['iterations']} | "
+              f"{_number(r.get('wall_s'))} | {_number(r.get('cost'), 7)} | {r['accepted']} | {r['corrected']} | "
               f"{r['at_trust_radius']} | {_number(r['first_below_1e-3'])} | "
               f"{_number(r['first_below_1e-6'])} | {_number(r['local_rate'])} |" for r in rows]
-    lines += ["", "The curvature the linear model misses: at the iterate halfway through each solve, one "
-              "subproblem step d as SCP takes it, and the l1 norm of the second-order remainder "
-              "c(x + d) - c(x) - J d of the rows, by row group (the five largest, as shares of the whole).",
+    lines += ["", "The curvature the linear model misses: at the iterate halfway through each solve with the "
+              "rows linearized, one subproblem step d as SCP takes it, and the l1 norm of the second-order "
+              "remainder c(x + d) - c(x) - J d of the rows, by row group (the five largest, as shares of the "
+              "whole).",
               "",
               "| scene | iteration | remainder (l1) | " + " | ".join(f"{i}." for i in range(1, 6)) + " |",
               "|" + "---|" * 8]
     for r in rows:
+        if r.get("remainder") is None:
+            continue
         total = sum(r["remainder"].values())
         largest = sorted(r["remainder"].items(), key=lambda item: -item[1])[:5]
         top = [f"{g} {100 * v / total:.0f} %" for g, v in largest]

@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 from wholebody import sweep
+from wholebody.sweep.record import EVENT_TOPIC
 from wholebody.trajectory import Trajectory
 
 distributed = pytest.importorskip("distributed")
@@ -114,13 +115,17 @@ def test_worker_killed_mid_task_is_retried(tmp_path):
 
         thread = threading.Thread(target=sweeping)
         thread.start()
-        deadline = time.time() + 60
-        busy = {}
-        while time.time() < deadline and not busy:
-            busy = {w: keys for w, keys in client.processing().items() if keys}
+        # A task is on a worker before it starts (the worker may still be importing the
+        # package): wait until every busy worker's task has logged its start, so that the worker
+        # killed is inside a solve (which takes ~10 s) and its task's attempt was counted.
+        deadline = time.time() + 120
+        busy, started = {}, 0
+        while time.time() < deadline and not (busy and started >= len(busy)):
             time.sleep(0.2)
-        assert busy, "no task started within 60 s"
-        time.sleep(3.0)                                 # well into the solve (it takes ~10 s)
+            busy = {w: keys for w, keys in client.processing().items() if keys}
+            started = len(client.get_events(EVENT_TOPIC))
+        assert busy and started >= len(busy), f"{started} tasks started on {len(busy)} busy workers in 120 s"
+        time.sleep(1.0)
         worker = next(iter(busy))
         os.kill(_worker_pids(client)[worker], signal.SIGKILL)
         thread.join(timeout=300)

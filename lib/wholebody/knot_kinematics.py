@@ -161,19 +161,10 @@ def evaluate(robot: Robot, q, points=(), v=None, derivatives: bool = True,
     t_ = tree(robot)
     q = _check(robot, q, robot.nq, "q")
     n, nv = q.shape[0], robot.nv
-    transforms = world_transforms(t_, q)
-    rot, pos = transforms[:, :, :3, :3], transforms[:, :, :3, 3]
-    body_com = np.einsum("nbij,bj->nbi", rot, t_.local_com) + pos
-    com = np.einsum("b,nbi->ni", t_.mass, body_com) / t_.total_mass
+    rot, pos, com, inertia, composite, S, a0 = _mass_distribution(t_, q)
     body_of = np.array([t_.index[p.body] for p in points], int)
     offsets = np.array([p.position for p in points], float).reshape(-1, 3)
     point_pos = np.einsum("npij,pj->npi", rot[:, body_of], offsets) + pos[:, body_of]
-    inertia, composite = _spatial_inertias(t_, rot, body_com)
-    S = _motion_subspaces(t_, rot, pos, nv)
-    mv, dofs = t_.moving, t_.dof[t_.moving]
-    a0 = np.empty((n, 6, nv))
-    a0[:, :, :6] = composite[:, 0] @ S[:, :, :6]
-    a0[:, :, dofs] = np.einsum("nbij,njb->nib", composite[:, mv], S[:, :, dofs])
     A = a0.copy()
     A[:, :3] -= skews(com) @ a0[:, 3:]
     out = KnotKinematics(com, A, point_pos, rot[:, body_of])
@@ -201,6 +192,44 @@ def evaluate(robot: Robot, q, points=(), v=None, derivatives: bool = True,
             raise DimensionError(f"v has {v.shape[0]} rows, q has {n}")
         out.momentum_dq = coordinates(_momentum_dq(t_, S, inertia, composite, com, com_tangent, v))
     return out
+
+
+def momentum_matrix_dq(robot: Robot, q) -> np.ndarray:
+    """The derivatives of A(q)'s columns, (N, nv, 6, nq): [n, i] = d(A(q) e_i)/dq at q[n].
+    A(q) v is linear in v, so d(A v)/dq = Σ_i v_i [n, i]: the second derivatives of the rows
+    A(q) v = H (their curvature, :meth:`wholebody.trajopt.sets.Coupling.curvature`). The
+    kinematics once per configuration, the subtree momenta once per unit velocity."""
+    t_ = tree(robot)
+    q = _check(robot, q, robot.nq, "q")
+    n, nv = q.shape[0], robot.nv
+    _, _, com, inertia, composite, S, a0 = _mass_distribution(t_, q)
+
+    def each_velocity(a):
+        return np.repeat(a, nv, axis=0)
+
+    unit = np.tile(np.eye(nv), (n, 1))
+    out = _momentum_dq(t_, each_velocity(S), each_velocity(inertia), each_velocity(composite),
+                       each_velocity(com), each_velocity(a0[:, 3:] / t_.total_mass), unit)
+    out[..., :3] = out[..., :3] @ each_velocity(so3_left_jacobians(q[:, :3]))      # tangent -> q
+    return out.reshape(n, nv, 6, robot.nq)
+
+
+def _mass_distribution(t_: Tree, q):
+    """Per configuration: the bodies' world rotations and positions, the COM, the bodies' spatial
+    and composite inertias (:func:`_spatial_inertias`), the motion subspaces S and A0 (the
+    momentum about the world origin, A0 e_k = I_c(k) S_k)."""
+    n, nv = q.shape[0], t_.above.shape[1]
+    transforms = world_transforms(t_, q)
+    rot, pos = transforms[:, :, :3, :3], transforms[:, :, :3, 3]
+    body_com = np.einsum("nbij,bj->nbi", rot, t_.local_com) + pos
+    com = np.einsum("b,nbi->ni", t_.mass, body_com) / t_.total_mass
+    inertia, composite = _spatial_inertias(t_, rot, body_com)
+    S = _motion_subspaces(t_, rot, pos, nv)
+    mv, dofs = t_.moving, t_.dof[t_.moving]
+    a0 = np.empty((n, 6, nv))
+    a0[:, :, :6] = composite[:, 0] @ S[:, :, :6]
+    a0[:, :, dofs] = np.einsum("nbij,njb->nib", composite[:, mv], S[:, :, dofs])
+    return rot, pos, com, inertia, composite, S, a0
 
 
 def _spatial_inertias(t_: Tree, rot, body_com):
@@ -272,4 +301,4 @@ def _momentum_dq(t_: Tree, S, inertia, composite, com, com_tangent, v):
     return out
 
 
-__all__ = ["KnotKinematics", "Tree", "evaluate", "tree", "world_transforms"]
+__all__ = ["KnotKinematics", "Tree", "evaluate", "momentum_matrix_dq", "tree", "world_transforms"]

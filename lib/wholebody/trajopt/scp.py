@@ -37,6 +37,7 @@ import cvxpy as cp
 import numpy as np
 import scipy.sparse as sp
 
+from .curvature import LagrangianCurvature
 from .errors import SolverError
 from .result import TrajOptResult, clipped_start
 from .rows import row_violation
@@ -88,16 +89,20 @@ class SCP:
     the Clarabel form builds in 3 ms and solves in 0.085 s.
     """
 
-    def __init__(self, problem: Transcription, x0: np.ndarray, statement: str = "clarabel"):
+    def __init__(self, problem: Transcription, x0: np.ndarray, statement: str = "clarabel",
+                 curvature: bool = False):
         if statement not in STATEMENTS:
             raise SolverError(f"unknown subproblem statement {statement!r}; "
                               f"available: {', '.join(STATEMENTS)}")
+        if not isinstance(curvature, bool):
+            raise SolverError(f"curvature must be True or False, got {curvature!r}")
         self.problem = problem
         c, rows, cols, _, self.ineq = problem.nonlinear(x0)
         self.cost_scale = max(1.0, abs(problem.cost(x0)))
         self._pattern = FixedPattern(rows, cols, (c.size, problem.n))
+        model = LagrangianCurvature(problem, trust_scale(problem)) if curvature else None
         make = ClarabelSubproblem if statement == "clarabel" else CvxpySubproblem
-        self.subproblem = make(problem, self.ineq, self._pattern, self.cost_scale)
+        self.subproblem = make(problem, self.ineq, self._pattern, self.cost_scale, model)
 
     def jacobian(self, nonlinear) -> sp.csr_matrix:
         """The Jacobian of problem.nonlinear(x)'s output, on the fixed pattern."""
@@ -148,8 +153,10 @@ class CvxpySubproblem:
     penalty weight are parameters too. The compile grows faster than N: 1.5 s at 21 knots,
     5.0 s at 41 and 20.7 s at 81 (``benchmarks/littledog_gaits.py``)."""
 
-    def __init__(self, problem: Transcription, ineq: np.ndarray, pattern: FixedPattern, cost_scale: float):
-        self.problem, self.cost_scale = problem, cost_scale
+    def __init__(self, problem: Transcription, ineq: np.ndarray, pattern: FixedPattern, cost_scale: float,
+                 curvature: LagrangianCurvature | None = None):
+        self.problem, self.cost_scale, self._curvature = problem, cost_scale, curvature or None
+        self.y = np.zeros(ineq.size)        # the rows' multipliers at the last solve (.curvature)
         n = problem.n
         prow, pcol = pattern.rows, pattern.cols
         self._parts = []
@@ -167,14 +174,15 @@ class CvxpySubproblem:
             const = cp.Parameter(size)
             slack = cp.Variable(size, nonneg=True)
             lin = const + jac @ x
-            if inequality:
+            if inequality:      # its dual λ >= 0 multiplies -lin: the row's multiplier is -λ
                 cons.append(lin >= -slack)
                 penalty = penalty + cp.sum(slack)
             else:       # lin = slack - surplus: the Jacobian enters once (not in two rows)
                 surplus = cp.Variable(size, nonneg=True)
                 cons.append(lin == slack - surplus)
                 penalty = penalty + cp.sum(slack) + cp.sum(surplus)
-            self._parts.append((np.flatnonzero(rows_of_part), entries, index, jac, const))
+            self._parts.append((np.flatnonzero(rows_of_part), entries, index, jac, const, cons[-1],
+                                -1.0 if inequality else 1.0))
         # Variables fixed by their bounds are equalities, the others' bounds are folded into the
         # trust region's box, linear equalities stay equalities, and an equality row's Jacobian
         # enters once (lin = slack - surplus). Measured on the walking trot's first subproblem:
@@ -198,14 +206,30 @@ class CvxpySubproblem:
         self._lin_f, self._const_f = cp.Parameter(n), cp.Parameter()
         model_cost = model_cost + self._lin_f @ x + self._const_f
         self._model_cost = (model_cost + problem.cost_const) / cost_scale
+        if self._curvature is not None:
+            self._model_cost = self._model_cost + self._factor_model(cons)
         self._penalty = penalty
         self._prob = cp.Problem(cp.Minimize(self._model_cost + self._weight * penalty), cons)
 
+    def _factor_model(self, cons: list):
+        """½ |w|² with w = L (x - x̄) (its rows appended to cons), for the curvature's factor L."""
+        size = self._curvature.size
+        self._factor_index = self._curvature.triplets()
+        self._factor = cp.Parameter((size, self.problem.n), sparsity=self._factor_index)
+        self._factor_at = cp.Parameter(size)
+        w = cp.Variable(size)
+        cons.append(self._factor @ self._x - w == self._factor_at)
+        return 0.5 * cp.sum_squares(w)
+
     def step(self, x_bar, c_bar, jac: sp.csr_matrix, radius, weight):
         """As :meth:`SCP.step`."""
-        for rows, entries, index, param, const in self._parts:
+        for rows, entries, index, param, const, _, _ in self._parts:
             param.value_sparse = sp.coo_array((jac.data[entries], index), shape=param.shape)
             const.value = c_bar[rows] - jac[rows] @ x_bar
+        if self._curvature is not None:
+            values = self._curvature.factor(x_bar, self.y)
+            self._factor.value_sparse = sp.coo_array((values, self._factor_index), shape=self._factor.shape)
+            self._factor_at.value = self._curvature.times(values, x_bar)
         free, problem = self._free, self.problem
         self._lo.value = np.maximum(x_bar - radius, problem.lower)[free]
         self._hi.value = np.minimum(x_bar + radius, problem.upper)[free]
@@ -219,6 +243,9 @@ class CvxpySubproblem:
             return None
         if self._prob.status not in ("optimal", "optimal_inaccurate"):
             return None
+        if self._curvature is not None:
+            for rows, *_, constraint, sign in self._parts:
+                self.y[rows] = sign * constraint.dual_value
         penalty = float(self._penalty.value)
         return np.asarray(self._x.value), float(self._model_cost.value) + weight * penalty, penalty
 
@@ -239,7 +266,7 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
               optimality: float = 1e-4, trust_radius: float = 0.2, penalty: float = 10.0,
               max_penalty: float = 1e5, second_order: bool = True, verbose: bool = False,
               callback=None, should_stop=None, statement: str = "clarabel",
-              restarts: int = RESTARTS) -> TrajOptResult:
+              restarts: int = RESTARTS, curvature: bool = False) -> TrajOptResult:
     """Solve the transcription from x0 by sequential convex programming (module docstring).
 
     Stops when every constraint set is within ``tolerance`` and an accepted step changed the
@@ -251,12 +278,14 @@ def solve_scp(problem: Transcription, x0, max_iterations: int = 300, tolerance: 
     each iteration's history entry (``restarted`` is True on the iteration after which SCP
     started again); ``should_stop()`` is asked once per iteration (Ctrl-C,
     :mod:`.interrupt`). ``statement``: how the convex subproblem is handed to Clarabel,
-    "clarabel" (matrices, default) or "cvxpy" (:class:`SCP`)."""
+    "clarabel" (matrices, default) or "cvxpy" (:class:`SCP`). ``curvature``: the subproblem
+    carries the positive part of the constraints' curvature where a set gives it, with the
+    previous subproblem's multipliers (:mod:`.curvature`)."""
     if isinstance(restarts, bool) or int(restarts) != restarts or restarts < 0:
         raise SolverError(f"restarts must be an integer >= 0, got {restarts!r}")
     start = time.perf_counter()
     x = clipped_start(problem, x0)
-    scp = SCP(problem, x, statement)
+    scp = SCP(problem, x, statement, curvature)
     x = scp.project(x)
     scale = trust_scale(problem)
     radius, weight = trust_radius, penalty

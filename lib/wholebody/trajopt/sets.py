@@ -40,6 +40,14 @@ class ConstraintSet:
         penalty: metres short of d_min), given the configurations q (N, nq); None otherwise."""
         return None
 
+    def curvature(self, problem, s: dict, y: np.ndarray) -> list:
+        """The curvature of yᵀ c(x) over these rows, given their multipliers y (in the order of
+        the rows), as cross terms (a, b, G): column indices a (K, na) and b (K, nb) of x per
+        instance and the blocks G = ∂²(yᵀ c)/∂x_b ∂x_a (K, nb, na) (:mod:`.curvature`). ``s``
+        holds the blocks of x by name. Empty by default (the rows enter SCP's subproblem
+        linearized only); the pattern (a, b and the shapes) must not depend on x or y."""
+        return []
+
     def bounded_rows(self) -> dict[str, str]:
         """{certificate row: how these rows bound it in the solve}: the rows of the plan
         certificate (:mod:`wholebody.verify`, :mod:`wholebody.physical`) whose value this set
@@ -68,6 +76,32 @@ class Coupling(ConstraintSet):
         if problem.scheme == "momentum":
             rows.block("A(q) v = H (linear)", Av[:, 3:] / m - s["rd"],
                        lambda: [(ix["q"], D[:, 3:] / m), (ix["v"], A[:, 3:] / m), (ix["rd"], -1.0)])
+
+    def curvature(self, problem, s, y):
+        """The q-v cross term of the rows A(q) v = H: G = ∂(A(q)ᵀ w)/∂q per knot, with
+        w = [y_angular; y_linear / m]. A(q) v is linear in v, so row i of G is wᵀ d(A v)/dq at
+        v = e_i (:func:`~wholebody.knot_kinematics.momentum_matrix_dq`). Without the base's
+        position in q and its linear velocity in v, where G is zero (the momentum about the COM
+        does not change when the whole robot moves, and depends on the base's linear velocity
+        through m times it). The com(q) = r rows' curvature in q is left out, and so is
+        everything of a relaxed set (its rows are then bands, not these equalities)."""
+        n, robot = problem.N, problem.robot
+        groups = 3 if problem.scheme == "momentum" else 2
+        if y.size != groups * n * 3:
+            return []
+        y = y.reshape(groups, n, 3)
+        w = np.zeros((n, 6))
+        w[:, :3] = y[1]
+        if groups == 3:
+            w[:, 3:] = y[2] / problem.m
+        cols_q, cols_v = np.r_[0:3, 6:robot.nq], np.r_[0:3, 6:robot.nv]
+        g = np.zeros((n, cols_v.size, cols_q.size))
+        live = np.flatnonzero(np.any(w != 0.0, axis=1))
+        if live.size:
+            dq = knot_kinematics.momentum_matrix_dq(robot, s["q"][live])[:, cols_v][..., cols_q]
+            g[live] = np.einsum("kj,kijl->kil", w[live], dq)
+        ix = problem.layout.idx
+        return [(ix["q"][:, cols_q], ix["v"][:, cols_v], g)]
 
 
 class Euler(ConstraintSet):
