@@ -137,6 +137,17 @@ def test_both_statements_give_the_same_step_with_the_curvature(littledog):
         np.testing.assert_allclose(stated.subproblem.y, direct.subproblem.y, atol=1e-3 * y_scale)
 
 
+def test_a_problem_without_curvature_solves_as_without_the_option(littledog):
+    """No set gives a curvature (the coupling relaxed into bands): the option changes nothing."""
+    problem, x0 = lift_one_foot(littledog, n=4)
+    problem.set_handle("coupling").relax(1e-4)
+    assert not LagrangianCurvature(problem, trust_scale(problem))
+    assert LagrangianCurvature(problem, trust_scale(problem)).size == 0
+    on, off = solve_scp(problem, x0, curvature=True), solve_scp(problem, x0)
+    assert on.converged and len(on.history) == len(off.history)
+    np.testing.assert_array_equal(on.x, off.x)
+
+
 def test_curvature_bad_input_names_the_choices(littledog):
     problem, x0 = lift_one_foot(littledog)
     with pytest.raises(SolverError, match="curvature must be True or False, got 'yes'"):

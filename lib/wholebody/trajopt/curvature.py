@@ -34,7 +34,7 @@ def positive_factor(g: np.ndarray, scale_a: np.ndarray, scale_b: np.ndarray) -> 
 
     All of it: measured on the Atlas running half stride, where G's singular values are 1 and
     0.9 of the largest, then 0.15 and below, the factor cut to its 2, 4 or 8 largest stalled
-    (SCP stopped as likely infeasible after 188-227 iterations; with all 35, 58)."""
+    (SCP stopped as likely infeasible after 188-227 iterations; with all of them, 58)."""
     gt = scale_b[:, :, None] * g * scale_a[:, None, :]
     u, s, vt = np.linalg.svd(gt, full_matrices=False)
     root = np.sqrt(0.5 * s)[:, :, None]
@@ -82,7 +82,7 @@ class LagrangianCurvature:
         return np.bincount(rows, weights=values * x[cols], minlength=self.size)
 
     def _all_triplets(self):
-        rows, cols, base = [], [], 0
+        rows, cols, base = [np.zeros(0, np.int64)], [np.zeros(0, np.int64)], 0
         for c, r in zip(self.columns, self.ranks, strict=True):
             k, nc = c.shape
             rows.append(np.repeat(base + np.arange(k * r), nc))
@@ -99,7 +99,7 @@ class LagrangianCurvature:
                 raise AssertionError(f"a curvature term's block has shape {g.shape}, its columns "
                                      f"{a.shape} and {b.shape}")
             out.append(positive_factor(g, self.scale[a], self.scale[b]).ravel())
-        return np.concatenate(out)
+        return np.concatenate(out) if out else np.zeros(0)
 
 
 __all__ = ["LagrangianCurvature", "positive_factor"]
