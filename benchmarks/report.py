@@ -263,8 +263,8 @@ def _convergence(data: dict) -> list[str]:
     lines += ["| scene | model | iterations | wall [s] | cost | accepted | corrected | at the trust radius | "
               "below 1e-3 at | below 1e-6 at | local rate |", "|" + "---|" * 11]
     lines += [f"| {r['scene']} | {r.get('model', 'linear')} | {r['iterations']} | "
-              f"{_number(r.get('wall_s'))} | {_number(r.get('cost'), 7)} | {r['accepted']} | {r['corrected']} | "
-              f"{r['at_trust_radius']} | {_number(r['first_below_1e-3'])} | "
+              f"{_number(r.get('wall_s'))} | {_number(r.get('cost'), 7)} | {r['accepted']} | "
+              f"{r['corrected']} | {r['at_trust_radius']} | {_number(r['first_below_1e-3'])} | "
               f"{_number(r['first_below_1e-6'])} | {_number(r['local_rate'])} |" for r in rows]
     lines += ["", "The curvature the linear model misses: at the iterate halfway through each solve with the "
               "rows linearized, one subproblem step d as SCP takes it, and the l1 norm of the second-order "
