@@ -262,8 +262,8 @@ def _convergence(data: dict) -> list[str]:
     lines += _measured_on(rows)
     lines += ["| scene | model | iterations | wall [s] | cost | accepted | corrected | at the trust radius | "
               "below 1e-3 at | below 1e-6 at | local rate |", "|" + "---|" * 11]
-    lines += [f"| {r['scene']} | {r.get('model', 'linear')} | {r['iterations']} | "
-              f"{_number(r.get('wall_s'))} | {_number(r.get('cost'), 7)} | {r['accepted']} | "
+    lines += [f"| {r['scene']} | {r['model']} | {r['iterations']} | "
+              f"{_number(r['wall_s'])} | {_number(r['cost'], 7)} | {r['accepted']} | "
               f"{r['corrected']} | {r['at_trust_radius']} | {_number(r['first_below_1e-3'])} | "
               f"{_number(r['first_below_1e-6'])} | {_number(r['local_rate'])} |" for r in rows]
     lines += ["", "The curvature the linear model misses: at the iterate halfway through each solve with the "
@@ -274,7 +274,7 @@ def _convergence(data: dict) -> list[str]:
               "| scene | iteration | remainder (l1) | " + " | ".join(f"{i}." for i in range(1, 6)) + " |",
               "|" + "---|" * 8]
     for r in rows:
-        if r.get("remainder") is None:
+        if r["remainder"] is None:          # measured with the rows linearized only
             continue
         total = sum(r["remainder"].values())
         largest = sorted(r["remainder"].items(), key=lambda item: -item[1])[:5]

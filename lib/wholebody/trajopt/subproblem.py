@@ -93,7 +93,7 @@ class ClarabelSubproblem:
     def __init__(self, problem: Transcription, ineq: np.ndarray, pattern, cost_scale: float,
                  curvature: LagrangianCurvature | None = None):
         self.problem, self.cost_scale = problem, cost_scale
-        self._curvature = curvature if curvature else None
+        self._curvature = curvature or None
         nw = 0 if self._curvature is None else self._curvature.size
         n = problem.n
         self.eq_rows, self.in_rows = np.flatnonzero(~ineq), np.flatnonzero(ineq)
@@ -147,7 +147,6 @@ class ClarabelSubproblem:
     def _add_factor_rows(self, z: _Rows):
         """The zero-cone rows L x - w = L x̄ of the curvature's factor (its triplets first)."""
         lr, lc = self._curvature.triplets()
-        self._factor_rows = lr
         nw = self._curvature.size
         z.add("curvature", np.r_[lr, np.arange(nw)], np.r_[lc, self.n + self.ns + np.arange(nw)],
               np.r_[np.zeros(lr.size), -np.ones(nw)], np.zeros(nw))
@@ -170,7 +169,8 @@ class ClarabelSubproblem:
         self._jac_eq = self._slot[start["jac_eq"]:start["jac_eq"] + self._eq_entries.size]
         self._jac_in = self._slot[start["jac_in"]:start["jac_in"] + self._in_entries.size]
         if "curvature" in start:
-            self._factor = self._slot[start["curvature"]:start["curvature"] + self._factor_rows.size]
+            entries = self._curvature.triplets()[0].size
+            self._factor_slots = self._slot[start["curvature"]:start["curvature"] + entries]
 
     def objective(self, x_bar, mu):
         """The linear term q of Clarabel's objective at the linearization point x_bar and the
@@ -196,7 +196,7 @@ class ClarabelSubproblem:
         b[r["box_lo"]] = -np.maximum(x_bar - radius, problem.lower)[self.free]
         if self._curvature is not None:
             factor = self._curvature.factor(x_bar, self.y)
-            self.a.data[self._factor] = factor
+            self.a.data[self._factor_slots] = factor
             b[r["curvature"]] = self._curvature.times(factor, x_bar)
         q, lin_f, const_f = self.objective(x_bar, mu)
         if self._solver is None:
