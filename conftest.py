@@ -21,12 +21,12 @@ if "WHOLEBODY_FIGURES_DIR" not in os.environ:
 # hand out the long notebooks (a few cells each) last, and the suite would end with one of them
 # running alone.
 LONGEST_FIRST = (
+    "notebooks/04_littledog_gaits.ipynb",
+    "notebooks/09_sweeps.ipynb",
     "notebooks/07_monkey_bars.ipynb",
     "notebooks/06_atlas_door.ipynb",
     "tests/test_homework.py",
     "tests/test_sweep.py",
-    "notebooks/09_sweeps.ipynb",
-    "notebooks/04_littledog_gaits.ipynb",
     "tests/test_trajopt.py",
     "notebooks/05_atlas_running.ipynb",
     "notebooks/08_salmon_ladder.ipynb",

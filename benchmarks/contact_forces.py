@@ -1,9 +1,10 @@
 """The paper's contact scheme against the consistent one, measured on the four LittleDog gaits:
 each planned with the paper's (``contact_forces="knot"``, a force at every stance knot, and
 ``sphere_contact="held"``, the foot sphere's centre held) and with the default (forces over
-whole intervals in stance, the feet rolling where they push), side by side in one run:
-iterations, solve time, cost, and the certificate's rows for a force off its surface, slip and
-the residual, then each plan replayed in DART for three strides under the whole-body QP.
+whole intervals in stance, the feet rolling where they push, then the residual held:
+``gaits.plan``), side by side in one run: iterations and solve time over every solve, cost,
+and the certificate's rows for a force off its surface, slip and the residual, then each plan
+replayed in DART for three strides under the whole-body QP.
 
     python benchmarks/contact_forces.py [--save]     # --save: benchmarks/results/contact_forces.json
 """
@@ -16,18 +17,22 @@ import sys
 from machine import save, where
 
 import wholebody
-from wholebody import replay, trajopt
+from wholebody import replay
 from wholebody.scenarios import littledog_gaits as gaits
 
 GAITS = ("walking_trot", "running_trot", "rotary_gallop", "bound")
-SCHEMES = {"paper": {"contact_forces": "knot", "sphere_contact": "held"},
-           "default": {"contact_forces": "interval", "sphere_contact": "rolling"}}
+SCHEMES = {"paper": {"contact_forces": "knot", "sphere_contact": "held", "residual_bound": 0.0},
+           "default": {"contact_forces": "interval", "sphere_contact": "rolling",
+                       "residual_bound": None}}      # the gait's (gaits.RESIDUAL_BOUNDS)
 CYCLES = 3
 
 
 def one(robot, gait: str, scheme: str) -> dict:
-    tr, x0 = gaits.build(gait, robot, **SCHEMES[scheme])
-    result = trajopt.solve(tr, x0, method="scp", progress=False)
+    options = dict(SCHEMES[scheme])
+    bound = options.pop("residual_bound")
+    tr, x0 = gaits.build(gait, robot, **options)
+    log = gaits.plan(tr, x0, bound, progress=False)
+    result = log.result
     plan = tr.trajectory(result.x)
     report = gaits.certificate(tr, plan)
     strides = gaits.stride_cycles(plan, gait, CYCLES)
@@ -35,7 +40,7 @@ def one(robot, gait: str, scheme: str) -> dict:
     sim = replay.simulate(robot, strides, "qp", period=span / CYCLES)
     position, orientation = sim.cycle_errors()[-1]
     row = {"gait": gait, "scheme": scheme, **SCHEMES[scheme], "status": result.status(),
-           "iterations": int(result.iterations), "solve_s": float(result.time_s), "cost": float(result.cost),
+           "iterations": log.iterations, "solve_s": log.time_s, "cost": float(result.cost),
            "off_surface_m": report.value("force over an interval with its point off its surface"),
            "slip_m_s": report.value("slip where a force acts"),
            "residual_force_mg": report.value("floating-base residual force"),

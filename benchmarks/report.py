@@ -179,11 +179,13 @@ def _contact_forces(data: dict) -> list[str]:
     lines = ["## The paper's contact scheme and the consistent one", "",
              "Each LittleDog gait planned with the paper's contact scheme (`contact_forces=\"knot\"`: a "
              "force at every stance knot; `sphere_contact=\"held\"`: the foot sphere's centre held) and "
-             "with the default (forces over whole intervals in stance, the feet rolling where they push), "
-             "side by side in one run (`python benchmarks/contact_forces.py --save`): SCP's iterations and "
-             "solve time, the cost, the certificate's largest distance of a loaded point from its surface "
-             "over its interval, the slip where a force acts and the residual force, and the plan replayed "
-             f"in DART under the whole-body QP for {data['cycles']} strides (how long it stayed up, of the "
+             "with the default (forces over whole intervals in stance, the feet rolling where they push, "
+             "then the floating-base residual held within `gaits.RESIDUAL_BOUND` per entry where "
+             "`gaits.RESIDUAL_BOUNDS` says), side by side in one run "
+             "(`python benchmarks/contact_forces.py --save`): SCP's iterations and solve time over every "
+             "solve, the cost, the certificate's largest distance of a loaded point from its surface over "
+             "its interval, the slip where a force acts and the residual force, and the plan replayed in "
+             f"DART under the whole-body QP for {data['cycles']} strides (how long it stayed up, of the "
              "strides' duration).", ""]
     lines += _measured_on(rows)
     lines += ["| gait | scheme | iterations | solve [s] | cost | off its surface [mm] | slip [mm/s] "

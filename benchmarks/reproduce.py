@@ -19,7 +19,7 @@ import numpy as np
 from machine import save, where
 
 import wholebody  # noqa: F401  (pins the kernels before numpy's first use)
-from wholebody import paths, trajopt
+from wholebody import paths
 from wholebody.scenarios import littledog_gaits as gaits
 from wholebody.trajectory import Trajectory
 
@@ -37,10 +37,11 @@ def largest_difference(a: Trajectory, b: Trajectory) -> float:
 
 def one(gait: str) -> dict:
     tr, x0 = gaits.build(gait)
-    plain = trajopt.solve(tr, x0, method="scp", progress=False)
+    plain = gaits.plan(tr, x0, progress=False)
+    again, _ = gaits.build(gait)                  # the residual's rows stay in tr: a problem of its own
     sign = np.random.default_rng(0).choice([-1.0, 1.0], size=tr.n)
-    nudged = trajopt.solve(tr, x0 + NUDGE * sign, method="scp", progress=False)
-    here, moved = tr.trajectory(plain.x), tr.trajectory(nudged.x)
+    nudged = gaits.plan(again, x0 + NUDGE * sign, progress=False)
+    here, moved = tr.trajectory(plain.result.x), again.trajectory(nudged.result.x)
     committed = Trajectory.load(paths.SOURCE_ROOT / "figures" / f"04_{gait}.npz")
     row = {"scene": gait, "iterations": plain.iterations, "nudged_iterations": nudged.iterations,
            "vs_committed": largest_difference(here, committed), "vs_nudged": largest_difference(here, moved),

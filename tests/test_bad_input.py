@@ -92,3 +92,15 @@ def test_bad_point_and_wrench(atlas):
         inverse_dynamics(atlas, q, zero, zero, {"toe": np.zeros(3)})
     with pytest.raises(NonFiniteError, match="wrench at 'l_foot_toe_in' contains NaN"):
         inverse_dynamics(atlas, q, zero, zero, {"l_foot_toe_in": [0, np.nan, 0]})
+
+
+@pytest.mark.parametrize("bound", [-0.01, float("nan"), float("inf"), True, "0.02"])
+def test_a_gait_residual_bound_that_is_not_a_force_in_m_g_is_an_error(bound):
+    from wholebody.scenarios import littledog_gaits as gaits
+    from wholebody.trajopt.errors import TranscriptionError
+
+    tr, x0 = gaits.build("walking_trot")
+    for call in (lambda: gaits.plan(tr, x0, bound), lambda: gaits.hold_residual(tr, x0, bound)):
+        with pytest.raises(TranscriptionError, match=r"residual_bound must be a finite number >= 0 \[m g\] "
+                                                     r"\(0: not held\), got "):
+            call()

@@ -177,7 +177,7 @@ def test_run_help_exits_zero():
      "solver 'slsqp' handles at most 1000 variables in practical time"),
     (["plan", "littledog", "--gait", "bound", "--set", "sped=1"],
      "unknown parameter 'sped' for scene 'bound'; parameters: ['speed', 'stride', 'knots', 'mu', "
-     "'contact_forces', 'sphere_contact']"),
+     "'contact_forces', 'sphere_contact', 'residual_bound']"),
     (["plan", "littledog", "--gait", "bound", "--set", "contact_forces=early"],
      "parameter 'contact_forces': 'early' is not one of ['interval', 'knot']"),
     (["plan", "littledog", "--gait", "bound", "--set", "speed=fast"], "parameter 'speed' must be a number"),

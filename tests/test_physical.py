@@ -12,6 +12,7 @@ from wholebody import kinematics as K
 from wholebody import physical, testing
 from wholebody.constraints import MinDistance
 from wholebody.dynamics import base_wrench
+from wholebody.scenarios import littledog_gaits as gaits
 from wholebody.surfaces import Plane
 from wholebody.trajectory import Trajectory
 from wholebody.verify import verify_trajectory
@@ -209,3 +210,29 @@ def test_the_report_keeps_two_verdicts(littledog):
     assert not report.physical
     assert "force over an interval with its point off its surface" in report.unphysical()
     assert "physics between the knots" in report.table() and "NOT PHYSICAL" in report.table()
+
+
+@pytest.mark.parametrize("gait", [g for g, bound in gaits.RESIDUAL_BOUNDS.items() if bound > 0])
+def test_every_committed_gait_with_its_residual_held_needs_no_force_on_its_floating_base(littledog, gait):
+    """The committed plan (figures/04_*.npz) of each gait planned with its residual held (the
+    bound's is not, gaits.RESIDUAL_BOUNDS) under rigid-body dynamics assembled here from DART's
+    mass matrix, Coriolis and gravity terms and Jacobians (none of the certificate's code):
+    M vdot + C + g - sum J^T F, vdot the backward difference, each foot's force where its sphere
+    touches the ground; the force the unactuated base would still need, its world wrench from
+    the root's world Jacobian, is within 0.05 m g at every knot."""
+    from wholebody.paths import committed_figures_dir
+
+    plan = Trajectory.load(committed_figures_dir() / f"04_{gait}.npz")
+    assert plan.sphere_contact == "rolling"
+    mg = littledog.mass * 9.81
+    sk = littledog.skeleton
+    worst = 0.0
+    for k in range(1, plan.num_knots):
+        vdot = (plan.v[k] - plan.v[k - 1]) / plan.h[k - 1]
+        forces = {f: plan.forces[f][k] for f in FEET}
+        at = {f: np.array([0.0, 0.0, -_radius(littledog, f)]) for f in FEET}
+        tau = testing.reference_inverse_dynamics(littledog, plan.q[k], plan.v[k], vdot, forces, at)
+        sk.setPositions(plan.q[k])
+        jac = np.asarray(sk.getWorldJacobian(sk.getRootBodyNode(), np.zeros(3)))[:, :6]   # [angular; linear]
+        worst = max(worst, float(np.linalg.norm(np.linalg.solve(jac.T, tau[:6])[3:])) / mg)
+    assert worst <= 0.05, worst

@@ -109,3 +109,13 @@ def test_selected_rows_add_the_pairs_near_their_limits_in_rounds(atlas, stand_in
         assert log[1].notes["pairs"] > log[0].notes["pairs"]
     with pytest.raises(TranscriptionError, match="rounds must be an integer >= 1, got 0"):
         continuation(selected_rows(tr, x0, [JointTorqueLimits(atlas)], 0.8, 0))
+
+
+def test_the_history_of_a_continuation_counts_its_iterations_on():
+    def result(n):
+        history = [{"iteration": i + 1, "cost": float(i)} for i in range(n)]
+        return SimpleNamespace(iterations=n, history=history)
+
+    log = StageLog([SimpleNamespace(result=result(2)), SimpleNamespace(result=result(3))])
+    assert [h["iteration"] for h in log.history] == [1, 2, 3, 4, 5]
+    assert [h["cost"] for h in log.history] == [0.0, 1.0, 0.0, 1.0, 2.0]

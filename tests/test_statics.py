@@ -152,3 +152,53 @@ def test_symmetry_rows_of_a_mirror(atlas):
 def test_bad_input(atlas, call, error, message):
     with pytest.raises(error, match=message):
         call(atlas)
+
+
+def _planned(name, fixed_point, robot, limits=True, success=True, shift=0.0, scheduled=False):
+    """A StageLog of stage ``name`` whose solves (stand-ins, no solver run) ended at its initial
+    guess, which starts at the fixed point (``shift`` moves every q)."""
+    from types import SimpleNamespace
+
+    from wholebody.trajopt.stages import StageLog, StageRecord
+    from wholebody.trajopt.torques import WITHIN_LIMITS
+
+    tr, x0 = MB.stage(name, fixed_point, robot, scheduled=scheduled)
+    x = np.array(x0, float)
+    x[tr.layout.idx["q"].ravel()] += shift
+    result = SimpleNamespace(x=x, success=success, converged=success, interrupted=False, iterations=1,
+                             time_s=0.0, max_violation=0.0, status=lambda: "stand-in")
+    names = ["the paper's problem"] + [WITHIN_LIMITS] * limits
+    return StageLog([StageRecord(n, tr, result) for n in names], name=name)
+
+
+def test_a_sequence_uses_the_stages_planned_before(atlas, hanging, monkeypatch):
+    swing = _planned("swing 2", hanging, atlas)
+    monkeypatch.setattr(MB, "plan_stage", lambda *a, **k: pytest.fail("a planned stage was planned again"))
+    lines = []
+    plans, motion, jumps = MB.plan_sequence(("swing 2",), atlas, report=lines.append, planned=[swing])
+    assert plans == [swing] and plans[0] is swing and jumps == []
+    np.testing.assert_array_equal(motion.q, swing.trajectory().q)
+    assert lines == ["  swing 2: stand-in, 2 iterations, 0 s (planned before), largest violation 0.0e+00"]
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"name": "swing 3"}, r"a planned stage is a StageLog of plan_stage called by a stage of the sequence "
+                          r"\['swing 2'\], got 'swing 3'"),
+    ({"success": False},
+     "planned stage 'swing 2' cannot stand in the sequence: its last solve ended stand-in"),
+    ({"limits": False}, r"the torque rounds missing \(torque_limits=True\)"),
+    ({"shift": 2e-6}, r"planned from another fixed point"),
+    ({"twice": True}, "given twice"),
+])
+def test_a_planned_stage_that_is_not_the_sequences_is_an_error(atlas, hanging, change, message):
+    change = dict(change)
+    name, twice = change.pop("name", "swing 2"), change.pop("twice", False)
+    log = _planned(name, hanging, atlas, **change)
+    with pytest.raises(MB.MonkeyBarsError, match=message):
+        MB.plan_sequence(("swing 2",), atlas, planned=[log, log] if twice else [log])
+
+
+def test_the_scheduled_landing_cannot_stand_in_the_sequence(atlas, hanging):
+    log = _planned("landing", hanging, atlas, scheduled=True)
+    with pytest.raises(MB.MonkeyBarsError, match="it is the scheduled landing"):
+        MB.plan_sequence(("landing",), atlas, planned=[log])

@@ -424,13 +424,35 @@ def test_the_sweep_scenes_are_the_registry_scenes_with_their_parameters():
     """A sweep scene plans the registry's scene: its parameters are the registry scene's (the
     gait picked by `gait`), then the solver's; a None resolves to the scene's own value."""
     from wholebody import scenes
+    from wholebody.scenarios import littledog_gaits as gaits
 
     bound = scenes.scene("littledog", "bound")
     assert sweep.SCENES["littledog"].parameters[1:-2] == bound.parameters
     assert sweep.SCENES["littledog"].parameter("gait").choices == tuple(scenes.names("littledog"))
     assert sweep.SCENES["atlas_running"].parameters[:-2] == scenes.scene("atlas", "running").parameters
     assert bound.resolved({"knots": 81}) == {"speed": 1.2, "stride": 0.55, "knots": 81, "mu": 1.0,
-                                             "contact_forces": "interval", "sphere_contact": "rolling"}
+                                             "contact_forces": "interval", "sphere_contact": "rolling",
+                                             "residual_bound": 0.0}
     params = {"gait": "bound", "speed": None, "stride": 0.6, "knots": None, "mu": 1.0,
-              "contact_forces": "knot", "sphere_contact": "held", "method": "scp", "max_iterations": None}
-    assert sweep.SCENES["littledog"].resolve(params) == params | {"speed": 1.2, "knots": 41}
+              "contact_forces": "knot", "sphere_contact": "held", "residual_bound": None, "method": "scp",
+              "max_iterations": None}
+    resolved = params | {"speed": 1.2, "knots": 41, "residual_bound": 0.0}
+    assert sweep.SCENES["littledog"].resolve(params) == resolved
+    trot = dict(params, gait="running_trot", residual_bound=None)
+    assert sweep.SCENES["littledog"].resolve(trot)["residual_bound"] == gaits.RESIDUAL_BOUND
+
+
+def test_an_outcome_counts_every_solve_of_its_plan(monkeypatch):
+    """A gait is planned in more than one solve (its problem, then its residual held): the
+    outcome, whose ``result`` is the last solve's, carries every solve's iterations and time."""
+    from types import SimpleNamespace
+
+    from wholebody import scenes
+
+    last = SimpleNamespace(iterations=5, time_s=1.0)
+    planned = SimpleNamespace(problem=SimpleNamespace(robot="dog"), result=last, trajectory="traj",
+                              certificate="report", iterations=12, time_s=3.5)
+    monkeypatch.setattr(scenes.Scene, "plan", lambda self, *args, **kwargs: planned)
+    scene = sweep.SCENES["littledog"]
+    outcome = scene.plan(scene.complete({"gait": "walking_trot"}))
+    assert outcome.result is last and (outcome.iterations, outcome.solve_s) == (12, 3.5)

@@ -173,6 +173,18 @@ def plan_salmon_ladder(name: str, values: dict, method: str, report, **options) 
     return Plan(traj, ladder.plan_certificate(traj), log, log.success, log.problem)
 
 
+def plan_gait(name: str, values: dict, method: str, report, **options) -> Plan:
+    """A LittleDog gait of Fig. 7: its problem, then its floating-base residual held
+    (:func:`.scenarios.littledog_gaits.plan`)."""
+
+    values = dict(values)
+    bound = values.pop("residual_bound")
+    tr, x0 = gaits.build_scene(name, **values)
+    log = gaits.plan(tr, x0, bound, method=method, callback=_lines(report), **options)
+    traj = log.trajectory()
+    return Plan(traj, gaits.certificate(tr, traj), log, log.success, tr)
+
+
 _GAITS = {"walking_trot": "a walking trot at 0.4 m/s (Fig. 7)",
           "running_trot": "a running trot at 0.9 m/s, with flight (Fig. 7)",
           "rotary_gallop": "a rotary gallop at 1.0 m/s (Fig. 7)",
@@ -180,7 +192,7 @@ _GAITS = {"walking_trot": "a walking trot at 0.4 m/s (Fig. 7)",
 
 SCENES: dict[tuple[str, str], Scene] = {
     (s.robot, s.name): s for s in (
-        *(Scene("littledog", gait, about, one_problem(gaits.build_scene, gaits.certificate),
+        *(Scene("littledog", gait, about, plan_gait,
                 parameters=gaits.PARAMETERS, resolve=gaits.resolved, certify=gaits.plan_certificate)
           for gait, about in _GAITS.items()),
         Scene("atlas", "running", "a periodic running half stride at 2 m/s, heel-toe contact (Fig. 3)",

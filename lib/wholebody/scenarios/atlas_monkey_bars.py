@@ -459,6 +459,7 @@ def landing_guess(tr, q_start, q_stand) -> np.ndarray:
 # ------------------------------------------------------------------------ planning the stages
 
 STAGES = ("takeoff", "swing 1", "swing 2", "swing 3", "swing 4", "landing")
+JOIN_TOLERANCE = 1e-6           # [rad, m] a planned stage's hanging end from the sequence's fixed point
 METHOD = "scp"
 
 
@@ -514,26 +515,71 @@ def _stage_solves(tr, x0, torque_limits: bool, options: dict):
 
 
 def plan_sequence(names=STAGES, robot: Robot | None = None, torque_limits: bool = True, report=None,
-                  **options):
+                  planned=(), **options):
     """The stages of ``names`` planned one after the other, each from its own guess (every
     stage starts where the one before ends: the fixed point moved to its bar), each reported
-    in one line through ``report`` as it ends. Returns (the stages' logs, the stitched
-    trajectory, the jumps in q, v and H at each join; :func:`wholebody.trajectory.stitch`)."""
+    in one line through ``report`` as it ends. ``planned``: stages already planned by
+    :func:`plan_stage` with the same settings (StageLogs, each called by its stage), used as
+    they are instead of planning them again (the solves are deterministic, so the sequence is
+    the one it would plan). Returns (the stages' logs, the stitched trajectory, the jumps in q,
+    v and H at each join; :func:`wholebody.trajectory.stitch`)."""
 
     robot = robot or load_robot("atlas")
     fp = hanging(0, robot)
+    done = _planned_stages(planned, names, fp, torque_limits)
     plans = []
     for name in names:
-        plan = plan_stage(name, fp, robot, torque_limits, **options)
+        plan = done.get(name) or plan_stage(name, fp, robot, torque_limits, **options)
         plans.append(plan)
         if report is not None:
-            report(f"  {name}: {plan.result.status()}, {plan.iterations} iterations, {plan.time_s:.0f} s, "
-                   f"largest violation {plan.result.max_violation:.1e}")
+            again = " (planned before)" if name in done else ""
+            report(f"  {name}: {plan.result.status()}, {plan.iterations} iterations, {plan.time_s:.0f} s"
+                   f"{again}, largest violation {plan.result.max_violation:.1e}")
         if plan.interrupted:
             break
     traj, jumps = stitch([p.trajectory() for p in plans])
     traj.scene = scene_info({"stages": list(names), "torque_limits": torque_limits})
     return plans, traj, jumps
+
+
+def _planned_stages(planned, names, fp: statics.FixedPoint, torque_limits: bool) -> dict[str, StageLog]:
+    """{stage name: its log} of ``planned``, each checked to be that stage of this sequence:
+    a stage of ``names``, planned once, to its end, by complementarity (the landing), with the
+    torque rounds iff ``torque_limits``, and from the fixed point ``fp`` (its hanging end within
+    JOIN_TOLERANCE of it)."""
+    done = {}
+    for log in planned:
+        name = getattr(log, "name", None)
+        if not isinstance(log, StageLog) or name not in names:
+            raise MonkeyBarsError(f"a planned stage is a StageLog of plan_stage called by a stage of the "
+                                  f"sequence {list(names)}, got {name!r}")
+        problems = []
+        if name in done:
+            problems.append("given twice")
+        if not log.success or log.interrupted:
+            problems.append(f"its last solve ended {log.result.status() if log else 'before any'}")
+        if log and log.problem.scene.parameters.get("scheduled"):
+            problems.append("it is the scheduled landing (the sequence lands by complementarity)")
+        if any(record.name == WITHIN_LIMITS for record in log) != torque_limits:
+            problems.append(f"the torque rounds {'missing' if torque_limits else 'present'} "
+                            f"(torque_limits={torque_limits})")
+        if log and log.success and _hanging_end_gap(name, log, fp) > JOIN_TOLERANCE:
+            problems.append("planned from another fixed point (its hanging end is not this sequence's)")
+        if problems:
+            raise MonkeyBarsError(f"planned stage {name!r} cannot stand in the sequence: "
+                                  f"{'; '.join(problems)}")
+        done[name] = log
+    return done
+
+
+def _hanging_end_gap(name: str, log: StageLog, fp: statics.FixedPoint) -> float:
+    """How far the stage's hanging end (the take-off's last knot, another stage's first) is in
+    q from the fixed point ``fp`` moved to its bar."""
+    q = log.problem.layout.get(log.result.x, "q")
+    if name == "takeoff":
+        return float(np.abs(q[-1] - hanging_on(0, fp)).max())
+    index = 4 if name == "landing" else int(name.split()[1]) - 1
+    return float(np.abs(q[0] - hanging_on(index, fp)).max())
 
 
 __all__ = ["BAR_CENTERS", "HANDS", "MonkeyBarsError", "bar", "check_hands", "hanging",

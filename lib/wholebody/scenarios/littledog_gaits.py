@@ -3,7 +3,7 @@ gaitOptimization.m; every number and its source: docs/scenes/littledog.md)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -27,6 +27,8 @@ from ..trajopt.gait import (
 )
 from ..trajopt.initial_guess import kinematic_guess
 from ..trajopt.schedule import ContactSchedule
+from ..trajopt.stages import StageLog, continuation, single
+from ..trajopt.torques import FloatingBaseResidual, selected_rows
 from ..trajopt.transcription import Transcription
 from ..verify import verify_trajectory
 
@@ -106,6 +108,23 @@ def refine(gait: Gait, factor: int) -> Gait:
     return Gait(gait.name, table.num_knots, gait.speed, gait.stride, gait.symmetric, table.spans)
 
 
+# A gait is planned in two solves (plan): its problem, then the same problem with each entry of
+# the whole-body floating-base residual within RESIDUAL_BOUND [m g] at the knots where it is at
+# 0.8 of it or more (FloatingBaseResidual, selected_rows), so that the length of the residual's
+# force is within RESIDUAL_BOUND x sqrt(3) = 0.043 m g, under the certificate's 0.05. The
+# centroidal rows leave the residual free; without them the flight gaits' was 0.098 (running
+# trot), 0.152 (gallop) and 0.228 m g (bound) at the knot after a touch-down, where the landing
+# leg stops within one step. The joint-acceleration cost alone brought the running trot's to
+# 0.029 m g, the gallop's only to 0.090 (weight 1e-2), and the bound did not converge with it.
+RESIDUAL_BOUND = 0.025
+# Each gait's bound (plan's default). The bound's is not held: from its plan, SCP ended the second
+# solve not feasible after 300 iterations with 0.025 (and with 0.028, and with rows from 0.3 of
+# the bound), its residual force still 0.04 to 0.08 m g at the touch-downs.
+RESIDUAL_BOUNDS = {"walking_trot": RESIDUAL_BOUND, "running_trot": RESIDUAL_BOUND,
+                   "rotary_gallop": RESIDUAL_BOUND, "bound": 0.0}
+GAIT_PROBLEM = "the gait's problem"
+RESIDUAL_HELD = "the residual held"
+
 # The parameters of a gait scene (the registry's, the sweeps' and the command line's).
 PARAMETERS = (Parameter("speed", float, None, "forward speed [m/s] (None: the gait's)"),
               Parameter("stride", float, None, "stride length [m] (None: the gait's)"),
@@ -116,7 +135,11 @@ PARAMETERS = (Parameter("speed", float, None, "forward speed [m/s] (None: the ga
                         "the paper's, at every stance knot)", tuple(CONTACT_FORCES)),
               Parameter("sphere_contact", str, "rolling",
                         "how a stance foot's sphere moves (rolling: it rolls, its force where it touches; "
-                        "held: the paper's, its centre put, its force there)", tuple(SPHERE_CONTACTS)))
+                        "held: the paper's, its centre put, its force there)", tuple(SPHERE_CONTACTS)),
+              Parameter("residual_bound", float, None,
+                        "each entry of the floating-base residual held within it at the knots, once the "
+                        "gait's problem is solved [m g] (0: not held, as the paper; None: the gait's, "
+                        "RESIDUAL_BOUNDS)"))
 
 
 def variant(gait: str | Gait, speed: float | None = None, stride: float | None = None,
@@ -137,9 +160,12 @@ def variant(gait: str | Gait, speed: float | None = None, stride: float | None =
 
 
 def resolved(name: str, values: dict) -> dict:
-    """What a parameter of None stands for in the gait ``name``: its speed, stride and knots."""
+    """What a parameter of None stands for in the gait ``name``: its speed, stride, knots and
+    residual bound."""
     gait = variant(name, values.get("speed"), values.get("stride"), values.get("knots"))
-    return {"speed": gait.speed, "stride": gait.stride, "knots": gait.num_knots}
+    bound = values.get("residual_bound")
+    return {"speed": gait.speed, "stride": gait.stride, "knots": gait.num_knots,
+            "residual_bound": RESIDUAL_BOUNDS.get(name, RESIDUAL_BOUND) if bound is None else bound}
 
 
 def build_scene(name: str, speed: float | None = None, stride: float | None = None,
@@ -148,6 +174,53 @@ def build_scene(name: str, speed: float | None = None, stride: float | None = No
     """:func:`build` of the gait ``name`` at the :data:`PARAMETERS` given (the registry's entry)."""
     return build(variant(name, speed, stride, knots), mu=mu, contact_forces=contact_forces,
                  sphere_contact=sphere_contact)
+
+
+def plan(tr: Transcription, x0, residual_bound: float | None = None, method: str = "scp", callback=None,
+         **options) -> StageLog:
+    """A gait's problem ``tr`` (:func:`build`) solved from ``x0``, then again from there with
+    each entry of the floating-base residual within ``residual_bound`` [m g] where it is needed
+    (:func:`hold_residual`; None: the gait's, RESIDUAL_BOUNDS; 0: the first solve alone, as the
+    paper plans). ``options`` go to every solve, ``callback`` receives each record as it ends.
+    Returns the solves' :class:`~wholebody.trajopt.stages.StageLog`."""
+    if residual_bound is None:
+        residual_bound = RESIDUAL_BOUNDS.get(tr.scene.name, RESIDUAL_BOUND)
+    bound = _residual_bound(residual_bound)
+    return continuation(_solves(tr, x0, bound, {"method": method, **options}), callback,
+                        StageLog(name=tr.scene.name))
+
+
+def hold_residual(tr: Transcription, x, residual_bound: float = RESIDUAL_BOUND, method: str = "scp",
+                  callback=None, **options) -> StageLog:
+    """A solution ``x`` of the gait's problem ``tr`` solved again with each entry of the
+    floating-base residual within ``residual_bound`` [m g] (RESIDUAL_BOUND) at the knots where
+    it is at 0.8 of it or more (:class:`~wholebody.trajopt.torques.FloatingBaseResidual`, rows
+    added where a solve leaves others over). The rows stay in ``tr``, and its scene records the
+    bound. Returns the solves' :class:`~wholebody.trajopt.stages.StageLog`."""
+    bound = _residual_bound(residual_bound)
+    return continuation(_held(tr, x, bound, {"method": method, **options}), callback,
+                        StageLog(name=tr.scene.name))
+
+
+def _residual_bound(value) -> float:
+    number = isinstance(value, int | float) and not isinstance(value, bool)
+    if not (number and np.isfinite(value) and value >= 0):
+        raise TranscriptionError(f"residual_bound must be a finite number >= 0 [m g] (0: not held), "
+                                 f"got {value!r}")
+    return float(value)
+
+
+def _solves(tr: Transcription, x0, bound: float, options: dict):
+    record = yield from single(GAIT_PROBLEM, tr, x0, options)
+    if record.result.success:
+        yield from _held(tr, record.result.x, bound, options)
+
+
+def _held(tr: Transcription, x, bound: float, options: dict):
+    tr.scene = replace(tr.scene, parameters={**tr.scene.parameters, "residual_bound": bound})
+    if bound > 0:
+        yield from selected_rows(tr, x, [FloatingBaseResidual(tr.robot, bound)], name=RESIDUAL_HELD,
+                                 options=options)
 
 
 def schedule(gait: Gait) -> ContactSchedule:

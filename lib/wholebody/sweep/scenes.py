@@ -20,9 +20,10 @@ class SweepError(WholeBodyError, ValueError):
 
 @dataclass
 class Outcome:
-    """One planned set of parameters: the transcription, the solver's result, the trajectory,
-    its certificate (:func:`wholebody.verify.verify_trajectory`), and every parameter with the
-    value it was planned with (a default of None resolved to the scene's own)."""
+    """One planned set of parameters: the transcription, the last solve's result, the
+    trajectory, its certificate (:func:`wholebody.verify.verify_trajectory`), every parameter
+    with the value it was planned with (a default of None resolved to the scene's own), and
+    the iterations and solver time of every solve (a scene may be planned in several)."""
 
     params: dict
     robot: Any
@@ -30,6 +31,8 @@ class Outcome:
     result: Any
     trajectory: Any
     report: Any
+    iterations: int = 0
+    solve_s: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -75,7 +78,7 @@ class SweepScene:
                              **options)
         tr = planned.problem
         return Outcome(self.resolve(params), tr.robot, tr, planned.result, planned.trajectory,
-                       planned.certificate)
+                       planned.certificate, planned.iterations, planned.time_s)
 
     def resolve(self, params: dict) -> dict:
         """Every parameter with the value it is planned with (None replaced by the scene's own);

@@ -103,6 +103,16 @@ class StageLog(list):
         return float(sum(record.result.time_s for record in self))
 
     @property
+    def history(self) -> list[dict]:
+        """Every solve's iteration history, one after the other, the iterations counted on
+        from the solves before (what a plot of the whole continuation shows)."""
+        out, done = [], 0
+        for result in self.results:
+            out += [dict(h, iteration=h["iteration"] + done) for h in getattr(result, "history", [])]
+            done += result.iterations
+        return out
+
+    @property
     def interrupted(self) -> bool:
         return any(record.result.interrupted for record in self)
 
