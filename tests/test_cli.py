@@ -77,7 +77,8 @@ def test_plan_writes_a_plan_that_knows_its_scene(tmp_path, capsys):
     out = tmp_path / "walk.npz"
     assert cli.main(["plan", "littledog", "--gait", "walking_trot", "--out", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "walking_trot: converged (feasible and optimal)" in text and "VIOLATED" not in text
+    assert "the gait's problem: converged (feasible and optimal)" in text and "VIOLATED" not in text
+    assert "the residual held: converged (feasible and optimal)" in text
     assert "integration q (backward Euler)" in text
     assert "certificate" in text and "PASSED" in text and "periodic seam: jump in v" in text
     assert "floating-base residual" in text and "within the threshold of 0.25 m g" in text
@@ -204,7 +205,8 @@ def test_plan_with_parameters_records_them_and_its_seam_follows_them(tmp_path, c
     argv = ["plan", "littledog", "--gait", "walking_trot", "--set", "speed=0.5", "--set", "stride=0.3"]
     assert cli.main(argv + ["--out", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "walking_trot: converged" in text and "PASSED" in text, text[-3000:]
+    assert "the gait's problem: converged" in text and "PASSED" in text, text[-3000:]
+    assert "the residual held: converged" in text, text[-3000:]
     traj = Trajectory.load(out)
     assert traj.scene.parameters["speed"] == 0.5 and traj.scene.parameters["stride"] == 0.3
     assert traj.scene.repeat.advance == (0.15, 0.0, 0.0)
