@@ -163,9 +163,14 @@ def resolved(name: str, values: dict) -> dict:
     """What a parameter of None stands for in the gait ``name``: its speed, stride, knots and
     residual bound."""
     gait = variant(name, values.get("speed"), values.get("stride"), values.get("knots"))
-    bound = values.get("residual_bound")
     return {"speed": gait.speed, "stride": gait.stride, "knots": gait.num_knots,
-            "residual_bound": RESIDUAL_BOUNDS.get(name, RESIDUAL_BOUND) if bound is None else bound}
+            "residual_bound": residual_bound_of(name, values.get("residual_bound"))}
+
+
+def residual_bound_of(name: str, bound: float | None = None) -> float | None:
+    """``bound``, or for None the gait ``name``'s (RESIDUAL_BOUNDS; RESIDUAL_BOUND for a gait
+    not listed there)."""
+    return RESIDUAL_BOUNDS.get(name, RESIDUAL_BOUND) if bound is None else bound
 
 
 def build_scene(name: str, speed: float | None = None, stride: float | None = None,
@@ -183,9 +188,7 @@ def plan(tr: Transcription, x0, residual_bound: float | None = None, method: str
     (:func:`hold_residual`; None: the gait's, RESIDUAL_BOUNDS; 0: the first solve alone, as the
     paper plans). ``options`` go to every solve, ``callback`` receives each record as it ends.
     Returns the solves' :class:`~wholebody.trajopt.stages.StageLog`."""
-    if residual_bound is None:
-        residual_bound = RESIDUAL_BOUNDS.get(tr.scene.name, RESIDUAL_BOUND)
-    bound = _residual_bound(residual_bound)
+    bound = _residual_bound(residual_bound_of(tr.scene.name, residual_bound))
     return continuation(_solves(tr, x0, bound, {"method": method, **options}), callback,
                         StageLog(name=tr.scene.name))
 
