@@ -104,13 +104,8 @@ class StageLog(list):
 
     @property
     def history(self) -> list[dict]:
-        """Every solve's iteration history, one after the other, the iterations counted on
-        from the solves before (what a plot of the whole continuation shows)."""
-        out, done = [], 0
-        for result in self.results:
-            out += [dict(h, iteration=h["iteration"] + done) for h in getattr(result, "history", [])]
-            done += result.iterations
-        return out
+        """Every solve's iteration history, one after the other (:func:`joined_history`)."""
+        return joined_history(self.results)
 
     @property
     def interrupted(self) -> bool:
@@ -131,6 +126,16 @@ class StageLog(list):
         """The plan certificate of :meth:`trajectory` (:func:`wholebody.verify.verify_trajectory`
         with its default checks; scenes with more to check have their own)."""
         return verify_trajectory(self.problem.robot, self.trajectory())
+
+
+def joined_history(results) -> list[dict]:
+    """The iteration histories of solver results run one after another, the iterations counted
+    on from the solves before (what a plot of the whole sequence of solves shows)."""
+    out, done = [], 0
+    for result in results:
+        out += [dict(h, iteration=h["iteration"] + done) for h in getattr(result, "history", [])]
+        done += result.iterations
+    return out
 
 
 def single(name: str, problem, x0, options: dict, notes: dict | None = None):
@@ -165,4 +170,4 @@ def _send(stages, record):
         return None
 
 
-__all__ = ["Stage", "StageLog", "StageRecord", "continuation", "single"]
+__all__ = ["Stage", "StageLog", "StageRecord", "continuation", "joined_history", "single"]
