@@ -1,15 +1,20 @@
-"""Replay of the four LittleDog gaits in DART: how far the simulated robot stays from its
-plan over three strides, under the whole-body QP controller and under the joint-PD baseline,
-and what happens at the first touchdown of the gaits that fall.
+"""Replay of the committed plans in DART: how far the simulated robot stays from its plan,
+per cycle, under the whole-body QP controller and the joint-PD baseline (the four LittleDog
+gaits over three strides), and under the QP with and without a base-position task and the
+effort limits (the Atlas running stride, two half strides); and what happens at the first
+touchdown of the running trot.
 
-    python benchmarks/replay.py [--gait NAME] [--cycles K]
+    python benchmarks/replay.py [--plan NAME] [--cycles K] [--save]
 
-It replays the plans that notebook 04 saved (``figures/04_*.npz``). The last line is one JSON
-object: {"gaits": {NAME: {CONTROLLER: {"simulated_s", "reference_s", "stopped",
-"position_error_m", "orientation_error_deg", "ms_per_step"}}}, "touchdown": {...}}, the
-errors being the largest over all cycles that ran. "touchdown" is the running trot at 1 ms
-after its first touchdown: the QP's solution with every task, and with the COM task alone
-(forces [N], COM acceleration against its target [m/s²], base angular acceleration [rad/s²]).
+It replays ``figures/04_*.npz`` and ``figures/05_atlas_running.npz``. Each row: the plan, the
+controller and its settings, how long it stayed up of the reference's duration, why it
+stopped, the base's largest position and orientation error up to the end of each cycle, the
+COM's largest distance from the plan's, the largest joint error and the largest torque over
+its effort limit. With ``--save`` the rows go to ``benchmarks/results/replay.json`` (the
+table of ``docs/benchmarks.md``). The last line printed is "touchdown": the running trot at
+1 ms after its first touchdown, the QP's solution with every task and with the COM task
+alone (forces [N], COM acceleration against its target [m/s²], base angular acceleration
+[rad/s²]).
 """
 
 from __future__ import annotations
@@ -19,34 +24,62 @@ import json
 import time
 
 import numpy as np
+from machine import save, where
 
 import wholebody
 from wholebody import replay
 from wholebody.paths import committed_figures_dir
+from wholebody.scenarios import atlas_running as R
 from wholebody.scenarios import littledog_gaits as G
 from wholebody.trajectory import Trajectory
 
+ATLAS_PLAN = "05_atlas_running"
+ATLAS_SETTINGS = ((0.0, True), (30.0, True), (30.0, False))     # (base-position weight, effort limits)
+PLANS = [f"04_{gait}" for gait in G.GAITS] + [ATLAS_PLAN]
 
-def measure(robot, gait: str, cycles: int) -> dict:
-    plan = Trajectory.load(committed_figures_dir() / f"04_{gait}.npz")
-    reference = G.stride_cycles(plan, gait, cycles)
-    span = reference.t[-1] - reference.t[0]
-    out = {}
-    for controller in replay.CONTROLLERS:
+
+def runs(plan_name: str, cycles: int):
+    """(robot, reference, cycles, [(controller, weights, effort limits)]) for one plan."""
+    plan = Trajectory.load(committed_figures_dir() / f"{plan_name}.npz")
+    robot = wholebody.load_robot(plan.robot)
+    if plan_name == ATLAS_PLAN:       # the half stride and its mirror image: one stride
+        return robot, R.stride_cycles(plan, None, 1), 2, [("qp", {"base": base}, limits)
+                                                          for base, limits in ATLAS_SETTINGS]
+    gait = plan_name.removeprefix("04_")
+    return robot, G.stride_cycles(plan, gait, cycles), cycles, [(c, {}, True) for c in replay.CONTROLLERS]
+
+
+def measure(plan_name: str, cycles: int) -> list[dict]:
+    robot, reference, count, settings = runs(plan_name, cycles)
+    span = float(reference.t[-1] - reference.t[0])
+    rows = []
+    for controller, weights, limits in settings:
+        gains = replay.Gains()
+        gains.weights.update(weights)
         started = time.perf_counter()
-        result = replay.simulate(robot, reference, controller, period=span / cycles)
+        result = replay.simulate(robot, reference, controller, period=span / count, gains=gains,
+                                 effort_limits=limits)
         seconds = time.perf_counter() - started
+        joints = np.abs(result.q[:, 6:] - result.q_plan[:, 6:]).max(axis=0)
+        limited = np.isfinite(result.effort_limits)
+        ratio = np.abs(result.torques).max(axis=0)[limited] / result.effort_limits[limited]
+        rows.append({"plan": plan_name, "controller": controller, "base_weight": weights.get("base", 0.0),
+                     "effort_limits": limits, "simulated_s": round(float(result.t[-1] - result.t[0]), 4),
+                     "reference_s": round(span, 4), "stopped": result.stopped,
+                     "cycles": [[round(p, 4), round(o, 2)] for p, o in result.cycle_errors()],
+                     "com_error_m": round(float(result.com_error.max()), 4),
+                     "joint_error_deg": round(float(np.degrees(joints.max())), 1),
+                     "joint": result.joint_names[int(joints.argmax())],
+                     "torque_ratio": round(float(ratio.max()), 2) if ratio.size else None,
+                     "ms_per_step": round(1e3 * seconds / result.t.size, 3), "machine": where()})
         position, orientation = result.cycle_errors()[-1]
-        out[controller] = {"simulated_s": round(float(result.t[-1] - result.t[0]), 4),
-                           "reference_s": round(float(span), 4), "stopped": result.stopped,
-                           "position_error_m": round(position, 4),
-                           "orientation_error_deg": round(orientation, 2),
-                           "ms_per_step": round(1e3 * seconds / result.t.size, 3)}
-        print(f"{gait:14s} {controller:3s} {result.t[-1] - result.t[0]:6.3f} of {span:.3f} s  "
+        print(f"{plan_name:20s} {controller:3s} base {rows[-1]['base_weight']:4.1f} "
+              f"limits {'held' if limits else 'ignored':7s} {rows[-1]['simulated_s']:6.3f} of {span:.3f} s  "
               f"base {100 * position:6.2f} cm {orientation:6.1f} deg  "
-              f"{out[controller]['ms_per_step']:.2f} ms/step"
+              f"COM {100 * rows[-1]['com_error_m']:6.2f} cm  "
+              f"joints {rows[-1]['joint_error_deg']:6.1f} deg  {rows[-1]['ms_per_step']:.2f} ms/step"
               + (f"  {result.stopped}" if result.stopped else ""), flush=True)
-    return out
+    return rows
 
 
 def touchdown(robot) -> dict:
@@ -77,14 +110,14 @@ def touchdown(robot) -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--gait", choices=list(G.GAITS), help="one gait (default: all four)")
-    parser.add_argument("--cycles", type=int, default=3, help="strides to replay (default 3)")
+    parser.add_argument("--plan", choices=PLANS, help="one plan (default: all)")
+    parser.add_argument("--cycles", type=int, default=3, help="LittleDog strides to replay (default 3)")
+    parser.add_argument("--save", action="store_true", help="write benchmarks/results/replay.json")
     args = parser.parse_args()
-    robot = wholebody.load_robot("littledog")
-    gaits = [args.gait] if args.gait else list(G.GAITS)
-    report = {"gaits": {gait: measure(robot, gait, args.cycles) for gait in gaits},
-              "touchdown": touchdown(robot)}
-    print(json.dumps(report))
+    rows = [row for name in ([args.plan] if args.plan else PLANS) for row in measure(name, args.cycles)]
+    if args.save:
+        print(f"wrote {save('replay', {'rows': rows})}")
+    print(json.dumps({"touchdown": touchdown(wholebody.load_robot("littledog"))}))
 
 
 if __name__ == "__main__":

@@ -197,6 +197,32 @@ def _contact_forces(data: dict) -> list[str]:
     return lines + [""]
 
 
+def _replay(data: dict) -> list[str]:
+    rows = data["rows"]
+    lines = ["## Replay in DART", "",
+             "Each committed plan replayed in DART at 1 kHz (`python benchmarks/replay.py --save`): the "
+             "LittleDog gaits for three strides under the whole-body QP and the joint-PD baseline, the "
+             "Atlas running stride (two half strides) under the QP with a base-position task of the weight "
+             "given and its effort limits held or, as a diagnosis, ignored. The base's largest position and "
+             "orientation error up to the end of each cycle (the targets: 2 cm and 5 deg per LittleDog "
+             "stride, 3 cm and 5 deg over the Atlas stride), the COM's largest distance from the plan's, "
+             "the largest joint error and the largest torque over its effort limit (`docs/replay.md`).",
+             ""]
+    lines += _measured_on(rows)
+    lines += ["| plan | controller | base weight | effort limits | stayed up [s] | of [s] "
+              "| base error per cycle [cm, deg] | COM [cm] | joint error [deg] | torque / limit |",
+              "|" + "---|" * 10]
+    for r in rows:
+        limits = ("none in the model" if r["torque_ratio"] is None
+                  else "held" if r["effort_limits"] else "ignored")
+        cycles = "; ".join(f"{100 * p:.2f}, {o:.1f}" for p, o in r["cycles"])
+        lines.append(f"| {r['plan']} | {r['controller']} | {r['base_weight']:g} | {limits} "
+                     f"| {r['simulated_s']:.3f} | {r['reference_s']:.3f} | {cycles} "
+                     f"| {100 * r['com_error_m']:.2f} "
+                     f"| {r['joint_error_deg']:.1f} ({r['joint']}) | {_number(r['torque_ratio'])} |")
+    return lines + [""]
+
+
 def _grading(data: dict) -> list[str]:
     rows = data["rows"]
     lines = ["## Grading a class", "",
@@ -334,7 +360,7 @@ def _subproblems(data: dict) -> list[str]:
 
 
 SECTIONS = {"scenes": _scenes, "notebooks": _notebooks, "commands": _commands, "reproduce": _reproduce,
-            "physics": _physics, "contact_forces": _contact_forces, "grading": _grading,
+            "physics": _physics, "contact_forces": _contact_forces, "replay": _replay, "grading": _grading,
             "profile": _profile, "convergence": _convergence, "subproblems": _subproblems,
             "compare": _compare}
 

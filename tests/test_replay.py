@@ -8,6 +8,7 @@ import pytest
 from wholebody import cli, replay
 from wholebody.errors import WholeBodyError
 from wholebody.paths import committed_figures_dir
+from wholebody.scenarios import atlas_running as running
 from wholebody.scenarios import littledog_gaits as gaits
 from wholebody.trajectory import Trajectory
 
@@ -123,3 +124,44 @@ def test_qp_replay_needs_a_stance_schedule(littledog, walking_plan):
 def test_replay_of_another_robots_plan_is_refused(atlas, walking_plan):
     with pytest.raises(WholeBodyError, match="trajectory is for robot 'littledog'"):
         replay.simulate(atlas, walking_plan)
+
+
+def test_independent_rows_keep_full_rank_rows_and_reduce_dependent_ones():
+    rng = np.random.default_rng(0)
+    jac, rhs = rng.normal(size=(4, 7)), rng.normal(size=4)
+    same_jac, same_rhs = replay.independent_rows(jac, rhs)
+    assert same_jac is jac and same_rhs is rhs                   # independent rows as given
+    # a rigid body's point rows repeated with right-hand sides that disagree: rank 4 of 8 rows
+    stacked, wanted = np.vstack([jac, 2.0 * jac]), np.r_[rhs, rhs + 1.0]
+    rows, right = replay.independent_rows(stacked, wanted)
+    assert rows.shape == (4, 7)
+    x = np.linalg.lstsq(rows, right, rcond=None)[0]              # a solution of the reduced rows ...
+    best = np.linalg.lstsq(stacked, wanted, rcond=None)[0]       # ... is a least-squares one of the given
+    assert np.linalg.norm(stacked @ x - wanted) == pytest.approx(np.linalg.norm(stacked @ best - wanted))
+    assert replay.independent_rows(np.zeros((0, 7)), np.zeros(0))[0].shape == (0, 7)
+
+
+def test_atlas_stride_replays_on_its_soles_four_corners(atlas):
+    # each stance sole is four corner points of one body: dependent rows whose right-hand sides
+    # disagree while the foot turns; the QP keeps their independent part and solves every step
+    # (it had no solution at the first touchdown, 0.076 s, when it took the rows as given)
+    plan = Trajectory.load(COMMITTED / "05_atlas_running.npz")
+    reference = running.stride_cycles(plan, None, 1)
+    out = replay.simulate(atlas, reference, period=reference.t[-1] / 2)
+    assert not out.stopped, out.summary()
+    assert out.t[-1] == pytest.approx(reference.t[-1], abs=1e-3)
+    assert len(out.cycle_errors()) == 2
+    # with a base-position task and the effort limits left out, the replay follows the plan:
+    # the base within 3 cm and 5 deg over the stride, the COM within 3 cm
+    gains = replay.Gains()
+    gains.weights["base"] = 30.0
+    free = replay.simulate(atlas, reference, period=reference.t[-1] / 2, gains=gains, effort_limits=False)
+    position, orientation = free.cycle_errors()[-1]
+    assert position <= 0.03 and orientation <= 5.0 and free.com_error.max() <= 0.03, free.summary()
+    assert free.com.shape == (free.t.size, 3)
+    assert "COM within" in free.summary() and "largest joint error" in free.summary()
+
+
+def test_replay_refuses_an_effort_limits_flag_that_is_not_a_bool(littledog, walking_plan):
+    with pytest.raises(replay.ReplayError, match="effort_limits must be True or False"):
+        replay.simulate(littledog, walking_plan, effort_limits="no")

@@ -20,7 +20,10 @@ Two controllers:
   a* = a_plan + Kp (x_plan - x) + Kd (ẋ_plan - ẋ), and the stance feet, whose contact
   points are held still (a* = -Kd ẋ). A stance foot is the material point of the foot
   sphere that touches the ground: a rolling sphere's centre moves, its contact point does
-  not. Solved with OSQP at every control step.
+  not. Several stance points on one body (a sole's corners) give dependent rows whose
+  right-hand sides disagree by the centripetal acceleration of a turning body, which no rigid
+  motion has: the rows are reduced to independent ones and their right-hand side to its
+  least-squares part (:func:`independent_rows`). Solved with Clarabel at every control step.
 
 * ``"pd"`` — the baseline: joint PD on the planned joint angles plus the joint torques of
   the plan's inverse dynamics (:func:`wholebody.verify.inverse_dynamics`) as feedforward.
@@ -52,6 +55,7 @@ from .verify import inverse_dynamics
 
 CONTROLLERS = ("qp", "pd")
 FORCE_LIMIT = 5.0   # largest normal force per contact point, in robot weights
+RANK_TOLERANCE = 1e-8   # singular values of the stance rows below this times the largest: dependent
 
 
 class ReplayError(WholeBodyError, ValueError):
@@ -65,11 +69,12 @@ class Gains:
     (``docs/replay.md`` has the measurements)."""
 
     com: tuple[float, float] = (400.0, 40.0)
+    base: tuple[float, float] = (400.0, 40.0)
     orientation: tuple[float, float] = (400.0, 40.0)
     swing: tuple[float, float] = (900.0, 60.0)
     joints: tuple[float, float] = (100.0, 20.0)
     stance_damping: float = 20.0
-    weights: dict = field(default_factory=lambda: {"com": 10.0, "orientation": 1.0, "swing": 1.0,
+    weights: dict = field(default_factory=lambda: {"com": 10.0, "base": 0.0, "orientation": 1.0, "swing": 1.0,
                                                    "joints": 1e-2, "force": 1e-5,
                                                    "regularization": 1e-6})
 
@@ -89,6 +94,7 @@ class ReplayResult:
         period: the duration of one cycle of the reference [s] (for per-cycle errors).
         stopped: why the run ended before the reference did ("" when it ran to the end): the
             base fell below half its planned height, or the QP had no solution.
+        com, com_plan: (S, 3) the simulated and the planned COM [m].
     """
 
     controller: str
@@ -103,6 +109,13 @@ class ReplayResult:
     stopped: str = ""
     robot: str = ""
     dof_names: list[str] = field(default_factory=list)
+    com: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    com_plan: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+
+    @property
+    def com_error(self) -> np.ndarray:
+        """(S,) distance between the simulated and the planned COM [m]."""
+        return np.linalg.norm(self.com - self.com_plan, axis=1)
 
     @property
     def base_position_error(self) -> np.ndarray:
@@ -131,6 +144,11 @@ class ReplayResult:
         for i, (p, o) in enumerate(self.cycle_errors(), 1):
             lines.append(f"  up to cycle {i}: base position error {100 * p:5.2f} cm, "
                          f"orientation {o:5.2f} deg")
+        if self.com.shape[0]:
+            lines.append(f"  COM within {100 * self.com_error.max():.2f} cm of the plan's")
+        joints = np.abs(self.q[:, 6:] - self.q_plan[:, 6:]).max(axis=0)
+        j = int(joints.argmax())
+        lines.append(f"  largest joint error: {np.degrees(joints[j]):.1f} deg ({self.joint_names[j]})")
         largest = np.abs(self.torques).max(axis=0)
         limited = np.isfinite(self.effort_limits)
         if limited.any():
@@ -256,6 +274,12 @@ class _Kinematics:
         jac = np.asarray(sk.getCOMLinearJacobian())
         return np.asarray(sk.getCOM()), jac @ v, jac, np.asarray(sk.getCOMLinearJacobianDeriv()) @ v
 
+    def base_position(self):
+        sk, v = self.sk, self.sk.getVelocities()
+        jac = np.asarray(sk.getLinearJacobian(self.root))
+        position = np.asarray(self.root.getWorldTransform().translation())
+        return position, jac @ v, jac, np.asarray(sk.getLinearJacobianDeriv(self.root)) @ v
+
     def base(self):
         sk, v = self.sk, self.sk.getVelocities()
         jac = np.asarray(sk.getAngularJacobian(self.root))
@@ -295,13 +319,14 @@ def _friction_pyramid(ground: Plane, fmax: float, column: int, n: int):
 class QPController:
     """The whole-body QP of the module docstring, one solve per control step."""
 
-    def __init__(self, robot: Robot, sk, reference: Reference, mu: float, gains: Gains):
+    def __init__(self, robot: Robot, sk, reference: Reference, mu: float, gains: Gains,
+                 effort_limits: bool = True):
         self.robot, self.reference, self.gains = robot, reference, gains
         self.ground = Plane.ground(reference.plan.terrain_height, mu)
         self.names = list(reference.plan.stance)
         self.sim = _Kinematics(robot, sk, self.names)
         self.plan = _Kinematics(robot, robot.skeleton, self.names)
-        self.limits = robot.effort_limits[6:]
+        self.limits = robot.effort_limits[6:] if effort_limits else np.full(robot.nv - 6, np.inf)
         self.last: dict = {}      # the last solve: v̇ (nv,) and the stance forces (K, 3), world [N]
         self._settings = clarabel.DefaultSettings()
         self._settings.verbose = False
@@ -333,6 +358,11 @@ class QPController:
         g, w, sim, plan = self.gains, self.gains.weights, self.sim, self.plan
         r, rd, jac, bias = sim.com()
         tasks = [(jac, _servo(g.com, ref["r"] - r, ref["rd"] - rd, ref["rdd"]) - bias, w["com"], 0)]
+        if w.get("base", 0.0) > 0:
+            p, pd, jac, bias = sim.base_position()
+            p_ref, pd_ref, jac_ref, bias_ref = plan.base_position()
+            target = _servo(g.base, p_ref - p, pd_ref - pd, jac_ref @ ref["a"] + bias_ref)
+            tasks.append((jac, target - bias, w["base"], 0))
         rot, omega, jac, bias = sim.base()
         rot_ref, omega_ref, jac_ref, bias_ref = plan.base()
         alpha = _servo(g.orientation, so3_log(rot_ref @ rot.T), omega_ref - omega,
@@ -359,8 +389,9 @@ class QPController:
         mass, bias = equations_of_motion(sk)
         jac = np.vstack([j for j, _ in held]) if held else np.zeros((0, nv))
         dyn = np.hstack([mass, -jac.T])                                         # M v̇ - Jᵀ f
-        eq = [dyn[:6], np.hstack([jac, np.zeros((jac.shape[0], n - nv))])]
-        eq_rhs = [-bias[:6]] + [rhs for _, rhs in held]
+        still, rhs = independent_rows(jac, np.concatenate([r for _, r in held]) if held else np.zeros(0))
+        eq = [dyn[:6], np.hstack([still, np.zeros((still.shape[0], n - nv))])]
+        eq_rhs = [-bias[:6], rhs]
         ineq, bound = [], []                                                    # ineq x <= bound
         finite = np.isfinite(self.limits)
         if finite.any():
@@ -371,7 +402,7 @@ class QPController:
             ineq.append(rows)
             bound.append(b)
         a = np.vstack(eq + ineq)
-        m_eq = 6 + jac.shape[0]
+        m_eq = 6 + still.shape[0]
         cones = [clarabel.ZeroConeT(m_eq)] + ([clarabel.NonnegativeConeT(a.shape[0] - m_eq)]
                                               if a.shape[0] > m_eq else [])
         out = clarabel.DefaultSolver(sp.csc_matrix(np.triu(p_mat)), q_vec, sp.csc_matrix(a),
@@ -381,6 +412,20 @@ class QPController:
         x = np.asarray(out.x)
         self.last = {"vdot": x[:nv], "forces": x[nv:].reshape(-1, 3)}
         return (mass @ x[:nv] + bias - jac.T @ x[nv:])[6:]
+
+
+def independent_rows(jac: np.ndarray, rhs: np.ndarray, tolerance: float = RANK_TOLERANCE):
+    """The rows ``jac`` x = ``rhs`` as they are when independent; otherwise as many independent
+    rows as ``jac`` has rank (its range's orthonormal basis U: Uᵀ jac x = Uᵀ rhs, the singular
+    values under ``tolerance`` times the largest dropped), whose solutions are the least-squares
+    solutions of the rows given."""
+    if not jac.shape[0]:
+        return jac, rhs
+    u, s, _ = np.linalg.svd(jac, full_matrices=False)
+    keep = s > tolerance * s[0]
+    if keep.all():
+        return jac, rhs
+    return u[:, keep].T @ jac, u[:, keep].T @ rhs
 
 
 class PDController:
@@ -416,7 +461,7 @@ def solve_once(robot: Robot, reference: Trajectory, t: float, q, v, gains: Gains
 
 def simulate(robot: Robot, reference: Trajectory, controller: str = "qp", dt: float = 1e-3,
              mu: float | None = None, gains: Gains | None = None, period: float | None = None,
-             substeps: int = 1, duration: float | None = None) -> ReplayResult:
+             substeps: int = 1, duration: float | None = None, effort_limits: bool = True) -> ReplayResult:
     """Simulate the robot in DART from the reference's first state, under ``controller``
     ("qp" or "pd", module docstring), for the reference's duration.
 
@@ -428,6 +473,9 @@ def simulate(robot: Robot, reference: Trajectory, controller: str = "qp", dt: fl
         mu: friction coefficient of the simulated contact (default: the plan's).
         period: duration of one cycle, for :meth:`ReplayResult.cycle_errors` (default: all).
         duration: how long to simulate [s] (default: the reference's whole duration).
+        effort_limits: whether the QP keeps the joint torques within the model's effort limits
+            (False: a diagnosis, what tracking would take without them; the result still
+            reports the torques against the limits).
     """
     mu = _check(robot, reference, controller, dt, mu)
     if not (isinstance(substeps, int) and substeps >= 1):
@@ -436,12 +484,15 @@ def simulate(robot: Robot, reference: Trajectory, controller: str = "qp", dt: fl
     world, sk = _world(robot, reference, mu, dt / substeps)
     sk.setPositions(reference.q[0])
     sk.setVelocities(reference.v[0])
-    ctrl = QPController(robot, sk, ref, mu, gains or Gains()) if controller == "qp" else PDController(robot)
+    if not isinstance(effort_limits, bool):
+        raise ReplayError(f"effort_limits must be True or False, got {effort_limits!r}")
+    ctrl = (QPController(robot, sk, ref, mu, gains or Gains(), effort_limits) if controller == "qp"
+            else PDController(robot))
     span = float(reference.t[-1] - reference.t[0])
     if duration is not None and not (np.isfinite(duration) and 0 < duration <= span + 1e-9):
         raise ReplayError(f"duration must be in (0, {span:.4g}] s (the reference's), got {duration}")
     steps = int(round((span if duration is None else duration) / dt))
-    ts, qs, vs, qp, taus = [], [], [], [], []
+    ts, qs, vs, qp, taus, coms = [], [], [], [], [], []
     stopped = ""
     for i in range(steps + 1):
         t = reference.t[0] + i * dt
@@ -458,6 +509,7 @@ def simulate(robot: Robot, reference: Trajectory, controller: str = "qp", dt: fl
             stopped = f"at t = {t:.3f} s the controller's QP had no solution"
             break
         ts.append(t), qs.append(q), vs.append(v), qp.append(planned), taus.append(tau)
+        coms.append((np.asarray(sk.getCOM()), sample["r"]))
         if i == steps:
             break
         sk.setForces(np.concatenate([np.zeros(6), tau]))
@@ -465,5 +517,5 @@ def simulate(robot: Robot, reference: Trajectory, controller: str = "qp", dt: fl
             world.step()
     return ReplayResult(controller, np.array(ts), np.array(qs), np.array(vs), np.array(qp), np.array(taus),
                         list(robot.dof_names[6:]), robot.effort_limits[6:].copy(),
-                        period or span, stopped, robot.name,
-                        list(robot.dof_names))
+                        period or span, stopped, robot.name, list(robot.dof_names),
+                        *(np.array(c).reshape(-1, 3) for c in zip(*coms, strict=True)) if coms else ())
