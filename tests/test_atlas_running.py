@@ -103,14 +103,15 @@ def test_effort_acceleration_limits_each_joint_by_its_own_inertia(atlas):
 
 
 def test_within_torque_limits_starts_with_the_torques_near_their_limits(atlas, monkeypatch):
-    """within_torque_limits adds the joint-torque set with rows, from the start, for the (knot,
-    joint) pairs whose torque is at least TORQUE_THRESHOLD of its limit, and hands the problem to
-    the solver (a stand-in here that returns the plan as it is: nothing is over its limit outside
-    the rows, so there is one solve)."""
+    """within_torque_limits adds the joint-torque set (within TORQUE_FRACTION of the limits) and
+    the floating-base residual set (within RESIDUAL_BOUND) with rows, from the start, for the
+    (knot, quantity) pairs at least TORQUE_THRESHOLD of their bound, and hands the problem to
+    the solver (a stand-in here that returns the plan as it is: nothing is over its bound
+    outside the rows, so there is one solve)."""
     from types import SimpleNamespace
 
     from wholebody.trajopt import solvers
-    from wholebody.trajopt.torques import JointTorqueLimits
+    from wholebody.trajopt.torques import FloatingBaseResidual, JointTorqueLimits
 
     tr, x0 = AR.build(AR.Running(between=None, **AR.FIDELITY), atlas)
     calls = []
@@ -122,11 +123,16 @@ def test_within_torque_limits_starts_with_the_torques_near_their_limits(atlas, m
     monkeypatch.setattr(solvers, "solve", stand_in)
     log = AR.within_torque_limits(tr, x0, max_iterations=7)
     torques = [c for c in tr.sets if isinstance(c, JointTorqueLimits)]
-    assert len(torques) == 1 and len(log) == 1 and log.results == [log.result]
-    assert log[0].name == "within the torque limits" and log[0].notes["pairs"] == torques[0].pairs.sum()
+    residual = [c for c in tr.sets if isinstance(c, FloatingBaseResidual)]
+    assert len(torques) == 1 and len(residual) == 1 and len(log) == 1 and log.results == [log.result]
+    assert torques[0].fraction == AR.TORQUE_FRACTION < 1
+    assert log[0].name == "within the torque limits"
+    assert log[0].notes["pairs"] == torques[0].pairs.sum() + residual[0].pairs.sum()
     near = np.abs(torques[0].ratios(tr, x0)) >= AR.TORQUE_THRESHOLD
     np.testing.assert_array_equal(torques[0].pairs, near)
-    assert 0 < near.sum() < near.size                   # some pairs near their limits, not all
+    assert 0 < near.sum() < near.size                   # some pairs near their bounds, not all
+    held = np.abs(residual[0].ratios(tr, x0)) >= AR.TORQUE_THRESHOLD
+    np.testing.assert_array_equal(residual[0].pairs, held)
     assert calls == [{"method": AR.METHOD, "max_iterations": 7}]
 
 

@@ -144,6 +144,20 @@ def one_problem(build: Callable, certificate: Callable | None = None) -> Callabl
     return planner
 
 
+def plan_running(name: str, values: dict, method: str, report, **options) -> Plan:
+    """Atlas running of Fig. 3: the half stride's problem, then its torques within a margin of
+    their limits and its residual held (:func:`.scenarios.atlas_running.within_torque_limits`),
+    as notebook 05 plans it."""
+
+    tr, x0 = running.build_scene(name, **values)
+    log = continuation(single(name, tr, x0, {"method": method, **options}), _lines(report))
+    if log.success:
+        log = running.within_torque_limits(tr, log.result.x, method, callback=_lines(report), log=log,
+                                           **options)
+    traj = log.trajectory()
+    return Plan(traj, running.certificate(tr, traj), log, log.success, tr)
+
+
 def plan_door(name: str, values: dict, method: str, report, **options) -> Plan:
     """The doorway of Fig. 4: the periodic half stride, then the continuation's stages
     (:mod:`.scenarios.atlas_door`)."""
@@ -196,7 +210,7 @@ SCENES: dict[tuple[str, str], Scene] = {
                 parameters=gaits.PARAMETERS, resolve=gaits.resolved, certify=gaits.plan_certificate)
           for gait, about in _GAITS.items()),
         Scene("atlas", "running", "a periodic running half stride at 2 m/s, heel-toe contact (Fig. 3)",
-              one_problem(running.build_scene, running.certificate),
+              plan_running,
               parameters=running.PARAMETERS, resolve=running.resolved, certify=running.plan_certificate),
         Scene("atlas", "door", "one running step through a doorway under a tilted beam, in stages (Fig. 4)",
               plan_door, certify=door.plan_certificate),

@@ -101,6 +101,16 @@ FIDELITY = {"acceleration_limit": 100.0, "effort_acceleration": True, "base_acce
 # N = 40 was stopped unfinished in its fourth after 19 minutes, each solve leaving other torques
 # over their limits (docs/scenes/atlas_running.md).
 TORQUE_THRESHOLD = 0.5
+# within_torque_limits holds the joint torques within this share of their effort limits: the
+# margin a tracking controller needs on top of the plan's torques. Replayed in DART under the
+# whole-body QP (notebook 10, docs/replay.md), the plan with its torques at 1.0 of the limits
+# kept its base on the plan only by swinging the arms about 120 deg from theirs, the stance knee
+# on its limit; with 0.7 the same controller follows the base, the COM within about 4 cm.
+TORQUE_FRACTION = 0.7
+# ... and each entry of the floating-base residual within this [m g]: with the torques within
+# 0.7 of their limits and the residual free, its force reached 0.084 m g (the certificate's
+# threshold is 0.05); held, 0.039.
+RESIDUAL_BOUND = 0.025
 # The runner's nominal postures (Running.posture): the model's standing posture with these
 # joints changed, the left arm's as given and the right arm's their mirror image. The posture
 # cost pulls towards it and the initial guess starts from it. "standing" spans 1.1 m across
@@ -535,11 +545,16 @@ def plan(run: Running | str | None = None, robot: Robot | None = None, method: s
     return tr, trajopt.solve(tr, x0, method=method, **options)
 
 
-def within_torque_limits(tr: Transcription, x: np.ndarray, method: str = METHOD, **options) -> StageLog:
-    """A plan x of ``tr`` solved again with every joint torque within its effort limit (the
-    centroidal plan's torques come afterwards, from inverse dynamics, and the certificate checks
-    them): :func:`~wholebody.trajopt.torques.solve_within_limits` with the rows of the torques
-    at TORQUE_THRESHOLD of their limit or more from the start. The torque set stays in ``tr``.
-    Returns the solves' :class:`~wholebody.trajopt.stages.StageLog`."""
+def within_torque_limits(tr: Transcription, x: np.ndarray, method: str = METHOD,
+                         fraction: float = TORQUE_FRACTION, residual_bound: float | None = RESIDUAL_BOUND,
+                         **options) -> StageLog:
+    """A plan x of ``tr`` solved again with every joint torque within ``fraction`` of its effort
+    limit (the centroidal plan's torques come afterwards, from inverse dynamics, and the
+    certificate checks them against the limits) and each entry of the floating-base residual
+    within ``residual_bound`` [m g] (None: free): :func:`~wholebody.trajopt.torques.
+    solve_within_limits` with the rows of the torques at TORQUE_THRESHOLD of their bound or more
+    from the start. The sets stay in ``tr``. Returns the solves'
+    :class:`~wholebody.trajopt.stages.StageLog`."""
 
-    return solve_within_limits(tr, x, threshold=TORQUE_THRESHOLD, method=method, **options)
+    return solve_within_limits(tr, x, threshold=TORQUE_THRESHOLD, method=method, fraction=fraction,
+                               residual_bound=residual_bound, **options)
