@@ -22,8 +22,8 @@ from its kinematic guess, or with ``--resample`` N = 40 from the N = 20 plan. Th
 check, the floating-base residual at N = 40 below the one at N = 20, holds with the scene's
 fidelity options, every acceleration bounded (``atlas_running.FIDELITY``,
 docs/scenes/atlas_running.md), and with ``--torques`` each plan is solved again within the
-joint-torque limits (``atlas_running.within_torque_limits``), so that its whole certificate
-passes:
+joint-torque limits (``atlas_running.within_torque_limits``: within TORQUE_FRACTION of them,
+the floating-base residual held), so that its whole certificate passes:
 
     python benchmarks/atlas.py --method scp --knots 20 40 --between 0 --fidelity --resample --torques
 

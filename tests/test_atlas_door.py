@@ -275,3 +275,24 @@ def test_without_seeds_every_solve_gets_the_callers_options(atlas, stride, monke
     assert AD.SEED_START not in {name for names in terms for name in names}     # the scene's costs
     assert len(options) == len(AD.stages(door)) + AD.MOMENTUM_STAGES     # the knots-only doorway pulled back
     assert all(d.notes["seed_tolerance"] is None for d in done)
+
+
+def test_within_torque_limits_holds_the_torques_at_their_limits_and_the_residual(atlas, stride, monkeypatch):
+    """The doorway's last solve: every joint torque within its full effort limit (no margin)
+    and the floating-base residual within LIMITS_RESIDUAL_BOUND, with rows where a torque or a
+    residual entry is at TORQUE_THRESHOLD of its bound (a stand-in solver returns the plan as it
+    is, so there is one solve)."""
+    from types import SimpleNamespace
+
+    from wholebody.trajopt.torques import FloatingBaseResidual, JointTorqueLimits
+
+    tr = AD.build(*stride, AD.Doorway(), atlas)
+    x0 = np.clip(AD.shifted_stride(*stride, -1.0), tr.lower, tr.upper)
+    monkeypatch.setattr(solvers, "solve", lambda problem, x, **options: SimpleNamespace(
+        x=np.array(x, float), success=True, converged=True, interrupted=False))
+    log = AD.within_torque_limits(tr, x0)
+    torques = [c for c in tr.sets if isinstance(c, JointTorqueLimits)]
+    residual = [c for c in tr.sets if isinstance(c, FloatingBaseResidual)]
+    assert len(log) == 1 and len(torques) == 1 and torques[0].fraction == 1.0
+    assert [c.bound for c in residual][-1] == AD.LIMITS_RESIDUAL_BOUND
+    assert log[0].notes["pairs"] == torques[0].pairs.sum() + residual[-1].pairs.sum() > 0

@@ -16,7 +16,8 @@ Two controllers:
                  |τ| <= effort limit                               (where the model has one)
       τ = (M v̇ + C + g - Σ J_jᵀ f_j)[joints]
 
-  The tasks are the COM, the base orientation, the swing feet and the joints, each with
+  The tasks are the COM, the base position (weight 0 by default), the base orientation, the
+  swing feet and the joints, each with
   a* = a_plan + Kp (x_plan - x) + Kd (ẋ_plan - ẋ), and the stance feet, whose contact
   points are held still (a* = -Kd ẋ). A stance foot is the material point of the foot
   sphere that touches the ground: a rolling sphere's centre moves, its contact point does
@@ -66,7 +67,9 @@ class ReplayError(WholeBodyError, ValueError):
 class Gains:
     """Gains of the QP controller: (kp [1/s²], kd [1/s]) per task, the damping that holds a
     stance point still [1/s], and the tasks' relative weights. Chosen on the walking trot
-    (``docs/replay.md`` has the measurements)."""
+    (``docs/replay.md`` has the measurements). The base-position task's weight is 0: at 30 it
+    held the Atlas stride's pelvis within 2 cm of its plan (the default lets it drift 11 cm), and
+    made LittleDog's running trot fall at 0.262 s instead of 0.605 s."""
 
     com: tuple[float, float] = (400.0, 40.0)
     base: tuple[float, float] = (400.0, 40.0)

@@ -151,7 +151,7 @@ def plan_running(name: str, values: dict, method: str, report, **options) -> Pla
 
     tr, x0 = running.build_scene(name, **values)
     log = continuation(single(name, tr, x0, {"method": method, **options}), _lines(report))
-    if log.success:
+    if log.success and not log.interrupted:
         log = running.within_torque_limits(tr, log.result.x, method, callback=_lines(report), log=log,
                                            **options)
     traj = log.trajectory()
@@ -159,8 +159,8 @@ def plan_running(name: str, values: dict, method: str, report, **options) -> Pla
 
 
 def plan_door(name: str, values: dict, method: str, report, **options) -> Plan:
-    """The doorway of Fig. 4: the periodic half stride, then the continuation's stages
-    (:mod:`.scenarios.atlas_door`)."""
+    """The doorway of Fig. 4: the periodic half stride, then the continuation's stages, then
+    its torques within their limits (:func:`.scenarios.atlas_door.plan`)."""
 
     log = door.plan(door.Doorway(), method=method, callback=_lines(report), **options)
     traj = log.trajectory()

@@ -117,6 +117,12 @@ SEED_START = "distance from the seed's start"      # the name of that cost term
 # the bound, see trajopt.torques.selected_rows): one round of SCP, where rows added in rounds as the
 # residual comes near its bound take several solves.
 RESIDUAL_THRESHOLD = 0.0
+# After the continuation, the doorway's plan is solved again with every joint torque within its
+# effort limit and each entry of the floating-base residual within this [m g]
+# (within_torque_limits). Measured from the doorway's plan: three solves, 132 SCP iterations,
+# the cost 4249.6 (4284.2 before), the torques within their limits (10.5 times them before),
+# the residual force 0.043 m g (0.346, with all three entries at the last stage's 0.2).
+LIMITS_RESIDUAL_BOUND = 0.025
 
 
 @dataclass(frozen=True)
@@ -463,7 +469,8 @@ def head_under_beam(robot: Robot, traj, door: Doorway | None = None, reach: floa
 def plan(door: Doorway | None = None, robot: Robot | None = None, method: str = AR.METHOD, callback=None,
          **options) -> StageLog:
     """The periodic half stride (:func:`.atlas_running.build`, the first record, STRIDE), then
-    the doorway step from it (:func:`solve`); ``options`` go to every solve, ``callback``
+    the doorway step from it (:func:`solve`), then its torques within their limits
+    (:func:`within_torque_limits`); ``options`` go to every solve, ``callback``
     receives each record as it ends. Returns every solve's
     :class:`~wholebody.trajopt.stages.StageLog` (its problem: the doorway's transcription)."""
     door = door or Doorway()
@@ -472,4 +479,17 @@ def plan(door: Doorway | None = None, robot: Robot | None = None, method: str = 
     log = continuation(single(STRIDE, stride, x0, {"method": method, **options}), callback)
     if log.interrupted:
         return log
-    return solve(stride, log.result.x, door, robot, method, callback, log=log, **options)
+    log = solve(stride, log.result.x, door, robot, method, callback, log=log, **options)
+    if log.interrupted or not log.success:
+        return log
+    return within_torque_limits(log.problem, log.result.x, method, callback=callback, log=log, **options)
+
+
+def within_torque_limits(tr: Transcription, x: np.ndarray, method: str = AR.METHOD, **options) -> StageLog:
+    """The doorway's plan x of ``tr`` solved again with every joint torque within its effort
+    limit and each entry of the floating-base residual within LIMITS_RESIDUAL_BOUND [m g]
+    (:func:`.atlas_running.within_torque_limits` at the full limits; the running stride's
+    tracking margin is not tried here); ``options`` (``callback``, ``log`` among them) go to
+    :func:`~wholebody.trajopt.torques.solve_within_limits`. The sets stay in ``tr``."""
+    return AR.within_torque_limits(tr, x, method, fraction=1.0, residual_bound=LIMITS_RESIDUAL_BOUND,
+                                   **options)
