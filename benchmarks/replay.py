@@ -60,17 +60,15 @@ def measure(plan_name: str, cycles: int) -> list[dict]:
         result = replay.simulate(robot, reference, controller, period=span / count, gains=gains,
                                  effort_limits=limits)
         seconds = time.perf_counter() - started
-        joints = np.abs(result.q[:, 6:] - result.q_plan[:, 6:]).max(axis=0)
-        limited = np.isfinite(result.effort_limits)
-        ratio = np.abs(result.torques).max(axis=0)[limited] / result.effort_limits[limited]
+        joint, error = result.largest_joint_error()
+        ratio = result.largest_torque_ratio()
         rows.append({"plan": plan_name, "controller": controller, "base_weight": weights.get("base", 0.0),
                      "effort_limits": limits, "simulated_s": round(float(result.t[-1] - result.t[0]), 4),
                      "reference_s": round(span, 4), "stopped": result.stopped,
                      "cycles": [[round(p, 4), round(o, 2)] for p, o in result.cycle_errors()],
                      "com_error_m": round(float(result.com_error.max()), 4),
-                     "joint_error_deg": round(float(np.degrees(joints.max())), 1),
-                     "joint": result.joint_names[int(joints.argmax())],
-                     "torque_ratio": round(float(ratio.max()), 2) if ratio.size else None,
+                     "joint_error_deg": round(float(np.degrees(error)), 1), "joint": joint,
+                     "torque_ratio": None if ratio is None else round(ratio[1], 2),
                      "ms_per_step": round(1e3 * seconds / result.t.size, 3), "machine": where()})
         position, orientation = result.cycle_errors()[-1]
         print(f"{plan_name:20s} {controller:3s} base {rows[-1]['base_weight']:4.1f} "

@@ -149,20 +149,33 @@ class ReplayResult:
                          f"orientation {o:5.2f} deg")
         if self.com.shape[0]:
             lines.append(f"  COM within {100 * self.com_error.max():.2f} cm of the plan's")
-        joints = np.abs(self.q[:, 6:] - self.q_plan[:, 6:]).max(axis=0)
-        j = int(joints.argmax())
-        lines.append(f"  largest joint error: {np.degrees(joints[j]):.1f} deg ({self.joint_names[j]})")
-        largest = np.abs(self.torques).max(axis=0)
-        limited = np.isfinite(self.effort_limits)
-        if limited.any():
-            ratio = np.where(limited, largest / np.where(limited, self.effort_limits, 1.0), -1.0)
-            j = int(ratio.argmax())
-            lines.append(f"  largest torque / effort limit: {ratio[j]:.2f} ({self.joint_names[j]})")
+        name, error = self.largest_joint_error()
+        lines.append(f"  largest joint error: {np.degrees(error):.1f} deg ({name})")
+        ratio = self.largest_torque_ratio()
+        if ratio is not None:
+            lines.append(f"  largest torque / effort limit: {ratio[1]:.2f} ({ratio[0]})")
         else:
+            largest = np.abs(self.torques).max(axis=0)
             j = int(largest.argmax())
             lines.append(f"  largest torque {largest[j]:.2f} N m ({self.joint_names[j]}); "
                          f"the model has no effort limits")
         return "\n".join(lines)
+
+    def largest_joint_error(self) -> tuple[str, float]:
+        """(joint, its largest |q - q_plan| [rad]) over the run."""
+        errors = np.abs(self.q[:, 6:] - self.q_plan[:, 6:]).max(axis=0)
+        j = int(errors.argmax())
+        return self.joint_names[j], float(errors[j])
+
+    def largest_torque_ratio(self) -> tuple[str, float] | None:
+        """(joint, its largest |torque| over its effort limit), or None when the model has no limits."""
+        limited = np.isfinite(self.effort_limits)
+        if not limited.any():
+            return None
+        largest = np.abs(self.torques).max(axis=0)
+        ratio = np.where(limited, largest / np.where(limited, self.effort_limits, 1.0), -1.0)
+        j = int(ratio.argmax())
+        return self.joint_names[j], float(ratio[j])
 
     def trajectory(self) -> Trajectory:
         """The simulated motion as a :class:`Trajectory` (for the viewers; COM and momentum
