@@ -190,11 +190,12 @@ def run_monkey_bars(names, robot, save: Path | None) -> dict:
 
 
 def run_salmon_ladder(robot, save: Path | None) -> dict:
-    """The hop as the paper states it, re-solved with its floating-base residual held (its
-    joint-torque row fails, docs/scenes/salmon_ladder.md)."""
+    """The hop as the paper states it, re-solved within the model's limits with its
+    floating-base residual held (docs/scenes/salmon_ladder.md)."""
     robot = SL.bar_robot(robot)
     plan = SL.plan(robot=robot)
-    traj, report = plan.trajectory(), plan.certificate()
+    traj = plan.trajectory()
+    report = SL.plan_certificate(traj)
     record = plan_record(robot, "scp", plan.result, traj, report,
                          torque_ratio=report.value("joint torque / effort limit"))
     print_record("salmon ladder hop", record, plan.result, report)

@@ -71,3 +71,32 @@ def test_bad_input(bar_robot):
     with pytest.raises(statics.StaticsError, match="no finite effort limits"):
         statics.StaticEquilibrium(load_robot("littledog"), {"front_left_foot": SL.surfaces(0)["pole"]},
                                   torque_limits=True)
+
+
+def test_plan_ends_within_the_model_s_limits(bar_robot, monkeypatch):
+    """The hop's stages (a stand-in solver returns each start as it is): the paper's problem,
+    then within the limits: the joints' velocity limits as bounds, rows
+    that keep bodies out of each other at and between the knots, the torque rows choosing the
+    bar's internal wrench, and the residual within LIMITS_RESIDUAL_BOUND."""
+    from types import SimpleNamespace
+
+    from wholebody.constraints import NearestDistances
+    from wholebody.trajopt import solvers
+    from wholebody.trajopt.torques import FloatingBaseResidual, JointTorqueLimits
+
+    monkeypatch.setattr(solvers, "solve", lambda problem, x, **options: SimpleNamespace(
+        x=np.array(x, float), success=True, converged=True, interrupted=False))
+    log = SL.plan(robot=bar_robot)
+    assert [r.name for r in log] == ["the paper's problem", "within the torque limits"]
+    tr = log.problem
+    v = tr.layout.idx["v"][:, 6:]
+    np.testing.assert_array_equal(tr.upper[v], np.broadcast_to(bar_robot.velocity_limits[6:], v.shape))
+    np.testing.assert_array_equal(tr.lower[v], -tr.upper[v])
+    apart = [c for c in tr.sets if isinstance(getattr(c, "constraint", None), NearestDistances)]
+    assert len(apart) == 2 and all(c.constraint.d_min == 0.0 for c in apart)
+    limits = [c for c in tr.sets if isinstance(c, JointTorqueLimits)]
+    assert len(limits) == 1 and limits[0].loop_weights is not None
+    residual = [c for c in tr.sets if isinstance(c, FloatingBaseResidual)]
+    assert [c.bound for c in residual] == [SL.LIMITS_RESIDUAL_BOUND]
+    assert [r.name for r in SL.plan(robot=bar_robot, torque_limits=False)] == [
+        "the paper's problem", "the residual within 0.2 m g"]

@@ -1,12 +1,15 @@
 """Joint torques within the effort limits as a constraint set (wholebody.trajopt.torques):
 its values against the certificate's inverse dynamics, its Jacobian against finite
-differences, the row selection, and the bad input."""
+differences, the row selection, a rigid loop's internal wrench, and the bad input."""
 
 import numpy as np
 import pytest
 import scipy.sparse as sp
 
+from wholebody import loops
+from wholebody.robot import load_robot
 from wholebody.scenarios import atlas_monkey_bars as MB
+from wholebody.scenarios import atlas_salmon_ladder as SL
 from wholebody.trajopt.torques import FloatingBaseResidual, JointTorqueLimits
 from wholebody.trajopt.transcription import TranscriptionError
 from wholebody.verify import knot_inverse_dynamics
@@ -59,9 +62,9 @@ def test_residual_rows_are_the_certificates_floating_base_residual(swing):
         handle.remove()
 
 
-def assert_columns_match_finite_differences(tr, handle, x, columns):
+def assert_columns_match_finite_differences(tr, handle, x, columns, rtol=1e-6):
     """The Jacobian columns ``columns`` of the set of ``handle`` at x against central finite
-    differences of its rows."""
+    differences of its rows, within ``rtol`` of the largest difference (at least 1)."""
     c, r, cols, data, _ = tr.nonlinear(x)
     mask = tr.row_owner == tr.sets.index(handle.set)
     jac = sp.coo_matrix((data, (r, cols)), shape=(c.size, tr.n)).tocsr()[mask]
@@ -69,7 +72,7 @@ def assert_columns_match_finite_differences(tr, handle, x, columns):
         e = np.zeros(tr.n)
         e[col] = 1e-6
         fd = (handle.rows(x + e) - handle.rows(x - e)) / 2e-6
-        np.testing.assert_allclose(jac[:, col].toarray().ravel(), fd, atol=1e-6 * max(1.0, np.abs(fd).max()))
+        np.testing.assert_allclose(jac[:, col].toarray().ravel(), fd, atol=rtol * max(1.0, np.abs(fd).max()))
 
 
 @pytest.mark.parametrize("make", [JointTorqueLimits, lambda robot: FloatingBaseResidual(robot, 0.2)],
@@ -132,5 +135,46 @@ def test_rolling_spheres_push_where_they_touch(littledog):
         residual = np.array([res.base_residual for _, res in knots]) / (0.2 * tr.robot.mass * 9.81)
         np.testing.assert_allclose(rows[:, 1], 1 + residual, atol=1e-9)
         assert_columns_match_finite_differences(tr, handle, x, L.idx["F"][10][free[10]])
+    finally:
+        handle.remove()
+
+
+@pytest.fixture(scope="module")
+def hop():
+    """The salmon hop's transcription (a bar in both hands: a rigid loop) at its guess, with
+    random velocities and bar forces."""
+    tr, x = SL.hop(robot=SL.bar_robot(load_robot("atlas")))
+    rng = np.random.default_rng(5)
+    x = x.copy()
+    x[tr.layout.idx["v"]] += rng.normal(scale=0.3, size=tr.layout.idx["v"].shape)
+    free = tr.upper[tr.layout.idx["F"]] > tr.lower[tr.layout.idx["F"]]
+    x[tr.layout.idx["F"][free]] = rng.normal(scale=0.2, size=free.sum())
+    return tr, x
+
+
+def test_rows_with_a_rigid_loop_choose_its_internal_wrench(hop):
+    """With the bar's loop, the rows hold the torques of the internal wrench of least weighted
+    sum of squares (wholebody.loops.projection of the certificate's inverse dynamics), at each
+    knot no more than without it, and their Jacobian matches finite differences."""
+    tr, x = hop
+    cset = JointTorqueLimits(tr.robot)
+    handle = tr.add_set(cset)
+    try:
+        rows = handle.rows(x).reshape(tr.N - 1, 2, -1)
+        traj = tr.trajectory(x)
+        weights = 1.0 / tr.robot.effort_limits[6:]
+        free = np.array([res.generalized_forces for _, res in knot_inverse_dynamics(tr.robot, traj)])
+        chosen = np.array([loops.projection(tr.robot, traj.q[k], weights) @ free[k - 1]
+                           for k in range(1, tr.N)])
+        ratio = chosen[:, cset.joints] / tr.robot.effort_limits[cset.joints]
+        np.testing.assert_allclose(rows[:, 1], 1 + ratio, atol=1e-9)
+        squares = [np.sum((weights * g[:, 6:]) ** 2, axis=1) for g in (chosen, free)]
+        assert np.all(squares[0] <= squares[1] + 1e-12) and squares[0].sum() < 0.5 * squares[1].sum()
+        L, rng = tr.layout, np.random.default_rng(2)
+        picks = np.r_[rng.choice(L.idx["q"][4].ravel(), 8), rng.choice(L.idx["v"][4:6].ravel(), 6),
+                      L.idx["h"][3:5].ravel(), rng.choice(L.idx["F"][2:4].ravel(), 4)]
+        # the q columns are forward differences of the projected torques (step 1e-6), whose
+        # curvature in q is larger than without the loop: 3e-5 off, where the others are 1e-8
+        assert_columns_match_finite_differences(tr, handle, x, picks, rtol=1e-4)
     finally:
         handle.remove()

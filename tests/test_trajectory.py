@@ -176,3 +176,24 @@ def test_damaged_files_give_a_clear_error(tmp_path, littledog):
         assert done.stderr.startswith("error: ") and EXPECTED_REASON[kind] in done.stderr, (kind, done.stderr)
 
 
+
+
+def test_model_additions_travel_with_the_plan(tmp_path, atlas):
+    """A plan's added contact sets and rigid loops are saved with it, and the robot it loads
+    has them (the certificate of a loaded plan then chooses the loop's internal wrench)."""
+    q = atlas.nominal_posture()
+    traj = make(atlas, [0.0, 0.1], [q, q], [np.zeros(atlas.nv)] * 2)
+    traj.contact_sets = {"bar": {"bar_end": ["l_hand", [0.0, -0.5, 0.0], 0.025]}}
+    traj.rigid_loops = {"bar": ["l_hand_grasp", "r_hand_grasp"]}
+    back = Trajectory.load(traj.save(tmp_path / "held.npz"))
+    assert back.contact_sets == traj.contact_sets and back.rigid_loops == traj.rigid_loops
+    robot = back.load_robot()
+    assert robot.rigid_loops == {"bar": ("l_hand_grasp", "r_hand_grasp")}
+    assert [p.name for p in robot.contact_set("bar")] == ["bar_end"]
+
+    def torque_note(robot, traj):
+        rows = verify_trajectory(robot, traj).rows
+        return next(r for r in rows if r.name == "joint torque / effort limit").note
+
+    assert "internal wrench" not in torque_note(atlas, traj)
+    assert "bar: the internal wrench of least torque at each knot" in torque_note(robot, back)

@@ -118,6 +118,7 @@ class Robot:
         position_lower, position_upper: joint limits [rad], -inf/inf for the floating base.
         velocity_limits, effort_limits: symmetric limits [rad/s], [N m]; inf where unknown.
         collision_ignore: body pairs the model says never to check for collision.
+        rigid_loops: frame pairs that hold one rigid body between them (:meth:`add_rigid_loop`).
     """
 
     def __init__(self, skeleton, name: str, source: Path, meta: dict | None = None):
@@ -164,6 +165,7 @@ class Robot:
             sname: tuple(points[p] for p in members)
             for sname, members in meta.get("contact_sets", {}).items()}
         self.added_contact_sets: dict[str, dict] = {}   # add_contact_set's, as plain values
+        self.rigid_loops: dict[str, tuple[str, str]] = {}
         self._nominal = self._make_nominal(meta.get("nominal_posture", {}))
         self.collision_ignore: list[tuple[str, str]] = [tuple(p) for p in meta.get("collision_ignore", [])]
         for a, b in self.collision_ignore:
@@ -221,6 +223,20 @@ class Robot:
         self.contact_points[name] = tuple(out)
         self.added_contact_sets[name] = {p.name: [p.body, p.position.tolist(), p.radius] for p in out}
         return self.contact_points[name]
+
+    def add_rigid_loop(self, name: str, frame_a: str, frame_b: str) -> None:
+        """Register that frames ``frame_a`` and ``frame_b`` (on two bodies) hold one massless
+        rigid body between them, e.g. a bar in both hands: the internal wrench it passes between
+        them is the joint torques' to choose (:mod:`wholebody.loops`), which the torque limits of
+        the planner and of the plan certificate use."""
+        if name in self.rigid_loops:
+            raise WholeBodyError(f"rigid loop {name!r} exists already on {self.name}; loops: "
+                                 f"{sorted(self.rigid_loops)}")
+        a, b = self.frame(frame_a), self.frame(frame_b)
+        if a.body == b.body:
+            raise WholeBodyError(f"rigid loop {name!r}: frames {frame_a!r} and {frame_b!r} are both on body "
+                                 f"{a.body!r}; a loop joins two bodies")
+        self.rigid_loops[name] = (frame_a, frame_b)
 
     def point_on_body(self, name: str) -> tuple[str, np.ndarray]:
         """(body, position in body coordinates) of a contact point or a frame origin, by name."""

@@ -127,6 +127,7 @@ class Trajectory:
     contact_sets: dict = field(default_factory=dict)  # added to the model (Robot.add_contact_set)
     sphere_contact: str = "held"    # "rolling": a sphere point rolls, its force at its touching point
     bounded_rows: dict = field(default_factory=dict)    # {certificate row: how the solve bounded it}
+    rigid_loops: dict = field(default_factory=dict)     # {name: [frame a, frame b]} (Robot.add_rigid_loop)
 
     def __post_init__(self):
         self.t = np.asarray(self.t, float)
@@ -166,9 +167,10 @@ class Trajectory:
 
     def metadata(self) -> dict:
         """What the plan is of and what made it (scene, provenance, contact_sets, sphere_contact,
-        bounded_rows), as keywords for a Trajectory derived from this one."""
+        bounded_rows, rigid_loops), as keywords for a Trajectory derived from this one."""
         return {"scene": self.scene, "provenance": self.provenance, "contact_sets": self.contact_sets,
-                "sphere_contact": self.sphere_contact, "bounded_rows": self.bounded_rows}
+                "sphere_contact": self.sphere_contact, "bounded_rows": self.bounded_rows,
+                "rigid_loops": self.rigid_loops}
 
     @property
     def num_knots(self) -> int:
@@ -202,6 +204,8 @@ class Trajectory:
             arrays["sphere_contact"] = np.array(self.sphere_contact)
         if self.bounded_rows:
             arrays["bounded_rows"] = np.array(json.dumps(self.bounded_rows, sort_keys=True))
+        if self.rigid_loops:
+            arrays["rigid_loops"] = np.array(json.dumps(self.rigid_loops, sort_keys=True))
         arrays.update(_surface_arrays(self.surfaces))
         check_writable(path)
         with open(path, "wb") as f:
@@ -234,7 +238,8 @@ class Trajectory:
                        json.loads(str(data["provenance"])) if "provenance" in data else {},
                        json.loads(str(data["contact_sets"])) if "contact_sets" in data else {},
                        str(data["sphere_contact"]) if "sphere_contact" in data else "held",
-                       json.loads(str(data["bounded_rows"])) if "bounded_rows" in data else {})
+                       json.loads(str(data["bounded_rows"])) if "bounded_rows" in data else {},
+                       json.loads(str(data["rigid_loops"])) if "rigid_loops" in data else {})
         except (WholeBodyError, TypeError, ValueError, KeyError) as err:
             raise ModelLoadError(f"trajectory file '{path}' holds inconsistent arrays: {err}") from err
 
@@ -245,7 +250,8 @@ class Trajectory:
                                  f"got robot {robot.name!r} with {robot.nq}")
 
     def load_robot(self):
-        """The robot this plan was made for, with the contact sets its plan added to the model."""
+        """The robot this plan was made for, with the contact sets and rigid loops its plan added
+        to the model."""
 
         robot = load_robot(self.robot)
         self.check_robot(robot)
@@ -253,6 +259,9 @@ class Trajectory:
             if name not in robot.contact_points:
                 robot.add_contact_set(name, {p: (body, np.asarray(xyz, float), float(radius))
                                              for p, (body, xyz, radius) in points.items()})
+        for name, (frame_a, frame_b) in self.rigid_loops.items():
+            if name not in robot.rigid_loops:
+                robot.add_rigid_loop(name, frame_a, frame_b)
         return robot
 
 
@@ -338,7 +347,8 @@ def stitch(pieces: list[Trajectory]) -> tuple[Trajectory, list[dict[str, float]]
                      " / ".join(dict.fromkeys(p.status for p in pieces if p.status)),
                      surfaces if any_surface else {}, first.scene, first.provenance,
                      {k: v for p in pieces for k, v in p.contact_sets.items()}, first.sphere_contact,
-                     {k: v for p in pieces for k, v in p.bounded_rows.items()})
+                     {k: v for p in pieces for k, v in p.bounded_rows.items()},
+                     {k: v for p in pieces for k, v in p.rigid_loops.items()})
     return out, jumps
 
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from . import dynamics
+from . import dynamics, loops
 from . import kinematics as K
 from .checks import CheckRow, TrajectoryReport
 from .errors import DimensionError, NonFiniteError, UnknownNameError
@@ -146,7 +146,7 @@ def verify_trajectory(robot: Robot, traj, mu: float | None = None, stance=None, 
                          "m g", residual_threshold, "largest entry; vdot by backward difference"))
     nb = robot.base_dofs
     names, limits = robot.dof_names[nb:], robot.effort_limits[nb:]
-    rows.append(_torque_row(robot.name, names, limits, torques, tolerance))
+    rows.append(_torque_row(robot.name, names, limits, torques, tolerance, list(robot.rigid_loops)))
     joint = {nm: (float(t), float(lim)) for nm, t, lim in zip(names, torques, limits, strict=True)}
     radius = {p.name: p.radius for p in robot.all_contact_points()}
     surfaces = _surfaces_of_points(traj, stance, mu, terrain)
@@ -395,13 +395,17 @@ def knot_inverse_dynamics(robot: Robot, traj):
 
 def _whole_body(robot, traj) -> tuple[np.ndarray, np.ndarray]:
     """((N-1, nb) the floating-base residual at knots 1..N-1 [N m, N], the largest |torque|
-    per joint [N m])."""
-    results = [result for _, result in knot_inverse_dynamics(robot, traj)]
-    torques = np.max([np.abs(r.joint_torques) for r in results], axis=0)
-    return np.array([r.base_residual for r in results]), torques
+    per joint [N m]; with rigid loops, each knot's torques those of the internal wrenches that
+    minimize its largest torque ratio (:func:`wholebody.loops.smallest_torque_ratios`)."""
+    limits = robot.effort_limits[robot.base_dofs:]
+    residuals, torques = [], []
+    for k, result in knot_inverse_dynamics(robot, traj):
+        residuals.append(result.base_residual)
+        torques.append(np.abs(loops.smallest_torque_ratios(robot, traj.q[k], result.joint_torques, limits)))
+    return np.array(residuals), np.max(torques, axis=0)
 
 
-def _torque_row(robot_name: str, names, limits, torques, tol: float) -> CheckRow:
+def _torque_row(robot_name: str, names, limits, torques, tol: float, loop_names=()) -> CheckRow:
     """The largest |torque| / effort limit, within 1 + tol (a planner may impose it: the
     transcription's JointTorqueLimits set)."""
     known = np.isfinite(limits)
@@ -411,8 +415,9 @@ def _torque_row(robot_name: str, names, limits, torques, tol: float) -> CheckRow
                         f"{names[worst]}; no effort limits are known for {robot_name}")
     ratio = np.where(known, torques / np.where(known, limits, 1.0), 0.0)
     worst = int(np.argmax(ratio))
+    held = "".join(f"; {name}: the internal wrench of least torque at each knot" for name in loop_names)
     return CheckRow("joint torque / effort limit", float(ratio[worst]), "ratio", 1.0 + tol,
-                    f"worst {names[worst]}: {torques[worst]:.1f} of {limits[worst]:.0f} N m")
+                    f"worst {names[worst]}: {torques[worst]:.1f} of {limits[worst]:.0f} N m{held}")
 
 
 def airborne_knots(robot: Robot, traj, terrain_height: float | None = None,

@@ -194,9 +194,7 @@ def build(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = No
     tr.add_bound("q", last, x_dof, door.end_x, None)
     AR.add_collision(tr, door_model(robot, door), door.between, slots=SLOTS, corners=CORNERS)
     if door.velocity_limits:
-        limits = robot.velocity_limits
-        joints = [i for i in range(robot.base_dofs, robot.nv) if np.isfinite(limits[i])]
-        tr.add_bound("v", "all", joints, -limits[joints], limits[joints])
+        tr.add_velocity_limits()
     tr.scene = SceneInfo("door", door.parameters(), tuple(o.describe() for o in door.obstacles))
     return tr
 

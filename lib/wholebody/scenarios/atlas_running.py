@@ -423,10 +423,10 @@ def collision_model(robot: Robot, obstacles=()) -> CollisionModel:
 
 
 def add_collision(tr: Transcription, model: CollisionModel, between: int, slots: int = COLLISION_SLOTS,
-                  corners: bool = False, between_slots: int = BETWEEN_SLOTS) -> None:
-    """Every pair of ``model`` at least D_MIN apart at every knot and at ``between``
+                  corners: bool = False, between_slots: int = BETWEEN_SLOTS, d_min: float = D_MIN) -> None:
+    """Every pair of ``model`` at least ``d_min`` apart at every knot and at ``between``
     configurations in each interval, as the nearest pairs' distances
-    (:class:`~wholebody.constraints.NearestDistances`, pairs within COLLISION_REACH of D_MIN):
+    (:class:`~wholebody.constraints.NearestDistances`, pairs within COLLISION_REACH of d_min):
     ``slots`` rows a knot, ``between_slots`` a configuration between knots.
 
     Measured with the paper's single hinge-penalty row instead (MinDistance): SCP stalled, its
@@ -440,11 +440,11 @@ def add_collision(tr: Transcription, model: CollisionModel, between: int, slots:
     stride took 80 iterations instead of 87 and 21 % less time (side by side), the same
     closest pair (0.0300 m). ``corners``: rows for the corners of robot shapes near world
     shapes too (NearestDistances)."""
-    bodies = NearestDistances(model, D_MIN, slots=slots, reach=COLLISION_REACH, name="collision",
+    bodies = NearestDistances(model, d_min, slots=slots, reach=COLLISION_REACH, name="collision",
                               corners=corners)
     tr.add_constraint(bodies, range(tr.N))
     if between:
-        interpolated = NearestDistances(model, D_MIN, slots=between_slots, reach=COLLISION_REACH,
+        interpolated = NearestDistances(model, d_min, slots=between_slots, reach=COLLISION_REACH,
                                         name="collision", corners=corners)
         tr.add_interpolated_collision(interpolated, np.arange(tr.N - 1), per_interval=between)
 

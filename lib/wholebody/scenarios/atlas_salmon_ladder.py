@@ -30,14 +30,16 @@ of the model:
   original's b = 0 pulled toward q = 0, base height included).
 
 The hop as the paper states it converges; its whole-body floating-base residual (how far the
-plan is from rigid-body dynamics under its own contact forces) is then 0.17 to 0.29 m g, and
-:func:`plan` re-solves it with that residual held within RESIDUAL_BOUND at the knots that
-need it. Its plan asks the wrists for many times their limit. Re-solved within the
-joint-torque limits it converged after five rounds, holding the torques only by leaning on the
-gap between the centroidal model and rigid-body dynamics (a floating-base residual of 2.95 m
-g); with the residual held as well, SCP stalled (3e-3 off after 142 iterations). So
-:func:`plan` (``wholebody plan atlas --scene salmon_ladder``) and notebook 08 plan the
-paper's problem with its residual held (``docs/scenes/salmon_ladder.md``).
+plan is from rigid-body dynamics under its own contact forces) is then 0.17 to 0.29 m g.
+With that residual held within 0.2 m g, its joint torques, each end force of the bar put
+through one wrist, are 15.6 times the wrists' 25 N m. But the hands hold one rigid bar: a
+rigid loop (``Robot.add_rigid_loop``, :mod:`wholebody.loops`) through which they pass an
+internal wrench that moves nothing and that the torques may choose; with it the same motion
+needs 1.53 times the limits (an elbow and a shoulder at take-off). :func:`plan` (``wholebody
+plan atlas --scene salmon_ladder``, notebook 08) solves the paper's problem and then again
+within the model's limits: every joint torque within its effort limit, the joints within
+their velocity limits, no bodies inside each other at and between the knots, the residual
+within LIMITS_RESIDUAL_BOUND (``docs/scenes/salmon_ladder.md`` has the numbers).
 """
 
 from __future__ import annotations
@@ -46,7 +48,7 @@ import numpy as np
 
 from .. import kinematics as K
 from .. import statics
-from ..collision import WorldBox
+from ..collision import CollisionModel, WorldBox
 from ..constraints import ComBounds, LinearPosture, MinDistance, PointDistance, PointInBox
 from ..errors import WholeBodyError
 from ..robot import Robot, load_robot
@@ -61,6 +63,7 @@ from ..trajopt.stages import StageLog, continuation, single
 from ..trajopt.transcription import Transcription
 from ..verify import verify_trajectory
 from .atlas_monkey_bars import HANDS, SYMMETRY_TOLERANCE, hanging_posture, hanging_seed
+from .atlas_running import add_collision
 
 POLE_FACE_X = -0.025            # [m] the poles' face toward the robot
 POLE_Y = 1.0                    # [m] the poles at y = +-1
@@ -81,6 +84,8 @@ FORCE_WEIGHT = 10.0             # Q_contact_force x (m g)^2
 TERMINAL_WEIGHT = 5.0
 ROLL_LIMIT = 0.4                # [rad] the base's roll at knots 2..13
 METHOD = "scp"
+LIMITS_RESIDUAL_BOUND = 0.02    # [m g] per entry, held with the torques within their limits
+SELF_COLLISION_BETWEEN = 3      # configurations between knots with self-collision rows (the certificate's)
 
 
 class SalmonLadderError(WholeBodyError, ValueError):
@@ -127,7 +132,8 @@ BAR_POINTS = {"l_bar_pole": "l_hand_grasp", "l_bar_rung": "l_hand_grasp",
 def bar_robot(robot: Robot | None = None) -> Robot:
     """Atlas with the bar's ends as contact points (module docstring): on each grasp frame's
     z axis, -(POLE_Y - HAND_HALF_SPAN) from the grasp point (the l and r grasp z axes point
-    to -y and +y with the arms raised), spheres of the bar's radius."""
+    to -y and +y with the arms raised), spheres of the bar's radius; and the bar between the
+    grasp frames as a rigid loop (:meth:`~wholebody.robot.Robot.add_rigid_loop`)."""
     robot = robot or load_robot("atlas")
     if "salmon bar" in robot.contact_points:
         return robot
@@ -137,6 +143,7 @@ def bar_robot(robot: Robot | None = None) -> Robot:
         along = f.offset[:3, :3] @ np.array([0.0, 0.0, -(POLE_Y - HAND_HALF_SPAN)])
         points[name] = (f.body, f.offset[:3, 3] + along, BAR_RADIUS)
     robot.add_contact_set("salmon bar", points)
+    robot.add_rigid_loop("salmon bar", *HANDS)
     return robot
 
 
@@ -242,16 +249,19 @@ def hop(fixed_point: statics.FixedPoint | None = None, robot: Robot | None = Non
     return tr, np.clip(from_configurations(tr, q, 0.1), tr.lower, tr.upper)
 
 
-def plan(fixed_point=None, robot: Robot | None = None, torque_limits: bool = False,
+def plan(fixed_point=None, robot: Robot | None = None, torque_limits: bool = True,
          residual_bound: float | None = RESIDUAL_BOUND, method: str = METHOD, callback=None,
          **options) -> StageLog:
-    """The hop: the paper's problem, then (``residual_bound`` [m g], None: not) re-solved with
-    the whole-body floating-base residual held within it at the knots where it is needed
-    (:class:`~wholebody.trajopt.torques.FloatingBaseResidual`), then with ``torque_limits``
-    within the joint-torque limits too (:func:`~wholebody.trajopt.torques.limit_sets`;
-    measured not to converge, see the module docstring). Returns the solves, a
+    """The hop: the paper's problem, then with ``torque_limits`` re-solved within the model's
+    limits (:func:`add_limits`, :func:`limit_sets`: the floating-base residual within
+    LIMITS_RESIDUAL_BOUND), or without them with the residual alone held within
+    ``residual_bound`` [m g] (None: not) at the knots where it is needed
+    (:class:`~wholebody.trajopt.torques.FloatingBaseResidual`). Returns the solves, a
     :class:`~wholebody.trajopt.stages.StageLog` called "hop" (``callback`` receives each record
-    as it ends)."""
+    as it ends).
+
+    Measured: started from the plan with its residual held within 0.2 m g instead of the
+    paper's, the solve within the limits did not converge (8.4e-4 off after 300 iterations)."""
 
     tr, x0 = hop(fixed_point, robot)
     solves = _hop_solves(tr, x0, torque_limits, residual_bound, {"method": method, **options})
@@ -260,18 +270,40 @@ def plan(fixed_point=None, robot: Robot | None = None, torque_limits: bool = Fal
 
 def _hop_solves(tr, x0, torque_limits: bool, residual_bound: float | None, options: dict):
     record = yield from single("the paper's problem", tr, x0, options)
-    if residual_bound is not None and record.result.success:
-        held = [torques.FloatingBaseResidual(tr.robot, residual_bound)]
-        record = yield from torques.selected_rows(tr, record.result.x, held, options=options,
-                                                  name=f"the residual within {residual_bound:g} m g")
-    if torque_limits and record.result.success:
-        yield from torques.selected_rows(tr, record.result.x, torques.limit_sets(tr.robot),
+    if not record.result.success:
+        return
+    if torque_limits:
+        add_limits(tr)
+        yield from torques.selected_rows(tr, record.result.x, limit_sets(tr.robot),
                                          name=torques.WITHIN_LIMITS, options=options)
+    elif residual_bound is not None:
+        held = [torques.FloatingBaseResidual(tr.robot, residual_bound)]
+        yield from torques.selected_rows(tr, record.result.x, held, options=options,
+                                         name=f"the residual within {residual_bound:g} m g")
 
 
-__all__ = ["BAR_POINTS", "SalmonLadderError", "bar_rest", "bar_robot",
+def add_limits(tr: Transcription) -> None:
+    """What the paper's hop leaves free and the v5 robot cannot: every joint within its
+    velocity limit, and no two bodies inside each other at the knots and at
+    SELF_COLLISION_BETWEEN configurations between them (the nearest pairs' distances, >= 0: the
+    fixed point's feet are 2 mm apart). Measured with the bar's ends held within 0.5 mm of their
+    surfaces between knots as well (:class:`~wholebody.trajopt.sets.ContactBetweenKnots`, 3 a
+    interval): the second round of torque rows did not converge (1.4e-4 off after 300
+    iterations; 9e-4 with the residual within 0.04 m g)."""
+    tr.add_velocity_limits()
+    add_collision(tr, CollisionModel(tr.robot), SELF_COLLISION_BETWEEN, d_min=0.0)
+
+
+def limit_sets(robot: Robot) -> list:
+    """Every joint torque within its effort limit, the bar's internal wrench chosen by the
+    torque rows (:mod:`wholebody.loops`), and each entry of the floating-base residual within
+    LIMITS_RESIDUAL_BOUND [m g]."""
+    return torques.limit_sets(robot, 1.0, LIMITS_RESIDUAL_BOUND)
+
+
+__all__ = ["BAR_POINTS", "SalmonLadderError", "add_limits", "bar_rest", "bar_robot",
            "hand_constraints", "world",
-           "hanging", "hop", "plan", "surfaces"]
+           "hanging", "hop", "limit_sets", "plan", "surfaces"]
 
 
 def plan_certificate(traj):

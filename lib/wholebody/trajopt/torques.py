@@ -21,13 +21,19 @@ does not notice; central differences took twice as long). About 0.03 s a Jacobia
 at 15 knots; what costs is the convex subproblem, whose rows the set fills with dense blocks
 (q, v of a knot and v of the one before): :func:`solve_within_limits` adds only the rows of
 torques near their limits (measured in ``docs/scenes/monkey_bars.md``).
+
+With rigid loops in the robot (two hands holding one bar, :mod:`wholebody.loops`), the torques
+are those of the loops' internal wrenches of least sum of squared torque ratios, tau = P(q)
+tau_free: every block of the Jacobian is P times its block without the loop, the q block by
+forward differences of the whole (about 3e-5 of a ratio off on the salmon hop, where without
+the loop it is 1e-8: P's curvature in q).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .. import dynamics
+from .. import dynamics, loops
 from ..spatial import skew
 from ..verify import RESIDUAL_THRESHOLD
 from .errors import TranscriptionError
@@ -47,6 +53,7 @@ class InverseDynamicsRows(ConstraintSet):
     of :class:`JointTorqueLimits` and :class:`FloatingBaseResidual`."""
 
     blocks = ("q", "v", "h", "F", "tau")
+    loop_weights = None     # (nv - nb,): the robot's rigid loops' internal wrenches chosen by them
 
     def __init__(self, joints, scale, pairs=None):
         self.joints, self.scale = np.asarray(joints, int), np.asarray(scale, float)
@@ -69,7 +76,7 @@ class InverseDynamicsRows(ConstraintSet):
         vdot = (s["v"][k] - s["v"][k - 1]) / h
         points, grasp = contacts
         wrench = _Wrenches(problem.robot, points, s["F"][k] * problem.mg, s["tau"][k] * problem.mg, grasp,
-                           problem.touch_offsets[k])
+                           problem.touch_offsets[k], self.loop_weights)
         return wrench.inverse_dynamics(s["q"][k], s["v"][k], vdot), wrench, vdot, h
 
     def add_rows(self, problem, rows, s):
@@ -137,6 +144,10 @@ class JointTorqueLimits(InverseDynamicsRows):
                                      f"to bound")
         super().__init__(joints, 1.0 / (fraction * robot.effort_limits[joints]), pairs)
         self.fraction = float(fraction)
+        if robot.rigid_loops:       # the internal wrenches of least sum of squared torque ratios
+            weights = np.full(robot.nv - nb, self.scale.min())
+            weights[joints - nb] = self.scale
+            self.loop_weights = weights
 
     def bounded_rows(self) -> dict[str, str]:
         return {"joint torque / effort limit": f"each within {self.fraction:g} of its limit"}
@@ -178,10 +189,12 @@ class _Wrenches:
     """The contact loads of one knot (:data:`wholebody.dynamics.Load`: world forces at their
     points, world torques on their bodies), for DART's dynamics at any pose. A force whose point
     of action is ``offsets`` (P, 3) [m, world] from its contact point (a rolling sphere's, where
-    it touches) is applied at the contact point with the torque o x f about it."""
+    it touches) is applied at the contact point with the torque o x f about it. With
+    ``loop_weights``, every generalized force is the one with the robot's rigid loops' internal
+    wrenches chosen by :func:`wholebody.loops.projection` at the same pose."""
 
-    def __init__(self, robot, points, forces, torques, grasp, offsets):
-        self.robot = robot
+    def __init__(self, robot, points, forces, torques, grasp, offsets, loop_weights=None):
+        self.robot, self.loop_weights = robot, loop_weights
         self.order = sorted(grasp, key=grasp.get)       # the points with a torque, in block order
         self.points = points
         self.offsets = np.asarray(offsets, float)
@@ -192,15 +205,20 @@ class _Wrenches:
                 torque = np.cross(self.offsets[j], forces[j]) + (0.0 if torque is None else torque)
             self.loads.append((body, np.asarray(offset, float), forces[j], torque))
 
+    def _looped(self, q, forces):
+        if self.loop_weights is None:
+            return forces
+        return loops.projection(self.robot, q, self.loop_weights) @ forces
+
     def inverse_dynamics(self, q, v, vdot) -> np.ndarray:
-        return dynamics.inverse_dynamics(self.robot, q, v, vdot, self.loads)
+        return self._looped(q, dynamics.inverse_dynamics(self.robot, q, v, vdot, self.loads))
 
     def inverse_dynamics_of_velocities(self, q, velocities, vdot) -> np.ndarray:
         """(nv, M) the generalized forces at each column of ``velocities`` (nv, M)."""
-        return dynamics.generalized_forces(self.robot, q, velocities, vdot, self.loads)
+        return self._looped(q, dynamics.generalized_forces(self.robot, q, velocities, vdot, self.loads))
 
     def mass_matrix(self, q) -> np.ndarray:
-        return dynamics.mass_matrix(self.robot, q)
+        return self._looped(q, dynamics.mass_matrix(self.robot, q))
 
     def jacobians(self, q) -> tuple[np.ndarray, np.ndarray]:
         """(nv, 3P) J^T of each point's world force (with J_angular^T [o]x where it acts at an
@@ -211,7 +229,7 @@ class _Wrenches:
         jf = np.hstack([j[3:].T + j[:3].T @ skew(o) for j, o in zip(jacs, self.offsets, strict=True)]) \
             if jacs else np.zeros((nv, 0))
         jt = np.hstack([jacs[j][:3].T for j in self.order]) if self.order else np.zeros((nv, 0))
-        return jf, jt
+        return self._looped(q, jf), self._looped(q, jt)
 
 
 WITHIN_LIMITS = "within the torque limits"       # the name of the stages that add the torque rows
