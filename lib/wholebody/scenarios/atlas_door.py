@@ -57,7 +57,7 @@ from ..trajectory import SceneInfo
 from ..trajopt.costs import Costs, QuadraticCost
 from ..trajopt.scp import trust_scale
 from ..trajopt.stages import StageLog, continuation, single
-from ..trajopt.torques import RESIDUAL_BOUND, FloatingBaseResidual, selected_rows
+from ..trajopt.torques import LIMITS_RESIDUAL_BOUND, RESIDUAL_BOUND, FloatingBaseResidual, selected_rows
 from ..trajopt.transcription import Transcription
 from ..verify import verify_trajectory
 from . import atlas_running as AR
@@ -118,11 +118,11 @@ SEED_START = "distance from the seed's start"      # the name of that cost term
 # residual comes near its bound take several solves.
 RESIDUAL_THRESHOLD = 0.0
 # After the continuation, the doorway's plan is solved again with every joint torque within its
-# effort limit and each entry of the floating-base residual within this [m g]
-# (within_torque_limits). Measured from the doorway's plan: three solves, 132 SCP iterations,
-# the cost 4249.6 (4284.2 before), the torques within their limits (10.5 times them before),
-# the residual force 0.043 m g (0.346, with all three entries at the last stage's 0.2).
-LIMITS_RESIDUAL_BOUND = 0.025
+# effort limit and each entry of the floating-base residual within LIMITS_RESIDUAL_BOUND [m g]
+# (trajopt.torques; within_torque_limits). Measured from the doorway's plan: three solves, 138
+# SCP iterations, the cost 4267.9 (4284.2 before), the torques within their limits (10.5 times
+# them before), the residual force 0.035 m g and its moment about the COM 0.039 m g m (0.346 and
+# 0.283, with all three entries at the last stage's 0.2; at 0.025 m g an entry, 0.043 and 0.052).
 
 
 @dataclass(frozen=True)

@@ -84,7 +84,7 @@ FORCE_WEIGHT = 10.0             # Q_contact_force x (m g)^2
 TERMINAL_WEIGHT = 5.0
 ROLL_LIMIT = 0.4                # [rad] the base's roll at knots 2..13
 METHOD = "scp"
-LIMITS_RESIDUAL_BOUND = 0.02    # [m g] per entry, held with the torques within their limits
+LIMITS_RESIDUAL_BOUND = torques.LIMITS_RESIDUAL_BOUND   # [m g] per entry, with the torques within limits
 SELF_COLLISION_BETWEEN = 3      # configurations between knots with self-collision rows (the certificate's)
 
 

@@ -44,6 +44,11 @@ STEP = 1e-6     # forward-difference step in q [rad or m] and v [rad/s or m/s]
 # [m g] the floating-base residual a plan is re-solved within, when asked: 0.8 of what the plan
 # certificate allows (wholebody.verify.RESIDUAL_THRESHOLD), so that it passes with a margin
 RESIDUAL_BOUND = 0.8 * RESIDUAL_THRESHOLD
+# [m g] per entry, the residual held with the torques within their limits, so that the length of
+# its force and of its moment about the COM stay within the certificate's 0.05 (physical.RESIDUAL):
+# the entries are bounded about the base's origin, and at 0.025 the door's and the salmon hop's
+# moments about the COM came to 0.052 and 0.051 m g m (measured; at 0.02, 0.039 and 0.038)
+LIMITS_RESIDUAL_BOUND = 0.02
 
 
 class InverseDynamicsRows(ConstraintSet):
@@ -301,6 +306,7 @@ def selected_rows(problem, x0, csets, threshold: float = 0.8, rounds: int = 5, n
     return record
 
 
-__all__ = ["RESIDUAL_BOUND", "WITHIN_LIMITS", "FloatingBaseResidual", "InverseDynamicsRows",
+__all__ = ["LIMITS_RESIDUAL_BOUND", "RESIDUAL_BOUND", "WITHIN_LIMITS", "FloatingBaseResidual",
+           "InverseDynamicsRows",
            "JointTorqueLimits", "limit_sets", "selected_rows", "solve_with_selected_rows",
            "solve_within_limits"]
