@@ -16,7 +16,7 @@ ARCHITECTURE = paths.SOURCE_ROOT / "docs" / "architecture.md"
 # The layers of docs/architecture.md, bottom up: each top-level module or folder of the package.
 LAYERS = {
     0: {"__init__", "errors", "paths", "kernels", "_dart", "spatial", "display", "provenance", "parameters"},
-    1: {"robot", "knot_kinematics", "kinematics", "dynamics", "collision", "testing"},
+    1: {"robot", "knot_kinematics", "kinematics", "dynamics", "loops", "collision", "testing"},
     2: {"friction", "surfaces", "contact"},
     3: {"trajectory", "checks", "physical", "verify", "energetics", "viz"},
     4: {"constraints", "ik", "statics"},

@@ -238,6 +238,13 @@ class Robot:
                                  f"{a.body!r}; a loop joins two bodies")
         self.rigid_loops[name] = (frame_a, frame_b)
 
+    def additions(self) -> dict:
+        """What was added to this instance after loading, as plain values: a plan's
+        ``contact_sets`` and ``rigid_loops`` (:meth:`add_contact_set`, :meth:`add_rigid_loop`;
+        :meth:`wholebody.trajectory.Trajectory.load_robot` adds them again)."""
+        return {"contact_sets": dict(self.added_contact_sets),
+                "rigid_loops": {name: list(frames) for name, frames in self.rigid_loops.items()}}
+
     def point_on_body(self, name: str) -> tuple[str, np.ndarray]:
         """(body, position in body coordinates) of a contact point or a frame origin, by name."""
         for p in self.all_contact_points():

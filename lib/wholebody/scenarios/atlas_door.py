@@ -54,6 +54,7 @@ from ..collision import CollisionModel, WorldBox, WorldCapsule, world_from_descr
 from ..constraints import MinDistance
 from ..robot import Robot, load_robot
 from ..trajectory import SceneInfo
+from ..trajopt.bounds import add_velocity_limits
 from ..trajopt.costs import Costs, QuadraticCost
 from ..trajopt.scp import trust_scale
 from ..trajopt.stages import StageLog, continuation, single
@@ -194,7 +195,7 @@ def build(stride: Transcription, stride_x: np.ndarray, door: Doorway | None = No
     tr.add_bound("q", last, x_dof, door.end_x, None)
     AR.add_collision(tr, door_model(robot, door), door.between, slots=SLOTS, corners=CORNERS)
     if door.velocity_limits:
-        tr.add_velocity_limits()
+        add_velocity_limits(tr)
     tr.scene = SceneInfo("door", door.parameters(), tuple(o.describe() for o in door.obstacles))
     return tr
 

@@ -55,6 +55,7 @@ from ..robot import Robot, load_robot
 from ..surfaces import Plane
 from ..trajectory import SceneInfo
 from ..trajopt import torques
+from ..trajopt.bounds import add_velocity_limits
 from ..trajopt.costs import QuadraticCost
 from ..trajopt.gait import Mirror
 from ..trajopt.initial_guess import from_configurations
@@ -290,7 +291,7 @@ def add_limits(tr: Transcription) -> None:
     surfaces between knots as well (:class:`~wholebody.trajopt.sets.ContactBetweenKnots`, 3 a
     interval): the second round of torque rows did not converge (1.4e-4 off after 300
     iterations; 9e-4 with the residual within 0.04 m g)."""
-    tr.add_velocity_limits()
+    add_velocity_limits(tr)
     add_collision(tr, CollisionModel(tr.robot), SELF_COLLISION_BETWEEN, d_min=0.0)
 
 

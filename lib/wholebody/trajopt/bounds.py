@@ -99,4 +99,14 @@ def standard_bounds(bounds: VariableBounds, robot, contacts, h_min: float, h_max
         bounds.lower[cols[~free]] = bounds.upper[cols[~free]] = 0.0
 
 
-__all__ = ["VariableBounds", "standard_bounds"]
+def add_velocity_limits(problem, knots="all") -> None:
+    """Every joint with a finite velocity limit in the model of ``problem`` (a transcription)
+    within it at ``knots`` (as its ``add_bound``), the floating base left free."""
+    robot = problem.robot
+    limits = robot.velocity_limits
+    joints = [i for i in range(robot.base_dofs, robot.nv) if np.isfinite(limits[i])]
+    problem.add_bound("v", knots, joints, -limits[joints], limits[joints])
+
+
+__all__ = ["VariableBounds", "add_velocity_limits", "standard_bounds"]
+

@@ -273,13 +273,6 @@ class Transcription:
         bound replaces the old one, so a bound may also be relaxed."""
         self.bounds.set(block, knots, index, lower, upper)
 
-    def add_velocity_limits(self, knots="all") -> None:
-        """Every joint with a finite velocity limit in the model within it at ``knots`` (as
-        :meth:`add_bound`), the floating base left free."""
-        limits, nb = self.robot.velocity_limits, self.robot.base_dofs
-        joints = [i for i in range(nb, self.robot.nv) if np.isfinite(limits[i])]
-        self.add_bound("v", knots, joints, -limits[joints], limits[joints])
-
     def add_linear(self, idx, coef, lower: float, upper: float, name: str = "linear constraints"):
         """Add the linear constraint lower <= sum coef_i x[idx_i] <= upper, to the linear set
         ``name`` (:meth:`linear_set` gives its handle)."""
@@ -475,9 +468,8 @@ class Transcription:
                           {p.name: forces[:, j] for j, p in enumerate(self.points)},
                           {self.points[j].name: torques[:, i] for i, j in enumerate(self.torque_points)},
                           self.stance_table(), self.mu, self.terrain, surfaces=self.surface_table(),
-                          scene=self.scene, contact_sets=dict(self.robot.added_contact_sets),
-                          sphere_contact=self.sphere_contact, bounded_rows=bounded_rows(self.sets),
-                          rigid_loops={k: list(v) for k, v in self.robot.rigid_loops.items()})
+                          scene=self.scene, **self.robot.additions(),
+                          sphere_contact=self.sphere_contact, bounded_rows=bounded_rows(self.sets))
 
     def violation(self, x, nonlinear=None) -> dict[str, float]:
         """Largest violation of each constraint set at x, in the scaled units above
