@@ -40,8 +40,18 @@ def _number(value, digits: int = 3) -> str:
 
 
 def _measured_on(rows) -> list[str]:
-    """A "Measured on" line for each machine the rows were measured on, in order, and a blank."""
-    return [f"Measured on: {m}." for m in dict.fromkeys(_machine(r["machine"]) for r in rows)] + [""]
+    """A "Measured on" line for each machine (processor, cores, kernels) the rows were measured
+    on, in order, with the day or the days they were measured on, and a blank."""
+    days: dict[tuple, list[str]] = {}
+    for r in rows:
+        m = r["machine"]
+        days.setdefault((m["cpu"], m["cores"], m["kernels"]), []).append(m["date"])
+    lines = []
+    for (cpu, cores, kernels), dates in days.items():
+        first, last = min(dates), max(dates)
+        when = first if first == last else f"{first} to {last} (each row on one of these days)"
+        lines.append(f"Measured on: {cpu}, {cores} cores, {when}; kernels {kernels}.")
+    return [*lines, ""]
 
 
 def _scenes(data: dict) -> list[str]:

@@ -7,6 +7,7 @@ import pytest
 
 from wholebody import kinematics as K
 from wholebody import statics
+from wholebody.collision import CollisionModel
 from wholebody.constraints import LinearPosture
 from wholebody.errors import UnknownNameError
 from wholebody.scenarios import atlas_monkey_bars as MB
@@ -58,6 +59,8 @@ def test_hanging_fixed_point(atlas, hanging):
     assert fp.base_residual_mg <= statics.RESIDUAL_TOLERANCE
     assert fp.torque_ratio < 1.0
     np.testing.assert_allclose(sum(fp.forces.values()), [0.0, 0.0, mg], atol=1e-9 * mg)
+    closest = min(CollisionModel(atlas).distances(fp.q), key=lambda p: p.distance)   # DART's, not a penalty
+    assert closest.distance >= MB.HANGING_APART - 1e-6, closest
     bar = MB.bar(0, atlas)
     for hand in MB.HANDS:
         p = K.point_position(atlas, fp.q, hand)

@@ -63,9 +63,10 @@ from ..trajopt.gait import Mirror
 from ..trajopt.initial_guess import from_configurations
 from ..trajopt.schedule import ContactSchedule
 from ..trajopt.stages import StageLog, continuation, single
-from ..trajopt.torques import RESIDUAL_BOUND, WITHIN_LIMITS, limit_sets, selected_rows
+from ..trajopt.torques import LIMITS_RESIDUAL_BOUND, WITHIN_LIMITS, limit_sets, selected_rows
 from ..trajopt.transcription import Transcription
 from ..verify import verify_trajectory
+from .atlas_running import keep_bodies_apart
 
 BAR_CENTERS = np.array([(0.0, 0.0, 2.5), (0.5, 0.0, 2.5), (0.9, 0.0, 2.5), (1.3, 0.0, 2.4), (1.9, 0.0, 2.4)])
 BAR_WIDTH = 0.05                  # [m], the bars' square section
@@ -81,6 +82,8 @@ ELBOW_MARGIN = 0.1                # [rad] from the straight arm
 HEAVY_MOTORS = ("kny", "aky", "akx")       # torque weight 100 (the others 1)
 HEAVY_WEIGHT = 100.0
 SYMMETRY_TOLERANCE = 1e-5         # [rad, m]: see the module docstring
+HANGING_APART = 0.005             # [m] every pair of bodies at the fixed point (the feet: 12.8 mm inside each
+                                  # other without it, the hip yaws at 0.116 rad; with it 0.013)
 TAKEOFF_STAGE_TOP, LANDING_STAGE_TOP = -0.10, -0.20      # [m], the stages' top surfaces
 TAKEOFF_STAGE_X, LANDING_STAGE_X = (-2.2, -0.2), (3.35 - 1.0, 3.35 + 1.0)
 
@@ -166,7 +169,8 @@ def hanging_constraints(robot: Robot, index: int = 0, hands=HANDS) -> list:
     out += [PointInBox(robot, "l_hand_grasp", [-np.inf, lo, -np.inf], [np.inf, hi, np.inf],
                        name="left hand out"),
             PointInBox(robot, "r_hand_grasp", [-np.inf, -hi, -np.inf], [np.inf, -lo, np.inf],
-                       name="right hand out")]
+                       name="right hand out"),
+            MinDistance.self_collision(robot, HANGING_APART)]
     return out + hanging_posture(robot)
 
 
@@ -459,6 +463,12 @@ def landing_guess(tr, q_start, q_stand) -> np.ndarray:
 # ------------------------------------------------------------------------ planning the stages
 
 STAGES = ("takeoff", "swing 1", "swing 2", "swing 3", "swing 4", "landing")
+# The landing's solve within the limits has all its torque and residual rows from the start
+# (rows_from): with rows only where a torque came within 0.8 of its limit (the other stages'), the
+# second round stalled at 2.5e-6 on the complementarity's slip x force rows (at 0.5, the first
+# round ended at 1.0e-6); with all of them one round converged, 63 iterations.
+ROWS_FROM = {"landing": 0.0}
+SELECTED_FROM = 0.8             # the other stages': rows where an entry is at 0.8 of its bound
 JOIN_TOLERANCE = 1e-6           # [rad, m] a planned stage's hanging end from the sequence's fixed point
 METHOD = "scp"
 
@@ -492,26 +502,37 @@ def plan_stage(name: str, fixed_point: statics.FixedPoint | None = None, robot: 
                **options) -> StageLog:
     """Plan a stage: the paper's problem from the stage's initial guess (the landing by the
     homotopy of :func:`~wholebody.trajopt.complementarity.homotopy`, eps to 0), then, with
-    ``torque_limits``, the same problem with the joint torques held within the effort limits
-    and the floating-base residual within RESIDUAL_BOUND, from there (the paper's plans need up
-    to 5.8 times the v5 wrists' 25 N m; within the limits alone, the scheduled landing's residual
-    was 0.39 m g; docs/scenes/monkey_bars.md). Returns the stage's solves, a
+    ``torque_limits``, the same problem within the v5 robot's limits, from there: no bodies
+    inside each other at and between the knots (:func:`add_limits`), the joint torques within
+    their effort limits and each entry of the floating-base residual within
+    LIMITS_RESIDUAL_BOUND (the paper's plans need up to 5.8 times the v5 wrists' 25 N m; within
+    the limits alone, the scheduled landing's residual was 0.39 m g; docs/scenes/monkey_bars.md).
+    Returns the stage's solves, a
     :class:`~wholebody.trajopt.stages.StageLog` called ``name`` (``callback`` receives each
     record as it ends)."""
 
     tr, x0 = stage(name, fixed_point, robot, scheduled)
-    solves = _stage_solves(tr, x0, torque_limits, {"method": method, **options})
+    rows_from = ROWS_FROM.get(name, SELECTED_FROM)
+    solves = _stage_solves(tr, x0, torque_limits, rows_from, {"method": method, **options})
     return continuation(solves, callback, StageLog(name=name))
 
 
-def _stage_solves(tr, x0, torque_limits: bool, options: dict):
+def _stage_solves(tr, x0, torque_limits: bool, rows_from: float, options: dict):
     if tr.unscheduled:
         record = yield from homotopy(tr, x0, options=options)
     else:
         record = yield from single("the paper's problem", tr, x0, options)
     if torque_limits and record.result.success:
-        csets = limit_sets(tr.robot, residual_bound=RESIDUAL_BOUND)
-        yield from selected_rows(tr, record.result.x, csets, name=WITHIN_LIMITS, options=options)
+        add_limits(tr)
+        csets = limit_sets(tr.robot, residual_bound=LIMITS_RESIDUAL_BOUND)
+        yield from selected_rows(tr, record.result.x, csets, rows_from, name=WITHIN_LIMITS, options=options)
+
+
+def add_limits(tr: Transcription) -> None:
+    """What the paper's stages leave free and the v5 robot cannot: no two bodies inside each
+    other at the knots and between them (:func:`~.atlas_running.keep_bodies_apart`; without
+    them, the feet passed 27 mm into each other)."""
+    keep_bodies_apart(tr)
 
 
 def plan_sequence(names=STAGES, robot: Robot | None = None, torque_limits: bool = True, report=None,
@@ -582,7 +603,7 @@ def _hanging_end_gap(name: str, log: StageLog, fp: statics.FixedPoint) -> float:
     return float(np.abs(q[0] - hanging_on(index, fp)).max())
 
 
-__all__ = ["BAR_CENTERS", "HANDS", "MonkeyBarsError", "bar", "check_hands", "hanging",
+__all__ = ["BAR_CENTERS", "HANDS", "MonkeyBarsError", "add_limits", "bar", "check_hands", "hanging",
            "hanging_constraints", "hanging_on", "hanging_posture", "hanging_seed", "landing",
            "landing_guess", "stages", "standing_on", "swing", "world", "takeoff", "STAGES",
            "plan_sequence", "plan_stage", "stage", "torque_weights"]

@@ -46,7 +46,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from .. import kinematics as K
-from .. import trajopt
+from .. import physical, trajopt
 from ..collision import CollisionModel, WorldBox
 from ..constraints import GazeDirection, NearestDistances
 from ..parameters import Parameter
@@ -447,6 +447,13 @@ def add_collision(tr: Transcription, model: CollisionModel, between: int, slots:
         interpolated = NearestDistances(model, d_min, slots=between_slots, reach=COLLISION_REACH,
                                         name="collision", corners=corners)
         tr.add_interpolated_collision(interpolated, np.arange(tr.N - 1), per_interval=between)
+
+
+def keep_bodies_apart(tr: Transcription, between: int = physical.BETWEEN) -> None:
+    """No two of the robot's bodies inside each other (:func:`add_collision` of its own
+    collision model, the nearest pairs' distances >= 0) at every knot and at ``between``
+    configurations in each interval (the certificate's, :data:`wholebody.physical.BETWEEN`)."""
+    add_collision(tr, CollisionModel(tr.robot), between, d_min=0.0)
 
 
 def initial_guess(tr: Transcription, run: Running, table: PhaseTable, home) -> np.ndarray:

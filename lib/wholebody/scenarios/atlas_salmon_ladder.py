@@ -48,7 +48,7 @@ import numpy as np
 
 from .. import kinematics as K
 from .. import statics
-from ..collision import CollisionModel, WorldBox
+from ..collision import WorldBox
 from ..constraints import ComBounds, LinearPosture, MinDistance, PointDistance, PointInBox
 from ..errors import WholeBodyError
 from ..robot import Robot, load_robot
@@ -64,7 +64,7 @@ from ..trajopt.stages import StageLog, continuation, single
 from ..trajopt.transcription import Transcription
 from ..verify import verify_trajectory
 from .atlas_monkey_bars import HANDS, SYMMETRY_TOLERANCE, hanging_posture, hanging_seed
-from .atlas_running import add_collision
+from .atlas_running import keep_bodies_apart
 
 POLE_FACE_X = -0.025            # [m] the poles' face toward the robot
 POLE_Y = 1.0                    # [m] the poles at y = +-1
@@ -86,7 +86,6 @@ TERMINAL_WEIGHT = 5.0
 ROLL_LIMIT = 0.4                # [rad] the base's roll at knots 2..13
 METHOD = "scp"
 LIMITS_RESIDUAL_BOUND = torques.LIMITS_RESIDUAL_BOUND   # [m g] per entry, with the torques within limits
-SELF_COLLISION_BETWEEN = 3      # configurations between knots with self-collision rows (the certificate's)
 
 
 class SalmonLadderError(WholeBodyError, ValueError):
@@ -285,14 +284,14 @@ def _hop_solves(tr, x0, torque_limits: bool, residual_bound: float | None, optio
 
 def add_limits(tr: Transcription) -> None:
     """What the paper's hop leaves free and the v5 robot cannot: every joint within its
-    velocity limit, and no two bodies inside each other at the knots and at
-    SELF_COLLISION_BETWEEN configurations between them (the nearest pairs' distances, >= 0: the
-    fixed point's feet are 2 mm apart). Measured with the bar's ends held within 0.5 mm of their
-    surfaces between knots as well (:class:`~wholebody.trajopt.sets.ContactBetweenKnots`, 3 a
-    interval): the second round of torque rows did not converge (1.4e-4 off after 300
-    iterations; 9e-4 with the residual within 0.04 m g)."""
+    velocity limit, and no two bodies inside each other at the knots and between them
+    (:func:`~.atlas_running.keep_bodies_apart`: the fixed point's feet are 2 mm apart).
+    Measured with the bar's ends held within 0.5 mm of their surfaces between knots as well
+    (:class:`~wholebody.trajopt.sets.ContactBetweenKnots`, 3 a interval): the second round of
+    torque rows did not converge (1.4e-4 off after 300 iterations; 9e-4 with the residual
+    within 0.04 m g)."""
     add_velocity_limits(tr)
-    add_collision(tr, CollisionModel(tr.robot), SELF_COLLISION_BETWEEN, d_min=0.0)
+    keep_bodies_apart(tr)
 
 
 def limit_sets(robot: Robot) -> list:
