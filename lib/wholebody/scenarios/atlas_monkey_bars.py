@@ -531,7 +531,8 @@ def _stage_solves(tr, x0, torque_limits: bool, rows_from: float, options: dict):
 def add_limits(tr: Transcription) -> None:
     """What the paper's stages leave free and the v5 robot cannot: no two bodies inside each
     other at the knots and between them (:func:`~.atlas_running.keep_bodies_apart`; without
-    them, the feet passed 27 mm into each other)."""
+    them, and from a fixed point that did not keep its bodies apart, the feet passed 27 mm into
+    each other)."""
     keep_bodies_apart(tr)
 
 
