@@ -57,6 +57,7 @@ from ..errors import WholeBodyError
 from ..robot import Robot, load_robot
 from ..surfaces import Bar, GraspWrench, Plane
 from ..trajectory import SceneInfo, stitch
+from ..trajopt import torques
 from ..trajopt.complementarity import homotopy
 from ..trajopt.costs import QuadraticCost
 from ..trajopt.gait import Mirror
@@ -467,8 +468,7 @@ STAGES = ("takeoff", "swing 1", "swing 2", "swing 3", "swing 4", "landing")
 # (rows_from): with rows only where a torque came within 0.8 of its limit (the other stages'), the
 # second round stalled at 2.5e-6 on the complementarity's slip x force rows (at 0.5, the first
 # round ended at 1.0e-6); with all of them one round converged, 63 iterations.
-ROWS_FROM = {"landing": 0.0}
-SELECTED_FROM = 0.8             # the other stages': rows where an entry is at 0.8 of its bound
+ROWS_FROM = {"landing": 0.0}    # the other stages': torques.ROWS_FROM
 JOIN_TOLERANCE = 1e-6           # [rad, m] a planned stage's hanging end from the sequence's fixed point
 METHOD = "scp"
 
@@ -512,7 +512,7 @@ def plan_stage(name: str, fixed_point: statics.FixedPoint | None = None, robot: 
     record as it ends)."""
 
     tr, x0 = stage(name, fixed_point, robot, scheduled)
-    rows_from = ROWS_FROM.get(name, SELECTED_FROM)
+    rows_from = ROWS_FROM.get(name, torques.ROWS_FROM)
     solves = _stage_solves(tr, x0, torque_limits, rows_from, {"method": method, **options})
     return continuation(solves, callback, StageLog(name=name))
 

@@ -49,6 +49,8 @@ RESIDUAL_BOUND = 0.8 * RESIDUAL_THRESHOLD
 # the entries are bounded about the base's origin, and at 0.025 the door's and the salmon hop's
 # moments about the COM came to 0.052 and 0.051 m g m (measured; at 0.02, 0.039 and 0.038)
 LIMITS_RESIDUAL_BOUND = 0.02
+# the fraction of its bound at which a (knot, entry) pair gets its rows (selected_rows)
+ROWS_FROM = 0.8
 
 
 class InverseDynamicsRows(ConstraintSet):
@@ -249,7 +251,7 @@ def limit_sets(robot, fraction: float = 1.0, residual_bound: float | None = None
     return csets
 
 
-def solve_within_limits(problem, x0, threshold: float = 0.8, rounds: int = 5, method: str = "scp",
+def solve_within_limits(problem, x0, threshold: float = ROWS_FROM, rounds: int = 5, method: str = "scp",
                         fraction: float = 1.0, residual_bound: float | None = None, callback=None,
                         log: StageLog | None = None, **options) -> StageLog:
     """Solve ``problem`` with its joint torques within their limits, adding the rows where they
@@ -262,7 +264,7 @@ def solve_within_limits(problem, x0, threshold: float = 0.8, rounds: int = 5, me
                                     threshold, rounds, method, WITHIN_LIMITS, callback, log, **options)
 
 
-def solve_with_selected_rows(problem, x0, csets, threshold: float = 0.8, rounds: int = 5,
+def solve_with_selected_rows(problem, x0, csets, threshold: float = ROWS_FROM, rounds: int = 5,
                              method: str = "scp", name: str | None = None, callback=None,
                              log: StageLog | None = None, **options) -> StageLog:
     """Solve ``problem`` with the sets ``csets``, each with rows only where they are needed
@@ -272,7 +274,7 @@ def solve_with_selected_rows(problem, x0, csets, threshold: float = 0.8, rounds:
                                       {"method": method, **options}), callback, log)
 
 
-def selected_rows(problem, x0, csets, threshold: float = 0.8, rounds: int = 5, name: str | None = None,
+def selected_rows(problem, x0, csets, threshold: float = ROWS_FROM, rounds: int = 5, name: str | None = None,
                   options: dict | None = None, notes: dict | None = None):
     """The stages (:mod:`.stages`) of a solve of ``problem`` with the sets ``csets``
     (:class:`JointTorqueLimits`, :class:`FloatingBaseResidual`), each with rows only where they
@@ -306,7 +308,6 @@ def selected_rows(problem, x0, csets, threshold: float = 0.8, rounds: int = 5, n
     return record
 
 
-__all__ = ["LIMITS_RESIDUAL_BOUND", "RESIDUAL_BOUND", "WITHIN_LIMITS", "FloatingBaseResidual",
-           "InverseDynamicsRows",
-           "JointTorqueLimits", "limit_sets", "selected_rows", "solve_with_selected_rows",
-           "solve_within_limits"]
+__all__ = ["LIMITS_RESIDUAL_BOUND", "RESIDUAL_BOUND", "ROWS_FROM", "WITHIN_LIMITS", "FloatingBaseResidual",
+           "InverseDynamicsRows", "JointTorqueLimits", "limit_sets", "selected_rows",
+           "solve_with_selected_rows", "solve_within_limits"]
