@@ -179,22 +179,39 @@ class ContactBetweenKnots(ConstraintSet):
     surface. A band, not an equality: a point held at both knots and at three configurations
     between, with the placement and no-slip rows at the knots, asks more of a leg of three
     joints than it has (a plan with three stance feet and the body's turn given did not
-    converge: the violation stalled at 7e-6)."""
+    converge: the violation stalled at 7e-6).
+
+    With ``slip`` [m/s], the point where its force acts (:meth:`~wholebody.surfaces.Surface.
+    touching_point`) does not slide either: |t · v_p| <= ``slip`` along each of the surface's
+    sliding directions t (:meth:`~wholebody.surfaces.Surface.sliding`; on a plane its speed is
+    then within √2 slip), v_p its velocity at the middle configuration under the interval's
+    velocity v_k+1, as the certificate measures slip. Held at both knots, a point moves in
+    between by the curvature of its path only: an Atlas sole corner slid at 7.7 mm/s in the
+    middle of an interval of 0.05 s, 0.4 mm there."""
 
     name = "contact between knots"
     blocks = ("q",)
 
-    def __init__(self, between: int = 3, within: float = 5e-4):
+    def __init__(self, between: int = 3, within: float = 5e-4, slip: float | None = None):
         if isinstance(between, bool) or int(between) != between or between < 1:
             raise TranscriptionError(f"between must be an integer >= 1, got {between!r}")
         if not (np.isfinite(within) and within > 0):
             raise TranscriptionError(f"within must be a distance > 0 m, got {within!r}")
+        if slip is not None and not (isinstance(slip, int | float) and np.isfinite(slip) and slip > 0):
+            raise TranscriptionError(f"slip must be a speed > 0 m/s or None (not held), got {slip!r}")
         self.fractions = np.arange(1, int(between) + 1) / (int(between) + 1)
         self.within = float(within)
+        self.slip = None if slip is None else float(slip)
+        if self.slip is not None:
+            self.blocks = ("q", "v")
 
     def bounded_rows(self) -> dict[str, str]:
-        return {"force over an interval with its point off its surface":
-                f"within {1e3 * self.within:g} mm at {self.fractions.size} configurations between knots"}
+        out = {"force over an interval with its point off its surface":
+               f"within {1e3 * self.within:g} mm at {self.fractions.size} configurations between knots"}
+        if self.slip is not None:
+            out["slip where a force acts"] = (f"along each sliding direction within {1e3 * self.slip:g} mm/s "
+                                              f"in the middle of each interval")
+        return out
 
     def knots(self, problem) -> np.ndarray:
         ks = np.concatenate([k for _, k, _ in problem.stance_groups(held=True)] or [np.zeros(0, int)])
@@ -226,6 +243,54 @@ class ContactBetweenKnots(ConstraintSet):
 
             rows.block("stance: near the surface between knots", np.c_[self.within - off, self.within + off],
                        jac, inequality=True)
+        if self.slip is not None:
+            _slip_rows(problem, rows, s, groups, intervals, self.slip)
+
+
+SLIP_STEP = 1e-6     # [rad or m] the forward-difference step of the slip rows' derivative in q
+
+
+def _touch_velocities(problem, q, v, offsets) -> tuple[np.ndarray, np.ndarray]:
+    """At configurations q (n, nq) with velocities v (n, nv): the velocity (n, P, 3) of each
+    contact point moved by ``offsets`` (n, P, 3) on its body, and its Jacobian in v (n, P, 3, nv)."""
+    kin = knot_kinematics.evaluate(problem.robot, q, problem.points, tangent=True)
+    jac = kin.points_dq - skews(offsets) @ kin.turns_dq
+    return np.einsum("npij,nj->npi", jac, v), jac
+
+
+def _slip_rows(problem, rows, s, groups, intervals, slip: float) -> None:
+    """The rows of ContactBetweenKnots' ``slip``: -slip <= T v_p <= slip in the middle of every
+    held interval (``intervals``, the k of its groups). The offset from a point to where it
+    touches is taken at the middle configuration and held constant in the derivative (exact for
+    a plane and a bar, where it does not depend on the point's place)."""
+    q, v, ix = s["q"], s["v"], problem.layout.idx
+    mid, vel = 0.5 * (q[intervals] + q[intervals + 1]), v[intervals + 1]
+    centres = knot_kinematics.evaluate(problem.robot, mid, problem.points, derivatives=False).points
+    offsets = np.zeros_like(centres)
+    for surface, ks, js in groups:
+        i = np.searchsorted(intervals, ks)
+        offsets[i, js] = [surface.touching_point(c, r) - c for c, r in zip(centres[i, js], problem.radius[js],
+                                                                              strict=True)]
+    speed, jac_v = _touch_velocities(problem, mid, vel, offsets)
+    want = s["kin"].points_dq is not None
+    if want:        # d speed / d q at the middle, by forward differences (the curvature of the path)
+        n, nq = mid.shape
+        moved = (mid[:, None] + SLIP_STEP * np.eye(nq)[None]).reshape(-1, nq)
+        ahead, _ = _touch_velocities(problem, moved, np.repeat(vel, nq, axis=0),
+                                     np.repeat(offsets, nq, axis=0))
+        jac_q = ((ahead.reshape(n, nq, -1, 3) - speed[:, None]) / SLIP_STEP).transpose(0, 2, 3, 1)
+    for surface, ks, js in groups:
+        i, t = np.searchsorted(intervals, ks), surface.sliding()
+        along = speed[i, js] @ t.T
+
+        def jac(i=i, js=js, ks=ks, t=t):        # of along; the rows are slip -+ along
+            dv, dq = t @ jac_v[i, js], 0.5 * (t @ jac_q[i, js])
+            return [(ix["v"][ks + 1], np.concatenate([-dv, dv], axis=1)),
+                    (ix["q"][ks], np.concatenate([-dq, dq], axis=1)),
+                    (ix["q"][ks + 1], np.concatenate([-dq, dq], axis=1))]
+
+        rows.block("slip between knots", np.c_[slip - along, slip + along], jac,
+                   inequality=True)
 
 
 def _held_step(o, kin, ks, js):

@@ -87,6 +87,7 @@ set                                 unit of a row
 ``A(q) v = H (linear)``             m/s (linear momentum over m)
 ``Euler: k' = sum (p - r) x F``     m g x 1 m
 ``stance: ...``, ``swing: ...``     m
+``slip between knots``              m/s
 ``integration q``                   rad or m
 ``integration rd``                  m/s
 ``integration k``                   m g x 1 m x 1 s (angular momentum over m g)
@@ -439,10 +440,10 @@ class Transcription:
         returns its handle."""
         return self.add_set(KnotConstraintSet.at_knots(constraint, knots, self.robot, self.N))
 
-    def add_contact_between_knots(self, between: int = 3, within: float = 5e-4) -> SetHandle:
-        """:class:`~.sets.ContactBetweenKnots` (points held ``within`` [m] of their surfaces
-        between knots); returns its handle."""
-        return self.add_set(ContactBetweenKnots(between, within))
+    def add_contact_between_knots(self, between: int = 3, within: float = 5e-4, slip=None) -> SetHandle:
+        """:class:`~.sets.ContactBetweenKnots` (points held ``within`` [m] of their surfaces between
+        knots, and with ``slip`` [m/s] not sliding there); returns its handle."""
+        return self.add_set(ContactBetweenKnots(between, within, slip))
 
     def add_interpolated_collision(self, constraint, intervals="all", per_interval: int = 7) -> SetHandle:
         """A :class:`~wholebody.constraints.MinDistance` at ``per_interval`` configurations
