@@ -7,7 +7,7 @@ import pytest
 import scipy.sparse as sp
 
 from wholebody import kinematics as K
-from wholebody import trajopt
+from wholebody import physical, trajopt
 from wholebody.contact import ContactModelError
 from wholebody.errors import DimensionError
 from wholebody.testing import assert_jacobian_matches_finite_differences
@@ -865,8 +865,8 @@ def test_contact_between_knots_rows(littledog):
 def test_slip_between_knots_rows(littledog):
     """The rows that keep the point where a held force acts (a rolling sphere's lowest point)
     from sliding in the middle of its interval: their Jacobian against finite differences, their
-    values the speed of that point by DART's Jacobian at the middle configuration (none of the
-    rows' code), and the certificate naming them."""
+    values the velocity of that point by the certificate's computation (DART's Jacobian at the
+    middle configuration, none of the rows' code), and the certificate naming them."""
     tr, x0 = lift_one_foot(littledog, n=4)
     tr.add_contact_between_knots(3, slip=2e-3)
     assert_jacobian_matches_finite_differences(tr)
@@ -876,12 +876,8 @@ def test_slip_between_knots_rows(littledog):
     q, v = tr.layout.get(x, "q"), tr.layout.get(x, "v")
     (surface, ks, js), = tr.stance_groups(held=True)
     for (k, j), row in zip(zip(ks, js, strict=True), c, strict=True):
-        mid = 0.5 * (q[k] + q[k + 1])
-        body, centre = littledog.point_on_body(tr.points[j].name)
-        pose = K.frame_pose(littledog, mid, body)
-        touching = surface.touching_point(pose[:3, :3] @ centre + pose[:3, 3], tr.radius[j])
-        at = pose[:3, :3].T @ (touching - pose[:3, 3])
-        along = surface.sliding() @ K.point_jacobian(littledog, mid, body, at) @ v[k + 1]
+        along = physical.sliding_velocity(littledog, 0.5 * (q[k] + q[k + 1]), v[k + 1], tr.points[j].name,
+                                          surface, tr.radius[j])
         np.testing.assert_allclose(0.5 * (row[2:] - row[:2]), along, atol=1e-9)
         np.testing.assert_allclose(0.5 * (row[2:] + row[:2]), 2e-3)
     note = verify_trajectory(littledog, tr.trajectory(x)).row("slip where a force acts").note

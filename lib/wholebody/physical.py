@@ -92,15 +92,23 @@ def slip_row(robot: Robot, traj, surfaces, radius, mg) -> CheckRow:
         ends = (traj.q[k], traj.q[k + 1])
         if max(surface.misplacement(K.point_position(robot, q, body, centre), r) for q in ends) > ON_SURFACE:
             continue
-        q = 0.5 * (ends[0] + ends[1])
-        pose = K.frame_pose(robot, q, body)
-        rot, origin = pose[:3, :3], pose[:3, 3]
-        touching = surface.touching_point(rot @ centre + origin, r)
-        jac = K.point_jacobian(robot, q, body, rot.T @ (touching - origin))
-        speed = float(np.linalg.norm(surface.sliding() @ (jac @ traj.v[k + 1])))
+        speed = float(np.linalg.norm(sliding_velocity(robot, 0.5 * (ends[0] + ends[1]), traj.v[k + 1], nm,
+                                                      surface, r)))
         if speed > worst:
             worst, where = speed, f"worst {nm} over knots {k}-{k + 1}"
     return CheckRow("slip where a force acts", worst, "m/s", SLIP, where or "no force slides")
+
+
+def sliding_velocity(robot: Robot, q, v, point: str, surface, radius: float = 0.0) -> np.ndarray:
+    """(s,) the velocity along ``surface``'s sliding directions of the material point where the
+    contact ``point`` (a sphere of ``radius``) touches it, at configuration q moving at v (DART's
+    Jacobian at that point)."""
+    body, centre = robot.point_on_body(point)
+    pose = K.frame_pose(robot, q, body)
+    rot, origin = pose[:3, :3], pose[:3, 3]
+    touching = surface.touching_point(rot @ centre + origin, radius)
+    jac = K.point_jacobian(robot, q, body, rot.T @ (touching - origin))
+    return surface.sliding() @ (jac @ v)
 
 
 def residual_rows(robot: Robot, traj, base_residuals: np.ndarray, mg: float) -> list[CheckRow]:
@@ -205,4 +213,5 @@ def physics_rows(robot: Robot, traj, surfaces, radius, base_residuals, positions
 
 __all__ = ["BETWEEN", "CONTACT_GAP", "FORCE_FLOOR", "LIMIT_SLACK", "ON_SURFACE", "PENETRATION", "RESIDUAL",
            "SLIP", "between_knots", "bounce_row", "contact_interval_row", "force_intervals", "fractions",
-           "speed_row", "penetration_rows", "physics_rows", "residual_rows", "runs", "slip_row"]
+           "speed_row", "penetration_rows", "physics_rows", "residual_rows", "runs", "sliding_velocity",
+           "slip_row"]

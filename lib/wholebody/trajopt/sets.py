@@ -261,16 +261,14 @@ def _touch_velocities(problem, q, v, offsets) -> tuple[np.ndarray, np.ndarray]:
 def _slip_rows(problem, rows, s, groups, intervals, slip: float) -> None:
     """The rows of ContactBetweenKnots' ``slip``: -slip <= T v_p <= slip in the middle of every
     held interval (``intervals``, the k of its groups). The offset from a point to where it
-    touches is taken at the middle configuration and held constant in the derivative (exact for
-    a plane and a bar, where it does not depend on the point's place)."""
+    touches is its surface's touching_point(0, radius), as for the contacts' touch offsets (a
+    plane's and a bar's do not depend on the point's place)."""
     q, v, ix = s["q"], s["v"], problem.layout.idx
     mid, vel = 0.5 * (q[intervals] + q[intervals + 1]), v[intervals + 1]
-    centres = knot_kinematics.evaluate(problem.robot, mid, problem.points, derivatives=False).points
-    offsets = np.zeros_like(centres)
+    offsets = np.zeros((intervals.size, problem.P, 3))
     for surface, ks, js in groups:
-        i = np.searchsorted(intervals, ks)
-        offsets[i, js] = [surface.touching_point(c, r) - c for c, r in zip(centres[i, js], problem.radius[js],
-                                                                              strict=True)]
+        offsets[np.searchsorted(intervals, ks), js] = [surface.touching_point(np.zeros(3), r)
+                                                       for r in problem.radius[js]]
     speed, jac_v = _touch_velocities(problem, mid, vel, offsets)
     want = s["kin"].points_dq is not None
     if want:        # d speed / d q at the middle, by forward differences (the curvature of the path)
