@@ -6,7 +6,7 @@ whole intervals in stance, the feet rolling where they push, then the residual h
 and the certificate's rows for a force off its surface, slip and the residual, then each plan
 replayed in DART for three strides under the whole-body QP.
 
-    python benchmarks/contact_forces.py [--save]     # --save: benchmarks/results/contact_forces.json
+    python benchmarks/contact_forces.py [--gait NAME ...] [--save]  # --save: into results/contact_forces.json
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from machine import save, where
+from machine import merge, where
 
 import wholebody
 from wholebody import replay
@@ -57,12 +57,16 @@ def one(robot, gait: str, scheme: str) -> dict:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--save", action="store_true", help="write benchmarks/results/contact_forces.json")
+    parser.add_argument("--gait", nargs="+", choices=GAITS, default=list(GAITS), help="gaits (default: all)")
+    parser.add_argument("--save", action="store_true",
+                        help="merge the rows into benchmarks/results/contact_forces.json")
     args = parser.parse_args()
     robot = wholebody.load_robot("littledog")
-    rows = [one(robot, gait, scheme) for gait in GAITS for scheme in SCHEMES]
+    rows = [one(robot, gait, scheme) for gait in args.gait for scheme in SCHEMES]
     if args.save:
-        print(f"wrote {save('contact_forces', {'cycles': CYCLES, 'rows': rows})}")
+        path = merge("contact_forces", rows, lambda r: (r["gait"], r["scheme"]),
+                     lambda r: (GAITS.index(r["gait"]), list(SCHEMES).index(r["scheme"])), {"cycles": CYCLES})
+        print(f"wrote {path}")
     return 0
 
 

@@ -21,14 +21,13 @@ peak memory.
 from __future__ import annotations
 
 import argparse
-import json
 import resource
 import subprocess
 import sys
 import time
 from collections import defaultdict
 
-from machine import RESULTS, save, where
+from machine import merge, where
 
 KINDS = ("solve", "update", "collision", "rows", "rest")     # what each part is, for the page's shares
 
@@ -177,14 +176,12 @@ def main() -> int:
     for p in row["parts"]:
         print(f"  {p['part']:58s} {p['seconds']:8.2f} s  {100 * p['share']:5.1f} %  {p['calls']:6d} calls")
     if args.save:
-        path = RESULTS / "profile.json"
-        rows = json.loads(path.read_text())["rows"] if path.exists() else []
         from wholebody import scenes
 
-        rows = [r for r in rows if (r["robot"], r["scene"]) != (args.robot, args.scene)] + [row]
         order = list(scenes.SCENES)
-        rows.sort(key=lambda r: order.index((r["robot"], r["scene"])))
-        print(f"wrote {save('profile', {'rows': rows})}")
+        path = merge("profile", [row], lambda r: (r["robot"], r["scene"]),
+                     lambda r: order.index((r["robot"], r["scene"])))
+        print(f"wrote {path}")
     return 0
 
 

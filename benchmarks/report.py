@@ -191,12 +191,13 @@ def _contact_forces(data: dict) -> list[str]:
              "force at every stance knot; `sphere_contact=\"held\"`: the foot sphere's centre held) and "
              "with the default (forces over whole intervals in stance, the feet rolling where they push, "
              "then the floating-base residual held within `gaits.RESIDUAL_BOUND` per entry where "
-             "`gaits.RESIDUAL_BOUNDS` says), side by side in one run "
-             "(`python benchmarks/contact_forces.py --save`): SCP's iterations and solve time over every "
-             "solve, the cost, the certificate's largest distance of a loaded point from its surface over "
-             "its interval, the slip where a force acts and the residual force, and the plan replayed in "
-             f"DART under the whole-body QP for {data['cycles']} strides (how long it stayed up, of the "
-             "strides' duration).", ""]
+             "`gaits.RESIDUAL_BOUNDS` says), the gaits in one run "
+             "(`python benchmarks/contact_forces.py --save`; `--gait NAME` measures one again, the others "
+             "kept as they were), each gait's two schemes side by side: SCP's iterations and solve time "
+             "over every solve, the cost, the certificate's largest distance of a loaded point from its "
+             "surface over its interval, the slip where a force acts and the residual force, and the plan "
+             f"replayed in DART under the whole-body QP for {data['cycles']} strides (how long it stayed "
+             "up, of the strides' duration).", ""]
     lines += _measured_on(rows)
     lines += ["| gait | scheme | iterations | solve [s] | cost | off its surface [mm] | slip [mm/s] "
               "| residual force [m g] | replayed [s] | of [s] | fell |", "|" + "---|" * 11]

@@ -18,7 +18,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from machine import RESULTS, save, where
+from machine import merge, where
 
 # IPOPT side by side with SCP on the scenes where it finishes in practical time (it does not
 # solve the doorway's last stage and is slower on every Atlas scene).
@@ -91,13 +91,10 @@ def main() -> None:
                   f"{'passed' if row['certificate_passed'] else 'failed: ' + ', '.join(row['failed_rows'])}",
                   flush=True)
     if args.save:
-        path = RESULTS / "scenes.json"
-        kept = json.loads(path.read_text())["rows"] if path.is_file() else []
-        done = {(r["robot"], r["scene"], r["method"]) for r in rows}
-        merged = [r for r in kept if (r["robot"], r["scene"], r["method"]) not in done] + rows
         order = {key: i for i, key in enumerate(scenes.SCENES)}
-        merged.sort(key=lambda r: (order.get((r["robot"], r["scene"]), len(order)), r["method"] != "scp"))
-        print(f"wrote {save('scenes', {'rows': merged})}", file=sys.stderr)
+        path = merge("scenes", rows, lambda r: (r["robot"], r["scene"], r["method"]),
+                     lambda r: (order.get((r["robot"], r["scene"]), len(order)), r["method"] != "scp"))
+        print(f"wrote {path}", file=sys.stderr)
     print(json.dumps(rows))
 
 

@@ -128,3 +128,16 @@ def test_the_remainder_of_a_bilinear_row_is_the_product_of_its_steps():
         expected = np.abs(dh * d[ix[rate]][1:]).sum()
         assert expected > 1e-9 and remainder[group] == pytest.approx(expected, rel=1e-6), group
     assert remainder["integration q"] > 0 and sum(remainder.values()) > remainder["integration rd"]
+
+
+def test_saved_rows_are_replaced_by_key_and_the_others_kept(tmp_path, monkeypatch):
+    import json
+
+    import machine
+
+    monkeypatch.setattr(machine, "RESULTS", tmp_path)
+    machine.save("rows", {"cycles": 3, "rows": [{"k": "a", "v": 1}, {"k": "b", "v": 2}]})
+    path = machine.merge("rows", [{"k": "b", "v": 5}, {"k": "c", "v": 0}], lambda r: r["k"],
+                         lambda r: r["v"], {"cycles": 3})
+    assert json.loads(path.read_text()) == {"cycles": 3, "rows": [{"k": "c", "v": 0}, {"k": "a", "v": 1},
+                                                                  {"k": "b", "v": 5}]}

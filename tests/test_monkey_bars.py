@@ -11,7 +11,12 @@ from wholebody import physical
 from wholebody.constraints import NearestDistances
 from wholebody.scenarios import atlas_monkey_bars as MB
 from wholebody.trajopt import solvers
-from wholebody.trajopt.torques import WITHIN_LIMITS, FloatingBaseResidual, JointTorqueLimits
+from wholebody.trajopt.torques import (
+    LIMITS_RESIDUAL_BOUND,
+    WITHIN_LIMITS,
+    FloatingBaseResidual,
+    JointTorqueLimits,
+)
 
 
 @pytest.fixture
@@ -32,7 +37,7 @@ def test_a_swing_ends_within_the_model_s_limits(atlas, stand_in):
     between = [c for c in tr.sets if hasattr(c, "fractions") and isinstance(c.constraint, NearestDistances)]
     assert [c.fractions.size for c in between] == [physical.BETWEEN]
     assert len([c for c in tr.sets if isinstance(c, JointTorqueLimits)]) == 1
-    assert [c.bound for c in tr.sets if isinstance(c, FloatingBaseResidual)] == [MB.LIMITS_RESIDUAL_BOUND]
+    assert [c.bound for c in tr.sets if isinstance(c, FloatingBaseResidual)] == [LIMITS_RESIDUAL_BOUND]
 
 
 def test_the_paper_s_stage_keeps_its_problem(atlas, stand_in):

@@ -111,6 +111,18 @@ def test_selected_rows_add_the_pairs_near_their_limits_in_rounds(atlas, stand_in
         continuation(selected_rows(tr, x0, [JointTorqueLimits(atlas)], 0.8, 0))
 
 
+def test_a_logs_certificate_checks_the_distances_its_problem_holds(littledog, monkeypatch):
+    """A StageLog's certificate has the rows of its problem's distance constraints, the legs'
+    self-collision of a gait here, as the gait's own certificate has them."""
+    from wholebody.scenarios import littledog_gaits as gaits
+
+    monkeypatch.setattr(solvers, "solve", lambda problem, x0, **options: _result(x0))
+    tr, x0 = gaits.build("walking_trot", littledog)
+    log = continuation(single("as it is", tr, x0, {"method": "scp"}))
+    name = "self-collision: short of d_min = 0.003 m"
+    assert log.certificate().row(name).value == gaits.certificate(tr, log.trajectory()).row(name).value
+
+
 def test_the_history_of_a_continuation_counts_its_iterations_on():
     def result(n):
         history = [{"iteration": i + 1, "cost": float(i)} for i in range(n)]

@@ -90,6 +90,27 @@ def test_jacobian_matches_finite_differences(swing, make):
         handle.remove()
 
 
+def test_a_residual_bound_set_anew_scales_its_rows(swing):
+    """The residual's bound set on a set already made (a continuation that tightens it stage by
+    stage) holds from the next evaluation on: halved, every ratio doubles, and the rows' values
+    1 - ratio follow; a bound that is not a force in m g is rejected and the old one kept."""
+    tr, x = swing
+    cset = FloatingBaseResidual(tr.robot, 0.2)
+    before = cset.ratios(tr, x)
+    handle = tr.add_set(cset)
+    try:
+        rows = handle.rows(x)
+        cset.bound = 0.1
+        assert np.allclose(cset.ratios(tr, x), 2 * before) and cset.bound == 0.1
+        assert np.allclose(1 - handle.rows(x), 2 * (1 - rows))
+        for bad in (True, 0.0, float("nan"), "x"):
+            with pytest.raises(TranscriptionError, match=f"finite number > 0 .m g., got {bad!r}"):
+                cset.bound = bad
+        assert cset.bound == 0.1
+    finally:
+        handle.remove()
+
+
 def test_selected_pairs_only(swing):
     tr, x = swing
     pairs = np.zeros((tr.N - 1, JointTorqueLimits(tr.robot).joints.size), bool)

@@ -64,7 +64,7 @@ from ..trajopt.gait import Mirror
 from ..trajopt.initial_guess import from_configurations
 from ..trajopt.schedule import ContactSchedule
 from ..trajopt.stages import StageLog, continuation, single
-from ..trajopt.torques import LIMITS_RESIDUAL_BOUND, WITHIN_LIMITS, limit_sets, selected_rows
+from ..trajopt.torques import WITHIN_LIMITS, limit_sets, selected_rows
 from ..trajopt.transcription import Transcription
 from ..verify import verify_trajectory
 from .atlas_running import keep_bodies_apart
@@ -524,7 +524,7 @@ def _stage_solves(tr, x0, torque_limits: bool, rows_from: float, options: dict):
         record = yield from single("the paper's problem", tr, x0, options)
     if torque_limits and record.result.success:
         add_limits(tr)
-        csets = limit_sets(tr.robot, residual_bound=LIMITS_RESIDUAL_BOUND)
+        csets = limit_sets(tr.robot)
         yield from selected_rows(tr, record.result.x, csets, rows_from, name=WITHIN_LIMITS, options=options)
 
 

@@ -253,8 +253,8 @@ def plan(fixed_point=None, robot: Robot | None = None, torque_limits: bool = Tru
          residual_bound: float | None = RESIDUAL_BOUND, method: str = METHOD, callback=None,
          **options) -> StageLog:
     """The hop: the paper's problem, then with ``torque_limits`` re-solved within the model's
-    limits (:func:`add_limits`, :func:`limit_sets`: the floating-base residual within
-    LIMITS_RESIDUAL_BOUND), or without them with the residual alone held within
+    limits (:func:`add_limits`, :func:`~wholebody.trajopt.torques.limit_sets`: the floating-base
+    residual within LIMITS_RESIDUAL_BOUND), or without them with the residual alone held within
     ``residual_bound`` [m g] (None: not) at the knots where it is needed
     (:class:`~wholebody.trajopt.torques.FloatingBaseResidual`). Returns the solves, a
     :class:`~wholebody.trajopt.stages.StageLog` called "hop" (``callback`` receives each record
@@ -274,7 +274,7 @@ def _hop_solves(tr, x0, torque_limits: bool, residual_bound: float | None, optio
         return
     if torque_limits:
         add_limits(tr)
-        yield from torques.selected_rows(tr, record.result.x, limit_sets(tr.robot),
+        yield from torques.selected_rows(tr, record.result.x, torques.limit_sets(tr.robot),
                                          name=torques.WITHIN_LIMITS, options=options)
     elif residual_bound is not None:
         held = [torques.FloatingBaseResidual(tr.robot, residual_bound)]
@@ -294,16 +294,9 @@ def add_limits(tr: Transcription) -> None:
     keep_bodies_apart(tr)
 
 
-def limit_sets(robot: Robot) -> list:
-    """Every joint torque within its effort limit, the bar's internal wrench chosen by the
-    torque rows (:mod:`wholebody.loops`), and each entry of the floating-base residual within
-    LIMITS_RESIDUAL_BOUND [m g]."""
-    return torques.limit_sets(robot, 1.0, LIMITS_RESIDUAL_BOUND)
-
-
 __all__ = ["BAR_POINTS", "SalmonLadderError", "add_limits", "bar_rest", "bar_robot",
            "hand_constraints", "world",
-           "hanging", "hop", "limit_sets", "plan", "surfaces"]
+           "hanging", "hop", "plan", "surfaces"]
 
 
 def plan_certificate(traj):

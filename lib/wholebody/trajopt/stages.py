@@ -124,8 +124,10 @@ class StageLog(list):
 
     def certificate(self):
         """The plan certificate of :meth:`trajectory` (:func:`wholebody.verify.verify_trajectory`
-        with its default checks; scenes with more to check have their own)."""
-        return verify_trajectory(self.problem.robot, self.trajectory())
+        with the problem's distance constraints: in metres at the knots, and for bodies inside
+        each other between them; scenes with more to check have their own)."""
+        return verify_trajectory(self.problem.robot, self.trajectory(),
+                                 distances=self.problem.distance_constraints())
 
 
 def joined_history(results) -> list[dict]:

@@ -174,10 +174,23 @@ class FloatingBaseResidual(InverseDynamicsRows):
     def __init__(self, robot, bound: float, pairs=None):
         if not robot.has_floating_base:
             raise TranscriptionError(f"robot {robot.name!r} has no floating base: no residual to bound")
-        if not (np.isfinite(bound) and bound > 0):
-            raise TranscriptionError(f"the residual bound must be a finite number > 0 [m g], got {bound}")
-        super().__init__(np.arange(6), np.full(6, 1.0 / (bound * robot.mass * 9.81)), pairs)
-        self.bound = float(bound)
+        super().__init__(np.arange(6), np.zeros(6), pairs)
+        self._mass = robot.mass
+        self.bound = bound
+
+    @property
+    def bound(self) -> float:
+        """[m g] the bound on each entry; set, it holds from the next evaluation of the rows on
+        (a continuation may tighten one set in the problem stage by stage)."""
+        return self._bound
+
+    @bound.setter
+    def bound(self, bound: float) -> None:
+        number = isinstance(bound, int | float) and not isinstance(bound, bool)
+        if not (number and np.isfinite(bound) and bound > 0):
+            raise TranscriptionError(f"the residual bound must be a finite number > 0 [m g], got {bound!r}")
+        self._bound = float(bound)
+        self.scale = np.full(6, 1.0 / (self._bound * self._mass * 9.81))
 
     def bounded_rows(self) -> dict[str, str]:
         held = f"each entry within {self.bound:g} m g (a moment's in m g m)"
@@ -242,9 +255,10 @@ class _Wrenches:
 WITHIN_LIMITS = "within the torque limits"       # the name of the stages that add the torque rows
 
 
-def limit_sets(robot, fraction: float = 1.0, residual_bound: float | None = None) -> list:
+def limit_sets(robot, fraction: float = 1.0, residual_bound: float | None = LIMITS_RESIDUAL_BOUND) -> list:
     """The joint torques within ``fraction`` of their limits, and with ``residual_bound`` [m g]
-    the floating-base residual within it: the sets :func:`solve_within_limits` adds."""
+    (LIMITS_RESIDUAL_BOUND; None: not held) the floating-base residual within it: the sets
+    :func:`solve_within_limits` adds, and the scenes' solves within the limits."""
     csets = [JointTorqueLimits(robot, fraction)]
     if residual_bound is not None:
         csets.append(FloatingBaseResidual(robot, residual_bound))
