@@ -6,6 +6,10 @@ between the two plans' joint trajectories (the same problems' solutions differ b
 
     python benchmarks/compare.py REV [--scene ROBOT/NAME ...] [--repeats 2] [--save]
 
+With ``--save`` the rows go to ``benchmarks/results/compare.json`` in place of the saved rows of
+the same revision and scene, each row naming its revision (the tree it was measured in is the
+one of its day).
+
 The revision is checked out into a scratch git worktree and planned with its own package
 (``PYTHONPATH=<worktree>/lib``) by this environment's interpreter.
 """
@@ -23,7 +27,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from machine import save, where
+from machine import merge, where
 
 ROOT = Path(__file__).resolve().parents[1]
 ATLAS = ("atlas/running", "atlas/door", "atlas/monkey_bars", "atlas/salmon_ladder")
@@ -86,9 +90,10 @@ def main() -> int:
                 new, old = (statistics.median(r["wall_s"] for r in runs[s]) for s in sides)
                 a, b = (runs[s][-1] for s in sides)
                 dq = float(np.max(np.abs(a["q"] - b["q"]))) if a["q"].shape == b["q"].shape else float("nan")
-                rows.append({"scene": scene, "new_s": new, "old_s": old, "ratio": new / old,
-                             "new_iterations": a["iterations"], "old_iterations": b["iterations"],
-                             "q_difference": dq, "repeats": args.repeats})
+                rows.append({"revision": revision, "scene": scene, "new_s": new, "old_s": old,
+                             "ratio": new / old, "new_iterations": a["iterations"],
+                             "old_iterations": b["iterations"], "q_difference": dq, "repeats": args.repeats,
+                             "machine": where()})
                 print(f"{scene:24s} this tree {new:7.1f} s ({a['iterations']} it)  {args.rev} {old:7.1f} s "
                       f"({b['iterations']} it)  ratio {new / old:.2f}  plans differ by {dq:.1e} in q",
                       flush=True)
@@ -96,7 +101,7 @@ def main() -> int:
             subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(tree)],
                            capture_output=True)
     if args.save:
-        print(f"wrote {save('compare', {'revision': revision, 'machine': where(), 'rows': rows})}")
+        print(f"wrote {merge('compare', rows, lambda r: (r['revision'], r['scene']))}")
     return 0
 
 

@@ -4,17 +4,17 @@ gaits over three strides), and under the QP with and without a base-position tas
 effort limits (the Atlas running stride, two half strides); and what happens at the first
 touchdown of the running trot.
 
-    python benchmarks/replay.py [--plan NAME] [--cycles K] [--save]
+    python benchmarks/replay.py [--plan NAME] [--cycles K] [--save]   # --plan: one plan, others kept
 
 It replays ``figures/04_*.npz`` and ``figures/05_atlas_running.npz``. Each row: the plan, the
 controller and its settings, how long it stayed up of the reference's duration, why it
 stopped, the base's largest position and orientation error up to the end of each cycle, the
 COM's largest distance from the plan's, the largest joint error and the largest torque over
 its effort limit. With ``--save`` the rows go to ``benchmarks/results/replay.json`` (the
-table of ``docs/benchmarks.md``). The last line printed is "touchdown": the running trot at
-1 ms after its first touchdown, the QP's solution with every task and with the COM task
-alone (forces [N], COM acceleration against its target [m/s²], base angular acceleration
-[rad/s²]).
+table of ``docs/benchmarks.md``), in place of the saved rows of the same plan and settings.
+The last line printed is "touchdown": the running trot at 1 ms after its first touchdown,
+the QP's solution with every task and with the COM task alone (forces [N], COM acceleration
+against its target [m/s²], base angular acceleration [rad/s²]).
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ import json
 import time
 
 import numpy as np
-from machine import save, where
+from machine import merge, where
 
 import wholebody
 from wholebody import replay
@@ -106,15 +106,23 @@ def touchdown(robot) -> dict:
     return out
 
 
+def _setting(row: dict) -> tuple:
+    """What a row measured: the plan, the controller and its settings."""
+    return row["plan"], row["controller"], row["base_weight"], row["effort_limits"]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--plan", choices=PLANS, help="one plan (default: all)")
     parser.add_argument("--cycles", type=int, default=3, help="LittleDog strides to replay (default 3)")
-    parser.add_argument("--save", action="store_true", help="write benchmarks/results/replay.json")
+    parser.add_argument("--save", action="store_true",
+                        help="merge the rows into benchmarks/results/replay.json")
     args = parser.parse_args()
     rows = [row for name in ([args.plan] if args.plan else PLANS) for row in measure(name, args.cycles)]
     if args.save:
-        print(f"wrote {save('replay', {'rows': rows})}")
+        path = merge("replay", rows, _setting, lambda r: (PLANS.index(r["plan"]), r["controller"] != "qp",
+                                                          r["base_weight"], not r["effort_limits"]))
+        print(f"wrote {path}")
     print(json.dumps({"touchdown": touchdown(wholebody.load_robot("littledog"))}))
 
 

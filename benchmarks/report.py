@@ -323,18 +323,19 @@ def _convergence(data: dict) -> list[str]:
 
 
 def _compare(data: dict) -> list[str]:
+    rows = data["rows"]
     lines = ["## This tree against an earlier revision", "",
-             f"Each scene planned by `wholebody plan` in this tree and in {data['revision']} (a git "
-             "worktree, its own package), in turn, each plan in a fresh process "
-             f"(`python benchmarks/compare.py {data['revision']} --save`): the median wall time of the whole "
-             "command on each side, their ratio, the SCP iterations over every solve, and the largest "
-             "difference between the two plans' joint coordinates (0: the same plan).", ""]
-    lines += _measured_on([data])
-    lines += ["| scene | this tree [s] | earlier [s] | ratio | iterations, this tree | iterations, earlier | "
-              "plans differ by [rad or m] | runs each |", "|" + "---|" * 8]
-    lines += [f"| {r['scene']} | {r['new_s']:.1f} | {r['old_s']:.1f} | {r['ratio']:.2f} | "
+             "Each scene planned by `wholebody plan` in this tree (as it was on the row's day) and in an "
+             "earlier revision (a git worktree, its own package), in turn, each plan in a fresh process "
+             "(`python benchmarks/compare.py REV --scene ROBOT/NAME ... --save`): the median wall time of "
+             "the whole command on each side, their ratio, the SCP iterations over every solve, and the "
+             "largest difference between the two plans' joint coordinates (0: the same plan).", ""]
+    lines += _measured_on(rows)
+    lines += ["| scene | earlier revision | this tree [s] | earlier [s] | ratio | iterations, this tree | "
+              "iterations, earlier | plans differ by [rad or m] | runs each |", "|" + "---|" * 9]
+    lines += [f"| {r['scene']} | {r['revision']} | {r['new_s']:.1f} | {r['old_s']:.1f} | {r['ratio']:.2f} | "
               f"{r['new_iterations']} | {r['old_iterations']} | {r['q_difference']:.1e} | {r['repeats']} |"
-              for r in data["rows"]]
+              for r in rows]
     return lines + [""]
 
 

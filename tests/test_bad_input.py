@@ -1,17 +1,35 @@
 """Bad input gets a clear error naming the problem and the valid options."""
 
+import re
+
 import numpy as np
 import pytest
 
 import wholebody
 from wholebody import kinematics as K
-from wholebody.errors import DimensionError, ModelLoadError, NonFiniteError, UnknownNameError
+from wholebody.errors import DimensionError, ModelLoadError, NonFiniteError, UnknownNameError, positive_number
 from wholebody.verify import inverse_dynamics
 
 
 def test_unknown_robot_name_lists_available():
     with pytest.raises(UnknownNameError, match=r"unknown robot 'atlass'.*\[atlas, littledog\]"):
         wholebody.load_robot("atlass")
+
+
+@pytest.mark.parametrize(("value", "allow_zero", "shown"), [
+    (True, False, "True"), ("0.5", False, "'0.5'"), (None, True, "None"), ([1.0, 2.0], False, "[1.0, 2.0]"),
+    (float("nan"), True, "nan"), (float("inf"), False, "inf"), (-1, True, "-1.0"), (0, False, "0.0")])
+def test_a_number_that_must_be_positive_is_refused_with_its_name_unit_and_value(value, allow_zero, shown):
+    relation = ">=" if allow_zero else ">"
+    with pytest.raises(DimensionError, match=rf"^the step h must be a finite number {relation} 0 \[s\], "
+                                             rf"got {re.escape(shown)}$"):
+        positive_number(value, "the step h", DimensionError, allow_zero=allow_zero, unit="[s]")
+
+
+def test_a_positive_number_is_returned_as_a_float():
+    for value, allow_zero in ((2, False), (np.float64(0.25), False), (np.array(3.0), False), (0, True)):
+        out = positive_number(value, "x", allow_zero=allow_zero)
+        assert type(out) is float and out == float(value)
 
 
 def test_missing_urdf_names_the_file(tmp_path):

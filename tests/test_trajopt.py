@@ -276,6 +276,36 @@ def test_walking_trot_converges(littledog):
     assert traj.r[-1, 0] - traj.r[0, 0] == pytest.approx(gait.stride / 2, abs=1e-6)
 
 
+def test_a_problems_trust_scale_sets_the_trust_box_of_its_blocks(littledog):
+    """SCP's trust region per block is scp.TRUST_SCALE's where the problem's trust_scale does not
+    say otherwise; a step stays in that box and reaches it in v; a block the problem does not
+    have, or a scale that is not a number > 0, is refused by name."""
+    from wholebody.scenarios import littledog_gaits as gaits
+    from wholebody.trajopt import scp
+
+    tr, x0 = gaits.build("walking_trot", littledog)
+    assert tr.trust_scale == {}
+    assert np.all(scp.trust_scale(tr)[tr.layout.idx["v"]] == scp.TRUST_SCALE["v"])
+    tr.trust_scale = {"v": 2 * scp.TRUST_SCALE["v"]}
+    scale, ix = scp.trust_scale(tr), tr.layout.idx
+    assert np.all(scale[ix["v"]] == 2 * scp.TRUST_SCALE["v"])
+    for name in ("q", "r", "rd", "F", "h"):
+        assert np.all(scale[ix[name]] == scp.TRUST_SCALE[name])
+    program = scp.SCP(tr, x0)
+    x = program.project(x0)
+    nl = tr.nonlinear(x)
+    box = 1e-3 * scale
+    x_new = program.step(x, nl[0], program.jacobian(nl), box, 10.0)[0]
+    share = np.abs(x_new - x) / box
+    assert share.max() <= 1 + 1e-6 and share[ix["v"]].max() > 0.99
+    refused = "the trust scale of block 'v' must be a finite number > 0, got"
+    for given, message in (({"w": 1.0}, r"names \['w'\], which are not its blocks; blocks: \['q', "),
+                           ({"v": 0.0}, f"{refused} 0.0"), ({"v": True}, f"{refused} True")):
+        tr.trust_scale = given
+        with pytest.raises(SolverError, match=message):
+            solve_scp(tr, x0, max_iterations=1)
+
+
 def test_a_stride_ten_times_too_long_fails_early_and_names_the_sets(littledog):
     """The walking trot asked to cover ten strides in one stride's time: SCP stops once the
     violation has stopped falling over 15 accepted steps, starts again from there RESTARTS

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import WholeBodyError
+from .errors import WholeBodyError, positive_number
 
 
 class ContactModelError(WholeBodyError, ValueError):
@@ -26,13 +26,7 @@ class ContactModelError(WholeBodyError, ValueError):
 def friction_coefficient(mu, what: str = "friction coefficient mu", error=ContactModelError) -> float:
     """``mu`` as a float, refused with ``error`` unless it is a finite number > 0 (``what``
     names it)."""
-    try:
-        value = float(mu)
-    except (TypeError, ValueError):
-        raise error(f"{what} must be a finite number > 0, got {mu!r}") from None
-    if isinstance(mu, bool) or not (np.isfinite(value) and value > 0):
-        raise error(f"{what} must be a finite number > 0, got {mu if isinstance(mu, bool) else value}")
-    return value
+    return positive_number(mu, what, error)
 
 
 def tangents(normal: np.ndarray) -> np.ndarray:

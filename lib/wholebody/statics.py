@@ -43,6 +43,7 @@ import numpy as np
 
 from . import kinematics as K
 from .constraints.base import Constraint, ConstraintError
+from .errors import positive_number
 from .ik import InverseKinematics
 from .robot import ContactPoint, Robot
 from .spatial import skew
@@ -259,8 +260,7 @@ class TorqueCost:
             w = np.full(len(names), float(weights))
         if not np.all(np.isfinite(w) & (w >= 0)):
             raise StaticsError(f"torque weights must be finite and >= 0, got {w.tolist()}")
-        if not (np.isfinite(scale) and scale > 0):
-            raise StaticsError(f"the torque scale must be a finite number > 0 [N m], got {scale}")
+        positive_number(scale, "the torque scale", StaticsError, unit="[N m]")
         self.equilibrium, self.weights, self.step = equilibrium, w / float(scale) ** 2, float(step)
 
     def value(self, q, forces) -> float:

@@ -34,6 +34,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from .errors import positive_number
 from .friction import ContactModelError, coulomb_cone, friction_coefficient, pyramid_facets, tangents
 
 
@@ -144,14 +145,6 @@ def _unit(v, what: str) -> np.ndarray:
     return v / norm
 
 
-def _positive(value, what: str, allow_zero: bool = False) -> float:
-    value = float(value)
-    ok = np.isfinite(value) and (value >= 0 if allow_zero else value > 0)
-    if not ok:
-        raise SurfaceError(f"{what} must be a finite number {'>=' if allow_zero else '>'} 0, got {value}")
-    return value
-
-
 @dataclass(frozen=True)
 class Plane(Surface):
     """A plane through ``point`` with unit ``normal`` (out of the material) and friction ``mu``."""
@@ -248,11 +241,14 @@ class GraspWrench:
     torque_perp: float
 
     def __init__(self, force_max: float, torque_axis: float, torque_perp: float):
-        object.__setattr__(self, "force_max", _positive(force_max, "grasp force bound force_max [N]"))
-        object.__setattr__(self, "torque_axis", _positive(torque_axis, "grasp torque bound torque_axis [N m]",
-                                                          allow_zero=True))
-        object.__setattr__(self, "torque_perp", _positive(torque_perp, "grasp torque bound torque_perp [N m]",
-                                                          allow_zero=True))
+        force = positive_number(force_max, "grasp force bound force_max [N]", SurfaceError)
+        axis = positive_number(torque_axis, "grasp torque bound torque_axis [N m]", SurfaceError,
+                               allow_zero=True)
+        perp = positive_number(torque_perp, "grasp torque bound torque_perp [N m]", SurfaceError,
+                               allow_zero=True)
+        object.__setattr__(self, "force_max", force)
+        object.__setattr__(self, "torque_axis", axis)
+        object.__setattr__(self, "torque_perp", perp)
 
 
 @dataclass(frozen=True)
@@ -282,7 +278,7 @@ class Bar(Surface):
                                f"{type(wrench).__name__}")
         object.__setattr__(self, "start", start)
         object.__setattr__(self, "end", end)
-        object.__setattr__(self, "radius", _positive(radius, f"radius of bar {name!r}"))
+        object.__setattr__(self, "radius", positive_number(radius, f"radius of bar {name!r}", SurfaceError))
         object.__setattr__(self, "wrench", wrench)
         object.__setattr__(self, "name", str(name))
 

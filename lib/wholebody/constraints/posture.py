@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import kinematics as K
+from ..errors import positive_number
 from ..robot import Robot
 from .base import Constraint, ConstraintError, SingleKnotConstraint
 
@@ -63,8 +64,7 @@ class LinearPosture(SingleKnotConstraint):
         one row q_i - sign_i q_source(i) = 0 per pair of partner coordinates, and q_i = 0 for a
         coordinate that its mirror negates (the base's roll and yaw, its lateral position, a
         back's roll), each within +-``tolerance`` [rad or m]. ``skip``: DOF names left free."""
-        if not (np.isfinite(tolerance) and tolerance >= 0):
-            raise ConstraintError(f"symmetry tolerance must be a finite number >= 0, got {tolerance}")
+        positive_number(tolerance, "symmetry tolerance", ConstraintError, allow_zero=True)
         skipped = {robot.dof_index(n) for n in skip}
         rows = []
         for i, (j, sign) in enumerate(zip(mirror.source, mirror.sign, strict=True)):

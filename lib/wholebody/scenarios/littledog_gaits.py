@@ -10,6 +10,7 @@ import numpy as np
 from .. import kinematics as K
 from ..collision import CollisionModel
 from ..constraints import NearestDistances
+from ..errors import positive_number
 from ..parameters import Parameter, ParameterError
 from ..robot import Robot, load_robot
 from ..trajectory import Repeat, SceneInfo
@@ -206,11 +207,8 @@ def hold_residual(tr: Transcription, x, residual_bound: float = RESIDUAL_BOUND, 
 
 
 def _residual_bound(value) -> float:
-    number = isinstance(value, int | float) and not isinstance(value, bool)
-    if not (number and np.isfinite(value) and value >= 0):
-        raise TranscriptionError(f"residual_bound must be a finite number >= 0 [m g] (0: not held), "
-                                 f"got {value!r}")
-    return float(value)
+    return positive_number(value, "residual_bound", TranscriptionError, allow_zero=True,
+                           unit="[m g] (0: not held)")
 
 
 def _solves(tr: Transcription, x0, bound: float, options: dict):

@@ -39,6 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import kinematics as K
+from ..errors import positive_number
 from ..verify import CONTACT_GAP  # [m] a point nearer than this to its plane is in contact
 from .errors import TranscriptionError
 from .sets import ConstraintSet
@@ -56,11 +57,8 @@ class ComplementarityError(TranscriptionError):
 
 
 def check_epsilon(epsilon) -> float:
-    epsilon = float(epsilon)
-    if not (np.isfinite(epsilon) and epsilon >= 0):
-        raise ComplementarityError(f"the complementarity tolerance eps must be a finite number >= 0 "
-                                   f"[m x m g], got {epsilon}")
-    return epsilon
+    return positive_number(epsilon, "the complementarity tolerance eps", ComplementarityError,
+                           allow_zero=True, unit="[m x m g]")
 
 
 class Complementarity(ConstraintSet):

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import DimensionError
+from ..errors import DimensionError, positive_number
 from ..friction import ContactModelError, friction_coefficient, pyramid_edges
 from ..robot import Robot
 from ..surfaces import SURFACE_KINDS, Plane
@@ -132,9 +132,9 @@ class Contacts:
             if name not in scheduled:
                 raise TranscriptionError(f"torque point {name!r} is not in the contact schedule; scheduled "
                                          f"points: {scheduled}")
-        if torque_limit is not None and not (np.isfinite(torque_limit) and torque_limit >= 0):
-            raise TranscriptionError(f"torque_limit must be a finite number >= 0 [N m] or None, "
-                                     f"got {torque_limit}")
+        if torque_limit is not None:
+            positive_number(torque_limit, "torque_limit", TranscriptionError, allow_zero=True,
+                            unit="[N m] or None")
         self.declared_torque = [scheduled.index(name) for name in dict.fromkeys(torque_points)]
         self.grasping = np.array([[i >= 0 and self.surfaces[i].takes_torque for i in row]
                                   for row in self.surface_index], bool).reshape(self.stance.shape)

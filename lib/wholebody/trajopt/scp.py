@@ -37,6 +37,7 @@ import cvxpy as cp
 import numpy as np
 import scipy.sparse as sp
 
+from ..errors import positive_number
 from .curvature import LagrangianCurvature
 from .errors import SolverError
 from .result import TrajOptResult, clipped_start
@@ -64,10 +65,19 @@ GROW, SHRINK, SHRINK_NEG = 1.05, 0.9, 0.7
 
 def trust_scale(problem: Transcription) -> np.ndarray:
     """Trust radius per variable, relative to the radius of q: rates get more room than
-    positions (a velocity changes by about a position change over a time step)."""
+    positions (a velocity changes by about a position change over a time step). TRUST_SCALE,
+    block by block, where the problem's own ``trust_scale`` ({block: scale}, which a scene's
+    builder may set) does not say otherwise."""
+    blocks = problem.layout.idx
+    unknown = sorted(set(problem.trust_scale) - set(blocks))
+    if unknown:
+        raise SolverError(f"the problem's trust_scale names {unknown}, which are not its blocks; blocks: "
+                          f"{list(blocks)}")
+    given = {name: positive_number(value, f"the trust scale of block {name!r}", SolverError)
+             for name, value in problem.trust_scale.items()}
     scale = np.ones(problem.n)
-    for name, idx in problem.layout.idx.items():
-        scale[idx] = TRUST_SCALE.get(name, 1.0)
+    for name, idx in blocks.items():
+        scale[idx] = given.get(name, TRUST_SCALE.get(name, 1.0))
     return scale
 
 

@@ -34,6 +34,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import dynamics, loops
+from ..errors import positive_number
 from ..spatial import skew
 from ..verify import RESIDUAL_THRESHOLD
 from .errors import TranscriptionError
@@ -141,8 +142,7 @@ class JointTorqueLimits(InverseDynamicsRows):
     name = "joint torque limits"
 
     def __init__(self, robot, fraction: float = 1.0, pairs=None):
-        if not (np.isfinite(fraction) and 0 < fraction):
-            raise TranscriptionError(f"the torque limit fraction must be a finite number > 0, got {fraction}")
+        fraction = positive_number(fraction, "the torque limit fraction", TranscriptionError)
         nb = robot.base_dofs
         limits = robot.effort_limits[nb:]
         joints = np.flatnonzero(np.isfinite(limits) & (limits > 0)) + nb
@@ -186,10 +186,7 @@ class FloatingBaseResidual(InverseDynamicsRows):
 
     @bound.setter
     def bound(self, bound: float) -> None:
-        number = isinstance(bound, int | float) and not isinstance(bound, bool)
-        if not (number and np.isfinite(bound) and bound > 0):
-            raise TranscriptionError(f"the residual bound must be a finite number > 0 [m g], got {bound!r}")
-        self._bound = float(bound)
+        self._bound = positive_number(bound, "the residual bound", TranscriptionError, unit="[m g]")
         self.scale = np.full(6, 1.0 / (self._bound * self._mass * 9.81))
 
     def bounded_rows(self) -> dict[str, str]:

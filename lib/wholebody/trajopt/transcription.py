@@ -181,6 +181,7 @@ class Transcription:
         n = self.N = int(num_knots)
         self.robot = robot
         self.scene = SceneInfo()        # set by the scene's builder, copied into its plans
+        self.trust_scale = {}           # {block: scale} over scp.TRUST_SCALE in SCP's trust box
         h_min, h_max, t_min, t_max = _time_bounds(n, h_bounds, total_time)
         c = self.contacts = Contacts(robot, n, schedule, mu, friction, pyramid_edges, terrain_height,
                                      clearance, torque_points, torque_limit, contact_forces, sphere_contact)
@@ -189,8 +190,7 @@ class Transcription:
         self.may_touch, self.clearance, self.torque_points = c.may_touch, c.clearance, c.torque_points
         self.friction, self.pyramid_edges, self.terrain = c.friction, c.pyramid_edges, c.terrain
         self.sphere_contact, self.touch_offsets = c.sphere_contact, c.touch_offsets
-        self.m = robot.mass
-        self.mg = robot.mass * 9.81
+        self.m, self.mg = robot.mass, robot.mass * 9.81
         self.layout = _layout(robot, n, self.P, len(self.torque_points))
         self.n = self.layout.size
         self.bounds = VariableBounds(self.layout, {"q": _dof_columns(robot), "v": _dof_columns(robot),
